@@ -1,0 +1,1 @@
+//! End-to-end test crate for Boresight; the tests live in `tests/`.
