@@ -1,1 +1,12 @@
-pub fn x() {}
+//! The `boresight` application: mission files in, reports out. A thin shell over
+//! `boresight-core`; the binary's entry point is `main.rs`.
+//!
+//! * [`mission`]: the RON mission schema, validation with file:line:column errors.
+//! * [`plan_output`]: the `boresight plan` table and JSON object.
+//! * [`cli`]: the command line and its exit codes.
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod cli;
+pub mod mission;
+pub mod plan_output;

@@ -137,7 +137,8 @@ pub enum PlanError {
     },
     /// Two satellites share a position.
     #[error(
-        "satellites \"{first}\" and \"{second}\" coincide: {distance_m:e} m apart in a formation of radius {radius_m} m"
+        "satellites \"{first}\" and \"{second}\" coincide: {} m apart in a formation of radius {} m",
+        Metres(*.distance_m), Metres(*.radius_m)
     )]
     CoincidentSatellites {
         /// The earlier satellite in the input.
@@ -151,8 +152,8 @@ pub enum PlanError {
     },
     /// All satellites lie on one line: no structure plane.
     #[error(
-        "satellites {} are collinear (farthest off the line by {offset_m:e} m in a formation of radius {radius_m} m): they define no structure plane",
-        quoted(.names)
+        "satellites {} are collinear (farthest off the line by {} m in a formation of radius {} m): they define no structure plane",
+        quoted(.names), Metres(*.offset_m), Metres(*.radius_m)
     )]
     Collinear {
         /// Every satellite, in input order.
@@ -173,7 +174,8 @@ pub enum PlanError {
     },
     /// The target is at the centroid: no direction to point the structure at.
     #[error(
-        "the target is at the formation centroid ({distance_m:e} m away, formation radius {radius_m} m): the pointing direction is undefined"
+        "the target is at the formation centroid ({} m away, formation radius {} m): the pointing direction is undefined",
+        Metres(*.distance_m), Metres(*.radius_m)
     )]
     TargetAtCentroid {
         /// Distance from target to centroid [m].
@@ -183,7 +185,8 @@ pub enum PlanError {
     },
     /// After the structure rotation a satellite sits on the target (non-coplanar formations).
     #[error(
-        "satellite \"{name}\" lands on the target after the structure rotation ({distance_m:e} m away): its line of sight is undefined"
+        "satellite \"{name}\" lands on the target after the structure rotation ({} m away): its line of sight is undefined",
+        Metres(*.distance_m)
     )]
     SatelliteOnTarget {
         /// Satellite name.
@@ -193,12 +196,27 @@ pub enum PlanError {
     },
     /// Inputs so large that the arithmetic overflowed.
     #[error(
-        "the coordinates are too large to compute with (a result overflowed); formation radius {radius_m} m"
+        "the coordinates are too large to compute with (a result overflowed); formation radius {} m",
+        Metres(*.radius_m)
     )]
     Overflow {
         /// Formation radius [m] (may itself be infinite).
         radius_m: f64,
     },
+}
+
+/// A length for messages: fixed point for everyday sizes, scientific otherwise.
+struct Metres(f64);
+
+impl std::fmt::Display for Metres {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if v == 0.0 || (1e-3..1e9).contains(&v.abs()) {
+            write!(f, "{v:.3}")
+        } else {
+            write!(f, "{v:.3e}")
+        }
+    }
 }
 
 fn quoted(names: &[String]) -> String {

@@ -1,0 +1,322 @@
+//! Mission files: the RON schema, its validation and the conversion to `boresight-core` inputs.
+//!
+//! **Units and frames.** Positions are metres and velocities m/s in the chief's LVLH frame (+y
+//! radial out, +z orbit normal, +x = y × z). Attitudes are Shuster scalar-last quaternions
+//! `(q1, q2, q3, q4)`, LVLH → body. Every field with a unit carries it in its name. The full
+//! schema, with defaults, is documented in `missions/README.md`.
+//!
+//! **Validation.** Unknown fields are errors, as are non-finite numbers, a non-positive orbit
+//! radius, an empty or duplicate satellite name and a non-unit `attitude_q` (it is never
+//! normalised for you). Each error carries `file:line:column`, the field path (for example
+//! `satellites[1].attitude_q`) and what was expected. Geometric degeneracy (collinear satellites
+//! and so on) is the planner's business and is reported by it.
+
+use boresight_core::attitude::{Quat, UNIT_NORM_TOLERANCE};
+use boresight_core::planner::SatelliteSpec;
+use nalgebra::Vector3;
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::fmt;
+use std::path::Path;
+
+/// A mission file: one formation, one target, and (in later versions) everything needed to
+/// simulate it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Mission", deny_unknown_fields)]
+pub struct Mission {
+    /// Human-readable mission name.
+    pub name: String,
+    /// Free text shown in reports. Default: empty.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    /// The chief's circular orbit.
+    pub orbit: Orbit,
+    /// The common target.
+    pub target: Target,
+    /// The formation, at least three satellites, names unique.
+    #[serde(deserialize_with = "unique_satellites")]
+    pub satellites: Vec<Satellite>,
+}
+
+/// The chief's circular reference orbit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Orbit {
+    /// Orbit radius ℜ from the Earth's centre [m].
+    pub radius_m: Positive,
+}
+
+/// The point every boresight aims at.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    /// Target position in LVLH [m].
+    pub position_m: Vec3,
+    /// Name used in reports. Default: `"target"`.
+    #[serde(default = "default_target_name")]
+    pub name: String,
+}
+
+fn default_target_name() -> String {
+    "target".to_string()
+}
+
+/// One satellite of the formation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Satellite {
+    /// Unique, non-empty name.
+    pub name: Name,
+    /// Position relative to the chief in LVLH [m].
+    pub position_m: Vec3,
+    /// Velocity relative to the chief in LVLH [m/s]. Default: zero.
+    #[serde(default)]
+    pub velocity_m_s: Vec3,
+    /// Current attitude, LVLH → body, scalar last. Default: `(0, 0, 0, 1)` (body axes along
+    /// LVLH).
+    #[serde(default)]
+    pub attitude_q: AttitudeQ,
+}
+
+/// Three finite numbers written as a RON tuple `(x, y, z)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Vec3(pub [f64; 3]);
+
+impl Vec3 {
+    /// As an nalgebra vector.
+    pub fn to_vector(self) -> Vector3<f64> {
+        Vector3::from(self.0)
+    }
+}
+
+impl<'de> Deserialize<'de> for Vec3 {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = <[f64; 3]>::deserialize(d)?;
+        for c in v {
+            finite(c)?;
+        }
+        Ok(Vec3(v))
+    }
+}
+
+fn finite<E: de::Error>(v: f64) -> Result<f64, E> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(E::invalid_value(
+            de::Unexpected::Float(v),
+            &"a finite number",
+        ))
+    }
+}
+
+/// A finite number greater than zero.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Positive(pub f64);
+
+impl<'de> Deserialize<'de> for Positive {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = finite(f64::deserialize(d)?)?;
+        if v > 0.0 {
+            Ok(Positive(v))
+        } else {
+            Err(de::Error::invalid_value(
+                de::Unexpected::Float(v),
+                &"a number greater than zero",
+            ))
+        }
+    }
+}
+
+/// A unit quaternion `(q1, q2, q3, q4)`, scalar last. Its norm must be 1 within
+/// [`UNIT_NORM_TOLERANCE`]; a quaternion further off is rejected, not normalised.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AttitudeQ(pub [f64; 4]);
+
+impl Default for AttitudeQ {
+    fn default() -> Self {
+        AttitudeQ([0.0, 0.0, 0.0, 1.0])
+    }
+}
+
+impl AttitudeQ {
+    /// The validated quaternion, renormalised to remove rounding.
+    pub fn to_quat(self) -> Quat {
+        Quat::try_unit(self.0).unwrap_or(Quat::IDENTITY)
+    }
+}
+
+struct UnitQuaternionExpected;
+
+impl de::Expected for UnitQuaternionExpected {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "a unit quaternion (q1, q2, q3, q4), norm 1 within {UNIT_NORM_TOLERANCE:e} (it is not normalised for you)"
+        )
+    }
+}
+
+impl<'de> Deserialize<'de> for AttitudeQ {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let q = <[f64; 4]>::deserialize(d)?;
+        for c in q {
+            finite(c)?;
+        }
+        match Quat::try_unit(q) {
+            Ok(_) => Ok(AttitudeQ(q)),
+            Err(norm) => Err(de::Error::invalid_value(
+                de::Unexpected::Other(&format!("a quaternion of norm {norm}")),
+                &UnitQuaternionExpected,
+            )),
+        }
+    }
+}
+
+/// A non-empty name.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize)]
+pub struct Name(pub String);
+
+impl fmt::Display for Name {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl<'de> Deserialize<'de> for Name {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        if s.trim().is_empty() {
+            Err(de::Error::invalid_value(
+                de::Unexpected::Str(&s),
+                &"a non-empty name",
+            ))
+        } else {
+            Ok(Name(s))
+        }
+    }
+}
+
+/// Deserialises the satellite list, rejecting a repeated name at the satellite that repeats it.
+fn unique_satellites<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Satellite>, D::Error> {
+    struct Unique;
+    impl<'de> Visitor<'de> for Unique {
+        type Value = Vec<Satellite>;
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str("a list of satellites with unique names")
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+            let mut seen: HashMap<String, usize> = HashMap::new();
+            let mut out = Vec::new();
+            while let Some(sat) = seq.next_element::<Satellite>()? {
+                let index = out.len();
+                if let Some(first) = seen.insert(sat.name.0.clone(), index) {
+                    return Err(de::Error::custom(format!(
+                        "satellites[{index}] repeats the name \"{}\" of satellites[{first}]; expected unique names",
+                        sat.name
+                    )));
+                }
+                out.push(sat);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_seq(Unique)
+}
+
+/// A mission file that could not be used: unreadable, or malformed at a known place.
+#[derive(Debug, thiserror::Error)]
+pub enum MissionError {
+    /// The file could not be read.
+    #[error("{path}: cannot read the mission file: {source}")]
+    Io {
+        /// The path as given.
+        path: String,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The text is not a valid mission.
+    #[error("{path}:{line}:{col}: {field}: {message}")]
+    Invalid {
+        /// The path as given.
+        path: String,
+        /// 1-based line of the error.
+        line: usize,
+        /// 1-based column of the error.
+        col: usize,
+        /// The field path, e.g. `satellites[1].attitude_q`, or `mission` for the whole file.
+        field: String,
+        /// What was wrong and what was expected.
+        message: String,
+    },
+}
+
+impl Mission {
+    /// Reads and validates a mission file.
+    pub fn load(path: &Path) -> Result<Mission, MissionError> {
+        let label = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| MissionError::Io {
+            path: label.clone(),
+            source,
+        })?;
+        Mission::parse(&text, &label)
+    }
+
+    /// Parses and validates mission text; `label` names its source in errors.
+    pub fn parse(text: &str, label: &str) -> Result<Mission, MissionError> {
+        let invalid = |span: ron::error::Span, field: String, message: String| MissionError::Invalid {
+            path: label.to_string(),
+            line: span.start.line,
+            col: span.start.col,
+            field,
+            message,
+        };
+        let mut de = ron::Deserializer::from_str(text)
+            .map_err(|e| invalid(e.span, "mission".into(), e.code.to_string()))?;
+        let mission: Mission = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let field = match e.path().to_string() {
+                p if p == "." => "mission".to_string(),
+                p => p,
+            };
+            let spanned = de.span_error(e.into_inner());
+            invalid(spanned.span, field, spanned.code.to_string())
+        })?;
+        de.end().map_err(|code| {
+            let spanned = de.span_error(code);
+            invalid(
+                spanned.span,
+                "mission".into(),
+                format!("{}: expected the end of the file after the mission", spanned.code),
+            )
+        })?;
+        Ok(mission)
+    }
+
+    /// The mission as RON text that [`Mission::parse`] reads back to the same mission.
+    pub fn to_ron(&self) -> String {
+        let config = ron::ser::PrettyConfig::new()
+            .struct_names(true)
+            .depth_limit(3)
+            .new_line("\n".to_string());
+        // Serialising plain data with finite numbers cannot fail.
+        ron::ser::to_string_pretty(self, config).unwrap_or_default()
+    }
+
+    /// The satellites as the planner takes them.
+    pub fn satellite_specs(&self) -> Vec<SatelliteSpec> {
+        self.satellites
+            .iter()
+            .map(|s| SatelliteSpec {
+                name: s.name.0.clone(),
+                r_h_m: s.position_m.to_vector(),
+                q_bh: s.attitude_q.to_quat(),
+            })
+            .collect()
+    }
+
+    /// The target position in LVLH [m].
+    pub fn target_h_m(&self) -> Vector3<f64> {
+        self.target.position_m.to_vector()
+    }
+}
