@@ -85,11 +85,16 @@ impl Failure {
 
 fn write_out(text: &str) -> Result<(), Failure> {
     let mut stdout = std::io::stdout().lock();
-    match stdout.write_all(text.as_bytes()).and_then(|_| stdout.flush()) {
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|_| stdout.flush())
+    {
         Ok(()) => Ok(()),
         // A closed pipe (`| head`) is not worth a message, but the output is incomplete.
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Failure::other(String::new())),
-        Err(e) => Err(Failure::other(format!("error: cannot write to stdout: {e}"))),
+        Err(e) => Err(Failure::other(format!(
+            "error: cannot write to stdout: {e}"
+        ))),
     }
 }
 
@@ -108,7 +113,11 @@ fn plan_command(path: &std::path::Path, json: bool) -> Result<(), Failure> {
             .map_err(|e| Failure::other(format!("error: cannot encode JSON: {e}")))?;
         write_out(&(text + "\n"))
     } else {
-        write_out(&plan_output::to_table(&mission, &path.display().to_string(), &plan))
+        write_out(&plan_output::to_table(
+            &mission,
+            &path.display().to_string(),
+            &plan,
+        ))
     }
 }
 

@@ -140,7 +140,10 @@ pub fn to_table(mission: &Mission, source: &str, plan: &Plan) -> String {
         "  quaternions: Shuster scalar-last (q1, q2, q3, q4), LVLH → body, q4 ≥ 0; boresight = body +z"
     );
     let _ = writeln!(out);
-    let _ = writeln!(out, "Formation (LVLH: +x = y × z, +y radial out, +z orbit normal)");
+    let _ = writeln!(
+        out,
+        "Formation (LVLH: +x = y × z, +y radial out, +z orbit normal)"
+    );
     let _ = writeln!(out, "  centroid X      {} m", vec_fmt(&j.centroid_m, 10, 3));
     let _ = writeln!(out, "  normal S/|S|    {}", vec_fmt(&j.normal, 10, 6));
     let _ = writeln!(
@@ -195,5 +198,7 @@ pub fn to_table(mission: &Mission, source: &str, plan: &Plan) -> String {
         );
     }
     // No line ends in padding.
-    out.lines().map(|l| l.trim_end().to_string() + "\n").collect()
+    out.lines()
+        .map(|l| l.trim_end().to_string() + "\n")
+        .collect()
 }

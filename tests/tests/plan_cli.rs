@@ -1,0 +1,280 @@
+//! End-to-end: the real `boresight` binary on every file in `missions/` and on the malformed
+//! and degenerate files in `tests/fixtures/bad/`, with its exit codes and its JSON interface.
+//!
+//! Truth for the patent example is the table of DESIGN.md §2 (independent values to nine
+//! decimals); everything else is checked by geometry (the boresight passes through the target).
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ sits in the workspace")
+        .to_path_buf()
+}
+
+/// The `boresight` binary that `cargo test` builds beside this test (the app package's own
+/// integration tests make cargo build it).
+fn binary() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    let profile_dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("target/<profile>/deps/<test>");
+    let bin = profile_dir.join(format!("boresight{}", std::env::consts::EXE_SUFFIX));
+    assert!(
+        bin.exists(),
+        "{} is missing: run the workspace tests (`cargo test --workspace`), which build it",
+        bin.display()
+    );
+    bin
+}
+
+fn boresight(args: &[&str]) -> Output {
+    Command::new(binary())
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the boresight binary runs")
+}
+
+fn missions() -> Vec<PathBuf> {
+    let mut files: Vec<_> = std::fs::read_dir(root().join("missions"))
+        .expect("missions/ exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 3, "missions/ holds the shipped missions");
+    files
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn vec3(v: &Value) -> [f64; 3] {
+    let a = v.as_array().expect("a JSON array");
+    assert_eq!(a.len(), 3);
+    [0, 1, 2].map(|i| a[i].as_f64().expect("a number"))
+}
+
+#[test]
+fn every_mission_loads_through_the_library() {
+    for path in missions() {
+        let m = boresight::mission::Mission::load(&path)
+            .unwrap_or_else(|e| panic!("{} does not load: {e}", path.display()));
+        boresight_core::plan(&m.satellite_specs(), &m.target_h_m())
+            .unwrap_or_else(|e| panic!("{} does not plan: {e}", path.display()));
+    }
+}
+
+#[test]
+fn every_mission_plans_as_a_table_and_as_json() {
+    for path in missions() {
+        let p = path.to_str().unwrap();
+        let table = boresight(&["plan", p]);
+        assert_eq!(table.status.code(), Some(0), "{p}: {}", stderr(&table));
+        let text = String::from_utf8(table.stdout).unwrap();
+        assert!(text.contains("q_cmd") && text.contains("slew"), "{text}");
+
+        let json = boresight(&["plan", p, "--json"]);
+        assert_eq!(json.status.code(), Some(0), "{p}: {}", stderr(&json));
+        let out = String::from_utf8(json.stdout).unwrap();
+        assert_eq!(
+            out.trim_end().lines().count(),
+            1,
+            "exactly one JSON object on one line"
+        );
+        let v: Value = serde_json::from_str(&out).expect("valid JSON");
+        for key in [
+            "mission",
+            "quaternion_convention",
+            "centroid_m",
+            "normal",
+            "kappa_deg",
+            "rotation_axis",
+            "satellites",
+        ] {
+            assert!(v.get(key).is_some(), "{p}: JSON lacks {key}");
+        }
+        let target = vec3(&v["target_m"]);
+        for s in v["satellites"].as_array().unwrap() {
+            for key in [
+                "name",
+                "position_m",
+                "position_after_m",
+                "gamma_deg",
+                "q_cmd",
+                "boresight_lvlh",
+                "slew_deg",
+                "slew_axis_body",
+            ] {
+                assert!(s.get(key).is_some(), "{p}: satellite lacks {key}");
+            }
+            let after = vec3(&s["position_after_m"]);
+            let b = vec3(&s["boresight_lvlh"]);
+            let los: Vec<f64> = (0..3).map(|i| target[i] - after[i]).collect();
+            let n = los.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let cross = [
+                b[1] * los[2] - b[2] * los[1],
+                b[2] * los[0] - b[0] * los[2],
+                b[0] * los[1] - b[1] * los[0],
+            ];
+            let sin = cross.iter().map(|x| x * x).sum::<f64>().sqrt() / n;
+            assert!(
+                sin < 1e-12,
+                "{p}: {} misses the target by {sin:e} rad",
+                s["name"]
+            );
+            let q: Vec<f64> = s["q_cmd"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect();
+            assert!((q.iter().map(|x| x * x).sum::<f64>().sqrt() - 1.0).abs() < 1e-15 * 4.0);
+            assert!(q[3] >= 0.0);
+        }
+    }
+}
+
+#[test]
+fn patent_json_matches_the_design_table() {
+    let out = boresight(&["plan", "missions/kr0865904.ron", "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["mission"], "KR 10-0865904 worked example");
+    assert!(
+        v["quaternion_convention"]
+            .as_str()
+            .unwrap()
+            .contains("scalar-last")
+    );
+    assert!((v["kappa_deg"].as_f64().unwrap() - 54.7356103).abs() < 1e-7);
+    let table = [
+        (
+            "A",
+            [0.162528792, -0.281508125, 0.888073834, 0.325057584],
+            142.0619,
+        ),
+        ("B", [0.444036917, 0.0, 0.888073834, 0.118979333], 166.3336),
+        (
+            "C",
+            [0.547076042, -0.384547250, 0.709604834, 0.222018458],
+            154.3448,
+        ),
+    ];
+    for (s, (name, q, slew)) in v["satellites"].as_array().unwrap().iter().zip(table) {
+        assert_eq!(s["name"], name);
+        for k in 0..4 {
+            assert!(
+                (s["q_cmd"][k].as_f64().unwrap() - q[k]).abs() < 1e-9,
+                "{name} q{}",
+                k + 1
+            );
+        }
+        assert!((s["gamma_deg"].as_f64().unwrap() - 30.0).abs() < 1e-9);
+        assert!((s["slew_deg"].as_f64().unwrap() - slew).abs() < 5e-5);
+    }
+}
+
+/// (fixture, expected stderr fragments): each must exit with code 2 and say what is wrong.
+const BAD: &[(&str, &[&str])] = &[
+    (
+        "unknown_field.ron",
+        &[
+            "unknown_field.ron:7:54:",
+            "satellites[1].colour",
+            "`colour`",
+        ],
+    ),
+    (
+        "non_unit_attitude.ron",
+        &[
+            "non_unit_attitude.ron:7:54:",
+            "satellites[1].attitude_q",
+            "unit quaternion",
+        ],
+    ),
+    (
+        "duplicate_name.ron",
+        &["duplicate_name.ron:8:", "\"A\"", "satellites[0]"],
+    ),
+    (
+        "syntax_error.ron",
+        &["syntax_error.ron:7:", "satellites[1].position_m"],
+    ),
+    ("collinear.ron", &["collinear", "\"A\", \"B\", \"C\""]),
+    (
+        "target_at_centroid.ron",
+        &["target_at_centroid", "centroid"],
+    ),
+    ("two_satellites.ron", &["at least 3 satellites", "got 2"]),
+    ("coincident.ron", &["coincident", "\"A\" and \"D\""]),
+];
+
+#[test]
+fn bad_input_exits_2_with_a_located_message() {
+    for (file, fragments) in BAD {
+        let path = format!("tests/fixtures/bad/{file}");
+        for json in [false, true] {
+            let mut args = vec!["plan", path.as_str()];
+            if json {
+                args.push("--json");
+            }
+            let out = boresight(&args);
+            let err = stderr(&out);
+            assert_eq!(out.status.code(), Some(2), "{file}: {err}");
+            assert!(out.stdout.is_empty(), "{file}: nothing on stdout");
+            assert!(err.starts_with("error: "), "{file}: {err}");
+            assert!(!err.contains("panicked"), "{file}: {err}");
+            for f in *fragments {
+                assert!(err.contains(f), "{file}: stderr lacks {f:?}:\n{err}");
+            }
+        }
+    }
+}
+
+#[test]
+fn missing_file_and_bad_usage_exit_2() {
+    let out = boresight(&["plan", "missions/does-not-exist.ron"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("does-not-exist.ron: cannot read the mission file"));
+    let out = boresight(&["plan"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("MISSION"));
+    let out = boresight(&["plan", "missions/kr0865904.ron", "--jsn"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(boresight(&["--version"]).status.code(), Some(0));
+}
+
+#[test]
+fn a_file_that_is_not_text_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("binary.ron");
+    std::fs::write(&path, [0xff, 0xfe, 0x00, 0x41]).unwrap();
+    let out = boresight(&["plan", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    // A directory is not a mission either.
+    let out = boresight(&["plan", dir.path().to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+}
+
+#[test]
+fn closed_stdout_is_a_failure_without_a_panic() {
+    use std::process::Stdio;
+    let mut child = Command::new(binary())
+        .args(["plan", "missions/hexagon6_nadir.ron"])
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // close the read end before the binary writes
+    let out = child.wait_with_output().unwrap();
+    assert!(!stderr(&out).contains("panicked"), "{}", stderr(&out));
+    assert_ne!(out.status.code(), Some(101));
+}
