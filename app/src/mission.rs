@@ -319,7 +319,7 @@ impl Mission {
                 p if p == "." => "mission".to_string(),
                 p => p,
             };
-            let last_field = match e.path().iter().last() {
+            let last_field = match e.path().iter().next_back() {
                 Some(serde_path_to_error::Segment::Map { key }) => Some(key.clone()),
                 _ => None,
             };
@@ -328,10 +328,9 @@ impl Mission {
             // its end: point at the field's name instead, which starts the offending entry.
             if let (ron::Error::InvalidValueForType { .. }, Some(name)) =
                 (&spanned.code, last_field)
+                && let Some(start) = field_start(text, spanned.span.start, name.as_str())
             {
-                if let Some(start) = field_start(text, spanned.span.start, name.as_str()) {
-                    spanned.span.start = start;
-                }
+                spanned.span.start = start;
             }
             invalid(spanned.span, field, spanned.code.to_string())
         })?;

@@ -4,6 +4,8 @@
 //! * the literal claim-4 formulas (eq 19–27, acos forms and B's special axis) for N = 3;
 //! * geometric properties that must hold for any formation: pointing, unit norm, invariance.
 
+#![allow(clippy::needless_range_loop)] // index loops read like the equations
+
 use boresight_core::attitude::{Quat, angle_between, axis_angle_matrix};
 use boresight_core::planner::{Plan, PlanError, SatelliteSpec, plan};
 use nalgebra::{Matrix3, Vector3};
