@@ -144,9 +144,10 @@ impl Default for AttitudeQ {
 }
 
 impl AttitudeQ {
-    /// The validated quaternion, renormalised to remove rounding.
+    /// The quaternion as written; the planner rejects it if it is not unit (a file never holds
+    /// such a value: loading checks it).
     pub fn to_quat(self) -> Quat {
-        Quat::try_unit(self.0).unwrap_or(Quat::IDENTITY)
+        Quat::from_array(self.0)
     }
 }
 

@@ -94,7 +94,7 @@ pub fn to_json(mission: &Mission, plan: &Plan) -> PlanJson {
                 boresight_lvlh: arr(&s.boresight_h),
                 slew_deg: s.slew_rad.to_degrees(),
                 slew_axis_body: arr(&s.slew_axis_b),
-                attitude_q: m.attitude_q.to_quat().to_array(),
+                attitude_q: m.attitude_q.0,
                 range_to_target_m: (target - s.r_after_h_m).norm(),
             })
             .collect(),

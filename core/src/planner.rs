@@ -55,7 +55,7 @@ pub struct SatelliteSpec {
     pub name: String,
     /// Position relative to the chief, LVLH components [m].
     pub r_h_m: Vector3<f64>,
-    /// Current attitude, LVLH → body (unit).
+    /// Current attitude, LVLH → body; unit within [`crate::attitude::UNIT_NORM_TOLERANCE`].
     pub q_bh: Quat,
 }
 
@@ -366,6 +366,31 @@ fn degenerate_normal(satellites: &[SatelliteSpec], x: &Vector3<f64>, radius_m: f
 ///
 /// `satellites` are in LVLH [m] with their current attitudes; `target_h_m` is the common target
 /// in LVLH [m]. See the module docs for the equations and the degenerate cases.
+///
+/// The patent's worked example (¶109):
+///
+/// ```
+/// use boresight_core::{plan, Quat, SatelliteSpec};
+/// use nalgebra::Vector3;
+///
+/// let r3 = 3f64.sqrt();
+/// let sat = |name: &str, r: [f64; 3]| SatelliteSpec {
+///     name: name.into(),
+///     r_h_m: Vector3::from(r),
+///     q_bh: Quat::IDENTITY,
+/// };
+/// let sats = [
+///     sat("A", [50.0 * r3, 0.0, -50.0]),
+///     sat("B", [-50.0 * r3, 0.0, -50.0]),
+///     sat("C", [0.0, 0.0, 100.0]),
+/// ];
+/// let p = plan(&sats, &Vector3::new(100.0, -100.0, 100.0))?;
+/// assert!((p.formation.kappa_rad.to_degrees() - 54.7356103).abs() < 1e-7);
+/// let q = p.satellites[0].q_bh_cmd.to_array();
+/// assert!((q[3] - 0.325057584).abs() < 1e-9);
+/// assert!((p.satellites[0].slew_rad.to_degrees() - 142.0619).abs() < 1e-4);
+/// # Ok::<(), boresight_core::PlanError>(())
+/// ```
 pub fn plan(satellites: &[SatelliteSpec], target_h_m: &Vector3<f64>) -> Result<Plan, PlanError> {
     check_inputs(satellites, target_h_m)?;
     let n = satellites.len();
@@ -478,7 +503,8 @@ pub fn plan(satellites: &[SatelliteSpec], target_h_m: &Vector3<f64>) -> Result<P
         let dcm_hb_cmd = rot_i * structure;
         let q_bh_cmd = Quat::from_attitude_matrix(&dcm_hb_cmd.transpose());
         let boresight_h = q_bh_cmd.transform_inverse(&Vector3::z());
-        let (slew_rad, slew_axis_b) = slew(&sat.q_bh, &q_bh_cmd);
+        // The input was checked to be unit within rounding; remove that rounding.
+        let (slew_rad, slew_axis_b) = slew(&sat.q_bh.normalized(), &q_bh_cmd);
         plans.push(SatellitePlan {
             r_after_h_m,
             gamma_rad,
