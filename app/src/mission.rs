@@ -94,9 +94,7 @@ impl Vec3 {
 impl<'de> Deserialize<'de> for Vec3 {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let v = <[f64; 3]>::deserialize(d)?;
-        for c in v {
-            finite(c)?;
-        }
+        all_finite(&v)?;
         Ok(Vec3(v))
     }
 }
@@ -110,6 +108,10 @@ fn finite<E: de::Error>(v: f64) -> Result<f64, E> {
             &"a finite number",
         ))
     }
+}
+
+fn all_finite<E: de::Error>(values: &[f64]) -> Result<(), E> {
+    values.iter().try_for_each(|v| finite(*v).map(drop))
 }
 
 /// A finite number greater than zero.
@@ -165,9 +167,7 @@ impl de::Expected for UnitQuaternionExpected {
 impl<'de> Deserialize<'de> for AttitudeQ {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let q = <[f64; 4]>::deserialize(d)?;
-        for c in q {
-            finite(c)?;
-        }
+        all_finite(&q)?;
         match Quat::try_unit(q) {
             Ok(_) => Ok(AttitudeQ(q)),
             Err(norm) => Err(de::Error::invalid_value(

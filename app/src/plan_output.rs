@@ -6,7 +6,6 @@
 
 use crate::mission::Mission;
 use boresight_core::planner::Plan;
-use nalgebra::Vector3;
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -63,10 +62,6 @@ pub struct SatelliteJson {
     pub range_to_target_m: f64,
 }
 
-fn arr(v: &Vector3<f64>) -> [f64; 3] {
-    [v.x, v.y, v.z]
-}
-
 /// Builds the JSON report of a plan.
 pub fn to_json(mission: &Mission, plan: &Plan) -> PlanJson {
     let f = &plan.formation;
@@ -74,11 +69,11 @@ pub fn to_json(mission: &Mission, plan: &Plan) -> PlanJson {
     PlanJson {
         mission: mission.name.clone(),
         quaternion_convention: QUATERNION_CONVENTION,
-        centroid_m: arr(&f.centroid_h_m),
-        normal: arr(&f.normal_h),
+        centroid_m: f.centroid_h_m.into(),
+        normal: f.normal_h.into(),
         kappa_deg: f.kappa_rad.to_degrees(),
-        rotation_axis: arr(&f.rotation_axis_h),
-        target_m: arr(&target),
+        rotation_axis: f.rotation_axis_h.into(),
+        target_m: target.into(),
         reference_satellite: mission.satellites[f.reference_index].name.0.clone(),
         formation_radius_m: f.radius_m,
         satellites: mission
@@ -88,12 +83,12 @@ pub fn to_json(mission: &Mission, plan: &Plan) -> PlanJson {
             .map(|(m, s)| SatelliteJson {
                 name: m.name.0.clone(),
                 position_m: m.position_m.0,
-                position_after_m: arr(&s.r_after_h_m),
+                position_after_m: s.r_after_h_m.into(),
                 gamma_deg: s.gamma_rad.to_degrees(),
                 q_cmd: s.q_bh_cmd.to_array(),
-                boresight_lvlh: arr(&s.boresight_h),
+                boresight_lvlh: s.boresight_h.into(),
                 slew_deg: s.slew_rad.to_degrees(),
-                slew_axis_body: arr(&s.slew_axis_b),
+                slew_axis_body: s.slew_axis_b.into(),
                 attitude_q: m.attitude_q.0,
                 range_to_target_m: (target - s.r_after_h_m).norm(),
             })

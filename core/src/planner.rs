@@ -267,13 +267,10 @@ fn check_inputs(satellites: &[SatelliteSpec], target_h_m: &Vector3<f64>) -> Resu
             |a| format!("satellite \"{}\" position {a}", s.name),
             &s.r_h_m,
         )?;
-        let norm = s.q_bh.norm();
-        if !norm.is_finite() || (norm - 1.0).abs() > crate::attitude::UNIT_NORM_TOLERANCE {
-            return Err(PlanError::NonUnitAttitude {
-                name: s.name.clone(),
-                norm,
-            });
-        }
+        Quat::try_unit(s.q_bh.to_array()).map_err(|norm| PlanError::NonUnitAttitude {
+            name: s.name.clone(),
+            norm,
+        })?;
     }
     check_finite(|a| format!("target position {a}"), target_h_m)
 }
