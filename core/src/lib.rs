@@ -15,11 +15,26 @@
 //! Modules, in the order of the GN&C chain they will form:
 //! * [`attitude`]: quaternion and rotation conventions.
 //! * [`planner`]: the virtual-structure pointing geometry of patent KR 10-0865904, claims 1–4.
+//! * [`orbit`]: the chief's circular orbit and the LVLH frame in inertial space.
+//! * [`guidance`]: the virtual-structure manoeuvre and each satellite's desired motion.
+//! * [`control`]: the feedback-linearising position law (eq 36) and quaternion feedback
+//!   (eq 38–39), with the eq 40 check and the eq 41 Lyapunov function.
+//! * [`chain`]: the stage interface of the GN&C chain and its ideal sensors, estimator and
+//!   allocator.
+//! * [`dynamics`]: relative orbit (eq 1–3) and rigid-body attitude (eq 4–6) truth, RK4.
+//! * [`sim`]: the validated scenario and the fixed-step scheduler with its recorded series.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod attitude;
+pub mod chain;
+pub mod control;
+pub mod dynamics;
+pub mod guidance;
+mod jet;
+pub mod orbit;
 pub mod planner;
+pub mod sim;
 
 pub use attitude::Quat;
 pub use planner::{FormationPlan, Plan, PlanError, SatellitePlan, SatelliteSpec, plan};

@@ -1,0 +1,166 @@
+//! The stage interface of the GN&C chain (DESIGN.md §6) and the ideal stages of this version.
+//!
+//! The chain, per satellite and control period, is
+//!
+//! ```text
+//! sensors → estimator → guidance → control → allocation → actuators → dynamics
+//! ```
+//!
+//! Every stage is a [`Stage`]: a validated configuration, private state, and
+//! `step(tick, &Input) -> Output` over small `Copy` structs. The scheduler in [`crate::sim`]
+//! calls them in that order. This version has *ideal* sensors (they report the true state), an
+//! ideal estimator (it passes that state on), and an ideal allocator (the force and torque demand
+//! is delivered exactly). The gyro and star-tracker models with the multiplicative EKF, and the
+//! thrust-allocation QP, replace [`IdealSensors`], [`IdealEstimator`] and [`IdealAllocator`]
+//! behind the same interface.
+//!
+//! **Frames and units.** As in [`crate::dynamics`]: LVLH `H` positions [m] and velocities [m/s],
+//! inertial-to-body attitude `q_bn`, body rate relative to inertial in body axes [rad/s], forces
+//! [N], torques [N·m].
+
+use crate::attitude::Quat;
+use crate::dynamics::{Actuation, SatState};
+use nalgebra::Vector3;
+
+/// One scheduler tick: `t_s = index · dt` exactly (no accumulated time).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tick {
+    /// Tick number from the start of the run.
+    pub index: u64,
+    /// Simulated time [s].
+    pub t_s: f64,
+}
+
+/// One stage of the chain.
+pub trait Stage {
+    /// What the stage reads each step.
+    type Input;
+    /// What it produces.
+    type Output;
+    /// Advance the stage to `tick` and produce its output.
+    fn step(&mut self, tick: Tick, input: &Self::Input) -> Self::Output;
+}
+
+/// What the sensors deliver. Ideal sensors deliver the true state itself.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurements {
+    /// The true state (ideal sensing).
+    pub truth: SatState,
+}
+
+/// The estimator's belief about one satellite, used by control.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NavState {
+    /// Position, LVLH [m].
+    pub r_h_m: Vector3<f64>,
+    /// Velocity, LVLH [m/s].
+    pub v_h_m_s: Vector3<f64>,
+    /// Attitude, inertial → body.
+    pub q_bn: Quat,
+    /// Body rate relative to inertial, body axes [rad/s].
+    pub omega_bn_b: Vector3<f64>,
+}
+
+/// Sensors that report the true state exactly.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IdealSensors;
+
+impl Stage for IdealSensors {
+    type Input = SatState;
+    type Output = Measurements;
+    fn step(&mut self, _tick: Tick, truth: &SatState) -> Measurements {
+        Measurements { truth: *truth }
+    }
+}
+
+/// An estimator that passes ideal measurements on as the estimate.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IdealEstimator;
+
+impl Stage for IdealEstimator {
+    type Input = Measurements;
+    type Output = NavState;
+    fn step(&mut self, _tick: Tick, m: &Measurements) -> NavState {
+        NavState {
+            r_h_m: m.truth.r_h_m,
+            v_h_m_s: m.truth.v_h_m_s,
+            q_bn: m.truth.q_bn,
+            omega_bn_b: m.truth.omega_bn_b,
+        }
+    }
+}
+
+/// The force and torque a satellite asks of its actuators, in body axes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Demand {
+    /// Force, body axes [N].
+    pub force_b_n: Vector3<f64>,
+    /// Torque, body axes [N·m].
+    pub torque_b_nm: Vector3<f64>,
+}
+
+/// What the actuators will deliver over the next control period, in body axes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Allocation {
+    /// Force, body axes [N].
+    pub force_b_n: Vector3<f64>,
+    /// Torque, body axes [N·m].
+    pub torque_b_nm: Vector3<f64>,
+    /// The demand could not be met exactly.
+    pub saturated: bool,
+}
+
+/// An allocator that delivers any demand exactly.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IdealAllocator;
+
+impl Stage for IdealAllocator {
+    type Input = Demand;
+    type Output = Allocation;
+    fn step(&mut self, _tick: Tick, d: &Demand) -> Allocation {
+        Allocation {
+            force_b_n: d.force_b_n,
+            torque_b_nm: d.torque_b_nm,
+            saturated: false,
+        }
+    }
+}
+
+/// What the actuators act on: the allocation and the *true* attitude relative to LVLH.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActuatorInput {
+    /// The allocated force and torque.
+    pub allocation: Allocation,
+    /// The true attitude, LVLH → body, at the control instant.
+    pub q_bh_true: Quat,
+}
+
+/// Body-fixed actuators of a satellite of mass `mass_kg`: the body force becomes an LVLH
+/// acceleration through the true attitude; both are held until the next control instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Actuators {
+    inv_mass: f64,
+}
+
+impl Actuators {
+    /// Actuators of a satellite of `mass_kg > 0`.
+    pub fn new(mass_kg: f64) -> Self {
+        Actuators {
+            inv_mass: 1.0 / mass_kg,
+        }
+    }
+}
+
+impl Stage for Actuators {
+    type Input = ActuatorInput;
+    type Output = Actuation;
+    fn step(&mut self, _tick: Tick, input: &ActuatorInput) -> Actuation {
+        Actuation {
+            accel_h_m_s2: input
+                .q_bh_true
+                .transform_inverse(&input.allocation.force_b_n)
+                * self.inv_mass,
+            torque_b_nm: input.allocation.torque_b_nm,
+        }
+    }
+}

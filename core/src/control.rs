@@ -1,0 +1,185 @@
+//! The patent's two control laws (KR 10-0865904 eq 35–42).
+//!
+//! **Position, eq 35–37.** With `Ẍ = F(X, Ẋ) + U` (F the thrust-free right side of eq 1–3 in
+//! LVLH), the feedback-linearising law
+//!
+//! ```text
+//! U = −F(X, Ẋ) + Ẍ_d − k1(Ẋ − Ẋ_d) − k2(X − X_d)          (eq 36)
+//! ```
+//!
+//! gives the error dynamics `ë + k1 ė + k2 e = 0` (eq 37). U is an acceleration [m/s²] in H;
+//! the force demand is `m U` [N].
+//!
+//! **Attitude, eq 38–39.** With `q` the attitude relative to inertial space and `q_d` the
+//! desired one, `q_e = q ⊗ q_d⁻¹` (eq 39 written as a product), its sign chosen so
+//! `q_e4 ≥ 0` (no unwinding), and
+//!
+//! ```text
+//! τ = −K_q q_e,v − K_ω (ω − ω_r) + τ_ff,   ω_r = A(q_e) ω_d        (eq 38)
+//! τ_ff = J A(q_e) α_d + ω_r × J ω_r                               (feed-forward, optional)
+//! ```
+//!
+//! each axis then clipped to `±max_torque_nm`. `ω_r` is the desired rate expressed in the actual
+//! body axes (at zero error it is ω_d, as eq 38 prints). The feed-forward (DESIGN.md §4: the
+//! desired rate and acceleration feed forward) is exactly the torque that keeps a satellite on
+//! the desired motion; without it a satellite holding LVLH settles with an offset
+//! `K_q⁻¹ (ω_d × J ω_d)`. In a regulation run (ω_d = 0, α_d = 0) it vanishes and the law is
+//! eq 38 as printed.
+//!
+//! **Stability, eq 40–42.** For regulation, `L = Σ J_i ω_i²/(2k_qi) + |q_v|² + (q4 − 1)²` (eq 41)
+//! has `L̇ = −Σ k_ωi ω_i²/k_qi + ω1ω2ω3 · c40` with
+//! `c40 = (J2−J3)/k_q1 + (J3−J1)/k_q2 + (J1−J2)/k_q3` [s²]. Eq 40 (`c40 = 0`) removes the
+//! indefinite term and gives eq 42, `L̇ ≤ 0`. Equal gains satisfy it; `K_q ∝ J` does not. The
+//! proof assumes continuous, unsaturated torque.
+
+use crate::attitude::Quat;
+use crate::dynamics::{Inertia, RelativeOrbit};
+use crate::guidance::Desired;
+use nalgebra::Vector3;
+
+/// Relative tolerance of the eq 40 check, as a fraction of `Σ J_i / k_qi`.
+pub const EQ40_TOLERANCE: f64 = 1e-9;
+
+/// The eq 40 expression `(J2−J3)/k_q1 + (J3−J1)/k_q2 + (J1−J2)/k_q3` [s²].
+pub fn eq40_residual(j: &[f64; 3], kq: &[f64; 3]) -> f64 {
+    (j[1] - j[2]) / kq[0] + (j[2] - j[0]) / kq[1] + (j[0] - j[1]) / kq[2]
+}
+
+/// Whether eq 40 holds within [`EQ40_TOLERANCE`].
+pub fn eq40_holds(j: &[f64; 3], kq: &[f64; 3]) -> bool {
+    let scale: f64 = (0..3).map(|i| j[i] / kq[i]).sum();
+    eq40_residual(j, kq).abs() <= EQ40_TOLERANCE * scale
+}
+
+/// The Lyapunov candidate of eq 41 for an error quaternion `q_e` (unit, `q_e4 ≥ 0`) and rate
+/// error `w_e` [rad/s]. `(q4 − 1)²` is computed as `(|q_v|²/(1 + q4))²`, which keeps its digits
+/// near zero error.
+pub fn lyapunov(j: &[f64; 3], kq: &[f64; 3], q_e: &Quat, w_e: &Vector3<f64>) -> f64 {
+    let kinetic: f64 = (0..3).map(|i| j[i] * w_e[i] * w_e[i] / (2.0 * kq[i])).sum();
+    let v2 = q_e.v.norm_squared();
+    let one_minus_q4 = v2 / (1.0 + q_e.s);
+    kinetic + v2 + one_minus_q4 * one_minus_q4
+}
+
+/// `q_e = q ⊗ q_d⁻¹` with `q_e4 ≥ 0` (eq 39).
+pub fn attitude_error(q: &Quat, q_d: &Quat) -> Quat {
+    (*q * q_d.conjugate()).with_positive_scalar()
+}
+
+/// The position law, eq 36: the commanded thrust acceleration [m/s²] in LVLH.
+pub fn position_law(
+    orbit: &RelativeOrbit,
+    k1: f64,
+    k2: f64,
+    r_h_m: &Vector3<f64>,
+    v_h_m_s: &Vector3<f64>,
+    desired: &Desired,
+) -> Vector3<f64> {
+    -orbit.gravity_h(r_h_m, v_h_m_s) + desired.a_h_m_s2
+        - (v_h_m_s - desired.v_h_m_s) * k1
+        - (r_h_m - desired.r_h_m) * k2
+}
+
+/// The attitude controller of one satellite (eq 38–39 with saturation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AttitudeLaw {
+    /// Proportional gains K_q (diagonal) [N·m].
+    pub kq: Vector3<f64>,
+    /// Rate gains K_ω (diagonal) [N·m·s].
+    pub kw: Vector3<f64>,
+    /// Per-axis torque limit [N·m].
+    pub max_torque_nm: f64,
+    /// Add the feed-forward torque τ_ff.
+    pub feedforward: bool,
+}
+
+/// The attitude law's output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TorqueCommand {
+    /// Torque after saturation, body axes [N·m].
+    pub torque_b_nm: Vector3<f64>,
+    /// Whether any axis was clipped.
+    pub saturated: bool,
+}
+
+impl AttitudeLaw {
+    /// The torque for attitude `q_bn` and rate `omega_bn_b` (estimated) against `desired`.
+    pub fn torque(
+        &self,
+        inertia: &Inertia,
+        q_bn: &Quat,
+        omega_bn_b: &Vector3<f64>,
+        desired: &Desired,
+    ) -> TorqueCommand {
+        let q_e = attitude_error(q_bn, &desired.q_bn);
+        let w_r = q_e.transform(&desired.omega_bn_b);
+        let mut tau = -self.kq.component_mul(&q_e.v) - self.kw.component_mul(&(omega_bn_b - w_r));
+        if self.feedforward {
+            tau += inertia.times(&q_e.transform(&desired.alpha_bn_b))
+                + w_r.cross(&inertia.times(&w_r));
+        }
+        let limit = self.max_torque_nm;
+        let clipped = tau.map(|t| t.clamp(-limit, limit));
+        TorqueCommand {
+            saturated: clipped != tau,
+            torque_b_nm: clipped,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq40_holds_for_equal_gains_and_fails_for_gains_proportional_to_inertia() {
+        let j = [10.0, 12.0, 8.0];
+        assert!(eq40_holds(&j, &[0.3, 0.3, 0.3]));
+        assert!(eq40_residual(&j, &[0.3, 0.3, 0.3]).abs() < 1e-15);
+        assert!(!eq40_holds(&j, &[1.0, 1.2, 0.8]));
+        // A symmetric body satisfies it with any gains.
+        assert!(eq40_holds(&[5.0, 5.0, 5.0], &[1.0, 2.0, 3.0]));
+        // Unequal gains can satisfy it too: 4/k1 − 2/k2 − 2/k3 = 4 − 3 − 1 = 0.
+        assert!(eq40_holds(&j, &[1.0, 2.0 / 3.0, 2.0]));
+        assert!(!eq40_holds(&j, &[1.0, 0.7, 2.0]));
+    }
+
+    #[test]
+    fn lyapunov_is_zero_only_at_rest_on_target() {
+        let j = [10.0, 12.0, 8.0];
+        let kq = [0.2; 3];
+        assert_eq!(lyapunov(&j, &kq, &Quat::IDENTITY, &Vector3::zeros()), 0.0);
+        let q = Quat::from_axis_angle(&Vector3::x(), 1e-6);
+        // |q_v|² ≈ (θ/2)², (q4 − 1)² ≈ (θ²/8)²: relative accuracy kept at a microradian.
+        let l = lyapunov(&j, &kq, &q, &Vector3::zeros());
+        assert!((l / 0.25e-12 - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn saturation_clips_each_axis() {
+        let law = AttitudeLaw {
+            kq: Vector3::repeat(10.0),
+            kw: Vector3::repeat(1.0),
+            max_torque_nm: 0.1,
+            feedforward: false,
+        };
+        let desired = Desired {
+            r_h_m: Vector3::zeros(),
+            v_h_m_s: Vector3::zeros(),
+            a_h_m_s2: Vector3::zeros(),
+            q_bh: Quat::IDENTITY,
+            q_bn: Quat::IDENTITY,
+            omega_bn_b: Vector3::zeros(),
+            alpha_bn_b: Vector3::zeros(),
+        };
+        let inertia = Inertia::new([1.0; 3]);
+        let q = Quat::from_axis_angle(&Vector3::new(1.0, 0.0, 0.0), 0.5);
+        let c = law.torque(&inertia, &q, &Vector3::new(0.0, 0.01, 0.0), &desired);
+        assert!(c.saturated);
+        assert_eq!(c.torque_b_nm, Vector3::new(-0.1, -0.01, 0.0));
+        // The short way round: a 350° error is a −10° one.
+        let q = Quat::from_axis_angle(&Vector3::z(), 350f64.to_radians());
+        let c = law.torque(&inertia, &q, &Vector3::zeros(), &desired);
+        assert_eq!(c.torque_b_nm.z, 0.1);
+    }
+}

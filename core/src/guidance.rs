@@ -1,0 +1,279 @@
+//! Guidance: the virtual-structure manoeuvre (DESIGN.md §4) that carries the formation from its
+//! initial placement to the planner's rotated one, and each satellite's desired attitude.
+//!
+//! **Frames and units.** Positions in LVLH `H` [m, m/s, m/s²]. The desired attitude is given
+//! relative to LVLH (`q_bh`) and inertial space (`q_bn = q_bh ⊗ q_hn`); its rate and angular
+//! acceleration are relative to inertial space in desired-body axes [rad/s, rad/s²].
+//!
+//! **Equations.** With the planner's centroid X, rotation axis l, angle κ and structure frame
+//! R1 (patent eq 7–15), and the quintic profile `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵`, `τ = t/T_m`:
+//!
+//! ```text
+//! R(t)   = I + sin(κs)[l×] + (1 − cos(κs))[l×]²           (eq 15 with κ → κ s(τ))
+//! X_d,i  = X + R(t)(P_i − X)                               (eq 16–18 along the way)
+//! z'     = R(t) R1 e_z,  u_i = unit(T − X_d,i)             (claim 4 at every instant)
+//! R_i    = I + [v×] + [v×]²/(1 + c),  v = z' × u_i, c = z'·u_i   (= eq 21, axis l_i, angle γ_i)
+//! D_i    = R_i R(t) R1   (body → LVLH, eq 28–30),  A_d = D_iᵀ
+//! ```
+//!
+//! The derivatives come from the same expressions carried as second-order Taylor jets (exact
+//! forward-mode differentiation, no finite differences): `Ẋ_d, Ẍ_d` directly,
+//! `[ω_h×] = Ḋ Dᵀ` and `α_h = vee(D̈ Dᵀ)` (the antisymmetric part; `[ω×]²` is symmetric). The
+//! desired inertial rate is `ω_d = Dᵀ(ω_h + n ẑ)` and its body-axis derivative
+//! `α_d = Ḋᵀ(ω_h + n ẑ) + Dᵀ α_h`.
+//!
+//! From `t = T_m` on, guidance returns the planner's values exactly (`P_i'`, `q_d`), with zero
+//! rate and acceleration relative to LVLH. With `T_m = 0` the command is a step to them.
+//!
+//! **Limits.** If a satellite's line of sight turns exactly opposite to `z'` during the
+//! manoeuvre (γ = 180°), the minimal rotation has no unique axis: guidance then turns by 180°
+//! about the rotated structure's x axis, as the planner does, with zero rate feed-forward there.
+
+use crate::attitude::Quat;
+use crate::jet::{self, JMat, JVec, Jet};
+use crate::planner::Plan;
+use nalgebra::{Matrix3, Vector3};
+
+/// Below this `1 + cos γ` the targeting rotation counts as 180° (see the module limits).
+const ANTIPARALLEL: f64 = 1e-12;
+
+/// What guidance asks of one satellite at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Desired {
+    /// Desired position, LVLH [m].
+    pub r_h_m: Vector3<f64>,
+    /// Desired velocity, LVLH [m/s].
+    pub v_h_m_s: Vector3<f64>,
+    /// Desired acceleration, LVLH [m/s²].
+    pub a_h_m_s2: Vector3<f64>,
+    /// Desired attitude relative to LVLH, `q4 ≥ 0`.
+    pub q_bh: Quat,
+    /// Desired attitude relative to inertial space.
+    pub q_bn: Quat,
+    /// Desired body rate relative to inertial, desired-body axes [rad/s].
+    pub omega_bn_b: Vector3<f64>,
+    /// Time derivative of `omega_bn_b`'s components [rad/s²].
+    pub alpha_bn_b: Vector3<f64>,
+}
+
+/// The manoeuvre of one satellite: the shared structure motion and its own offset.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SatGuidance {
+    centroid_h_m: Vector3<f64>,
+    axis_h: Vector3<f64>,
+    kappa_rad: f64,
+    dcm_hv: Matrix3<f64>,
+    target_h_m: Vector3<f64>,
+    offset_h_m: Vector3<f64>,
+    final_r_h_m: Vector3<f64>,
+    final_q_bh: Quat,
+    maneuver_s: f64,
+    mean_motion_rad_s: f64,
+}
+
+impl SatGuidance {
+    /// Guidance for satellite `index` of `plan`, which was made from `initial_r_h_m` and
+    /// `target_h_m`; the manoeuvre takes `maneuver_s ≥ 0` seconds; `n` is the orbit rate.
+    pub fn new(
+        plan: &Plan,
+        index: usize,
+        initial_r_h_m: &Vector3<f64>,
+        target_h_m: &Vector3<f64>,
+        maneuver_s: f64,
+        mean_motion_rad_s: f64,
+    ) -> Self {
+        let f = &plan.formation;
+        let s = &plan.satellites[index];
+        SatGuidance {
+            centroid_h_m: f.centroid_h_m,
+            axis_h: f.rotation_axis_h,
+            kappa_rad: f.kappa_rad,
+            dcm_hv: f.dcm_hv,
+            target_h_m: *target_h_m,
+            offset_h_m: initial_r_h_m - f.centroid_h_m,
+            final_r_h_m: s.r_after_h_m,
+            final_q_bh: s.q_bh_cmd,
+            maneuver_s,
+            mean_motion_rad_s,
+        }
+    }
+
+    /// The desired state at `t_s` (seconds from the start of the manoeuvre); `q_hn` is the LVLH
+    /// attitude relative to inertial space at that instant.
+    pub fn desired(&self, t_s: f64, q_hn: &Quat) -> Desired {
+        let n_h = Vector3::new(0.0, 0.0, self.mean_motion_rad_s);
+        if t_s >= self.maneuver_s {
+            let q_bh = self.final_q_bh;
+            return Desired {
+                r_h_m: self.final_r_h_m,
+                v_h_m_s: Vector3::zeros(),
+                a_h_m_s2: Vector3::zeros(),
+                q_bh,
+                q_bn: q_bh * *q_hn,
+                omega_bn_b: q_bh.transform(&n_h),
+                alpha_bn_b: Vector3::zeros(),
+            };
+        }
+        let (r, dcm_hb) = self.structure_jets(t_s.max(0.0));
+        let (r_h_m, v_h_m_s, a_h_m_s2) = jet::split_vec(&r);
+        let (d, d_dot, d_ddot) = jet::split_mat(&dcm_hb);
+        let omega_h = vee(&(d_dot * d.transpose()));
+        let alpha_h = vee(&(d_ddot * d.transpose()));
+        let q_bh = Quat::from_attitude_matrix(&d.transpose());
+        let w = omega_h + n_h;
+        Desired {
+            r_h_m,
+            v_h_m_s,
+            a_h_m_s2,
+            q_bh,
+            q_bn: q_bh * *q_hn,
+            omega_bn_b: d.transpose() * w,
+            alpha_bn_b: d_dot.transpose() * w + d.transpose() * alpha_h,
+        }
+    }
+
+    /// Desired position and body → LVLH matrix during the manoeuvre, as jets in time.
+    fn structure_jets(&self, t_s: f64) -> (JVec, JMat) {
+        let inv_t = 1.0 / self.maneuver_s;
+        let tau = Jet::new(t_s * inv_t, inv_t, 0.0);
+        let tau3 = tau * tau * tau;
+        // s = τ³(10 − 15τ + 6τ²)
+        let s = tau3 * (Jet::constant(10.0) + tau.scale(-15.0) + (tau * tau).scale(6.0));
+        let (sin_phi, cos_phi) = s.scale(self.kappa_rad).sin_cos();
+        let rot = jet::rodrigues(&jet::jvec(&self.axis_h), sin_phi, Jet::ONE - cos_phi);
+        let r = jet::add(
+            &jet::jvec(&self.centroid_h_m),
+            &jet::mat_vec(&rot, &jet::jvec(&self.offset_h_m)),
+        );
+        let structure = jet::mat_mat(&rot, &jet::jmat(&self.dcm_hv));
+        let z_after = [structure[0][2], structure[1][2], structure[2][2]];
+        let los = jet::sub(&jet::jvec(&self.target_h_m), &r);
+        let u = jet::scale(&los, jet::dot(&los, &los).sqrt().recip());
+        let c = jet::dot(&z_after, &u);
+        let targeting = if 1.0 + c.v > ANTIPARALLEL {
+            jet::rodrigues(&jet::cross(&z_after, &u), Jet::ONE, (Jet::ONE + c).recip())
+        } else {
+            let x_axis = Vector3::new(structure[0][0].v, structure[1][0].v, structure[2][0].v);
+            let half_turn = 2.0 * x_axis * x_axis.transpose() - Matrix3::identity();
+            jet::jmat(&half_turn)
+        };
+        (r, jet::mat_mat(&targeting, &structure))
+    }
+}
+
+/// The axial vector of the antisymmetric part of `m`.
+fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        0.5 * (m[(2, 1)] - m[(1, 2)]),
+        0.5 * (m[(0, 2)] - m[(2, 0)]),
+        0.5 * (m[(1, 0)] - m[(0, 1)]),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::{SatelliteSpec, plan};
+
+    fn patent() -> (Plan, Vec<Vector3<f64>>, Vector3<f64>) {
+        let r3 = 3f64.sqrt();
+        let p = vec![
+            Vector3::new(50.0 * r3, 0.0, -50.0),
+            Vector3::new(-50.0 * r3, 0.0, -50.0),
+            Vector3::new(0.0, 0.0, 100.0),
+        ];
+        let t = Vector3::new(100.0, -100.0, 100.0);
+        let specs: Vec<_> = p
+            .iter()
+            .zip(["A", "B", "C"])
+            .map(|(r, name)| SatelliteSpec {
+                name: name.into(),
+                r_h_m: *r,
+                q_bh: Quat::IDENTITY,
+            })
+            .collect();
+        (plan(&specs, &t).unwrap(), p, t)
+    }
+
+    const N: f64 = 1.0e-3;
+    const TM: f64 = 600.0;
+
+    fn guidance(i: usize) -> SatGuidance {
+        let (pl, p, t) = patent();
+        SatGuidance::new(&pl, i, &p[i], &t, TM, N)
+    }
+
+    #[test]
+    fn manoeuvre_starts_at_the_placement_and_ends_at_the_plan() {
+        let (pl, p, _) = patent();
+        for (i, p_i) in p.iter().enumerate() {
+            let g = guidance(i);
+            let start = g.desired(0.0, &Quat::IDENTITY);
+            assert!((start.r_h_m - p_i).norm() < 1e-12);
+            assert!(start.v_h_m_s.norm() < 1e-15 && start.a_h_m_s2.norm() < 1e-15);
+            // Just before the end, continuity with the planner's values (quintic: error ~ ε³).
+            let end = g.desired(TM - 1e-3, &Quat::IDENTITY);
+            let q_end = pl.satellites[i].q_bh_cmd;
+            assert!((end.r_h_m - pl.satellites[i].r_after_h_m).norm() < 1e-9);
+            assert!(crate::planner::slew(&end.q_bh, &q_end).0 < 1e-9);
+            let at = g.desired(TM, &Quat::IDENTITY);
+            assert_eq!(at.q_bh, q_end);
+            assert_eq!(at.r_h_m, pl.satellites[i].r_after_h_m);
+        }
+    }
+
+    #[test]
+    fn desired_boresight_points_at_the_target_throughout() {
+        let (_, _, t) = patent();
+        for i in 0..3 {
+            let g = guidance(i);
+            for k in 0..=60 {
+                let d = g.desired(k as f64 * 10.0, &Quat::IDENTITY);
+                let bore = d.q_bh.transform_inverse(&Vector3::z());
+                let los = (t - d.r_h_m).normalize();
+                assert!(crate::attitude::angle_between(&bore, &los) < 1e-14);
+            }
+        }
+    }
+
+    #[test]
+    fn rates_and_accelerations_match_finite_differences() {
+        // Independent truth: central differences of the positions and attitudes themselves.
+        let q_hn = |t: f64| Quat::from_axis_angle(&Vector3::z(), N * t);
+        let h = 1e-2;
+        for i in 0..3 {
+            let g = guidance(i);
+            for t in [37.0, 200.0, 300.0, 555.5] {
+                let d = g.desired(t, &q_hn(t));
+                let (dm, dp) = (
+                    g.desired(t - h, &q_hn(t - h)),
+                    g.desired(t + h, &q_hn(t + h)),
+                );
+                let v_fd = (dp.r_h_m - dm.r_h_m) / (2.0 * h);
+                let a_fd = (dp.r_h_m - 2.0 * d.r_h_m + dm.r_h_m) / (h * h);
+                assert!((d.v_h_m_s - v_fd).norm() < 1e-9, "{} {v_fd}", d.v_h_m_s);
+                assert!((d.a_h_m_s2 - a_fd).norm() < 1e-8, "{} {a_fd}", d.a_h_m_s2);
+                // A(q(t+h)) A(q(t−h))ᵀ ≈ I − 2h[ω×] (Ȧ = −[ω×]A), so its vector part ≈ h ω.
+                let dq = dp.q_bn * dm.q_bn.conjugate();
+                let w_fd = dq.with_positive_scalar().v / h;
+                assert!(
+                    (d.omega_bn_b - w_fd).norm() < 1e-11,
+                    "{} {w_fd}",
+                    d.omega_bn_b
+                );
+                let alpha_fd = (dp.omega_bn_b - dm.omega_bn_b) / (2.0 * h);
+                assert!((d.alpha_bn_b - alpha_fd).norm() < 1e-11);
+            }
+        }
+    }
+
+    #[test]
+    fn after_the_manoeuvre_the_satellite_holds_lvlh() {
+        let g = guidance(2);
+        let d = g.desired(TM + 100.0, &Quat::IDENTITY);
+        assert_eq!(d.v_h_m_s, Vector3::zeros());
+        assert!(
+            (d.q_bh.transform_inverse(&d.omega_bn_b) - Vector3::new(0.0, 0.0, N)).norm() < 1e-18
+        );
+    }
+}

@@ -1,0 +1,856 @@
+//! The closed-loop formation simulation: a validated [`Scenario`] and the fixed-step scheduler
+//! [`Simulation`] that runs the GN&C chain of [`crate::chain`] for every satellite.
+//!
+//! **Time.** Tick `k` is `t = k·dt` exactly. The dynamics advance one RK4 step per tick
+//! ([`crate::dynamics`]); the chain runs every `control_dt = m·dt` and its force and torque are
+//! held in between (zero-order hold). A sample of every satellite is recorded every
+//! `output_interval = p·dt`, the first at t = 0, and at the last tick the final errors are
+//! taken. All intervals must be whole multiples of `dt` (checked, not rounded).
+//!
+//! **Order within a tick.** Sense → estimate → guide → control → allocate → actuate (at control
+//! ticks), record (at output ticks), then integrate to the next tick. A sample at time t
+//! therefore shows the state at t and the command computed from it.
+//!
+//! **Metrics** (per satellite, evaluated at every control tick and the last tick):
+//! * pointing error: angle between the true boresight `A(q_bh)ᵀ e_z` and the unit line of sight
+//!   from the true position to the target [arcsec];
+//! * position error: `|r − X_d(t)|` against guidance's desired position [m];
+//! * Δv: `Σ |a| · (hold time)` of the applied thrust acceleration [m/s];
+//! * settle time: the first evaluation after which every later one is within
+//!   `settle_pointing_arcsec` (if attitude control is on) and `settle_position_m` (if position
+//!   control is on); `None` if the last one is not, or if both loops are off.
+//!
+//! **Determinism.** No clocks, no threads, no hashing: a scenario and a seed give bit-for-bit the
+//! same record. Random sources (sensors, in a later version) derive their seeds from
+//! `sim.seed`; the ideal chain draws none.
+//!
+//! **Limits.** One circular chief orbit, ideal sensors and actuators, no disturbances.
+
+use crate::attitude::{Quat, angle_between};
+use crate::chain::{
+    ActuatorInput, Actuators, Demand, IdealAllocator, IdealEstimator, IdealSensors, NavState,
+    Stage, Tick,
+};
+use crate::control::{self, AttitudeLaw};
+use crate::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
+use crate::guidance::{Desired, SatGuidance};
+use crate::orbit::CircularOrbit;
+use crate::planner::{self, Plan, PlanError, SatelliteSpec};
+use nalgebra::{Matrix2, Vector3};
+
+/// Arcseconds per radian.
+pub const ARCSEC_PER_RAD: f64 = 180.0 * 3600.0 / std::f64::consts::PI;
+
+/// Earth's equatorial radius [m] (WGS-84), below which an orbit radius draws a warning.
+pub const EARTH_RADIUS_M: f64 = 6_378_137.0;
+
+/// Most samples a run may record per satellite.
+pub const MAX_SAMPLES: u64 = 10_000_000;
+
+/// Most ticks a run may take.
+pub const MAX_TICKS: u64 = 4_000_000_000;
+
+/// Relative slack when checking that an interval is a whole number of steps.
+const MULTIPLE_TOLERANCE: f64 = 1e-9;
+
+/// Scheduler settings (mission field `sim`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimSettings {
+    /// Simulated time [s], ≥ 0. Default 9000.
+    pub duration_s: f64,
+    /// Integration step [s], > 0. Default 0.5.
+    pub dt_s: f64,
+    /// Control period [s], a whole multiple of `dt_s`. Default 0.5.
+    pub control_dt_s: f64,
+    /// Sampling interval of the recorded time series [s], a whole multiple of `dt_s`. Default 10.
+    pub output_interval_s: f64,
+    /// Seed from which every random source derives its own. Default 1.
+    pub seed: u64,
+    /// Pointing band for the settle time [arcsec], > 0. Default 1.
+    pub settle_pointing_arcsec: f64,
+    /// Position band for the settle time [m], > 0. Default 0.001.
+    pub settle_position_m: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        SimSettings {
+            duration_s: 9000.0,
+            dt_s: 0.5,
+            control_dt_s: 0.5,
+            output_interval_s: 10.0,
+            seed: 1,
+            settle_pointing_arcsec: 1.0,
+            settle_position_m: 1e-3,
+        }
+    }
+}
+
+/// Controller settings (mission field `control`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControlSettings {
+    /// Position control on (eq 36). Off: the satellite drifts freely under eq 1–3. Default on.
+    pub position: bool,
+    /// Attitude control on (eq 38). Off: no torque. Default on.
+    pub attitude: bool,
+    /// Attitude feed-forward of the desired rate and acceleration. Default on.
+    pub feedforward: bool,
+    /// Rate gain k1 [1/s], > 0. Default 0.1.
+    pub k1: f64,
+    /// Position gain k2 [1/s²], > 0. Default 0.0025.
+    pub k2: f64,
+    /// Quaternion gains K_q [N·m], each > 0. Default (0.2, 0.2, 0.2).
+    pub kq: [f64; 3],
+    /// Rate gains K_ω [N·m·s], each > 0. Default (2, 2, 2).
+    pub kw: [f64; 3],
+    /// Per-axis torque limit [N·m], > 0. Default 0.1.
+    pub max_torque_nm: f64,
+}
+
+impl Default for ControlSettings {
+    fn default() -> Self {
+        ControlSettings {
+            position: true,
+            attitude: true,
+            feedforward: true,
+            k1: 0.1,
+            k2: 0.0025,
+            kq: [0.2; 3],
+            kw: [2.0; 3],
+            max_torque_nm: 0.1,
+        }
+    }
+}
+
+/// One satellite's physical set-up and initial state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SatelliteSetup {
+    /// Unique name.
+    pub name: String,
+    /// Initial position, LVLH [m].
+    pub r_h_m: Vector3<f64>,
+    /// Initial velocity relative to the chief, LVLH [m/s].
+    pub v_h_m_s: Vector3<f64>,
+    /// Initial attitude, LVLH → body.
+    pub q_bh: Quat,
+    /// Initial body rate relative to LVLH, body axes [rad/s].
+    pub omega_bh_b: Vector3<f64>,
+    /// Mass [kg], > 0. Default 100.
+    pub mass_kg: f64,
+    /// Principal moments of inertia (J1, J2, J3) [kg·m²], each > 0, obeying the triangle
+    /// inequality. Default (10, 12, 8).
+    pub inertia_kg_m2: [f64; 3],
+}
+
+/// The default mass [kg].
+pub const DEFAULT_MASS_KG: f64 = 100.0;
+/// The default principal moments [kg·m²].
+pub const DEFAULT_INERTIA_KG_M2: [f64; 3] = [10.0, 12.0, 8.0];
+/// The default manoeuvre duration [s].
+pub const DEFAULT_MANEUVER_S: f64 = 1800.0;
+
+/// Everything a run needs, in SI units, before validation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenarioSpec {
+    /// Mission name, for reports.
+    pub name: String,
+    /// Chief orbit radius [m].
+    pub orbit_radius_m: f64,
+    /// Inclination [rad].
+    pub inclination_rad: f64,
+    /// Right ascension of the ascending node [rad].
+    pub raan_rad: f64,
+    /// Argument of latitude at t = 0 [rad].
+    pub arg_latitude_rad: f64,
+    /// Target, LVLH [m].
+    pub target_h_m: Vector3<f64>,
+    /// The formation, at least three.
+    pub satellites: Vec<SatelliteSetup>,
+    /// Duration of the virtual-structure manoeuvre [s], ≥ 0.
+    pub maneuver_s: f64,
+    /// Scheduler settings.
+    pub sim: SimSettings,
+    /// Controller settings.
+    pub control: ControlSettings,
+}
+
+/// Why a scenario cannot run.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// A field has an unusable value. `field` is the mission-file path, e.g. `sim.dt_s` or
+    /// `satellites[1].inertia_kg_m2`.
+    #[error("{field}: {message}")]
+    Field {
+        /// Mission-file path of the field.
+        field: String,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// The formation geometry cannot be planned.
+    #[error("degenerate geometry ({case}): {0}", case = .0.case())]
+    Geometry(PlanError),
+}
+
+fn field_error(field: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+    ScenarioError::Field {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+fn positive(field: &str, v: f64, unit: &str) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(field_error(
+            field,
+            format!("expected a finite number greater than zero [{unit}], got {v}"),
+        ))
+    }
+}
+
+fn non_negative(field: &str, v: f64, unit: &str) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(field_error(
+            field,
+            format!("expected a finite number of at least zero [{unit}], got {v}"),
+        ))
+    }
+}
+
+fn finite_vec(field: &str, v: &Vector3<f64>) -> Result<(), ScenarioError> {
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(field_error(
+            field,
+            format!(
+                "expected three finite numbers, got ({}, {}, {})",
+                v.x, v.y, v.z
+            ),
+        ))
+    }
+}
+
+/// `value / dt` as a whole number of ticks, or an error naming `field`.
+fn whole_ticks(field: &str, value: f64, dt: f64) -> Result<u64, ScenarioError> {
+    let ratio = value / dt;
+    let k = ratio.round();
+    if (ratio - k).abs() > MULTIPLE_TOLERANCE * ratio.max(1.0) {
+        return Err(field_error(
+            field,
+            format!(
+                "{value} s is not a whole number of steps of sim.dt_s = {dt} s (it is {ratio} steps)"
+            ),
+        ));
+    }
+    if k > MAX_TICKS as f64 {
+        return Err(field_error(
+            field,
+            format!("{value} s is {k} steps of {dt} s; at most {MAX_TICKS} are allowed"),
+        ));
+    }
+    Ok(k as u64)
+}
+
+/// Spectral radius of the sampled loop `ë = −k1 ė − k2 e` under a zero-order hold of `t` seconds
+/// (double-integrator plant, the linearisation of both control laws).
+pub fn sampled_loop_radius(k1: f64, k2: f64, t: f64) -> f64 {
+    let m = Matrix2::new(
+        1.0 - k2 * t * t / 2.0,
+        t - k1 * t * t / 2.0,
+        -k2 * t,
+        1.0 - k1 * t,
+    );
+    // Eigenvalues of a 2×2 real matrix from its trace and determinant.
+    let (tr, det) = (m.trace(), m.determinant());
+    let disc = tr * tr / 4.0 - det;
+    if disc >= 0.0 {
+        let s = disc.sqrt();
+        (tr / 2.0 + s).abs().max((tr / 2.0 - s).abs())
+    } else {
+        det.abs().sqrt()
+    }
+}
+
+/// A validated, planned scenario, ready to run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    spec: ScenarioSpec,
+    orbit: CircularOrbit,
+    plan: Plan,
+    total_ticks: u64,
+    control_ticks: u64,
+    output_ticks: u64,
+    warnings: Vec<String>,
+}
+
+impl Scenario {
+    /// Validates `spec`, plans the formation and collects warnings (eq 40 and the sampled
+    /// loops). An unusable field or a degenerate formation is an error.
+    pub fn new(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+        let orbit = CircularOrbit::new(
+            spec.orbit_radius_m,
+            spec.inclination_rad,
+            spec.raan_rad,
+            spec.arg_latitude_rad,
+        )
+        .map_err(|e| match e {
+            crate::orbit::OrbitError::Radius(v) => field_error(
+                "orbit.radius_m",
+                format!("expected a finite number greater than zero [m], got {v}"),
+            ),
+            crate::orbit::OrbitError::Angle { field, value } => field_error(
+                format!("orbit.{field}"),
+                format!("expected a finite angle, got {value}"),
+            ),
+        })?;
+        finite_vec("target.position_m", &spec.target_h_m)?;
+        non_negative("maneuver_s", spec.maneuver_s, "s")?;
+
+        let sim = &spec.sim;
+        let dt = positive("sim.dt_s", sim.dt_s, "s")?;
+        non_negative("sim.duration_s", sim.duration_s, "s")?;
+        positive("sim.control_dt_s", sim.control_dt_s, "s")?;
+        positive("sim.output_interval_s", sim.output_interval_s, "s")?;
+        positive(
+            "sim.settle_pointing_arcsec",
+            sim.settle_pointing_arcsec,
+            "arcsec",
+        )?;
+        positive("sim.settle_position_m", sim.settle_position_m, "m")?;
+        let total_ticks = whole_ticks("sim.duration_s", sim.duration_s, dt)?;
+        let control_ticks = whole_ticks("sim.control_dt_s", sim.control_dt_s, dt)?;
+        let output_ticks = whole_ticks("sim.output_interval_s", sim.output_interval_s, dt)?;
+        for (field, k) in [
+            ("sim.control_dt_s", control_ticks),
+            ("sim.output_interval_s", output_ticks),
+        ] {
+            if k == 0 {
+                return Err(field_error(
+                    field,
+                    format!("must be at least one step of sim.dt_s = {dt} s"),
+                ));
+            }
+        }
+        let samples = total_ticks / output_ticks + 1;
+        if samples > MAX_SAMPLES {
+            return Err(field_error(
+                "sim.output_interval_s",
+                format!(
+                    "{} s over {} s records {samples} samples per satellite; at most {MAX_SAMPLES} are allowed",
+                    sim.output_interval_s, sim.duration_s
+                ),
+            ));
+        }
+
+        let c = &spec.control;
+        positive("control.k1", c.k1, "1/s")?;
+        positive("control.k2", c.k2, "1/s²")?;
+        for (field, gains, unit) in [("control.kq", &c.kq, "N·m"), ("control.kw", &c.kw, "N·m·s")]
+        {
+            for (i, g) in gains.iter().enumerate() {
+                positive(&format!("{field}[{i}]"), *g, unit)?;
+            }
+        }
+        positive("control.max_torque_nm", c.max_torque_nm, "N·m")?;
+
+        for (i, s) in spec.satellites.iter().enumerate() {
+            let field = |name: &str| format!("satellites[{i}].{name}");
+            finite_vec(&field("velocity_m_s"), &s.v_h_m_s)?;
+            finite_vec(&field("angular_velocity_rad_s"), &s.omega_bh_b)?;
+            positive(&field("mass_kg"), s.mass_kg, "kg")?;
+            for (k, j) in s.inertia_kg_m2.iter().enumerate() {
+                positive(&format!("{}[{k}]", field("inertia_kg_m2")), *j, "kg·m²")?;
+            }
+            let [j1, j2, j3] = s.inertia_kg_m2;
+            let slack = 1e-12 * (j1 + j2 + j3);
+            if j1 > j2 + j3 + slack || j2 > j3 + j1 + slack || j3 > j1 + j2 + slack {
+                return Err(field_error(
+                    field("inertia_kg_m2"),
+                    format!(
+                        "({j1}, {j2}, {j3}) kg·m² is not a rigid body: each principal moment must be at most the sum of the other two"
+                    ),
+                ));
+            }
+        }
+
+        let specs: Vec<SatelliteSpec> = spec
+            .satellites
+            .iter()
+            .map(|s| SatelliteSpec {
+                name: s.name.clone(),
+                r_h_m: s.r_h_m,
+                q_bh: s.q_bh,
+            })
+            .collect();
+        let plan = planner::plan(&specs, &spec.target_h_m).map_err(ScenarioError::Geometry)?;
+
+        let warnings = Self::warnings_for(&spec, &orbit);
+        Ok(Scenario {
+            spec,
+            orbit,
+            plan,
+            total_ticks,
+            control_ticks,
+            output_ticks,
+            warnings,
+        })
+    }
+
+    fn warnings_for(spec: &ScenarioSpec, orbit: &CircularOrbit) -> Vec<String> {
+        let mut w = Vec::new();
+        let c = &spec.control;
+        let t = spec.sim.control_dt_s;
+        if c.attitude {
+            for s in &spec.satellites {
+                if !control::eq40_holds(&s.inertia_kg_m2, &c.kq) {
+                    w.push(format!(
+                        "satellite \"{}\": eq 40 does not hold: (J2−J3)/kq1 + (J3−J1)/kq2 + (J1−J2)/kq3 = {:.6e} s², not 0, so eq 41 is not a Lyapunov function for these gains (equal kq gains satisfy eq 40)",
+                        s.name,
+                        control::eq40_residual(&s.inertia_kg_m2, &c.kq)
+                    ));
+                }
+                for axis in 0..3 {
+                    let j = s.inertia_kg_m2[axis];
+                    let rho = sampled_loop_radius(c.kw[axis] / j, c.kq[axis] / (2.0 * j), t);
+                    if rho >= 1.0 {
+                        w.push(format!(
+                            "satellite \"{}\": the attitude loop about body axis {} is unstable when sampled every control_dt_s = {t} s (spectral radius {rho:.4}); lower kw/kq or control_dt_s",
+                            s.name,
+                            axis + 1
+                        ));
+                    }
+                }
+            }
+        }
+        if c.position {
+            let rho = sampled_loop_radius(c.k1, c.k2, t);
+            if rho >= 1.0 {
+                w.push(format!(
+                    "the position loop is unstable when sampled every control_dt_s = {t} s (spectral radius {rho:.4}); lower k1/k2 or control_dt_s"
+                ));
+            }
+        }
+        if spec.maneuver_s > spec.sim.duration_s {
+            w.push(format!(
+                "the run ({} s) ends before the manoeuvre (maneuver_s = {} s) does",
+                spec.sim.duration_s, spec.maneuver_s
+            ));
+        }
+        if orbit.radius_m() < EARTH_RADIUS_M {
+            w.push(format!(
+                "orbit.radius_m = {} m is below the Earth's equatorial radius ({EARTH_RADIUS_M} m)",
+                orbit.radius_m()
+            ));
+        }
+        w
+    }
+
+    /// The validated specification.
+    pub fn spec(&self) -> &ScenarioSpec {
+        &self.spec
+    }
+
+    /// The chief orbit.
+    pub fn orbit(&self) -> &CircularOrbit {
+        &self.orbit
+    }
+
+    /// The planner's result for the initial placement.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// Warnings found at validation (eq 40, sampled-loop stability, …), in plain words.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Number of integration steps of the run.
+    pub fn total_ticks(&self) -> u64 {
+        self.total_ticks
+    }
+
+    /// Samples recorded per satellite.
+    pub fn samples_per_satellite(&self) -> usize {
+        (self.total_ticks / self.output_ticks + 1) as usize
+    }
+
+    /// The same scenario with a different duration, re-validated.
+    pub fn with_duration(&self, duration_s: f64) -> Result<Scenario, ScenarioError> {
+        let mut spec = self.spec.clone();
+        spec.sim.duration_s = duration_s;
+        Scenario::new(spec)
+    }
+
+    /// The same scenario with a different seed.
+    pub fn with_seed(&self, seed: u64) -> Scenario {
+        let mut s = self.clone();
+        s.spec.sim.seed = seed;
+        s
+    }
+}
+
+/// One recorded sample of one satellite.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Time [s].
+    pub t_s: f64,
+    /// True position, LVLH [m].
+    pub r_h_m: Vector3<f64>,
+    /// True velocity, LVLH [m/s].
+    pub v_h_m_s: Vector3<f64>,
+    /// True attitude, LVLH → body, `q4 ≥ 0` (compare with the planner's `q_cmd`).
+    pub q_bh: Quat,
+    /// True body rate relative to inertial, body axes [rad/s].
+    pub omega_bn_b: Vector3<f64>,
+    /// Angle between the true boresight and the line of sight to the target [arcsec].
+    pub pointing_error_arcsec: f64,
+    /// Distance from guidance's desired position [m].
+    pub position_error_m: f64,
+    /// Force demand m·U, LVLH [N].
+    pub force_cmd_h_n: Vector3<f64>,
+    /// Applied torque, body axes [N·m].
+    pub torque_b_nm: Vector3<f64>,
+}
+
+/// End-of-run figures for one satellite.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SatelliteSummary {
+    /// Name.
+    pub name: String,
+    /// Pointing error at the last tick [arcsec].
+    pub final_pointing_error_arcsec: f64,
+    /// Position error at the last tick [m].
+    pub final_position_error_m: f64,
+    /// Δv spent [m/s].
+    pub delta_v_m_s: f64,
+    /// Settle time [s], see the module docs; `None` if it never settled.
+    pub settle_time_s: Option<f64>,
+    /// Time during which the torque was saturated [s].
+    pub torque_saturated_s: f64,
+    /// True attitude at the last tick, LVLH → body, `q4 ≥ 0`.
+    pub final_q_bh: Quat,
+}
+
+/// Why a run stopped early.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// The state stopped being finite.
+    #[error(
+        "satellite \"{satellite}\" diverged at t = {t_s} s (its state is no longer finite); check the gains against control_dt_s and the initial rates"
+    )]
+    Diverged {
+        /// The satellite.
+        satellite: String,
+        /// When.
+        t_s: f64,
+    },
+}
+
+/// The record of a finished run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimRecord {
+    /// One series per satellite, in mission order, one sample every `output_interval_s`.
+    pub series: Vec<Vec<Sample>>,
+    /// One summary per satellite, in mission order.
+    pub summaries: Vec<SatelliteSummary>,
+}
+
+/// The running chain of one satellite.
+#[derive(Clone, Debug)]
+struct SatChain {
+    state: SatState,
+    sensors: IdealSensors,
+    estimator: IdealEstimator,
+    guidance: SatGuidance,
+    allocator: IdealAllocator,
+    actuators: Actuators,
+    inertia: Inertia,
+    mass_kg: f64,
+    held: Actuation,
+    force_cmd_h_n: Vector3<f64>,
+    delta_v_m_s: f64,
+    saturated_ticks: u64,
+    settled_since: Option<u64>,
+    last_pointing_arcsec: f64,
+    last_position_m: f64,
+}
+
+/// A run in progress. Step it ([`Simulation::step`]) or run it to the end
+/// ([`Simulation::run`]); it owns its data, so it can move to a worker thread.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    scenario: Scenario,
+    relative: RelativeOrbit,
+    attitude_law: AttitudeLaw,
+    chains: Vec<SatChain>,
+    series: Vec<Vec<Sample>>,
+    tick: u64,
+    finished: bool,
+}
+
+impl Simulation {
+    /// A run of `scenario` from its initial state.
+    pub fn new(scenario: &Scenario) -> Self {
+        let spec = &scenario.spec;
+        let orbit = &scenario.orbit;
+        let n = orbit.mean_motion_rad_s();
+        let q_hn0 = orbit.q_hn(0.0);
+        let chains = spec
+            .satellites
+            .iter()
+            .enumerate()
+            .map(|(i, s)| SatChain {
+                state: SatState {
+                    r_h_m: s.r_h_m,
+                    v_h_m_s: s.v_h_m_s,
+                    q_bn: (s.q_bh.normalized() * q_hn0).normalized(),
+                    omega_bn_b: s.omega_bh_b + s.q_bh.normalized().transform(&orbit.omega_hn_h()),
+                },
+                sensors: IdealSensors,
+                estimator: IdealEstimator,
+                guidance: SatGuidance::new(
+                    &scenario.plan,
+                    i,
+                    &s.r_h_m,
+                    &spec.target_h_m,
+                    spec.maneuver_s,
+                    n,
+                ),
+                allocator: IdealAllocator,
+                actuators: Actuators::new(s.mass_kg),
+                inertia: Inertia::new(s.inertia_kg_m2),
+                mass_kg: s.mass_kg,
+                held: Actuation::default(),
+                force_cmd_h_n: Vector3::zeros(),
+                delta_v_m_s: 0.0,
+                saturated_ticks: 0,
+                settled_since: None,
+                last_pointing_arcsec: 0.0,
+                last_position_m: 0.0,
+            })
+            .collect();
+        let c = &spec.control;
+        Simulation {
+            relative: RelativeOrbit::new(orbit.radius_m(), n),
+            attitude_law: AttitudeLaw {
+                kq: Vector3::from(c.kq),
+                kw: Vector3::from(c.kw),
+                max_torque_nm: c.max_torque_nm,
+                feedforward: c.feedforward,
+            },
+            series: (0..spec.satellites.len())
+                .map(|_| Vec::with_capacity(scenario.samples_per_satellite()))
+                .collect(),
+            chains,
+            tick: 0,
+            finished: false,
+            scenario: scenario.clone(),
+        }
+    }
+
+    /// Fraction of the run done, in [0, 1].
+    pub fn progress(&self) -> f64 {
+        if self.scenario.total_ticks == 0 {
+            1.0
+        } else {
+            self.tick as f64 / self.scenario.total_ticks as f64
+        }
+    }
+
+    /// Whether the last tick has been processed.
+    pub fn is_finished(&self) -> bool {
+        self.finished
+    }
+
+    /// The samples recorded so far, per satellite.
+    pub fn series(&self) -> &[Vec<Sample>] {
+        &self.series
+    }
+
+    /// Process the current tick and advance to the next; does nothing once finished.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        if self.finished {
+            return Ok(());
+        }
+        let sc = &self.scenario;
+        let k = self.tick;
+        let dt = sc.spec.sim.dt_s;
+        let tick = Tick {
+            index: k,
+            t_s: k as f64 * dt,
+        };
+        let last = k == sc.total_ticks;
+        let control_tick = k.is_multiple_of(sc.control_ticks);
+        let output_tick = k.is_multiple_of(sc.output_ticks);
+        let c = &sc.spec.control;
+        if control_tick || output_tick || last {
+            let q_hn = sc.orbit.q_hn(tick.t_s);
+            let target = sc.spec.target_h_m;
+            let held_ticks = sc.control_ticks.min(sc.total_ticks - k);
+            for (chain, series) in self.chains.iter_mut().zip(self.series.iter_mut()) {
+                let desired = chain.guidance.step(tick, &q_hn);
+                if control_tick {
+                    let meas = chain.sensors.step(tick, &chain.state);
+                    let nav = chain.estimator.step(tick, &meas);
+                    let (cmd, torque_saturated) = control_step(
+                        &self.relative,
+                        &self.attitude_law,
+                        c,
+                        chain,
+                        &nav,
+                        &desired,
+                        &q_hn,
+                    );
+                    let allocation = chain.allocator.step(tick, &cmd);
+                    let q_bh_true = chain.state.q_bn * q_hn.conjugate();
+                    chain.held = chain.actuators.step(
+                        tick,
+                        &ActuatorInput {
+                            allocation,
+                            q_bh_true,
+                        },
+                    );
+                    let hold_s = held_ticks as f64 * dt;
+                    chain.delta_v_m_s += chain.held.accel_h_m_s2.norm() * hold_s;
+                    if allocation.saturated || torque_saturated {
+                        chain.saturated_ticks += held_ticks;
+                    }
+                }
+                let (pointing, position) = errors(&chain.state, &desired, &q_hn, &target);
+                if control_tick || last {
+                    chain.last_pointing_arcsec = pointing;
+                    chain.last_position_m = position;
+                    let ok = (!c.attitude || pointing <= sc.spec.sim.settle_pointing_arcsec)
+                        && (!c.position || position <= sc.spec.sim.settle_position_m)
+                        && (c.attitude || c.position);
+                    if !ok {
+                        chain.settled_since = None;
+                    } else if chain.settled_since.is_none() {
+                        chain.settled_since = Some(k);
+                    }
+                }
+                if output_tick {
+                    series.push(Sample {
+                        t_s: tick.t_s,
+                        r_h_m: chain.state.r_h_m,
+                        v_h_m_s: chain.state.v_h_m_s,
+                        q_bh: (chain.state.q_bn * q_hn.conjugate()).with_positive_scalar(),
+                        omega_bn_b: chain.state.omega_bn_b,
+                        pointing_error_arcsec: pointing,
+                        position_error_m: position,
+                        force_cmd_h_n: chain.force_cmd_h_n,
+                        torque_b_nm: chain.held.torque_b_nm,
+                    });
+                }
+            }
+        }
+        if last {
+            self.finished = true;
+            return Ok(());
+        }
+        for (i, chain) in self.chains.iter_mut().enumerate() {
+            chain.state = dynamics::rk4_step(
+                &self.relative,
+                &chain.inertia,
+                &chain.state,
+                &chain.held,
+                dt,
+            );
+            if !chain.state.is_finite() {
+                return Err(SimError::Diverged {
+                    satellite: sc.spec.satellites[i].name.clone(),
+                    t_s: (k + 1) as f64 * dt,
+                });
+            }
+        }
+        self.tick += 1;
+        Ok(())
+    }
+
+    /// Run to the end and return the record.
+    pub fn run(mut self) -> Result<SimRecord, SimError> {
+        while !self.finished {
+            self.step()?;
+        }
+        Ok(self.into_record())
+    }
+
+    /// The record so far (the whole run once finished).
+    pub fn into_record(self) -> SimRecord {
+        let sc = &self.scenario;
+        let dt = sc.spec.sim.dt_s;
+        let summaries = self
+            .chains
+            .iter()
+            .zip(&sc.spec.satellites)
+            .map(|(chain, s)| SatelliteSummary {
+                name: s.name.clone(),
+                final_pointing_error_arcsec: chain.last_pointing_arcsec,
+                final_position_error_m: chain.last_position_m,
+                delta_v_m_s: chain.delta_v_m_s,
+                settle_time_s: chain.settled_since.map(|k| k as f64 * dt),
+                torque_saturated_s: chain.saturated_ticks as f64 * dt,
+                final_q_bh: (chain.state.q_bn * sc.orbit.q_hn(self.tick as f64 * dt).conjugate())
+                    .with_positive_scalar(),
+            })
+            .collect();
+        SimRecord {
+            series: self.series,
+            summaries,
+        }
+    }
+}
+
+/// Position and attitude laws for one satellite: the demand in body axes (through the
+/// estimated attitude) and whether the torque saturated; the LVLH force demand is kept in
+/// `chain` for the record.
+fn control_step(
+    relative: &RelativeOrbit,
+    law: &AttitudeLaw,
+    c: &ControlSettings,
+    chain: &mut SatChain,
+    nav: &NavState,
+    desired: &Desired,
+    q_hn: &Quat,
+) -> (Demand, bool) {
+    let force_h = if c.position {
+        control::position_law(relative, c.k1, c.k2, &nav.r_h_m, &nav.v_h_m_s, desired)
+            * chain.mass_kg
+    } else {
+        Vector3::zeros()
+    };
+    chain.force_cmd_h_n = force_h;
+    let (torque, saturated) = if c.attitude {
+        let t = law.torque(&chain.inertia, &nav.q_bn, &nav.omega_bn_b, desired);
+        (t.torque_b_nm, t.saturated)
+    } else {
+        (Vector3::zeros(), false)
+    };
+    let q_bh_est = nav.q_bn * q_hn.conjugate();
+    let demand = Demand {
+        force_b_n: q_bh_est.transform(&force_h),
+        torque_b_nm: torque,
+    };
+    (demand, saturated)
+}
+
+/// Pointing error [arcsec] and position error [m] of the true state against `desired`.
+fn errors(state: &SatState, desired: &Desired, q_hn: &Quat, target: &Vector3<f64>) -> (f64, f64) {
+    let q_bh = state.q_bn * q_hn.conjugate();
+    let boresight_h = q_bh.transform_inverse(&Vector3::z());
+    let pointing = angle_between(&boresight_h, &(target - state.r_h_m)) * ARCSEC_PER_RAD;
+    (pointing, (state.r_h_m - desired.r_h_m).norm())
+}
+
+impl Stage for SatGuidance {
+    type Input = Quat;
+    type Output = Desired;
+    fn step(&mut self, tick: Tick, q_hn: &Quat) -> Desired {
+        self.desired(tick.t_s, q_hn)
+    }
+}

@@ -1,0 +1,459 @@
+//! The closed loop against independent truth: two-body motion, conservation laws, the closed
+//! form of constant-rate kinematics, the eq 41 Lyapunov function, and the patent mission.
+
+use boresight_core::attitude::{Quat, angle_between};
+use boresight_core::control::{self, AttitudeLaw};
+use boresight_core::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
+use boresight_core::guidance::Desired;
+use boresight_core::orbit::{CircularOrbit, MU_EARTH_M3_S2};
+use boresight_core::sim::{
+    ARCSEC_PER_RAD, ControlSettings, SatelliteSetup, Scenario, ScenarioError, ScenarioSpec,
+    SimSettings, Simulation,
+};
+use nalgebra::{Vector3, Vector6};
+
+fn patent_spec() -> ScenarioSpec {
+    let r3 = 3f64.sqrt();
+    let sat = |name: &str, r: [f64; 3]| SatelliteSetup {
+        name: name.into(),
+        r_h_m: Vector3::from(r),
+        v_h_m_s: Vector3::zeros(),
+        q_bh: Quat::IDENTITY,
+        omega_bh_b: Vector3::zeros(),
+        mass_kg: 100.0,
+        inertia_kg_m2: [10.0, 12.0, 8.0],
+    };
+    ScenarioSpec {
+        name: "patent".into(),
+        orbit_radius_m: 7.2e6,
+        inclination_rad: 0.0,
+        raan_rad: 0.0,
+        arg_latitude_rad: 0.0,
+        target_h_m: Vector3::new(100.0, -100.0, 100.0),
+        satellites: vec![
+            sat("A", [50.0 * r3, 0.0, -50.0]),
+            sat("B", [-50.0 * r3, 0.0, -50.0]),
+            sat("C", [0.0, 0.0, 100.0]),
+        ],
+        maneuver_s: 1800.0,
+        sim: SimSettings::default(),
+        control: ControlSettings::default(),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Relative dynamics against two-body motion.
+
+fn two_body_rk4(x: &Vector6<f64>, dt: f64) -> Vector6<f64> {
+    let f = |x: &Vector6<f64>| {
+        let r = x.fixed_rows::<3>(0).into_owned();
+        let a = -r * (MU_EARTH_M3_S2 / r.norm().powi(3));
+        Vector6::new(x[3], x[4], x[5], a.x, a.y, a.z)
+    };
+    let k1 = f(x);
+    let k2 = f(&(x + k1 * (dt / 2.0)));
+    let k3 = f(&(x + k2 * (dt / 2.0)));
+    let k4 = f(&(x + k3 * dt));
+    x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
+}
+
+#[test]
+fn relative_dynamics_match_two_body_motion_over_one_orbit() {
+    // Truth: chief on its analytic circular orbit, deputy propagated inertially (RK4, 0.05 s),
+    // difference mapped into LVLH. Tolerance 1e-5 m (the issue's).
+    let orbit = CircularOrbit::new(7.2e6, 0.6, 1.1, 0.4).unwrap();
+    let n = orbit.mean_motion_rad_s();
+    let rel = RelativeOrbit::new(orbit.radius_m(), n);
+    let inertia = Inertia::new([1.0; 3]);
+    let period = orbit.period_s();
+    let cases = [
+        (
+            Vector3::new(100.0, -20.0, 30.0),
+            Vector3::new(0.01, 0.02, -0.01),
+        ),
+        (
+            Vector3::new(-3000.0, 1500.0, 2000.0),
+            Vector3::new(-0.5, 1.0, 0.8),
+        ),
+        (
+            Vector3::new(10_000.0, 0.0, 0.0),
+            Vector3::new(0.0, 0.0, 0.0),
+        ),
+        (
+            Vector3::new(0.0, 10_000.0, 0.0),
+            Vector3::new(-2.0 * n * 10_000.0, 0.0, 0.0),
+        ),
+        (
+            Vector3::new(0.0, 0.0, 10_000.0),
+            Vector3::new(3.0, -1.0, 0.0),
+        ),
+    ];
+    for (r0, v0) in cases {
+        let (rc, vc) = orbit.chief_state_n(0.0);
+        let dcm = orbit.dcm_nh(0.0);
+        let rd = rc + dcm * r0;
+        let vd = vc + dcm * (v0 + orbit.omega_hn_h().cross(&r0));
+        let mut x = Vector6::new(rd.x, rd.y, rd.z, vd.x, vd.y, vd.z);
+        let mut s = SatState {
+            r_h_m: r0,
+            v_h_m_s: v0,
+            q_bn: Quat::IDENTITY,
+            omega_bn_b: Vector3::zeros(),
+        };
+        // The simulation's own step, 0.5 s; truth at 0.05 s.
+        let dt = 0.5;
+        let steps = (period / dt).round() as usize;
+        let mut worst: f64 = 0.0;
+        for k in 1..=steps {
+            for _ in 0..10 {
+                x = two_body_rk4(&x, dt / 10.0);
+            }
+            s = dynamics::rk4_step(&rel, &inertia, &s, &Actuation::default(), dt);
+            let t = k as f64 * dt;
+            let (rc, vc) = orbit.chief_state_n(t);
+            let dcm_hn = orbit.dcm_nh(t).transpose();
+            let r_true = dcm_hn * (x.fixed_rows::<3>(0) - rc);
+            let v_true = dcm_hn * (x.fixed_rows::<3>(3) - vc) - orbit.omega_hn_h().cross(&r_true);
+            worst = worst.max((s.r_h_m - r_true).norm());
+            assert!((s.v_h_m_s - v_true).norm() < 1e-7, "velocity at {t} s");
+        }
+        assert!(worst < 1e-5, "start {r0}: worst {worst:e} m over one orbit");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rigid body.
+
+fn energy_and_momentum(j: &Inertia, s: &SatState) -> (f64, Vector3<f64>) {
+    let h_b = j.times(&s.omega_bn_b);
+    (0.5 * s.omega_bn_b.dot(&h_b), s.q_bn.transform_inverse(&h_b))
+}
+
+#[test]
+fn torque_free_body_conserves_energy_and_inertial_momentum() {
+    // Truth: conservation laws. Tolerance relative 1e-9 over 1000 s at the default 0.5 s step.
+    let rel = RelativeOrbit::new(7.2e6, (MU_EARTH_M3_S2 / 7.2e6f64.powi(3)).sqrt());
+    let j = Inertia::new([10.0, 12.0, 8.0]);
+    let mut s = SatState {
+        r_h_m: Vector3::zeros(),
+        v_h_m_s: Vector3::zeros(),
+        q_bn: Quat::from_axis_angle(&Vector3::new(1.0, 2.0, 3.0).normalize(), 0.7),
+        // A tumble near the intermediate axis (J1 = 10 between 8 and 12), about 1.2 °/s.
+        omega_bn_b: Vector3::new(0.02, 0.002, 0.004),
+    };
+    let (e0, h0) = energy_and_momentum(&j, &s);
+    for _ in 0..2000 {
+        s = dynamics::rk4_step(&rel, &j, &s, &Actuation::default(), 0.5);
+        let (e, h) = energy_and_momentum(&j, &s);
+        assert!(
+            ((e - e0) / e0).abs() < 1e-9,
+            "energy drift {:e}",
+            (e - e0) / e0
+        );
+        assert!(
+            (h - h0).norm() / h0.norm() < 1e-9,
+            "momentum drift {:e}",
+            (h - h0).norm() / h0.norm()
+        );
+    }
+    // The tumble is not trivial: the rate has moved far from where it started.
+    assert!((s.omega_bn_b - Vector3::new(0.02, 0.002, 0.004)).norm() > 1e-2);
+}
+
+/// Largest component error against the closed form over 600 s of constant-rate motion.
+fn constant_rate_error(dt: f64) -> (f64, Quat, Quat) {
+    let rel = RelativeOrbit::new(7.2e6, 1e-3);
+    let j = Inertia::new([5.0; 3]); // a symmetric body keeps any rate
+    let w = Vector3::new(0.01, -0.03, 0.02);
+    let q0 = Quat::from_axis_angle(&Vector3::new(-1.0, 0.5, 2.0).normalize(), 2.0);
+    let mut s = SatState {
+        r_h_m: Vector3::zeros(),
+        v_h_m_s: Vector3::zeros(),
+        q_bn: q0,
+        omega_bn_b: w,
+    };
+    let steps = (600.0 / dt) as usize;
+    let omega_q = dynamics::quat_rate(&q0, &w); // ½ Ω(ω) q0
+    let mut worst: f64 = 0.0;
+    for k in 1..=steps {
+        s = dynamics::rk4_step(&rel, &j, &s, &Actuation::default(), dt);
+        let t = k as f64 * dt;
+        let (half_sin, half_cos) = (0.5 * w.norm() * t).sin_cos();
+        let exact = Quat {
+            v: q0.v * half_cos + omega_q.v * (2.0 * half_sin / w.norm()),
+            s: q0.s * half_cos + omega_q.s * (2.0 * half_sin / w.norm()),
+        };
+        let err = (s.q_bn.to_array().iter().zip(exact.to_array()))
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        worst = worst.max(err);
+    }
+    (worst, q0, s.q_bn)
+}
+
+#[test]
+fn constant_rate_kinematics_match_the_closed_form() {
+    // Truth: q(t) = [cos(|ω|t/2) I + sin(|ω|t/2)/|ω| Ω(ω)] q0 for constant ω. RK4's global
+    // error bound here is about N·(h|ω|/2)⁵/120 ≈ 7e-10 at h = 0.5 s (N = 1200 steps); the
+    // error must be below 1e-9 and shrink 16-fold (fourth order) when the step halves.
+    let (coarse, q0, q_end) = constant_rate_error(0.5);
+    let (fine, _, _) = constant_rate_error(0.25);
+    assert!(coarse < 1e-9, "{coarse:e}");
+    let order = (coarse / fine).log2();
+    assert!(
+        (order - 4.0).abs() < 0.3,
+        "observed order {order} ({coarse:e}, {fine:e})"
+    );
+    // The closed form itself: a rotation by |ω|t, here 600 s · 0.0374 rad/s, mod 2π.
+    let w_norm: f64 = Vector3::new(0.01, -0.03, 0.02).norm();
+    let (angle, _) = boresight_core::planner::slew(&q0, &q_end);
+    let expected = (w_norm * 600.0) % std::f64::consts::TAU;
+    let expected = expected.min(std::f64::consts::TAU - expected);
+    assert!((angle - expected).abs() < 1e-8, "{angle} {expected}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Lyapunov function, eq 41.
+
+fn regulation_run(kq: [f64; 3], w0: Vector3<f64>, steps: usize) -> Vec<f64> {
+    let rel = RelativeOrbit::new(7.2e6, 1e-3);
+    let jm = [10.0, 12.0, 8.0];
+    let j = Inertia::new(jm);
+    let law = AttitudeLaw {
+        kq: Vector3::from(kq),
+        kw: Vector3::repeat(2.0),
+        max_torque_nm: 1e3, // never reached: eq 42 is about the unsaturated law
+        feedforward: true,  // vanishes in regulation
+    };
+    let desired = Desired {
+        r_h_m: Vector3::zeros(),
+        v_h_m_s: Vector3::zeros(),
+        a_h_m_s2: Vector3::zeros(),
+        q_bh: Quat::IDENTITY,
+        q_bn: Quat::IDENTITY,
+        omega_bn_b: Vector3::zeros(),
+        alpha_bn_b: Vector3::zeros(),
+    };
+    let mut s = SatState {
+        r_h_m: Vector3::zeros(),
+        v_h_m_s: Vector3::zeros(),
+        q_bn: Quat::from_axis_angle(&Vector3::new(1.0, -2.0, 0.5).normalize(), 1.2),
+        omega_bn_b: w0,
+    };
+    let dt = 0.05; // control every step
+    let mut l = Vec::with_capacity(steps + 1);
+    for _ in 0..=steps {
+        let q_e = control::attitude_error(&s.q_bn, &desired.q_bn);
+        l.push(control::lyapunov(&jm, &kq, &q_e, &s.omega_bn_b));
+        let t = law.torque(&j, &s.q_bn, &s.omega_bn_b, &desired);
+        assert!(!t.saturated);
+        let u = Actuation {
+            accel_h_m_s2: Vector3::zeros(),
+            torque_b_nm: t.torque_b_nm,
+        };
+        s = dynamics::rk4_step(&rel, &j, &s, &u, dt);
+    }
+    l
+}
+
+#[test]
+fn lyapunov_function_never_increases_when_eq40_holds() {
+    // Truth: eq 42, L̇ = −Σ kω ω²/kq ≤ 0 for gains that satisfy eq 40. Equal gains; the start
+    // rate already heads towards the target, so the sampled (0.05 s hold) loop has no turning
+    // point where the hold could add energy. 400 s: L falls by many orders of magnitude.
+    let kq = [0.2; 3];
+    assert!(control::eq40_holds(&[10.0, 12.0, 8.0], &kq));
+    let l = regulation_run(kq, Vector3::new(-0.01, 0.02, -0.005), 8000);
+    for (k, pair) in l.windows(2).enumerate() {
+        assert!(
+            pair[1] <= pair[0],
+            "L rose at step {k}: {} -> {}",
+            pair[0],
+            pair[1]
+        );
+    }
+    assert!(l[l.len() - 1] < 1e-6 * l[0], "{} {}", l[0], l[l.len() - 1]);
+}
+
+#[test]
+fn lyapunov_derivative_has_the_eq40_term_when_eq40_fails() {
+    // Truth: L̇ = −Σ kω ω²/kq + ω1ω2ω3·c40 (the derivation behind eq 42). With gains that break
+    // eq 40 and a state where the indefinite term dominates, L rises, which is what eq 40
+    // exists to prevent. Check the rise against the formula by a short step.
+    let jm = [10.0, 12.0, 8.0];
+    let kq = [1.0, 12.0, 0.1]; // c40 = 4 − 2/12 − 2/0.1 = −16.17 s²
+    let c40 = control::eq40_residual(&jm, &kq);
+    assert!(c40 < -16.0);
+    let rel = RelativeOrbit::new(7.2e6, 1e-3);
+    let j = Inertia::new(jm);
+    let w = Vector3::new(0.3, 0.3, -0.3);
+    let law = AttitudeLaw {
+        kq: Vector3::from(kq),
+        kw: Vector3::repeat(1e-3),
+        max_torque_nm: 1e3,
+        feedforward: false,
+    };
+    let s = SatState {
+        r_h_m: Vector3::zeros(),
+        v_h_m_s: Vector3::zeros(),
+        q_bn: Quat::IDENTITY,
+        omega_bn_b: w,
+    };
+    let desired = Desired {
+        r_h_m: Vector3::zeros(),
+        v_h_m_s: Vector3::zeros(),
+        a_h_m_s2: Vector3::zeros(),
+        q_bh: Quat::IDENTITY,
+        q_bn: Quat::IDENTITY,
+        omega_bn_b: Vector3::zeros(),
+        alpha_bn_b: Vector3::zeros(),
+    };
+    let h = 1e-5;
+    let step = |dt: f64| {
+        let t = law.torque(&j, &s.q_bn, &s.omega_bn_b, &desired);
+        let u = Actuation {
+            accel_h_m_s2: Vector3::zeros(),
+            torque_b_nm: t.torque_b_nm,
+        };
+        let s1 = dynamics::rk4_step(&rel, &j, &s, &u, dt);
+        control::lyapunov(
+            &jm,
+            &kq,
+            &control::attitude_error(&s1.q_bn, &Quat::IDENTITY),
+            &s1.omega_bn_b,
+        )
+    };
+    let l0 = control::lyapunov(&jm, &kq, &Quat::IDENTITY, &w);
+    let l_dot = (step(h) - l0) / h;
+    let expected: f64 =
+        -(0..3).map(|i| 1e-3 * w[i] * w[i] / kq[i]).sum::<f64>() + w.x * w.y * w.z * c40;
+    assert!(expected > 0.0);
+    assert!(
+        (l_dot - expected).abs() < 1e-4 * expected,
+        "{l_dot} {expected}"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// Whole runs.
+
+#[test]
+fn the_patent_mission_closes() {
+    // Truth: the planner's geometry. After the 1800 s manoeuvre and settling, every boresight is
+    // within 1 arcsec of the target and every position within 1 mm (the bounds).
+    let scenario = Scenario::new(patent_spec()).unwrap();
+    assert!(scenario.warnings().is_empty(), "{:?}", scenario.warnings());
+    let record = Simulation::new(&scenario).run().unwrap();
+    let plan = scenario.plan();
+    for (i, s) in record.summaries.iter().enumerate() {
+        assert!(s.final_pointing_error_arcsec < 1.0, "{s:?}");
+        assert!(s.final_position_error_m < 1e-3, "{s:?}");
+        // Tracking is exact from the start (zero initial error), so it settles once the first
+        // slew is done, during the manoeuvre.
+        let settle = s.settle_time_s.expect("settles");
+        assert!(settle > 0.0 && settle < 1800.0, "{s:?}");
+        assert!(s.delta_v_m_s > 0.0 && s.delta_v_m_s.is_finite());
+        // The final attitude is the planner's command (independent of the simulation).
+        let (slew, _) = boresight_core::planner::slew(&s.final_q_bh, &plan.satellites[i].q_bh_cmd);
+        assert!(slew * ARCSEC_PER_RAD < 1.0, "{}", slew * ARCSEC_PER_RAD);
+        let last = record.series[i].last().unwrap();
+        assert!((last.r_h_m - plan.satellites[i].r_after_h_m).norm() < 1e-3);
+        let bore = last.q_bh.transform_inverse(&Vector3::z());
+        assert!(
+            angle_between(&bore, &(scenario.spec().target_h_m - last.r_h_m)) * ARCSEC_PER_RAD < 1.0
+        );
+    }
+    assert_eq!(record.series[0].len(), 901);
+    assert_eq!(record.series[0][0].t_s, 0.0);
+    assert_eq!(record.series[0][900].t_s, 9000.0);
+}
+
+#[test]
+fn runs_are_bit_for_bit_repeatable() {
+    let mut spec = patent_spec();
+    spec.sim.duration_s = 2500.0;
+    spec.sim.seed = 42;
+    let scenario = Scenario::new(spec).unwrap();
+    let a = Simulation::new(&scenario).run().unwrap();
+    let b = Simulation::new(&scenario).run().unwrap();
+    assert_eq!(a, b);
+    let bits = |r: &boresight_core::sim::SimRecord| {
+        r.series
+            .iter()
+            .flatten()
+            .flat_map(|s| {
+                [
+                    s.r_h_m.x.to_bits(),
+                    s.q_bh.s.to_bits(),
+                    s.torque_b_nm.z.to_bits(),
+                ]
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&a), bits(&b));
+}
+
+#[test]
+fn free_drift_follows_eq_1_to_3_with_no_thrust() {
+    let mut spec = patent_spec();
+    spec.control.position = false;
+    spec.control.attitude = false;
+    spec.sim.duration_s = 1000.0;
+    spec.satellites[0].v_h_m_s = Vector3::new(0.01, 0.0, 0.0);
+    let scenario = Scenario::new(spec).unwrap();
+    let record = Simulation::new(&scenario).run().unwrap();
+    for (series, summary) in record.series.iter().zip(&record.summaries) {
+        assert_eq!(summary.delta_v_m_s, 0.0);
+        assert!(series.iter().all(|s| s.force_cmd_h_n == Vector3::zeros()));
+        assert!(series.iter().all(|s| s.torque_b_nm == Vector3::zeros()));
+        assert_eq!(summary.settle_time_s, None);
+    }
+    // Hill: a radial offset drifts along −x... here just that satellite A moved.
+    assert!((record.series[0].last().unwrap().r_h_m - record.series[0][0].r_h_m).norm() > 1.0);
+}
+
+#[test]
+fn bad_settings_name_the_field() {
+    let field = |e: ScenarioError| match e {
+        ScenarioError::Field { field, .. } => field,
+        other => panic!("{other:?}"),
+    };
+    let mut s = patent_spec();
+    s.sim.control_dt_s = 0.75;
+    assert_eq!(field(Scenario::new(s).unwrap_err()), "sim.control_dt_s");
+    let mut s = patent_spec();
+    s.control.kq[1] = -1.0;
+    assert_eq!(field(Scenario::new(s).unwrap_err()), "control.kq[1]");
+    let mut s = patent_spec();
+    s.satellites[2].inertia_kg_m2 = [1.0, 1.0, 5.0];
+    assert_eq!(
+        field(Scenario::new(s).unwrap_err()),
+        "satellites[2].inertia_kg_m2"
+    );
+    let mut s = patent_spec();
+    s.sim.dt_s = f64::NAN;
+    assert_eq!(field(Scenario::new(s).unwrap_err()), "sim.dt_s");
+    let mut s = patent_spec();
+    s.satellites[1].r_h_m = Vector3::new(0.0, 0.0, 0.0);
+    s.satellites[0].r_h_m = Vector3::new(0.0, 0.0, -100.0);
+    assert!(matches!(
+        Scenario::new(s).unwrap_err(),
+        ScenarioError::Geometry(_)
+    ));
+}
+
+#[test]
+fn eq40_violation_is_a_warning_and_the_run_proceeds() {
+    let mut s = patent_spec();
+    s.control.kq = [1.0, 1.2, 0.8];
+    s.sim.duration_s = 100.0;
+    let scenario = Scenario::new(s).unwrap();
+    let eq40: Vec<_> = scenario
+        .warnings()
+        .iter()
+        .filter(|w| w.contains("eq 40"))
+        .collect();
+    assert_eq!(eq40.len(), 3, "{:?}", scenario.warnings());
+    assert!(eq40[0].starts_with("satellite \"A\""), "{}", eq40[0]);
+    assert!(Simulation::new(&scenario).run().is_ok());
+}
