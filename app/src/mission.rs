@@ -5,14 +5,27 @@
 //! `(q1, q2, q3, q4)`, LVLH → body. Every field with a unit carries it in its name. The full
 //! schema, with defaults, is documented in `missions/README.md`.
 //!
-//! **Validation.** Unknown fields are errors, as are non-finite numbers, a non-positive orbit
-//! radius, an empty or duplicate satellite name and a non-unit `attitude_q` (it is never
-//! normalised for you). Each error carries `file:line:column`, the field path (for example
-//! `satellites[1].attitude_q`) and what was expected. Geometric degeneracy (collinear satellites
-//! and so on) is the planner's business and is reported by it.
+//! **Validation.** Unknown fields are errors, as are non-finite numbers, non-positive values
+//! where a positive one is needed (radius, steps, gains, mass, inertia), an empty or duplicate
+//! satellite name and a non-unit `attitude_q` (it is never normalised for you). Then the whole
+//! mission is checked by `boresight-core` ([`ScenarioSpec::validate`]): intervals that are not
+//! whole multiples of `sim.dt_s`, an inertia that is not a rigid body, and so on. Each error
+//! carries `file:line:column`, the field path (for example `satellites[1].attitude_q`) and what
+//! was expected; an error about a field left to its default points at the nearest enclosing
+//! field that is written. Geometric degeneracy (collinear satellites and so on) is the
+//! planner's business and is reported by it.
+//!
+//! **Defaults.** Every field outside the planner's minimal file is optional, inside nested
+//! structs too: `control: (position: false)` is a whole `control`. The defaults are
+//! `boresight-core`'s ([`SimSettings::default`], [`ControlSettings::default`],
+//! [`DEFAULT_MASS_KG`], [`DEFAULT_INERTIA_KG_M2`], [`DEFAULT_MANEUVER_S`]).
 
 use boresight_core::attitude::{Quat, UNIT_NORM_TOLERANCE};
 use boresight_core::planner::SatelliteSpec;
+use boresight_core::sim::{
+    ControlSettings, DEFAULT_INERTIA_KG_M2, DEFAULT_MANEUVER_S, DEFAULT_MASS_KG, SatelliteSetup,
+    ScenarioError, ScenarioSpec, SimSettings,
+};
 use nalgebra::Vector3;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
@@ -37,6 +50,92 @@ pub struct Mission {
     /// The formation, at least three satellites, names unique.
     #[serde(deserialize_with = "unique_satellites")]
     pub satellites: Vec<Satellite>,
+    /// Duration of the virtual-structure manoeuvre [s], ≥ 0. Default 1800.
+    #[serde(default = "default_maneuver_s")]
+    pub maneuver_s: NonNegative,
+    /// Scheduler settings.
+    #[serde(default)]
+    pub sim: Sim,
+    /// Controller settings.
+    #[serde(default)]
+    pub control: Control,
+}
+
+fn default_maneuver_s() -> NonNegative {
+    NonNegative(DEFAULT_MANEUVER_S)
+}
+
+/// Scheduler settings; every field optional.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Sim {
+    /// Simulated time [s], ≥ 0, a whole number of `dt_s`.
+    pub duration_s: NonNegative,
+    /// Integration step [s].
+    pub dt_s: Positive,
+    /// Control period [s], a whole multiple of `dt_s`.
+    pub control_dt_s: Positive,
+    /// Interval between recorded samples [s], a whole multiple of `dt_s`.
+    pub output_interval_s: Positive,
+    /// Seed of every random source.
+    pub seed: u64,
+    /// Pointing band of the settle time [arcsec].
+    pub settle_pointing_arcsec: Positive,
+    /// Position band of the settle time [m].
+    pub settle_position_m: Positive,
+}
+
+impl Default for Sim {
+    fn default() -> Self {
+        let d = SimSettings::default();
+        Sim {
+            duration_s: NonNegative(d.duration_s),
+            dt_s: Positive(d.dt_s),
+            control_dt_s: Positive(d.control_dt_s),
+            output_interval_s: Positive(d.output_interval_s),
+            seed: d.seed,
+            settle_pointing_arcsec: Positive(d.settle_pointing_arcsec),
+            settle_position_m: Positive(d.settle_position_m),
+        }
+    }
+}
+
+/// Controller settings; every field optional.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Control {
+    /// Position control (eq 36); off: free drift under eq 1–3, no thrust.
+    pub position: bool,
+    /// Attitude control (eq 38); off: no torque.
+    pub attitude: bool,
+    /// Attitude feed-forward of the desired rate and acceleration.
+    pub feedforward: bool,
+    /// Rate gain k1 [1/s].
+    pub k1: Positive,
+    /// Position gain k2 [1/s²].
+    pub k2: Positive,
+    /// Quaternion gains (k_q1, k_q2, k_q3) [N·m].
+    pub kq: Positive3,
+    /// Rate gains (k_ω1, k_ω2, k_ω3) [N·m·s].
+    pub kw: Positive3,
+    /// Per-axis torque limit [N·m].
+    pub max_torque_nm: Positive,
+}
+
+impl Default for Control {
+    fn default() -> Self {
+        let d = ControlSettings::default();
+        Control {
+            position: d.position,
+            attitude: d.attitude,
+            feedforward: d.feedforward,
+            k1: Positive(d.k1),
+            k2: Positive(d.k2),
+            kq: Positive3(d.kq),
+            kw: Positive3(d.kw),
+            max_torque_nm: Positive(d.max_torque_nm),
+        }
+    }
 }
 
 /// The chief's circular reference orbit.
@@ -45,6 +144,15 @@ pub struct Mission {
 pub struct Orbit {
     /// Orbit radius ℜ from the Earth's centre [m].
     pub radius_m: Positive,
+    /// Inclination [deg]. Default 0.
+    #[serde(default)]
+    pub inclination_deg: Finite,
+    /// Right ascension of the ascending node [deg]. Default 0.
+    #[serde(default)]
+    pub raan_deg: Finite,
+    /// Argument of latitude of the chief at t = 0 [deg]. Default 0.
+    #[serde(default)]
+    pub arg_latitude_deg: Finite,
 }
 
 /// The point every boresight aims at.
@@ -77,6 +185,23 @@ pub struct Satellite {
     /// LVLH).
     #[serde(default)]
     pub attitude_q: AttitudeQ,
+    /// Initial body rate relative to LVLH, body axes [rad/s]. Default: zero.
+    #[serde(default)]
+    pub angular_velocity_rad_s: Vec3,
+    /// Mass [kg]. Default 100.
+    #[serde(default = "default_mass")]
+    pub mass_kg: Positive,
+    /// Principal moments of inertia (J1, J2, J3) [kg·m²]. Default (10, 12, 8).
+    #[serde(default = "default_inertia")]
+    pub inertia_kg_m2: Positive3,
+}
+
+fn default_mass() -> Positive {
+    Positive(DEFAULT_MASS_KG)
+}
+
+fn default_inertia() -> Positive3 {
+    Positive3(DEFAULT_INERTIA_KG_M2)
 }
 
 /// Three finite numbers written as a RON tuple `(x, y, z)`.
@@ -130,6 +255,48 @@ impl<'de> Deserialize<'de> for Positive {
                 &"a number greater than zero",
             ))
         }
+    }
+}
+
+/// A finite number.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[serde(transparent)]
+pub struct Finite(pub f64);
+
+impl<'de> Deserialize<'de> for Finite {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        finite(f64::deserialize(d)?).map(Finite)
+    }
+}
+
+/// A finite number of at least zero.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(transparent)]
+pub struct NonNegative(pub f64);
+
+impl<'de> Deserialize<'de> for NonNegative {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = finite(f64::deserialize(d)?)?;
+        if v >= 0.0 {
+            Ok(NonNegative(v))
+        } else {
+            Err(de::Error::invalid_value(
+                de::Unexpected::Float(v),
+                &"a number of at least zero",
+            ))
+        }
+    }
+}
+
+/// Three finite numbers greater than zero, `(a, b, c)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(transparent)]
+pub struct Positive3(pub [f64; 3]);
+
+impl<'de> Deserialize<'de> for Positive3 {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = <[Positive; 3]>::deserialize(d)?;
+        Ok(Positive3(v.map(|p| p.0)))
     }
 }
 
@@ -346,7 +513,22 @@ impl Mission {
                 ),
             )
         })?;
-        Ok(mission)
+        match mission.scenario_spec().validate() {
+            Ok(()) => Ok(mission),
+            Err(ScenarioError::Field { field, message }) => {
+                let pos = locate(text, &field);
+                Err(invalid(
+                    ron::error::Span {
+                        start: pos,
+                        end: pos,
+                    },
+                    field,
+                    message,
+                ))
+            }
+            // Validation checks fields only; geometry is the planner's.
+            Err(ScenarioError::Geometry(_)) => Ok(mission),
+        }
     }
 
     /// The mission as RON text that [`Mission::parse`] reads back to the same mission.
@@ -374,6 +556,222 @@ impl Mission {
     /// The target position in LVLH [m].
     pub fn target_h_m(&self) -> Vector3<f64> {
         self.target.position_m.to_vector()
+    }
+
+    /// The mission as `boresight-core` runs it, in SI units (angles in radians).
+    pub fn scenario_spec(&self) -> ScenarioSpec {
+        let c = &self.control;
+        let s = &self.sim;
+        ScenarioSpec {
+            name: self.name.clone(),
+            orbit_radius_m: self.orbit.radius_m.0,
+            inclination_rad: self.orbit.inclination_deg.0.to_radians(),
+            raan_rad: self.orbit.raan_deg.0.to_radians(),
+            arg_latitude_rad: self.orbit.arg_latitude_deg.0.to_radians(),
+            target_h_m: self.target_h_m(),
+            satellites: self
+                .satellites
+                .iter()
+                .map(|sat| SatelliteSetup {
+                    name: sat.name.0.clone(),
+                    r_h_m: sat.position_m.to_vector(),
+                    v_h_m_s: sat.velocity_m_s.to_vector(),
+                    q_bh: sat.attitude_q.to_quat(),
+                    omega_bh_b: sat.angular_velocity_rad_s.to_vector(),
+                    mass_kg: sat.mass_kg.0,
+                    inertia_kg_m2: sat.inertia_kg_m2.0,
+                })
+                .collect(),
+            maneuver_s: self.maneuver_s.0,
+            sim: SimSettings {
+                duration_s: s.duration_s.0,
+                dt_s: s.dt_s.0,
+                control_dt_s: s.control_dt_s.0,
+                output_interval_s: s.output_interval_s.0,
+                seed: s.seed,
+                settle_pointing_arcsec: s.settle_pointing_arcsec.0,
+                settle_position_m: s.settle_position_m.0,
+            },
+            control: ControlSettings {
+                position: c.position,
+                attitude: c.attitude,
+                feedforward: c.feedforward,
+                k1: c.k1.0,
+                k2: c.k2.0,
+                kq: c.kq.0,
+                kw: c.kw.0,
+                max_torque_nm: c.max_torque_nm.0,
+            },
+        }
+    }
+}
+
+/// One container of the RON text being scanned by [`field_positions`].
+enum Frame {
+    /// `( … )`: a struct or tuple; the key being read, if any.
+    Paren(Option<String>),
+    /// `[ … ]`: a list; the index of the element being read.
+    List(usize),
+    /// `{ … }`: a map (keys are not tracked).
+    Map,
+}
+
+/// Where every field name of a RON document starts, keyed by its path in the form
+/// `serde_path_to_error` prints (`satellites[1].attitude_q`). Strings, raw strings, characters
+/// and comments are skipped, so a `name:` inside them does not count.
+fn field_positions(text: &str) -> Vec<(String, ron::error::Position)> {
+    let chars: Vec<char> = text.chars().collect();
+    // 1-based line and column of every character.
+    let mut at = Vec::with_capacity(chars.len() + 1);
+    let (mut line, mut col) = (1, 1);
+    for &c in &chars {
+        at.push(ron::error::Position { line, col });
+        if c == '\n' {
+            line += 1;
+            col = 1;
+        } else {
+            col += 1;
+        }
+    }
+    let is_ident_start = |c: char| c.is_alphabetic() || c == '_';
+    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
+    let skip_trivia = |mut i: usize| -> usize {
+        loop {
+            while i < chars.len() && chars[i].is_whitespace() {
+                i += 1;
+            }
+            if chars.get(i) == Some(&'/') && chars.get(i + 1) == Some(&'/') {
+                while i < chars.len() && chars[i] != '\n' {
+                    i += 1;
+                }
+            } else if chars.get(i) == Some(&'/') && chars.get(i + 1) == Some(&'*') {
+                let mut depth = 0usize;
+                while i < chars.len() {
+                    if chars[i] == '/' && chars.get(i + 1) == Some(&'*') {
+                        depth += 1;
+                        i += 2;
+                    } else if chars[i] == '*' && chars.get(i + 1) == Some(&'/') {
+                        depth -= 1;
+                        i += 2;
+                        if depth == 0 {
+                            break;
+                        }
+                    } else {
+                        i += 1;
+                    }
+                }
+            } else {
+                return i;
+            }
+        }
+    };
+    let mut out = Vec::new();
+    let mut stack: Vec<Frame> = Vec::new();
+    let mut i = 0;
+    while i < chars.len() {
+        let next = skip_trivia(i);
+        if next != i {
+            i = next;
+            continue;
+        }
+        let c = chars[i];
+        match c {
+            '"' | '\'' => {
+                i += 1;
+                while i < chars.len() && chars[i] != c {
+                    i += if chars[i] == '\\' { 2 } else { 1 };
+                }
+                i += 1;
+            }
+            'r' if matches!(chars.get(i + 1), Some('"') | Some('#')) => {
+                let mut j = i + 1;
+                while chars.get(j) == Some(&'#') {
+                    j += 1;
+                }
+                let hashes = j - i - 1;
+                if chars.get(j) != Some(&'"') {
+                    i += 1;
+                    continue;
+                }
+                j += 1;
+                while j < chars.len() {
+                    if chars[j] == '"' && (1..=hashes).all(|h| chars.get(j + h) == Some(&'#')) {
+                        j += 1 + hashes;
+                        break;
+                    }
+                    j += 1;
+                }
+                i = j;
+            }
+            '(' => {
+                stack.push(Frame::Paren(None));
+                i += 1;
+            }
+            '[' => {
+                stack.push(Frame::List(0));
+                i += 1;
+            }
+            '{' => {
+                stack.push(Frame::Map);
+                i += 1;
+            }
+            ')' | ']' | '}' => {
+                stack.pop();
+                i += 1;
+            }
+            ',' => {
+                if let Some(Frame::List(index)) = stack.last_mut() {
+                    *index += 1;
+                }
+                i += 1;
+            }
+            c if is_ident_start(c) => {
+                let start = i;
+                while i < chars.len() && is_ident(chars[i]) {
+                    i += 1;
+                }
+                let after = skip_trivia(i);
+                let is_key = chars.get(after) == Some(&':') && chars.get(after + 1) != Some(&':');
+                if let (true, Some(Frame::Paren(key))) = (is_key, stack.last_mut()) {
+                    *key = Some(chars[start..i].iter().collect());
+                    let mut path = String::new();
+                    for frame in &stack {
+                        match frame {
+                            Frame::Paren(Some(k)) => {
+                                if !path.is_empty() {
+                                    path.push('.');
+                                }
+                                path.push_str(k);
+                            }
+                            Frame::List(index) => path.push_str(&format!("[{index}]")),
+                            Frame::Paren(None) | Frame::Map => {}
+                        }
+                    }
+                    out.push((path, at[start]));
+                    i = after + 1;
+                }
+            }
+            _ => i += 1,
+        }
+    }
+    out
+}
+
+/// The start of the field `path` in `text`, or of its nearest written ancestor
+/// (`control.kq[1]` → `control.kq` → `control`); the start of the text if none is written.
+fn locate(text: &str, path: &str) -> ron::error::Position {
+    let fields = field_positions(text);
+    let mut p = path;
+    loop {
+        if let Some((_, pos)) = fields.iter().find(|(f, _)| f == p) {
+            return *pos;
+        }
+        match p.rfind(['.', '[']) {
+            Some(cut) => p = &p[..cut],
+            None => {
+                return ron::error::Position { line: 1, col: 1 };
+            }
+        }
     }
 }
 
@@ -510,6 +908,77 @@ mod tests {
         let (_, _, field, _) =
             invalid(&MINIMAL.replace("(100.0, -100.0, 100.0)", "(100.0, -100.0)"));
         assert_eq!(field, "target.position_m");
+    }
+
+    #[test]
+    fn nested_structs_take_defaults_field_by_field() {
+        let text = MINIMAL.replace(
+            "    satellites: [",
+            "    control: (position: false),\n    sim: (seed: 7),\n    satellites: [",
+        );
+        let m = Mission::parse(&text, "m.ron").unwrap();
+        assert!(!m.control.position && m.control.attitude);
+        assert_eq!(m.control.kq, Control::default().kq);
+        assert_eq!(m.sim.seed, 7);
+        assert_eq!(m.sim.dt_s, Sim::default().dt_s);
+        let spec = m.scenario_spec();
+        assert_eq!(spec.satellites[0].mass_kg, DEFAULT_MASS_KG);
+        assert_eq!(spec.satellites[0].inertia_kg_m2, DEFAULT_INERTIA_KG_M2);
+        assert_eq!(spec.maneuver_s, DEFAULT_MANEUVER_S);
+        assert_eq!(spec.inclination_rad, 0.0);
+        // And every default is valid on its own.
+        assert!(Mission::parse(MINIMAL, "m").unwrap().scenario_spec().validate().is_ok());
+    }
+
+    #[test]
+    fn whole_mission_errors_point_at_the_field() {
+        // A cross-field error: the control period is not a whole number of steps.
+        let text = MINIMAL.replace(
+            "    satellites: [",
+            "    sim: (\n        dt_s: 0.5,\n        control_dt_s: 0.75,\n    ),\n    satellites: [",
+        );
+        let (line, col, field, message) = invalid(&text);
+        assert_eq!((line, col, field.as_str()), (7, 9, "sim.control_dt_s"));
+        assert!(message.contains("whole number of steps"), "{message}");
+        // A defaulted field that the written one makes invalid: point at the enclosing `sim`.
+        let text = MINIMAL.replace("    satellites: [", "    sim: (dt_s: 0.3),\n    satellites: [");
+        let (line, col, field, _) = invalid(&text);
+        assert_eq!((line, col, field.as_str()), (5, 5, "sim.control_dt_s"));
+        // A tuple element: point at the tuple's field.
+        let text = MINIMAL.replace(
+            "(name: \"B\",",
+            "(name: \"B\", inertia_kg_m2: (1.0, 1.0, 3.0),",
+        );
+        let (line, col, field, message) = invalid(&text);
+        assert_eq!((line, col, field.as_str()), (7, 21, "satellites[1].inertia_kg_m2"));
+        assert!(message.contains("rigid body"), "{message}");
+        // Single values are rejected where they are read.
+        let text = MINIMAL.replace("    satellites: [", "    control: (kq: (0.2, -0.2, 0.2)),\n    satellites: [");
+        let (line, _, field, message) = invalid(&text);
+        assert_eq!((line, field.as_str()), (5, "control.kq[1]"));
+        assert!(message.contains("greater than zero"), "{message}");
+        let text = MINIMAL.replace("    satellites: [", "    contrl: (),\n    satellites: [");
+        let (_, _, field, message) = invalid(&text);
+        assert_eq!(field, "contrl");
+        assert!(message.contains("`control`"), "{message}");
+    }
+
+    #[test]
+    fn field_positions_skip_strings_and_comments() {
+        let text = "M(\n  a: \"b: (\", // c: 1\n  /* d: [ */ e: [ (f: 1), (f: r#\"g: \"#) ],\n)";
+        let found: Vec<_> = field_positions(text)
+            .into_iter()
+            .map(|(p, pos)| (p, pos.line, pos.col))
+            .collect();
+        assert_eq!(
+            found,
+            vec![
+                ("a".to_string(), 2, 3),
+                ("e".to_string(), 3, 14),
+                ("e[0].f".to_string(), 3, 20),
+                ("e[1].f".to_string(), 3, 28),
+            ]
+        );
     }
 
     #[test]

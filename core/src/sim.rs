@@ -275,22 +275,16 @@ pub fn sampled_loop_radius(k1: f64, k2: f64, t: f64) -> f64 {
     }
 }
 
-/// A validated, planned scenario, ready to run.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Scenario {
-    spec: ScenarioSpec,
-    orbit: CircularOrbit,
-    plan: Plan,
-    total_ticks: u64,
-    control_ticks: u64,
-    output_ticks: u64,
-    warnings: Vec<String>,
-}
+impl ScenarioSpec {
+    /// Checks every field without planning the geometry: the first unusable field is an error
+    /// naming its mission path.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        self.checked().map(drop)
+    }
 
-impl Scenario {
-    /// Validates `spec`, plans the formation and collects warnings (eq 40 and the sampled
-    /// loops). An unusable field or a degenerate formation is an error.
-    pub fn new(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+    /// The validated orbit and the run's tick counts (total, control, output).
+    fn checked(&self) -> Result<(CircularOrbit, u64, u64, u64), ScenarioError> {
+        let spec = self;
         let orbit = CircularOrbit::new(
             spec.orbit_radius_m,
             spec.inclination_rad,
@@ -377,6 +371,27 @@ impl Scenario {
             }
         }
 
+        Ok((orbit, total_ticks, control_ticks, output_ticks))
+    }
+}
+
+/// A validated, planned scenario, ready to run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    spec: ScenarioSpec,
+    orbit: CircularOrbit,
+    plan: Plan,
+    total_ticks: u64,
+    control_ticks: u64,
+    output_ticks: u64,
+    warnings: Vec<String>,
+}
+
+impl Scenario {
+    /// Validates `spec`, plans the formation and collects warnings (eq 40 and the sampled
+    /// loops). An unusable field or a degenerate formation is an error.
+    pub fn new(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+        let (orbit, total_ticks, control_ticks, output_ticks) = spec.checked()?;
         let specs: Vec<SatelliteSpec> = spec
             .satellites
             .iter()
