@@ -1,14 +1,18 @@
-//! The command line: `boresight plan MISSION [--json]`.
+//! The command line: `boresight plan MISSION [--json]` and
+//! `boresight --batch MISSION --out DIR [--duration S] [--seed N]`.
 //!
 //! Exit codes: 0 success; 2 unusable input (a missing or malformed mission file, degenerate
-//! geometry, a usage error); 1 any other failure (for example, stdout closed).
+//! geometry, an impossible setting, a run that diverges, a usage error); 1 any other failure
+//! (for example, stdout closed or an output file that cannot be written).
 
+use crate::batch;
 use crate::mission::Mission;
 use crate::plan_output;
 use boresight_core::planner;
+use boresight_core::sim::{Scenario, ScenarioError, Simulation};
 use clap::{Parser, Subcommand};
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 const ABOUT: &str = "Boresight: plan and simulate satellite formations that point one instrument at a common target.";
@@ -22,18 +26,57 @@ metres. The instrument boresight is body +z. Quaternions are Shuster/JPL scalar-
 
 Mission files are RON; missions/README.md documents every field and its unit.
 
+  boresight plan MISSION [--json]           commanded attitudes and slews
+  boresight --batch MISSION --out DIR       closed-loop run: DIR/summary.json and
+                                            DIR/timeseries_<satellite>.csv
+
 Exit codes: 0 success, 2 unusable input (bad file, degenerate geometry, bad usage), 1 any other
 failure.";
 
 /// Parsed command line.
 #[derive(Debug, Parser)]
 #[command(name = "boresight", version, about = ABOUT, long_about = LONG_ABOUT)]
-#[command(arg_required_else_help = true)]
+#[command(arg_required_else_help = true, args_conflicts_with_subcommands = true)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
+    /// Run MISSION's closed-loop simulation headless and write DIR/summary.json and one
+    /// DIR/timeseries_<satellite>.csv per satellite (see --help for the columns).
+    #[arg(long, requires = "out", requires = "mission", long_help = BATCH_HELP)]
+    pub batch: bool,
+    /// Mission file (RON), e.g. missions/kr0865904.ron.
+    pub mission: Option<PathBuf>,
+    /// Output directory for --batch; created if absent, files in it are replaced.
+    #[arg(long, value_name = "DIR", requires = "batch")]
+    pub out: Option<PathBuf>,
+    /// Override sim.duration_s [s]: a whole number of sim.dt_s steps.
+    #[arg(
+        long,
+        value_name = "S",
+        requires = "batch",
+        allow_negative_numbers = true
+    )]
+    pub duration: Option<f64>,
+    /// Override sim.seed.
+    #[arg(long, value_name = "N", requires = "batch")]
+    pub seed: Option<u64>,
 }
+
+const BATCH_HELP: &str = "\
+Run MISSION's closed-loop simulation headless (guidance, the patent's position and attitude laws,
+ideal sensors and actuators, RK4 dynamics) and write, into --out DIR:
+  summary.json: {mission, mission_file, duration_s, seed, dt_s, control_dt_s, output_interval_s,
+    maneuver_s, quaternion_convention, settle_pointing_arcsec, settle_position_m,
+    satellites: [{name, final_pointing_error_arcsec, final_position_error_m, delta_v_m_s,
+    settle_time_s (null if never), torque_saturated_s, final_q, q_cmd, timeseries}], warnings}
+  timeseries_<satellite>.csv: one row every sim.output_interval_s from t = 0, columns
+    t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,
+    pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm
+    (true state in LVLH; q LVLH -> body, scalar last; w body rate relative to inertial, body
+    axes; force demand in LVLH; applied torque in body axes)
+Each file is written whole or not at all. A short report goes to stdout, warnings (for example
+gains that break the patent's eq 40) to stdout and stderr.";
 
 /// Subcommands.
 #[derive(Debug, Subcommand)]
@@ -121,6 +164,73 @@ fn plan_command(path: &std::path::Path, json: bool) -> Result<(), Failure> {
     }
 }
 
+fn batch_command(
+    path: &Path,
+    out: &Path,
+    duration: Option<f64>,
+    seed: Option<u64>,
+) -> Result<(), Failure> {
+    let mission = Mission::load(path).map_err(|e| Failure::input(format!("error: {e}")))?;
+    let mut spec = mission.scenario_spec();
+    if let Some(d) = duration {
+        spec.sim.duration_s = d;
+    }
+    if let Some(s) = seed {
+        spec.sim.seed = s;
+    }
+    let scenario = Scenario::new(spec).map_err(|e| {
+        Failure::input(match e {
+            ScenarioError::Field { field, message }
+                if field == "sim.duration_s" && duration.is_some() =>
+            {
+                format!("error: --duration: {message}")
+            }
+            ScenarioError::Field { field, message } if duration.is_some() => format!(
+                "error: {}: {field}: {message} (with --duration {})",
+                path.display(),
+                duration.unwrap_or_default()
+            ),
+            other => format!("error: {}: {other}", path.display()),
+        })
+    })?;
+    let names: Vec<String> = scenario
+        .spec()
+        .satellites
+        .iter()
+        .map(|s| s.name.clone())
+        .collect();
+    let csv_files = batch::csv_names(&names)
+        .map_err(|e| Failure::input(format!("error: {}: {e}", path.display())))?;
+    for w in scenario.warnings() {
+        eprintln!("warning: {w}");
+    }
+    let record = Simulation::new(&scenario)
+        .run()
+        .map_err(|e| Failure::input(format!("error: {}: {e}", path.display())))?;
+    std::fs::create_dir_all(out).map_err(|e| {
+        Failure::other(format!(
+            "error: cannot create the output directory {}: {e}",
+            out.display()
+        ))
+    })?;
+    let mut written = Vec::new();
+    let mut write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
+        let p = out.join(name);
+        batch::write_atomic(&p, bytes)
+            .map_err(|e| Failure::other(format!("error: cannot write {}: {e}", p.display())))?;
+        written.push(p);
+        Ok(())
+    };
+    for (series, file) in record.series.iter().zip(&csv_files) {
+        write(file, batch::csv(series).as_bytes())?;
+    }
+    let summary = batch::summary_json(path, &scenario, &record, &csv_files);
+    let text = serde_json::to_string_pretty(&summary)
+        .map_err(|e| Failure::other(format!("error: cannot encode JSON: {e}")))?;
+    write("summary.json", (text + "\n").as_bytes())?;
+    write_out(&batch::report(&scenario, &record, &written))
+}
+
 /// Runs the command line and returns the process exit code.
 pub fn run<I, T>(args: I) -> ExitCode
 where
@@ -135,8 +245,21 @@ where
             return ExitCode::from(e.exit_code().clamp(0, 255) as u8);
         }
     };
-    let result = match &cli.command {
-        Command::Plan { mission, json } => plan_command(mission, *json),
+    let result = match (&cli.command, &cli.mission) {
+        (Some(Command::Plan { mission, json }), _) => plan_command(mission, *json),
+        (None, Some(mission)) if cli.batch => batch_command(
+            mission,
+            cli.out.as_deref().unwrap_or(Path::new(".")),
+            cli.duration,
+            cli.seed,
+        ),
+        (None, Some(mission)) => Err(Failure::input(format!(
+            "error: the interactive workbench is not part of this version; run\n  boresight --batch {0} --out DIR\nor\n  boresight plan {0}",
+            mission.display()
+        ))),
+        (None, None) => Err(Failure::input(
+            "error: nothing to do; see boresight --help".to_string(),
+        )),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,10 +3,12 @@
 //!
 //! * [`mission`]: the RON mission schema, validation with file:line:column errors.
 //! * [`plan_output`]: the `boresight plan` table and JSON object.
+//! * [`batch`]: `boresight --batch`: the closed-loop run's CSV time series and JSON summary.
 //! * [`cli`]: the command line and its exit codes.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod batch;
 pub mod cli;
 pub mod mission;
 pub mod plan_output;

@@ -927,7 +927,13 @@ mod tests {
         assert_eq!(spec.maneuver_s, DEFAULT_MANEUVER_S);
         assert_eq!(spec.inclination_rad, 0.0);
         // And every default is valid on its own.
-        assert!(Mission::parse(MINIMAL, "m").unwrap().scenario_spec().validate().is_ok());
+        assert!(
+            Mission::parse(MINIMAL, "m")
+                .unwrap()
+                .scenario_spec()
+                .validate()
+                .is_ok()
+        );
     }
 
     #[test]
@@ -941,7 +947,10 @@ mod tests {
         assert_eq!((line, col, field.as_str()), (7, 9, "sim.control_dt_s"));
         assert!(message.contains("whole number of steps"), "{message}");
         // A defaulted field that the written one makes invalid: point at the enclosing `sim`.
-        let text = MINIMAL.replace("    satellites: [", "    sim: (dt_s: 0.3),\n    satellites: [");
+        let text = MINIMAL.replace(
+            "    satellites: [",
+            "    sim: (dt_s: 0.3),\n    satellites: [",
+        );
         let (line, col, field, _) = invalid(&text);
         assert_eq!((line, col, field.as_str()), (5, 5, "sim.control_dt_s"));
         // A tuple element: point at the tuple's field.
@@ -950,10 +959,16 @@ mod tests {
             "(name: \"B\", inertia_kg_m2: (1.0, 1.0, 3.0),",
         );
         let (line, col, field, message) = invalid(&text);
-        assert_eq!((line, col, field.as_str()), (7, 21, "satellites[1].inertia_kg_m2"));
+        assert_eq!(
+            (line, col, field.as_str()),
+            (7, 21, "satellites[1].inertia_kg_m2")
+        );
         assert!(message.contains("rigid body"), "{message}");
         // Single values are rejected where they are read.
-        let text = MINIMAL.replace("    satellites: [", "    control: (kq: (0.2, -0.2, 0.2)),\n    satellites: [");
+        let text = MINIMAL.replace(
+            "    satellites: [",
+            "    control: (kq: (0.2, -0.2, 0.2)),\n    satellites: [",
+        );
         let (line, _, field, message) = invalid(&text);
         assert_eq!((line, field.as_str()), (5, "control.kq[1]"));
         assert!(message.contains("greater than zero"), "{message}");

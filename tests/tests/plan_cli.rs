@@ -4,56 +4,11 @@
 //! Truth for the patent example is the table of DESIGN.md §2 (independent values to nine
 //! decimals); everything else is checked by geometry (the boresight passes through the target).
 
+mod common;
+
+use common::{BAD, binary, boresight, missions, root, stderr};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("tests/ sits in the workspace")
-        .to_path_buf()
-}
-
-/// The `boresight` binary that `cargo test` builds beside this test (the app package's own
-/// integration tests make cargo build it).
-fn binary() -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable path");
-    let profile_dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("target/<profile>/deps/<test>");
-    let bin = profile_dir.join(format!("boresight{}", std::env::consts::EXE_SUFFIX));
-    assert!(
-        bin.exists(),
-        "{} is missing: run the workspace tests (`cargo test --workspace`), which build it",
-        bin.display()
-    );
-    bin
-}
-
-fn boresight(args: &[&str]) -> Output {
-    Command::new(binary())
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("the boresight binary runs")
-}
-
-fn missions() -> Vec<PathBuf> {
-    let mut files: Vec<_> = std::fs::read_dir(root().join("missions"))
-        .expect("missions/ exists")
-        .map(|e| e.expect("readable entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    files.sort();
-    assert!(files.len() >= 3, "missions/ holds the shipped missions");
-    files
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use std::process::Command;
 
 fn vec3(v: &Value) -> [f64; 3] {
     let a = v.as_array().expect("a JSON array");
@@ -182,40 +137,6 @@ fn patent_json_matches_the_design_table() {
 }
 
 /// (fixture, expected stderr fragments): each must exit with code 2 and say what is wrong.
-const BAD: &[(&str, &[&str])] = &[
-    (
-        "unknown_field.ron",
-        &[
-            "unknown_field.ron:7:54:",
-            "satellites[1].colour",
-            "`colour`",
-        ],
-    ),
-    (
-        "non_unit_attitude.ron",
-        &[
-            "non_unit_attitude.ron:7:54:",
-            "satellites[1].attitude_q",
-            "unit quaternion",
-        ],
-    ),
-    (
-        "duplicate_name.ron",
-        &["duplicate_name.ron:8:", "\"A\"", "satellites[0]"],
-    ),
-    (
-        "syntax_error.ron",
-        &["syntax_error.ron:7:", "satellites[1].position_m"],
-    ),
-    ("collinear.ron", &["collinear", "\"A\", \"B\", \"C\""]),
-    (
-        "target_at_centroid.ron",
-        &["target_at_centroid", "centroid"],
-    ),
-    ("two_satellites.ron", &["at least 3 satellites", "got 2"]),
-    ("coincident.ron", &["coincident", "\"A\" and \"D\""]),
-];
-
 #[test]
 fn bad_input_exits_2_with_a_located_message() {
     for (file, fragments) in BAD {

@@ -1,0 +1,262 @@
+//! `boresight --batch MISSION --out DIR`: run the closed loop headless and write the reports.
+//!
+//! **Files** (each written to a temporary file in DIR, synced, then renamed over the target, so
+//! a reader never sees half a file):
+//! * `DIR/summary.json`: one JSON object, see [`summary_json`].
+//! * `DIR/timeseries_<name>.csv` per satellite: the header [`CSV_HEADER`] and one row every
+//!   `sim.output_interval_s`, the first at t = 0. `<name>` is the satellite's name with every
+//!   character other than ASCII letters, digits, `-`, `_` and `.` replaced by `_`.
+//!
+//! **CSV columns.** Positions [m] and velocities [m/s] are the true state in LVLH. `q1..q4` is
+//! the true attitude LVLH → body, Shuster scalar last, `q4 ≥ 0` (compare with the planner's
+//! `q_cmd`). `wx..wz` is the true body rate relative to inertial space, body axes [rad/s].
+//! `pointing_error_arcsec` is the angle between the true boresight (body +z) and the line of
+//! sight from the true position to the target. `position_error_m` is the distance from
+//! guidance's desired position at that instant. `fx..fz_cmd_n` is the force demand m·U in LVLH
+//! [N]; `tx..tz_nm` the applied torque in body axes [N·m]. Numbers are written in Rust's
+//! shortest round-trip form, so a reader gets back every bit.
+
+use boresight_core::sim::{Sample, SatelliteSummary, Scenario, SimRecord};
+use serde_json::{Value, json};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The CSV header, exactly as the issue fixes it.
+pub const CSV_HEADER: &str = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm";
+
+/// The file-name stem for a satellite name (see the module docs).
+pub fn file_stem(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// `timeseries_<stem>.csv` for every satellite, or an error naming two satellites whose names
+/// map to the same file.
+pub fn csv_names(names: &[String]) -> Result<Vec<String>, String> {
+    let files: Vec<String> = names
+        .iter()
+        .map(|n| format!("timeseries_{}.csv", file_stem(n)))
+        .collect();
+    for (i, f) in files.iter().enumerate() {
+        if let Some(j) = files[..i].iter().position(|g| g == f) {
+            return Err(format!(
+                "satellites \"{}\" and \"{}\" would both be written to {f}; rename one of them",
+                names[j], names[i]
+            ));
+        }
+    }
+    Ok(files)
+}
+
+/// The CSV text of one satellite's series.
+pub fn csv(series: &[Sample]) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::with_capacity(64 + series.len() * 22 * 24);
+    out.push_str(CSV_HEADER);
+    out.push('\n');
+    for s in series {
+        let q = s.q_bh.to_array();
+        let values = [
+            s.t_s,
+            s.r_h_m.x,
+            s.r_h_m.y,
+            s.r_h_m.z,
+            s.v_h_m_s.x,
+            s.v_h_m_s.y,
+            s.v_h_m_s.z,
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            s.omega_bn_b.x,
+            s.omega_bn_b.y,
+            s.omega_bn_b.z,
+            s.pointing_error_arcsec,
+            s.position_error_m,
+            s.force_cmd_h_n.x,
+            s.force_cmd_h_n.y,
+            s.force_cmd_h_n.z,
+            s.torque_b_nm.x,
+            s.torque_b_nm.y,
+            s.torque_b_nm.z,
+        ];
+        for (k, v) in values.iter().enumerate() {
+            if k > 0 {
+                out.push(',');
+            }
+            // Writing to a String cannot fail.
+            let _ = write!(out, "{v:?}");
+        }
+        out.push('\n');
+    }
+    out
+}
+
+fn satellite_json(s: &SatelliteSummary, q_cmd: [f64; 4], file: &str) -> Value {
+    json!({
+        "name": s.name,
+        "final_pointing_error_arcsec": s.final_pointing_error_arcsec,
+        "final_position_error_m": s.final_position_error_m,
+        "delta_v_m_s": s.delta_v_m_s,
+        "settle_time_s": s.settle_time_s,
+        "torque_saturated_s": s.torque_saturated_s,
+        "final_q": s.final_q_bh.to_array(),
+        "q_cmd": q_cmd,
+        "timeseries": file,
+    })
+}
+
+/// The `summary.json` object:
+///
+/// `{"mission", "mission_file", "duration_s", "seed", "dt_s", "control_dt_s",
+/// "output_interval_s", "maneuver_s", "quaternion_convention", "settle_pointing_arcsec",
+/// "settle_position_m", "satellites": [{"name", "final_pointing_error_arcsec",
+/// "final_position_error_m", "delta_v_m_s", "settle_time_s" (null if it never settled),
+/// "torque_saturated_s", "final_q", "q_cmd", "timeseries"}], "warnings": [...]}`
+pub fn summary_json(
+    mission_file: &Path,
+    scenario: &Scenario,
+    record: &SimRecord,
+    csv_files: &[String],
+) -> Value {
+    let spec = scenario.spec();
+    let satellites: Vec<Value> = record
+        .summaries
+        .iter()
+        .zip(&scenario.plan().satellites)
+        .zip(csv_files)
+        .map(|((s, p), f)| satellite_json(s, p.q_bh_cmd.to_array(), f))
+        .collect();
+    json!({
+        "mission": spec.name,
+        "mission_file": mission_file.display().to_string(),
+        "duration_s": spec.sim.duration_s,
+        "seed": spec.sim.seed,
+        "dt_s": spec.sim.dt_s,
+        "control_dt_s": spec.sim.control_dt_s,
+        "output_interval_s": spec.sim.output_interval_s,
+        "maneuver_s": spec.maneuver_s,
+        "quaternion_convention": crate::plan_output::QUATERNION_CONVENTION,
+        "settle_pointing_arcsec": spec.sim.settle_pointing_arcsec,
+        "settle_position_m": spec.sim.settle_position_m,
+        "satellites": satellites,
+        "warnings": scenario.warnings(),
+    })
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, synced, then
+/// renamed over `path`. On failure the temporary file is removed and `path` is untouched.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp: PathBuf = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// The human-readable report printed on stdout after a batch run.
+pub fn report(scenario: &Scenario, record: &SimRecord, written: &[PathBuf]) -> String {
+    let spec = scenario.spec();
+    let mut out = format!(
+        "{}: {} s in {} steps of {} s (control every {} s), seed {}\n\n",
+        spec.name,
+        spec.sim.duration_s,
+        scenario.total_ticks(),
+        spec.sim.dt_s,
+        spec.sim.control_dt_s,
+        spec.sim.seed
+    );
+    let width = record
+        .summaries
+        .iter()
+        .map(|s| s.name.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max("satellite".len());
+    out.push_str(&format!(
+        "{:<width$}  {:>22}  {:>20}  {:>10}  {:>10}\n",
+        "satellite", "final pointing [arcsec]", "final position [m]", "settle [s]", "Δv [m/s]"
+    ));
+    for s in &record.summaries {
+        let settle = s
+            .settle_time_s
+            .map_or_else(|| "never".to_string(), |t| format!("{t:.1}"));
+        out.push_str(&format!(
+            "{:<width$}  {:>23.3e}  {:>20.3e}  {:>10}  {:>10.4}\n",
+            s.name, s.final_pointing_error_arcsec, s.final_position_error_m, settle, s.delta_v_m_s
+        ));
+    }
+    out.push('\n');
+    if scenario.warnings().is_empty() {
+        out.push_str("warnings: none\n");
+    } else {
+        for w in scenario.warnings() {
+            out.push_str(&format!("warning: {w}\n"));
+        }
+    }
+    for p in written {
+        out.push_str(&format!("wrote {}\n", p.display()));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_map_to_safe_unique_files() {
+        assert_eq!(file_stem("Sat A/1"), "Sat_A_1");
+        assert_eq!(file_stem("é-1.x"), "_-1.x");
+        let names = ["A".to_string(), "B b".to_string()];
+        assert_eq!(
+            csv_names(&names).unwrap(),
+            ["timeseries_A.csv", "timeseries_B_b.csv"]
+        );
+        let clash = ["a/b".to_string(), "a_b".to_string()];
+        let e = csv_names(&clash).unwrap_err();
+        assert!(e.contains("\"a/b\"") && e.contains("\"a_b\""), "{e}");
+    }
+
+    #[test]
+    fn header_has_the_issue_columns() {
+        assert_eq!(CSV_HEADER.split(',').count(), 22);
+        assert_eq!(csv(&[]), format!("{CSV_HEADER}\n"));
+    }
+
+    #[test]
+    fn atomic_write_replaces_whole_files() {
+        let dir = std::env::temp_dir().join(format!("boresight-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("x.csv");
+        write_atomic(&p, b"one").unwrap();
+        write_atomic(&p, b"two").unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"two");
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            1,
+            "no temporary left"
+        );
+        // A directory in the way: an error, nothing left behind.
+        assert!(write_atomic(&dir, b"x").is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,120 @@
+//! Helpers shared by the end-to-end tests: the workspace root, the built `boresight` binary and
+//! the shipped missions.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ sits in the workspace")
+        .to_path_buf()
+}
+
+/// The `boresight` binary that `cargo test` builds beside this test (the app package's own
+/// integration tests make cargo build it).
+pub fn binary() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    let profile_dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("target/<profile>/deps/<test>");
+    let bin = profile_dir.join(format!("boresight{}", std::env::consts::EXE_SUFFIX));
+    assert!(
+        bin.exists(),
+        "{} is missing: run the workspace tests (`cargo test --workspace`), which build it",
+        bin.display()
+    );
+    bin
+}
+
+pub fn boresight(args: &[&str]) -> Output {
+    Command::new(binary())
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the boresight binary runs")
+}
+
+pub fn missions() -> Vec<PathBuf> {
+    let mut files: Vec<_> = std::fs::read_dir(root().join("missions"))
+        .expect("missions/ exists")
+        .map(|e| e.expect("readable entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 3, "missions/ holds the shipped missions");
+    files
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Malformed or degenerate files in `tests/fixtures/bad/` and what their error must say.
+pub const BAD: &[(&str, &[&str])] = &[
+    (
+        "unknown_field.ron",
+        &[
+            "unknown_field.ron:7:54:",
+            "satellites[1].colour",
+            "`colour`",
+        ],
+    ),
+    (
+        "non_unit_attitude.ron",
+        &[
+            "non_unit_attitude.ron:7:54:",
+            "satellites[1].attitude_q",
+            "unit quaternion",
+        ],
+    ),
+    (
+        "duplicate_name.ron",
+        &["duplicate_name.ron:8:", "\"A\"", "satellites[0]"],
+    ),
+    (
+        "syntax_error.ron",
+        &["syntax_error.ron:7:", "satellites[1].position_m"],
+    ),
+    ("collinear.ron", &["collinear", "\"A\", \"B\", \"C\""]),
+    (
+        "target_at_centroid.ron",
+        &["target_at_centroid", "centroid"],
+    ),
+    ("two_satellites.ron", &["at least 3 satellites", "got 2"]),
+    ("coincident.ron", &["coincident", "\"A\" and \"D\""]),
+    (
+        "control_dt_not_multiple.ron",
+        &[
+            "control_dt_not_multiple.ron:12:9:",
+            "sim.control_dt_s",
+            "whole number of steps",
+        ],
+    ),
+    (
+        "negative_gain.ron",
+        &[
+            "negative_gain.ron:10:30:",
+            "control.kw[2]",
+            "greater than zero",
+        ],
+    ),
+    (
+        "impossible_inertia.ron",
+        &[
+            "impossible_inertia.ron:7:54:",
+            "satellites[1].inertia_kg_m2",
+            "rigid body",
+        ],
+    ),
+    (
+        "unknown_control_field.ron",
+        &[
+            "unknown_control_field.ron:10:15:",
+            "control.positon",
+            "`position`",
+        ],
+    ),
+];
