@@ -163,15 +163,7 @@ mod tests {
             max_torque_nm: 0.1,
             feedforward: false,
         };
-        let desired = Desired {
-            r_h_m: Vector3::zeros(),
-            v_h_m_s: Vector3::zeros(),
-            a_h_m_s2: Vector3::zeros(),
-            q_bh: Quat::IDENTITY,
-            q_bn: Quat::IDENTITY,
-            omega_bn_b: Vector3::zeros(),
-            alpha_bn_b: Vector3::zeros(),
-        };
+        let desired = Desired::regulation(Quat::IDENTITY);
         let inertia = Inertia::new([1.0; 3]);
         let q = Quat::from_axis_angle(&Vector3::new(1.0, 0.0, 0.0), 0.5);
         let c = law.torque(&inertia, &q, &Vector3::new(0.0, 0.01, 0.0), &desired);

@@ -56,6 +56,22 @@ pub struct Desired {
     pub alpha_bn_b: Vector3<f64>,
 }
 
+impl Desired {
+    /// Regulation: hold the inertial attitude `q_bn` at rest, at the LVLH origin (no motion,
+    /// no rate, no acceleration). The set-up of the patent's eq 41–42.
+    pub fn regulation(q_bn: Quat) -> Desired {
+        Desired {
+            r_h_m: Vector3::zeros(),
+            v_h_m_s: Vector3::zeros(),
+            a_h_m_s2: Vector3::zeros(),
+            q_bh: q_bn,
+            q_bn,
+            omega_bn_b: Vector3::zeros(),
+            alpha_bn_b: Vector3::zeros(),
+        }
+    }
+}
+
 /// The manoeuvre of one satellite: the shared structure motion and its own offset.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SatGuidance {

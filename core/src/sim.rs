@@ -276,6 +276,39 @@ pub fn sampled_loop_radius(k1: f64, k2: f64, t: f64) -> f64 {
 }
 
 impl ScenarioSpec {
+    /// The worked example of patent KR 10-0865904 (¶109): a 7200 km circular orbit, satellites
+    /// A = 50(√3, 0, −1), B = 50(−√3, 0, −1), C = (0, 0, 100) m starting at rest with the LVLH
+    /// attitude, target T = 100(1, −1, 1) m, and every other setting at its default (the
+    /// `missions/kr0865904.ron` file).
+    pub fn patent_example() -> ScenarioSpec {
+        let r3 = 3f64.sqrt();
+        let sat = |name: &str, r: [f64; 3]| SatelliteSetup {
+            name: name.into(),
+            r_h_m: Vector3::from(r),
+            v_h_m_s: Vector3::zeros(),
+            q_bh: Quat::IDENTITY,
+            omega_bh_b: Vector3::zeros(),
+            mass_kg: DEFAULT_MASS_KG,
+            inertia_kg_m2: DEFAULT_INERTIA_KG_M2,
+        };
+        ScenarioSpec {
+            name: "KR 10-0865904 worked example".into(),
+            orbit_radius_m: 7.2e6,
+            inclination_rad: 0.0,
+            raan_rad: 0.0,
+            arg_latitude_rad: 0.0,
+            target_h_m: Vector3::new(100.0, -100.0, 100.0),
+            satellites: vec![
+                sat("A", [50.0 * r3, 0.0, -50.0]),
+                sat("B", [-50.0 * r3, 0.0, -50.0]),
+                sat("C", [0.0, 0.0, 100.0]),
+            ],
+            maneuver_s: DEFAULT_MANEUVER_S,
+            sim: SimSettings::default(),
+            control: ControlSettings::default(),
+        }
+    }
+
     /// Checks every field without planning the geometry: the first unusable field is an error
     /// naming its mission path.
     pub fn validate(&self) -> Result<(), ScenarioError> {

@@ -6,61 +6,43 @@ use boresight_core::control::{self, AttitudeLaw};
 use boresight_core::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
 use boresight_core::guidance::Desired;
 use boresight_core::orbit::{CircularOrbit, MU_EARTH_M3_S2};
-use boresight_core::sim::{
-    ARCSEC_PER_RAD, ControlSettings, SatelliteSetup, Scenario, ScenarioError, ScenarioSpec,
-    SimSettings, Simulation,
-};
+use boresight_core::sim::{ARCSEC_PER_RAD, Scenario, ScenarioError, ScenarioSpec, Simulation};
 use nalgebra::{Vector3, Vector6};
 
 fn patent_spec() -> ScenarioSpec {
-    let r3 = 3f64.sqrt();
-    let sat = |name: &str, r: [f64; 3]| SatelliteSetup {
-        name: name.into(),
-        r_h_m: Vector3::from(r),
-        v_h_m_s: Vector3::zeros(),
-        q_bh: Quat::IDENTITY,
-        omega_bh_b: Vector3::zeros(),
-        mass_kg: 100.0,
-        inertia_kg_m2: [10.0, 12.0, 8.0],
-    };
-    ScenarioSpec {
-        name: "patent".into(),
-        orbit_radius_m: 7.2e6,
-        inclination_rad: 0.0,
-        raan_rad: 0.0,
-        arg_latitude_rad: 0.0,
-        target_h_m: Vector3::new(100.0, -100.0, 100.0),
-        satellites: vec![
-            sat("A", [50.0 * r3, 0.0, -50.0]),
-            sat("B", [-50.0 * r3, 0.0, -50.0]),
-            sat("C", [0.0, 0.0, 100.0]),
-        ],
-        maneuver_s: 1800.0,
-        sim: SimSettings::default(),
-        control: ControlSettings::default(),
-    }
+    let spec = ScenarioSpec::patent_example();
+    // The example is what the issue describes: the patent's placement, 1800 s manoeuvre.
+    assert_eq!(spec.satellites[2].r_h_m, Vector3::new(0.0, 0.0, 100.0));
+    assert_eq!(spec.maneuver_s, 1800.0);
+    spec
 }
 
 // ---------------------------------------------------------------------------------------------
 // Relative dynamics against two-body motion.
 
-fn two_body_rk4(x: &Vector6<f64>, dt: f64) -> Vector6<f64> {
+/// One RK4 step of inertial two-body motion. The state is kept as a compensated (Kahan) sum
+/// `x + c`: at 7200 km a metre-sized increment loses ~1e-9 m to rounding each step, which
+/// would otherwise pile up to ~1e-6 m over the 120,000 truth steps of an orbit.
+fn two_body_rk4(x: &mut Vector6<f64>, c: &mut Vector6<f64>, dt: f64) {
     let f = |x: &Vector6<f64>| {
         let r = x.fixed_rows::<3>(0).into_owned();
         let a = -r * (MU_EARTH_M3_S2 / r.norm().powi(3));
         Vector6::new(x[3], x[4], x[5], a.x, a.y, a.z)
     };
     let k1 = f(x);
-    let k2 = f(&(x + k1 * (dt / 2.0)));
-    let k3 = f(&(x + k2 * (dt / 2.0)));
-    let k4 = f(&(x + k3 * dt));
-    x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
+    let k2 = f(&(*x + k1 * (dt / 2.0)));
+    let k3 = f(&(*x + k2 * (dt / 2.0)));
+    let k4 = f(&(*x + k3 * dt));
+    let y = (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0) - *c;
+    let t = *x + y;
+    *c = (t - *x) - y;
+    *x = t;
 }
 
 #[test]
 fn relative_dynamics_match_two_body_motion_over_one_orbit() {
-    // Truth: chief on its analytic circular orbit, deputy propagated inertially (RK4, 0.05 s),
-    // difference mapped into LVLH. Tolerance 1e-5 m (the issue's).
+    // Truth: chief on its analytic circular orbit, deputy propagated inertially (RK4, 0.05 s,
+    // compensated sums), difference mapped into LVLH. Separations up to 10 km.
     let orbit = CircularOrbit::new(7.2e6, 0.6, 1.1, 0.4).unwrap();
     let n = orbit.mean_motion_rad_s();
     let rel = RelativeOrbit::new(orbit.radius_m(), n);
@@ -94,6 +76,7 @@ fn relative_dynamics_match_two_body_motion_over_one_orbit() {
         let rd = rc + dcm * r0;
         let vd = vc + dcm * (v0 + orbit.omega_hn_h().cross(&r0));
         let mut x = Vector6::new(rd.x, rd.y, rd.z, vd.x, vd.y, vd.z);
+        let mut c = Vector6::zeros();
         let mut s = SatState {
             r_h_m: r0,
             v_h_m_s: v0,
@@ -106,7 +89,7 @@ fn relative_dynamics_match_two_body_motion_over_one_orbit() {
         let mut worst: f64 = 0.0;
         for k in 1..=steps {
             for _ in 0..10 {
-                x = two_body_rk4(&x, dt / 10.0);
+                two_body_rk4(&mut x, &mut c, dt / 10.0);
             }
             s = dynamics::rk4_step(&rel, &inertia, &s, &Actuation::default(), dt);
             let t = k as f64 * dt;
@@ -117,7 +100,9 @@ fn relative_dynamics_match_two_body_motion_over_one_orbit() {
             worst = worst.max((s.r_h_m - r_true).norm());
             assert!((s.v_h_m_s - v_true).norm() < 1e-7, "velocity at {t} s");
         }
-        assert!(worst < 1e-5, "start {r0}: worst {worst:e} m over one orbit");
+        eprintln!("two-body check from {r0:?} m: worst {worst:e} m over one orbit");
+        // The issue's bound is 1e-5 m; the truth's own rounding floor is ~3e-8 m, so hold 1e-7.
+        assert!(worst < 1e-7, "start {r0}: worst {worst:e} m over one orbit");
     }
 }
 
@@ -142,20 +127,16 @@ fn torque_free_body_conserves_energy_and_inertial_momentum() {
         omega_bn_b: Vector3::new(0.02, 0.002, 0.004),
     };
     let (e0, h0) = energy_and_momentum(&j, &s);
+    let (mut worst_e, mut worst_h): (f64, f64) = (0.0, 0.0);
     for _ in 0..2000 {
         s = dynamics::rk4_step(&rel, &j, &s, &Actuation::default(), 0.5);
         let (e, h) = energy_and_momentum(&j, &s);
-        assert!(
-            ((e - e0) / e0).abs() < 1e-9,
-            "energy drift {:e}",
-            (e - e0) / e0
-        );
-        assert!(
-            (h - h0).norm() / h0.norm() < 1e-9,
-            "momentum drift {:e}",
-            (h - h0).norm() / h0.norm()
-        );
+        worst_e = worst_e.max(((e - e0) / e0).abs());
+        worst_h = worst_h.max((h - h0).norm() / h0.norm());
     }
+    eprintln!("torque-free 1000 s: energy {worst_e:e}, momentum {worst_h:e} (relative)");
+    assert!(worst_e < 1e-9, "energy drift {worst_e:e}");
+    assert!(worst_h < 1e-9, "momentum drift {worst_h:e}");
     // The tumble is not trivial: the rate has moved far from where it started.
     assert!((s.omega_bn_b - Vector3::new(0.02, 0.002, 0.004)).norm() > 1e-2);
 }
@@ -198,6 +179,7 @@ fn constant_rate_kinematics_match_the_closed_form() {
     // error must be below 1e-9 and shrink 16-fold (fourth order) when the step halves.
     let (coarse, q0, q_end) = constant_rate_error(0.5);
     let (fine, _, _) = constant_rate_error(0.25);
+    eprintln!("constant-rate kinematics: {coarse:e} at 0.5 s, {fine:e} at 0.25 s");
     assert!(coarse < 1e-9, "{coarse:e}");
     let order = (coarse / fine).log2();
     assert!(
@@ -225,15 +207,7 @@ fn regulation_run(kq: [f64; 3], w0: Vector3<f64>, steps: usize) -> Vec<f64> {
         max_torque_nm: 1e3, // never reached: eq 42 is about the unsaturated law
         feedforward: true,  // vanishes in regulation
     };
-    let desired = Desired {
-        r_h_m: Vector3::zeros(),
-        v_h_m_s: Vector3::zeros(),
-        a_h_m_s2: Vector3::zeros(),
-        q_bh: Quat::IDENTITY,
-        q_bn: Quat::IDENTITY,
-        omega_bn_b: Vector3::zeros(),
-        alpha_bn_b: Vector3::zeros(),
-    };
+    let desired = Desired::regulation(Quat::IDENTITY);
     let mut s = SatState {
         r_h_m: Vector3::zeros(),
         v_h_m_s: Vector3::zeros(),
@@ -299,15 +273,7 @@ fn lyapunov_derivative_has_the_eq40_term_when_eq40_fails() {
         q_bn: Quat::IDENTITY,
         omega_bn_b: w,
     };
-    let desired = Desired {
-        r_h_m: Vector3::zeros(),
-        v_h_m_s: Vector3::zeros(),
-        a_h_m_s2: Vector3::zeros(),
-        q_bh: Quat::IDENTITY,
-        q_bn: Quat::IDENTITY,
-        omega_bn_b: Vector3::zeros(),
-        alpha_bn_b: Vector3::zeros(),
-    };
+    let desired = Desired::regulation(Quat::IDENTITY);
     let h = 1e-5;
     let step = |dt: f64| {
         let t = law.torque(&j, &s.q_bn, &s.omega_bn_b, &desired);

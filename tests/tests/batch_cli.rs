@@ -85,6 +85,16 @@ fn every_mission_runs_headless_and_writes_its_files() {
 }
 
 #[test]
+fn the_patent_mission_file_is_the_library_example() {
+    let m =
+        boresight::mission::Mission::load(&common::root().join("missions/kr0865904.ron")).unwrap();
+    assert_eq!(
+        m.scenario_spec(),
+        boresight_core::sim::ScenarioSpec::patent_example()
+    );
+}
+
+#[test]
 fn the_patent_mission_ends_on_the_planned_attitudes() {
     let dir = tempfile::tempdir().unwrap();
     let o = batch("missions/kr0865904.ron", dir.path(), &[]);
