@@ -7,13 +7,13 @@
 //!   `sim.output_interval_s`, the first at t = 0. `<name>` is the satellite's name with every
 //!   character other than ASCII letters, digits, `-`, `_` and `.` replaced by `_`.
 //!
-//! **CSV columns.** Positions [m] and velocities [m/s] are the true state in LVLH. `q1..q4` is
+//! **CSV columns.** Positions \[m\] and velocities [m/s] are the true state in LVLH. `q1..q4` is
 //! the true attitude LVLH → body, Shuster scalar last, `q4 ≥ 0` (compare with the planner's
 //! `q_cmd`). `wx..wz` is the true body rate relative to inertial space, body axes [rad/s].
 //! `pointing_error_arcsec` is the angle between the true boresight (body +z) and the line of
 //! sight from the true position to the target. `position_error_m` is the distance from
 //! guidance's desired position at that instant. `fx..fz_cmd_n` is the force demand m·U in LVLH
-//! [N]; `tx..tz_nm` the applied torque in body axes [N·m]. Numbers are written in Rust's
+//! \[N\]; `tx..tz_nm` the applied torque in body axes [N·m]. Numbers are written in Rust's
 //! shortest round-trip form, so a reader gets back every bit.
 
 use boresight_core::sim::{Sample, SatelliteSummary, Scenario, SimRecord};

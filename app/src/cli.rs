@@ -42,7 +42,7 @@ pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
     /// Run MISSION's closed-loop simulation headless and write DIR/summary.json and one
-    /// DIR/timeseries_<satellite>.csv per satellite (see --help for the columns).
+    /// DIR/timeseries_SATELLITE.csv per satellite (see --help for the columns).
     #[arg(long, requires = "out", requires = "mission", long_help = BATCH_HELP)]
     pub batch: bool,
     /// Mission file (RON), e.g. missions/kr0865904.ron.
@@ -50,7 +50,7 @@ pub struct Cli {
     /// Output directory for --batch; created if absent, files in it are replaced.
     #[arg(long, value_name = "DIR", requires = "batch")]
     pub out: Option<PathBuf>,
-    /// Override sim.duration_s [s]: a whole number of sim.dt_s steps.
+    /// Override sim.duration_s, in seconds: a whole number of sim.dt_s steps.
     #[arg(
         long,
         value_name = "S",

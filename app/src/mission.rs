@@ -50,7 +50,7 @@ pub struct Mission {
     /// The formation, at least three satellites, names unique.
     #[serde(deserialize_with = "unique_satellites")]
     pub satellites: Vec<Satellite>,
-    /// Duration of the virtual-structure manoeuvre [s], ≥ 0. Default 1800.
+    /// Duration of the virtual-structure manoeuvre \[s\], ≥ 0. Default 1800.
     #[serde(default = "default_maneuver_s")]
     pub maneuver_s: NonNegative,
     /// Scheduler settings.
@@ -69,19 +69,19 @@ fn default_maneuver_s() -> NonNegative {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Sim {
-    /// Simulated time [s], ≥ 0, a whole number of `dt_s`.
+    /// Simulated time \[s\], ≥ 0, a whole number of `dt_s`.
     pub duration_s: NonNegative,
-    /// Integration step [s].
+    /// Integration step \[s\].
     pub dt_s: Positive,
-    /// Control period [s], a whole multiple of `dt_s`.
+    /// Control period \[s\], a whole multiple of `dt_s`.
     pub control_dt_s: Positive,
-    /// Interval between recorded samples [s], a whole multiple of `dt_s`.
+    /// Interval between recorded samples \[s\], a whole multiple of `dt_s`.
     pub output_interval_s: Positive,
     /// Seed of every random source.
     pub seed: u64,
-    /// Pointing band of the settle time [arcsec].
+    /// Pointing band of the settle time \[arcsec\].
     pub settle_pointing_arcsec: Positive,
-    /// Position band of the settle time [m].
+    /// Position band of the settle time \[m\].
     pub settle_position_m: Positive,
 }
 
@@ -142,15 +142,15 @@ impl Default for Control {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Orbit {
-    /// Orbit radius ℜ from the Earth's centre [m].
+    /// Orbit radius ℜ from the Earth's centre \[m\].
     pub radius_m: Positive,
-    /// Inclination [deg]. Default 0.
+    /// Inclination \[deg\]. Default 0.
     #[serde(default)]
     pub inclination_deg: Finite,
-    /// Right ascension of the ascending node [deg]. Default 0.
+    /// Right ascension of the ascending node \[deg\]. Default 0.
     #[serde(default)]
     pub raan_deg: Finite,
-    /// Argument of latitude of the chief at t = 0 [deg]. Default 0.
+    /// Argument of latitude of the chief at t = 0 \[deg\]. Default 0.
     #[serde(default)]
     pub arg_latitude_deg: Finite,
 }
@@ -159,7 +159,7 @@ pub struct Orbit {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Target {
-    /// Target position in LVLH [m].
+    /// Target position in LVLH \[m\].
     pub position_m: Vec3,
     /// Name used in reports. Default: `"target"`.
     #[serde(default = "default_target_name")]
@@ -176,7 +176,7 @@ fn default_target_name() -> String {
 pub struct Satellite {
     /// Unique, non-empty name.
     pub name: Name,
-    /// Position relative to the chief in LVLH [m].
+    /// Position relative to the chief in LVLH \[m\].
     pub position_m: Vec3,
     /// Velocity relative to the chief in LVLH [m/s]. Default: zero.
     #[serde(default)]
@@ -188,7 +188,7 @@ pub struct Satellite {
     /// Initial body rate relative to LVLH, body axes [rad/s]. Default: zero.
     #[serde(default)]
     pub angular_velocity_rad_s: Vec3,
-    /// Mass [kg]. Default 100.
+    /// Mass \[kg\]. Default 100.
     #[serde(default = "default_mass")]
     pub mass_kg: Positive,
     /// Principal moments of inertia (J1, J2, J3) [kg·m²]. Default (10, 12, 8).
@@ -553,7 +553,7 @@ impl Mission {
             .collect()
     }
 
-    /// The target position in LVLH [m].
+    /// The target position in LVLH \[m\].
     pub fn target_h_m(&self) -> Vector3<f64> {
         self.target.position_m.to_vector()
     }

@@ -19,19 +19,19 @@ pub struct PlanJson {
     pub mission: String,
     /// See [`QUATERNION_CONVENTION`].
     pub quaternion_convention: &'static str,
-    /// Formation centroid X [m].
+    /// Formation centroid X \[m\].
     pub centroid_m: [f64; 3],
     /// Unit structure normal S/|S|.
     pub normal: [f64; 3],
-    /// Structure rotation κ [deg].
+    /// Structure rotation κ \[deg\].
     pub kappa_deg: f64,
     /// Unit rotation axis l.
     pub rotation_axis: [f64; 3],
-    /// Target position [m].
+    /// Target position \[m\].
     pub target_m: [f64; 3],
     /// Name of the satellite that set the structure's y axis.
     pub reference_satellite: String,
-    /// Largest distance of a satellite from the centroid [m].
+    /// Largest distance of a satellite from the centroid \[m\].
     pub formation_radius_m: f64,
     /// One entry per satellite, in file order.
     pub satellites: Vec<SatelliteJson>,
@@ -42,23 +42,23 @@ pub struct PlanJson {
 pub struct SatelliteJson {
     /// Satellite name.
     pub name: String,
-    /// Position before the structure rotation [m].
+    /// Position before the structure rotation \[m\].
     pub position_m: [f64; 3],
-    /// Position after the structure rotation [m].
+    /// Position after the structure rotation \[m\].
     pub position_after_m: [f64; 3],
-    /// Targeting angle γ [deg].
+    /// Targeting angle γ \[deg\].
     pub gamma_deg: f64,
     /// Commanded attitude q_d, LVLH → body.
     pub q_cmd: [f64; 4],
     /// Commanded boresight (body +z) in LVLH, unit.
     pub boresight_lvlh: [f64; 3],
-    /// Slew from the current attitude to q_cmd [deg].
+    /// Slew from the current attitude to q_cmd \[deg\].
     pub slew_deg: f64,
     /// Unit slew eigen-axis in body axes; zero when no slew is needed.
     pub slew_axis_body: [f64; 3],
     /// Current attitude the slew starts from, LVLH → body.
     pub attitude_q: [f64; 4],
-    /// Distance from the rotated position to the target [m].
+    /// Distance from the rotated position to the target \[m\].
     pub range_to_target_m: f64,
 }
 

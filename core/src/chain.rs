@@ -14,9 +14,9 @@
 //! thrust-allocation QP, replace [`IdealSensors`], [`IdealEstimator`] and [`IdealAllocator`]
 //! behind the same interface.
 //!
-//! **Frames and units.** As in [`crate::dynamics`]: LVLH `H` positions [m] and velocities [m/s],
+//! **Frames and units.** As in [`crate::dynamics`]: LVLH `H` positions \[m\] and velocities [m/s],
 //! inertial-to-body attitude `q_bn`, body rate relative to inertial in body axes [rad/s], forces
-//! [N], torques [N·m].
+//! \[N\], torques [N·m].
 
 use crate::attitude::Quat;
 use crate::dynamics::{Actuation, SatState};
@@ -27,7 +27,7 @@ use nalgebra::Vector3;
 pub struct Tick {
     /// Tick number from the start of the run.
     pub index: u64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub t_s: f64,
 }
 
@@ -51,7 +51,7 @@ pub struct Measurements {
 /// The estimator's belief about one satellite, used by control.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NavState {
-    /// Position, LVLH [m].
+    /// Position, LVLH \[m\].
     pub r_h_m: Vector3<f64>,
     /// Velocity, LVLH [m/s].
     pub v_h_m_s: Vector3<f64>,
@@ -93,7 +93,7 @@ impl Stage for IdealEstimator {
 /// The force and torque a satellite asks of its actuators, in body axes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Demand {
-    /// Force, body axes [N].
+    /// Force, body axes \[N\].
     pub force_b_n: Vector3<f64>,
     /// Torque, body axes [N·m].
     pub torque_b_nm: Vector3<f64>,
@@ -102,7 +102,7 @@ pub struct Demand {
 /// What the actuators will deliver over the next control period, in body axes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Allocation {
-    /// Force, body axes [N].
+    /// Force, body axes \[N\].
     pub force_b_n: Vector3<f64>,
     /// Torque, body axes [N·m].
     pub torque_b_nm: Vector3<f64>,

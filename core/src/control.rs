@@ -8,7 +8,7 @@
 //! ```
 //!
 //! gives the error dynamics `ë + k1 ė + k2 e = 0` (eq 37). U is an acceleration [m/s²] in H;
-//! the force demand is `m U` [N].
+//! the force demand is `m U` \[N\].
 //!
 //! **Attitude, eq 38–39.** With `q` the attitude relative to inertial space and `q_d` the
 //! desired one, `q_e = q ⊗ q_d⁻¹` (eq 39 written as a product), its sign chosen so
@@ -28,7 +28,7 @@
 //!
 //! **Stability, eq 40–42.** For regulation, `L = Σ J_i ω_i²/(2k_qi) + |q_v|² + (q4 − 1)²` (eq 41)
 //! has `L̇ = −Σ k_ωi ω_i²/k_qi + ω1ω2ω3 · c40` with
-//! `c40 = (J2−J3)/k_q1 + (J3−J1)/k_q2 + (J1−J2)/k_q3` [s²]. Eq 40 (`c40 = 0`) removes the
+//! `c40 = (J2−J3)/k_q1 + (J3−J1)/k_q2 + (J1−J2)/k_q3` \[s²\]. Eq 40 (`c40 = 0`) removes the
 //! indefinite term and gives eq 42, `L̇ ≤ 0`. Equal gains satisfy it; `K_q ∝ J` does not. The
 //! proof assumes continuous, unsaturated torque.
 
@@ -40,7 +40,7 @@ use nalgebra::Vector3;
 /// Relative tolerance of the eq 40 check, as a fraction of `Σ J_i / k_qi`.
 pub const EQ40_TOLERANCE: f64 = 1e-9;
 
-/// The eq 40 expression `(J2−J3)/k_q1 + (J3−J1)/k_q2 + (J1−J2)/k_q3` [s²].
+/// The eq 40 expression `(J2−J3)/k_q1 + (J3−J1)/k_q2 + (J1−J2)/k_q3` \[s²\].
 pub fn eq40_residual(j: &[f64; 3], kq: &[f64; 3]) -> f64 {
     (j[1] - j[2]) / kq[0] + (j[2] - j[0]) / kq[1] + (j[0] - j[1]) / kq[2]
 }

@@ -1,7 +1,7 @@
 //! Truth dynamics of one satellite: relative translation in LVLH and attitude in inertial space,
 //! integrated together by classical RK4.
 //!
-//! **Frames and units.** Position `r_h` [m] and velocity `v_h` [m/s] of the satellite relative
+//! **Frames and units.** Position `r_h` \[m\] and velocity `v_h` [m/s] of the satellite relative
 //! to the chief, LVLH components (DESIGN.md §1). Attitude `q_bn` (Shuster, scalar last,
 //! inertial → body) and body rate `ω_bn_b` [rad/s] relative to inertial, body components.
 //! Thrust acceleration `a_h` [m/s²] in LVLH, torque `τ_b` [N·m] in body axes.
@@ -33,7 +33,7 @@ use nalgebra::{SVector, Vector3};
 /// The full truth state of one satellite.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SatState {
-    /// Position relative to the chief, LVLH [m].
+    /// Position relative to the chief, LVLH \[m\].
     pub r_h_m: Vector3<f64>,
     /// Velocity relative to the chief, LVLH [m/s] (the derivative of `r_h_m` in H).
     pub v_h_m_s: Vector3<f64>,

@@ -40,7 +40,7 @@ const ANTIPARALLEL: f64 = 1e-12;
 /// What guidance asks of one satellite at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Desired {
-    /// Desired position, LVLH [m].
+    /// Desired position, LVLH \[m\].
     pub r_h_m: Vector3<f64>,
     /// Desired velocity, LVLH [m/s].
     pub v_h_m_s: Vector3<f64>,

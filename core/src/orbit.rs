@@ -37,7 +37,7 @@ pub enum OrbitError {
     Angle {
         /// The mission field.
         field: &'static str,
-        /// Its value [rad].
+        /// Its value \[rad\].
         value: f64,
     },
 }
@@ -86,7 +86,7 @@ impl CircularOrbit {
         })
     }
 
-    /// Orbit radius ℜ [m].
+    /// Orbit radius ℜ \[m\].
     pub fn radius_m(&self) -> f64 {
         self.radius_m
     }
@@ -96,7 +96,7 @@ impl CircularOrbit {
         self.mean_motion_rad_s
     }
 
-    /// Orbit period 2π/n [s].
+    /// Orbit period 2π/n \[s\].
     pub fn period_s(&self) -> f64 {
         std::f64::consts::TAU / self.mean_motion_rad_s
     }

@@ -53,7 +53,7 @@ pub const REFERENCE_SATELLITE: usize = 1;
 pub struct SatelliteSpec {
     /// Name used in errors and reports.
     pub name: String,
-    /// Position relative to the chief, LVLH components [m].
+    /// Position relative to the chief, LVLH components \[m\].
     pub r_h_m: Vector3<f64>,
     /// Current attitude, LVLH → body; unit within [`crate::attitude::UNIT_NORM_TOLERANCE`].
     pub q_bh: Quat,
@@ -62,11 +62,11 @@ pub struct SatelliteSpec {
 /// The formation-wide part of a plan.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FormationPlan {
-    /// Centroid X [m].
+    /// Centroid X \[m\].
     pub centroid_h_m: Vector3<f64>,
     /// Unit structure normal S/|S| (= V_z).
     pub normal_h: Vector3<f64>,
-    /// Rotation angle κ between S and XT [rad], in [0, π].
+    /// Rotation angle κ between S and XT \[rad\], in [0, π].
     pub kappa_rad: f64,
     /// Unit rotation axis l (V_x when κ is 0 or π).
     pub rotation_axis_h: Vector3<f64>,
@@ -76,16 +76,16 @@ pub struct FormationPlan {
     pub rot2_h: Matrix3<f64>,
     /// Index of the satellite that set V_y (normally [`REFERENCE_SATELLITE`]).
     pub reference_index: usize,
-    /// Largest distance of a satellite from the centroid [m]; the scale of the tolerances.
+    /// Largest distance of a satellite from the centroid \[m\]; the scale of the tolerances.
     pub radius_m: f64,
 }
 
 /// The per-satellite part of a plan, in the order of the input.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SatellitePlan {
-    /// Rotated position P_i' = X + R2 (P_i − X) [m].
+    /// Rotated position P_i' = X + R2 (P_i − X) \[m\].
     pub r_after_h_m: Vector3<f64>,
-    /// Targeting angle γ_i [rad], in [0, π].
+    /// Targeting angle γ_i \[rad\], in [0, π].
     pub gamma_rad: f64,
     /// Unit targeting axis l_i in LVLH (V_x after rotation when γ_i = 0).
     pub targeting_axis_h: Vector3<f64>,
@@ -95,7 +95,7 @@ pub struct SatellitePlan {
     pub q_bh_cmd: Quat,
     /// Commanded boresight (body +z) in LVLH, unit: `A(q_d)ᵀ e_z`.
     pub boresight_h: Vector3<f64>,
-    /// Slew angle from the current attitude to q_d [rad], in [0, π].
+    /// Slew angle from the current attitude to q_d \[rad\], in [0, π].
     pub slew_rad: f64,
     /// Unit eigen-axis of that slew in body axes; zero when no slew is needed.
     pub slew_axis_b: Vector3<f64>,
@@ -145,9 +145,9 @@ pub enum PlanError {
         first: String,
         /// The later one.
         second: String,
-        /// Their distance [m].
+        /// Their distance \[m\].
         distance_m: f64,
-        /// Formation radius [m].
+        /// Formation radius \[m\].
         radius_m: f64,
     },
     /// All satellites lie on one line: no structure plane.
@@ -158,9 +158,9 @@ pub enum PlanError {
     Collinear {
         /// Every satellite, in input order.
         names: Vec<String>,
-        /// Largest distance of a satellite from the common line [m].
+        /// Largest distance of a satellite from the common line \[m\].
         offset_m: f64,
-        /// Formation radius [m].
+        /// Formation radius \[m\].
         radius_m: f64,
     },
     /// N ≥ 4 satellites not on one line whose oriented areas cancel (a "bow-tie" order).
@@ -178,9 +178,9 @@ pub enum PlanError {
         Metres(*.distance_m), Metres(*.radius_m)
     )]
     TargetAtCentroid {
-        /// Distance from target to centroid [m].
+        /// Distance from target to centroid \[m\].
         distance_m: f64,
-        /// Formation radius [m].
+        /// Formation radius \[m\].
         radius_m: f64,
     },
     /// After the structure rotation a satellite sits on the target (non-coplanar formations).
@@ -191,7 +191,7 @@ pub enum PlanError {
     SatelliteOnTarget {
         /// Satellite name.
         name: String,
-        /// Its distance from the target after rotation [m].
+        /// Its distance from the target after rotation \[m\].
         distance_m: f64,
     },
     /// Inputs so large that the arithmetic overflowed.
@@ -200,7 +200,7 @@ pub enum PlanError {
         Metres(*.radius_m)
     )]
     Overflow {
-        /// Formation radius [m] (may itself be infinite).
+        /// Formation radius \[m\] (may itself be infinite).
         radius_m: f64,
     },
 }
@@ -361,8 +361,8 @@ fn degenerate_normal(satellites: &[SatelliteSpec], x: &Vector3<f64>, radius_m: f
 
 /// Plans the formation: structure, rotation and each satellite's commanded attitude and slew.
 ///
-/// `satellites` are in LVLH [m] with their current attitudes; `target_h_m` is the common target
-/// in LVLH [m]. See the module docs for the equations and the degenerate cases.
+/// `satellites` are in LVLH \[m\] with their current attitudes; `target_h_m` is the common target
+/// in LVLH \[m\]. See the module docs for the equations and the degenerate cases.
 ///
 /// The patent's worked example (¶109):
 ///
@@ -537,7 +537,7 @@ pub fn plan(satellites: &[SatelliteSpec], target_h_m: &Vector3<f64>) -> Result<P
 }
 
 /// Slew from `q_from` to `q_to` (both LVLH → body): `δq = q_to ⊗ q_from⁻¹`, the short way round.
-/// Returns the angle [rad] in [0, π] and the unit eigen-axis in body axes (zero for no slew).
+/// Returns the angle \[rad\] in [0, π] and the unit eigen-axis in body axes (zero for no slew).
 pub fn slew(q_from: &Quat, q_to: &Quat) -> (f64, Vector3<f64>) {
     let dq = (*q_to * q_from.conjugate()).with_positive_scalar();
     let v_norm = dq.v.norm();

@@ -13,8 +13,8 @@
 //!
 //! **Metrics** (per satellite, evaluated at every control tick and the last tick):
 //! * pointing error: angle between the true boresight `A(q_bh)ᵀ e_z` and the unit line of sight
-//!   from the true position to the target [arcsec];
-//! * position error: `|r − X_d(t)|` against guidance's desired position [m];
+//!   from the true position to the target \[arcsec\];
+//! * position error: `|r − X_d(t)|` against guidance's desired position \[m\];
 //! * Δv: `Σ |a| · (hold time)` of the applied thrust acceleration [m/s];
 //! * settle time: the first evaluation after which every later one is within
 //!   `settle_pointing_arcsec` (if attitude control is on) and `settle_position_m` (if position
@@ -41,7 +41,7 @@ use nalgebra::{Matrix2, Vector3};
 /// Arcseconds per radian.
 pub const ARCSEC_PER_RAD: f64 = 180.0 * 3600.0 / std::f64::consts::PI;
 
-/// Earth's equatorial radius [m] (WGS-84), below which an orbit radius draws a warning.
+/// Earth's equatorial radius \[m\] (WGS-84), below which an orbit radius draws a warning.
 pub const EARTH_RADIUS_M: f64 = 6_378_137.0;
 
 /// Most samples a run may record per satellite.
@@ -56,19 +56,19 @@ const MULTIPLE_TOLERANCE: f64 = 1e-9;
 /// Scheduler settings (mission field `sim`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimSettings {
-    /// Simulated time [s], ≥ 0. Default 9000.
+    /// Simulated time \[s\], ≥ 0. Default 9000.
     pub duration_s: f64,
-    /// Integration step [s], > 0. Default 0.5.
+    /// Integration step \[s\], > 0. Default 0.5.
     pub dt_s: f64,
-    /// Control period [s], a whole multiple of `dt_s`. Default 0.5.
+    /// Control period \[s\], a whole multiple of `dt_s`. Default 0.5.
     pub control_dt_s: f64,
-    /// Sampling interval of the recorded time series [s], a whole multiple of `dt_s`. Default 10.
+    /// Sampling interval of the recorded time series \[s\], a whole multiple of `dt_s`. Default 10.
     pub output_interval_s: f64,
     /// Seed from which every random source derives its own. Default 1.
     pub seed: u64,
-    /// Pointing band for the settle time [arcsec], > 0. Default 1.
+    /// Pointing band for the settle time \[arcsec\], > 0. Default 1.
     pub settle_pointing_arcsec: f64,
-    /// Position band for the settle time [m], > 0. Default 0.001.
+    /// Position band for the settle time \[m\], > 0. Default 0.001.
     pub settle_position_m: f64,
 }
 
@@ -127,7 +127,7 @@ impl Default for ControlSettings {
 pub struct SatelliteSetup {
     /// Unique name.
     pub name: String,
-    /// Initial position, LVLH [m].
+    /// Initial position, LVLH \[m\].
     pub r_h_m: Vector3<f64>,
     /// Initial velocity relative to the chief, LVLH [m/s].
     pub v_h_m_s: Vector3<f64>,
@@ -135,18 +135,18 @@ pub struct SatelliteSetup {
     pub q_bh: Quat,
     /// Initial body rate relative to LVLH, body axes [rad/s].
     pub omega_bh_b: Vector3<f64>,
-    /// Mass [kg], > 0. Default 100.
+    /// Mass \[kg\], > 0. Default 100.
     pub mass_kg: f64,
     /// Principal moments of inertia (J1, J2, J3) [kg·m²], each > 0, obeying the triangle
     /// inequality. Default (10, 12, 8).
     pub inertia_kg_m2: [f64; 3],
 }
 
-/// The default mass [kg].
+/// The default mass \[kg\].
 pub const DEFAULT_MASS_KG: f64 = 100.0;
 /// The default principal moments [kg·m²].
 pub const DEFAULT_INERTIA_KG_M2: [f64; 3] = [10.0, 12.0, 8.0];
-/// The default manoeuvre duration [s].
+/// The default manoeuvre duration \[s\].
 pub const DEFAULT_MANEUVER_S: f64 = 1800.0;
 
 /// Everything a run needs, in SI units, before validation.
@@ -154,19 +154,19 @@ pub const DEFAULT_MANEUVER_S: f64 = 1800.0;
 pub struct ScenarioSpec {
     /// Mission name, for reports.
     pub name: String,
-    /// Chief orbit radius [m].
+    /// Chief orbit radius \[m\].
     pub orbit_radius_m: f64,
-    /// Inclination [rad].
+    /// Inclination \[rad\].
     pub inclination_rad: f64,
-    /// Right ascension of the ascending node [rad].
+    /// Right ascension of the ascending node \[rad\].
     pub raan_rad: f64,
-    /// Argument of latitude at t = 0 [rad].
+    /// Argument of latitude at t = 0 \[rad\].
     pub arg_latitude_rad: f64,
-    /// Target, LVLH [m].
+    /// Target, LVLH \[m\].
     pub target_h_m: Vector3<f64>,
     /// The formation, at least three.
     pub satellites: Vec<SatelliteSetup>,
-    /// Duration of the virtual-structure manoeuvre [s], ≥ 0.
+    /// Duration of the virtual-structure manoeuvre \[s\], ≥ 0.
     pub maneuver_s: f64,
     /// Scheduler settings.
     pub sim: SimSettings,
@@ -545,9 +545,9 @@ impl Scenario {
 /// One recorded sample of one satellite.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
-    /// Time [s].
+    /// Time \[s\].
     pub t_s: f64,
-    /// True position, LVLH [m].
+    /// True position, LVLH \[m\].
     pub r_h_m: Vector3<f64>,
     /// True velocity, LVLH [m/s].
     pub v_h_m_s: Vector3<f64>,
@@ -555,11 +555,11 @@ pub struct Sample {
     pub q_bh: Quat,
     /// True body rate relative to inertial, body axes [rad/s].
     pub omega_bn_b: Vector3<f64>,
-    /// Angle between the true boresight and the line of sight to the target [arcsec].
+    /// Angle between the true boresight and the line of sight to the target \[arcsec\].
     pub pointing_error_arcsec: f64,
-    /// Distance from guidance's desired position [m].
+    /// Distance from guidance's desired position \[m\].
     pub position_error_m: f64,
-    /// Force demand m·U, LVLH [N].
+    /// Force demand m·U, LVLH \[N\].
     pub force_cmd_h_n: Vector3<f64>,
     /// Applied torque, body axes [N·m].
     pub torque_b_nm: Vector3<f64>,
@@ -570,15 +570,15 @@ pub struct Sample {
 pub struct SatelliteSummary {
     /// Name.
     pub name: String,
-    /// Pointing error at the last tick [arcsec].
+    /// Pointing error at the last tick \[arcsec\].
     pub final_pointing_error_arcsec: f64,
-    /// Position error at the last tick [m].
+    /// Position error at the last tick \[m\].
     pub final_position_error_m: f64,
     /// Δv spent [m/s].
     pub delta_v_m_s: f64,
-    /// Settle time [s], see the module docs; `None` if it never settled.
+    /// Settle time \[s\], see the module docs; `None` if it never settled.
     pub settle_time_s: Option<f64>,
-    /// Time during which the torque was saturated [s].
+    /// Time during which the torque was saturated \[s\].
     pub torque_saturated_s: f64,
     /// True attitude at the last tick, LVLH → body, `q4 ≥ 0`.
     pub final_q_bh: Quat,
@@ -887,7 +887,7 @@ fn control_step(
     (demand, saturated)
 }
 
-/// Pointing error [arcsec] and position error [m] of the true state against `desired`.
+/// Pointing error \[arcsec\] and position error \[m\] of the true state against `desired`.
 fn errors(state: &SatState, desired: &Desired, q_hn: &Quat, target: &Vector3<f64>) -> (f64, f64) {
     let q_bh = state.q_bn * q_hn.conjugate();
     let boresight_h = q_bh.transform_inverse(&Vector3::z());
