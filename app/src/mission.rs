@@ -424,41 +424,6 @@ pub enum MissionError {
     },
 }
 
-/// The position of the last `name` (as a whole identifier followed by `:`) before `before`.
-fn field_start(
-    text: &str,
-    before: ron::error::Position,
-    name: &str,
-) -> Option<ron::error::Position> {
-    let line_start = text
-        .split_inclusive('\n')
-        .take(before.line.saturating_sub(1))
-        .map(str::len)
-        .sum::<usize>();
-    let col_bytes: usize = text[line_start..]
-        .chars()
-        .take(before.col.saturating_sub(1))
-        .map(char::len_utf8)
-        .sum();
-    let head = &text[..line_start + col_bytes];
-    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
-    let mut search_end = head.len();
-    while let Some(at) = head[..search_end].rfind(name) {
-        let before_ok = !head[..at].chars().next_back().is_some_and(is_ident);
-        let rest = head[at + name.len()..].trim_start();
-        if before_ok && rest.starts_with(':') {
-            let line = 1 + head[..at].matches('\n').count();
-            let col = 1 + head[..at]
-                .rsplit('\n')
-                .next()
-                .map_or(0, |l| l.chars().count());
-            return Some(ron::error::Position { line, col });
-        }
-        search_end = at;
-    }
-    None
-}
-
 impl Mission {
     /// Reads and validates a mission file.
     pub fn load(path: &Path) -> Result<Mission, MissionError> {
@@ -487,18 +452,15 @@ impl Mission {
                 p if p == "." => "mission".to_string(),
                 p => p,
             };
-            let last_field = match e.path().iter().next_back() {
-                Some(serde_path_to_error::Segment::Map { key }) => Some(key.clone()),
-                _ => None,
-            };
+            let ends_in_field = matches!(
+                e.path().iter().next_back(),
+                Some(serde_path_to_error::Segment::Map { .. })
+            );
             let mut spanned = de.span_error(e.into_inner());
             // A value rejected by validation is only known once read, so the parser stands at
             // its end: point at the field's name instead, which starts the offending entry.
-            if let (ron::Error::InvalidValueForType { .. }, Some(name)) =
-                (&spanned.code, last_field)
-                && let Some(start) = field_start(text, spanned.span.start, name.as_str())
-            {
-                spanned.span.start = start;
+            if matches!(spanned.code, ron::Error::InvalidValueForType { .. }) && ends_in_field {
+                spanned.span.start = locate(text, &field);
             }
             invalid(spanned.span, field, spanned.code.to_string())
         })?;
