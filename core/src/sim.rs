@@ -526,20 +526,6 @@ impl Scenario {
     pub fn samples_per_satellite(&self) -> usize {
         (self.total_ticks / self.output_ticks + 1) as usize
     }
-
-    /// The same scenario with a different duration, re-validated.
-    pub fn with_duration(&self, duration_s: f64) -> Result<Scenario, ScenarioError> {
-        let mut spec = self.spec.clone();
-        spec.sim.duration_s = duration_s;
-        Scenario::new(spec)
-    }
-
-    /// The same scenario with a different seed.
-    pub fn with_seed(&self, seed: u64) -> Scenario {
-        let mut s = self.clone();
-        s.spec.sim.seed = seed;
-        s
-    }
 }
 
 /// One recorded sample of one satellite.
@@ -742,6 +728,7 @@ impl Simulation {
             let held_ticks = sc.control_ticks.min(sc.total_ticks - k);
             for (chain, series) in self.chains.iter_mut().zip(self.series.iter_mut()) {
                 let desired = chain.guidance.step(tick, &q_hn);
+                let q_bh_true = chain.state.q_bn * q_hn.conjugate();
                 if control_tick {
                     let meas = chain.sensors.step(tick, &chain.state);
                     let nav = chain.estimator.step(tick, &meas);
@@ -755,7 +742,6 @@ impl Simulation {
                         &q_hn,
                     );
                     let allocation = chain.allocator.step(tick, &cmd);
-                    let q_bh_true = chain.state.q_bn * q_hn.conjugate();
                     chain.held = chain.actuators.step(
                         tick,
                         &ActuatorInput {
@@ -769,7 +755,7 @@ impl Simulation {
                         chain.saturated_ticks += held_ticks;
                     }
                 }
-                let (pointing, position) = errors(&chain.state, &desired, &q_hn, &target);
+                let (pointing, position) = errors(&chain.state, &q_bh_true, &desired, &target);
                 if control_tick || last {
                     chain.last_pointing_arcsec = pointing;
                     chain.last_position_m = position;
@@ -787,7 +773,7 @@ impl Simulation {
                         t_s: tick.t_s,
                         r_h_m: chain.state.r_h_m,
                         v_h_m_s: chain.state.v_h_m_s,
-                        q_bh: (chain.state.q_bn * q_hn.conjugate()).with_positive_scalar(),
+                        q_bh: q_bh_true.with_positive_scalar(),
                         omega_bn_b: chain.state.omega_bn_b,
                         pointing_error_arcsec: pointing,
                         position_error_m: position,
@@ -887,9 +873,9 @@ fn control_step(
     (demand, saturated)
 }
 
-/// Pointing error \[arcsec\] and position error \[m\] of the true state against `desired`.
-fn errors(state: &SatState, desired: &Desired, q_hn: &Quat, target: &Vector3<f64>) -> (f64, f64) {
-    let q_bh = state.q_bn * q_hn.conjugate();
+/// Pointing error \[arcsec\] and position error \[m\] of the true state (attitude `q_bh`
+/// relative to LVLH) against `desired`.
+fn errors(state: &SatState, q_bh: &Quat, desired: &Desired, target: &Vector3<f64>) -> (f64, f64) {
     let boresight_h = q_bh.transform_inverse(&Vector3::z());
     let pointing = angle_between(&boresight_h, &(target - state.r_h_m)) * ARCSEC_PER_RAD;
     (pointing, (state.r_h_m - desired.r_h_m).norm())
