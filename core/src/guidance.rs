@@ -58,7 +58,8 @@ pub struct Desired {
 
 impl Desired {
     /// Regulation: hold the inertial attitude `q_bn` at rest, at the LVLH origin (no motion,
-    /// no rate, no acceleration). The set-up of the patent's eq 41–42.
+    /// no rate, no acceleration). The set-up of the patent's eq 41–42. Regulation has no LVLH
+    /// reference, so `q_bh` simply repeats `q_bn`; control reads only `q_bn`.
     pub fn regulation(q_bn: Quat) -> Desired {
         Desired {
             r_h_m: Vector3::zeros(),
