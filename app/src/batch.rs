@@ -16,13 +16,18 @@
 //! \[N\]; `tx..tz_nm` the applied torque in body axes [N·m]. Numbers are written in Rust's
 //! shortest round-trip form, so a reader gets back every bit.
 
-use boresight_core::sim::{Sample, SatelliteSummary, Scenario, SimRecord};
+use boresight_core::sim::{
+    ARCSEC_PER_RAD, EstimationSummary, Sample, SatelliteSummary, Scenario, SimRecord,
+};
 use serde_json::{Value, json};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The CSV header, exactly as the issue fixes it.
-pub const CSV_HEADER: &str = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm";
+pub const CSV_HEADER: &str = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,est_err_y_arcsec,est_err_z_arcsec,sigma_x_arcsec,sigma_y_arcsec,sigma_z_arcsec,bias_err_x_deg_h,bias_err_y_deg_h,bias_err_z_deg_h";
+
+/// Degrees per hour in one rad/s.
+const DEG_H_PER_RAD_S: f64 = 180.0 / std::f64::consts::PI * 3600.0;
 
 /// The file-name stem for a satellite name (see the module docs).
 pub fn file_stem(name: &str) -> String {
@@ -58,11 +63,14 @@ pub fn csv_names(names: &[String]) -> Result<Vec<String>, String> {
 /// The CSV text of one satellite's series.
 pub fn csv(series: &[Sample]) -> String {
     use std::fmt::Write as _;
-    let mut out = String::with_capacity(64 + series.len() * 22 * 24);
+    let mut out = String::with_capacity(CSV_HEADER.len() + 1 + series.len() * 31 * 24);
     out.push_str(CSV_HEADER);
     out.push('\n');
     for s in series {
         let q = s.q_bh.to_array();
+        let err = s.est_err_b_rad * ARCSEC_PER_RAD;
+        let sigma = s.sigma_b_rad * ARCSEC_PER_RAD;
+        let bias = s.bias_err_b_rad_s * DEG_H_PER_RAD_S;
         let values = [
             s.t_s,
             s.r_h_m.x,
@@ -86,6 +94,15 @@ pub fn csv(series: &[Sample]) -> String {
             s.torque_b_nm.x,
             s.torque_b_nm.y,
             s.torque_b_nm.z,
+            err.x,
+            err.y,
+            err.z,
+            sigma.x,
+            sigma.y,
+            sigma.z,
+            bias.x,
+            bias.y,
+            bias.z,
         ];
         for (k, v) in values.iter().enumerate() {
             if k > 0 {
@@ -110,6 +127,23 @@ fn satellite_json(s: &SatelliteSummary, q_cmd: [f64; 4], file: &str) -> Value {
         "final_q": s.final_q_bh.to_array(),
         "q_cmd": q_cmd,
         "timeseries": file,
+        "estimation": s.estimation.as_ref().map(estimation_json),
+    })
+}
+
+/// The `estimation` object of one satellite (arcsec and deg/h; the window statistics are null
+/// when the window holds no filter epoch).
+fn estimation_json(e: &EstimationSummary) -> Value {
+    let w = e.window.as_ref();
+    let arcsec = |v: nalgebra::Vector3<f64>| <[f64; 3]>::from(v * ARCSEC_PER_RAD);
+    json!({
+        "rms_attitude_error_arcsec": w.map(|w| arcsec(w.rms_attitude_error_rad)),
+        "mean_3sigma_arcsec": w.map(|w| arcsec(w.mean_3sigma_rad)),
+        "nees_mean": w.map(|w| w.nees_mean),
+        "rms_bias_error_deg_per_h": w.map(|w| <[f64; 3]>::from(w.rms_bias_error_rad_s * DEG_H_PER_RAD_S)),
+        "rejected_measurements": e.rejected_measurements,
+        "accepted_measurements": e.accepted_measurements,
+        "window_epochs": w.map_or(0, |w| w.epochs),
     })
 }
 
@@ -146,6 +180,8 @@ pub fn summary_json(
         "quaternion_convention": crate::plan_output::QUATERNION_CONVENTION,
         "settle_pointing_arcsec": spec.sim.settle_pointing_arcsec,
         "settle_position_m": spec.sim.settle_position_m,
+        "sensing": format!("{:?}", spec.sensing),
+        "estimation_window_start_s": spec.sim.estimation_window_start_s,
         "satellites": satellites,
         "warnings": scenario.warnings(),
     })
@@ -238,7 +274,9 @@ mod tests {
 
     #[test]
     fn header_has_the_issue_columns() {
-        assert_eq!(CSV_HEADER.split(',').count(), 22);
+        assert_eq!(CSV_HEADER.split(',').count(), 31);
+        // The simulation issue's 22 columns first, then the estimation issue's 9.
+        assert!(CSV_HEADER.starts_with("t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,"));
         assert_eq!(csv(&[]), format!("{CSV_HEADER}\n"));
     }
 

@@ -143,13 +143,14 @@ fn write_out(text: &str) -> Result<(), Failure> {
 
 fn plan_command(path: &std::path::Path, json: bool) -> Result<(), Failure> {
     let mission = Mission::load(path).map_err(|e| Failure::input(format!("error: {e}")))?;
-    let plan = planner::plan(&mission.satellite_specs(), &mission.target_h_m()).map_err(|e| {
-        Failure::input(format!(
-            "error: {}: degenerate geometry ({}): {e}",
-            path.display(),
-            e.case()
-        ))
-    })?;
+    let plan =
+        planner::plan_any(&mission.satellite_specs(), &mission.target_h_m()).map_err(|e| {
+            Failure::input(format!(
+                "error: {}: degenerate geometry ({}): {e}",
+                path.display(),
+                e.case()
+            ))
+        })?;
     if json {
         let value = plan_output::to_json(&mission, &plan);
         let text = serde_json::to_string(&value)

@@ -22,9 +22,11 @@
 
 use boresight_core::attitude::{Quat, UNIT_NORM_TOLERANCE};
 use boresight_core::planner::SatelliteSpec;
+use boresight_core::sensors::{GyroConfig, StarTrackerConfig};
 use boresight_core::sim::{
-    ControlSettings, DEFAULT_INERTIA_KG_M2, DEFAULT_MANEUVER_S, DEFAULT_MASS_KG, SatelliteSetup,
-    ScenarioError, ScenarioSpec, SimSettings,
+    ARCSEC_PER_RAD, ControlSettings, DEFAULT_INERTIA_KG_M2, DEFAULT_MANEUVER_S, DEFAULT_MASS_KG,
+    EstimatorSettings, InitialErrors, SatelliteSetup, ScenarioError, ScenarioSpec, Sensing,
+    SensorSettings, SimSettings,
 };
 use nalgebra::Vector3;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
@@ -59,6 +61,127 @@ pub struct Mission {
     /// Controller settings.
     #[serde(default)]
     pub control: Control,
+    /// What the controllers use. Default: `Estimated` when `sensors` is given, else `Ideal`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensing: Option<SensingMode>,
+    /// Attitude sensors, the same on every satellite (each with its own noise). Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensors: Option<Sensors>,
+    /// The attitude filter's start; needs `sensors`. Default: see [`Estimator`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator: Option<Estimator>,
+}
+
+/// Mission field `sensing`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SensingMode {
+    /// The controllers see the true attitude and rate.
+    Ideal,
+    /// The controllers see the filter's estimate (needs `sensors`).
+    Estimated,
+}
+
+/// Mission field `sensors`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sensors {
+    /// The gyro. Default: seed 2's.
+    #[serde(default)]
+    pub gyro: Gyro,
+    /// The star trackers, any number. Default: none.
+    #[serde(default)]
+    pub star_trackers: Vec<StarTrackerFields>,
+}
+
+/// Mission field `sensors.gyro`; every field optional, defaults from seed 2.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Gyro {
+    /// Sample interval \[s\], a whole multiple of `sim.dt_s`. Default 0.5.
+    pub dt_s: Positive,
+    /// Angle random walk σ_v [arcsec/s^½]. Default 0.006.
+    pub arw_arcsec_per_sqrt_s: NonNegative,
+    /// Rate random walk σ_u [arcsec/s^{3/2}]. Default 0.000023.
+    pub rrw_arcsec_per_s_sqrt_s: NonNegative,
+    /// True bias at t = 0, body axes \[deg/h\]. Default (0.1, 0.1, 0.1).
+    pub initial_bias_deg_per_h: Vec3,
+}
+
+impl Default for Gyro {
+    fn default() -> Self {
+        Gyro {
+            dt_s: Positive(0.5),
+            arw_arcsec_per_sqrt_s: NonNegative(0.006),
+            rrw_arcsec_per_s_sqrt_s: NonNegative(0.000023),
+            initial_bias_deg_per_h: Vec3([0.1; 3]),
+        }
+    }
+}
+
+/// One entry of `sensors.star_trackers`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StarTrackerFields {
+    /// The reference direction it measures, inertial axes; any non-zero length (normalised).
+    pub reference_direction: Direction,
+    /// Noise σ per axis \[arcsec\]. Default 5.33.
+    #[serde(default = "default_tracker_noise")]
+    pub noise_arcsec: Positive,
+    /// Interval between readings \[s\], a whole multiple of `sensors.gyro.dt_s`. Default 30.
+    #[serde(default = "default_tracker_interval")]
+    pub interval_s: Positive,
+    /// Windows `(start, end)` \[s\] without readings. Default: none.
+    #[serde(default)]
+    pub outages_s: Vec<(NonNegative, NonNegative)>,
+}
+
+fn default_tracker_noise() -> Positive {
+    Positive(5.33)
+}
+
+fn default_tracker_interval() -> Positive {
+    Positive(30.0)
+}
+
+/// Mission field `initial_errors`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum InitialErrorMode {
+    /// `initial_attitude_error_deg` as written; the bias estimate starts at zero.
+    Given,
+    /// Drawn from the initial covariance, from each run's own seed (Monte Carlo).
+    Drawn,
+}
+
+/// Mission field `estimator`; every field optional.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Estimator {
+    /// Initial attitude error per body axis \[deg\], with `Given`. Default (0.1, 0.1, 0.1).
+    pub initial_attitude_error_deg: Vec3,
+    /// Initial attitude σ per axis \[deg\]. Default (0.1, 0.1, 0.1).
+    pub initial_attitude_sigma_deg: Positive3,
+    /// Initial bias σ per axis \[deg/h\]. Default (0.2, 0.2, 0.2).
+    pub initial_bias_sigma_deg_per_h: Positive3,
+    /// `Given` or `Drawn`. Default `Given`.
+    pub initial_errors: InitialErrorMode,
+    /// Innovation χ² gate (3 degrees of freedom). Default 16.27 (99.9 %).
+    pub gate_chi2: Positive,
+}
+
+impl Default for Estimator {
+    fn default() -> Self {
+        let d = EstimatorSettings::default();
+        let deg = |v: Vector3<f64>| v.map(f64::to_degrees);
+        Estimator {
+            initial_attitude_error_deg: Vec3(deg(d.initial_attitude_error_rad).into()),
+            initial_attitude_sigma_deg: Positive3(deg(d.initial_attitude_sigma_rad).into()),
+            initial_bias_sigma_deg_per_h: Positive3(
+                (deg(d.initial_bias_sigma_rad_s) * 3600.0).into(),
+            ),
+            initial_errors: InitialErrorMode::Given,
+            gate_chi2: Positive(d.gate_chi2),
+        }
+    }
 }
 
 fn default_maneuver_s() -> NonNegative {
@@ -83,6 +206,8 @@ pub struct Sim {
     pub settle_pointing_arcsec: Positive,
     /// Position band of the settle time \[m\].
     pub settle_position_m: Positive,
+    /// Start of the window of the estimation statistics \[s\].
+    pub estimation_window_start_s: NonNegative,
 }
 
 impl Default for Sim {
@@ -96,6 +221,7 @@ impl Default for Sim {
             seed: d.seed,
             settle_pointing_arcsec: Positive(d.settle_pointing_arcsec),
             settle_position_m: Positive(d.settle_position_m),
+            estimation_window_start_s: NonNegative(d.estimation_window_start_s),
         }
     }
 }
@@ -300,6 +426,33 @@ impl<'de> Deserialize<'de> for Positive3 {
     }
 }
 
+/// A direction `(x, y, z)`: three finite numbers, not all zero. Normalised when used.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(transparent)]
+pub struct Direction(pub [f64; 3]);
+
+impl Direction {
+    /// The unit vector.
+    pub fn to_unit(self) -> Vector3<f64> {
+        Vector3::from(self.0).normalize()
+    }
+}
+
+impl<'de> Deserialize<'de> for Direction {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = Vec3::deserialize(d)?;
+        let n = v.to_vector().norm();
+        if n > 0.0 && n.is_finite() {
+            Ok(Direction(v.0))
+        } else {
+            Err(de::Error::invalid_value(
+                de::Unexpected::Other(&format!("a vector of length {n}")),
+                &"a direction: three finite numbers, not all zero",
+            ))
+        }
+    }
+}
+
 /// A unit quaternion `(q1, q2, q3, q4)`, scalar last. Its norm must be 1 within
 /// [`UNIT_NORM_TOLERANCE`]; a quaternion further off is rejected, not normalised.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -445,7 +598,7 @@ impl Mission {
                 field,
                 message,
             };
-        let mut de = ron::Deserializer::from_str(text)
+        let mut de = ron::Deserializer::from_str_with_options(text, &ron_options())
             .map_err(|e| invalid(e.span, "mission".into(), e.code.to_string()))?;
         let mission: Mission = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let field = match e.path().to_string() {
@@ -475,7 +628,15 @@ impl Mission {
                 ),
             )
         })?;
-        match mission.scenario_spec().validate() {
+        let checked = if mission.estimator.is_some() && mission.sensors.is_none() {
+            Err(ScenarioError::Field {
+                field: "estimator".into(),
+                message: "the filter needs a `sensors` section (a gyro and star trackers) to estimate from".into(),
+            })
+        } else {
+            mission.scenario_spec().validate()
+        };
+        match checked {
             Ok(()) => Ok(mission),
             Err(ScenarioError::Field { field, message }) => {
                 let pos = locate(text, &field);
@@ -500,7 +661,9 @@ impl Mission {
             .depth_limit(3)
             .new_line("\n".to_string());
         // Serialising plain data with finite numbers cannot fail.
-        ron::ser::to_string_pretty(self, config).unwrap_or_default()
+        ron_options()
+            .to_string_pretty(self, config)
+            .unwrap_or_default()
     }
 
     /// The satellites as the planner takes them.
@@ -553,6 +716,7 @@ impl Mission {
                 seed: s.seed,
                 settle_pointing_arcsec: s.settle_pointing_arcsec.0,
                 settle_position_m: s.settle_position_m.0,
+                estimation_window_start_s: s.estimation_window_start_s.0,
             },
             control: ControlSettings {
                 position: c.position,
@@ -564,8 +728,57 @@ impl Mission {
                 kw: c.kw.0,
                 max_torque_nm: c.max_torque_nm.0,
             },
+            sensing: match (self.sensing, &self.sensors) {
+                (Some(SensingMode::Ideal), _) | (None, None) => Sensing::Ideal,
+                (Some(SensingMode::Estimated), _) | (None, Some(_)) => Sensing::Estimated,
+            },
+            sensors: self
+                .sensors
+                .as_ref()
+                .map(|sensors| self.sensor_settings(sensors)),
         }
     }
+
+    fn sensor_settings(&self, sensors: &Sensors) -> SensorSettings {
+        let arcsec = 1.0 / ARCSEC_PER_RAD;
+        let deg_h = 1f64.to_radians() / 3600.0;
+        let g = &sensors.gyro;
+        let e = self.estimator.clone().unwrap_or_default();
+        let rad = |v: [f64; 3]| Vector3::from(v).map(f64::to_radians);
+        SensorSettings {
+            gyro: GyroConfig {
+                dt_s: g.dt_s.0,
+                arw_rad_per_sqrt_s: g.arw_arcsec_per_sqrt_s.0 * arcsec,
+                rrw_rad_per_s_sqrt_s: g.rrw_arcsec_per_s_sqrt_s.0 * arcsec,
+                initial_bias_rad_s: g.initial_bias_deg_per_h.to_vector() * deg_h,
+            },
+            star_trackers: sensors
+                .star_trackers
+                .iter()
+                .map(|t| StarTrackerConfig {
+                    reference_n: t.reference_direction.to_unit(),
+                    sigma_rad: t.noise_arcsec.0 * arcsec,
+                    interval_s: t.interval_s.0,
+                    outages_s: t.outages_s.iter().map(|(a, b)| (a.0, b.0)).collect(),
+                })
+                .collect(),
+            estimator: EstimatorSettings {
+                initial_attitude_error_rad: rad(e.initial_attitude_error_deg.0),
+                initial_attitude_sigma_rad: rad(e.initial_attitude_sigma_deg.0),
+                initial_bias_sigma_rad_s: Vector3::from(e.initial_bias_sigma_deg_per_h.0) * deg_h,
+                initial_errors: match e.initial_errors {
+                    InitialErrorMode::Given => InitialErrors::Given,
+                    InitialErrorMode::Drawn => InitialErrors::Drawn,
+                },
+                gate_chi2: e.gate_chi2.0,
+            },
+        }
+    }
+}
+
+/// RON as mission files use it: optional sections are written bare, without `Some( … )`.
+fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
 }
 
 /// One container of the RON text being scanned by [`field_positions`].

@@ -22,6 +22,9 @@
 //! * [`chain`]: the stage interface of the GN&C chain and its ideal sensors, estimator and
 //!   allocator.
 //! * [`dynamics`]: relative orbit (eq 1–3) and rigid-body attitude (eq 4–6) truth, RK4.
+//! * [`rng`]: the deterministic random streams of the sensor models.
+//! * [`sensors`]: the gyro and star-tracker models of seed 2.
+//! * [`estimator`]: the multiplicative EKF of seed 2 (DESIGN.md §5).
 //! * [`sim`]: the validated scenario and the fixed-step scheduler with its recorded series.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -30,10 +33,13 @@ pub mod attitude;
 pub mod chain;
 pub mod control;
 pub mod dynamics;
+pub mod estimator;
 pub mod guidance;
 mod jet;
 pub mod orbit;
 pub mod planner;
+pub mod rng;
+pub mod sensors;
 pub mod sim;
 
 pub use attitude::Quat;

@@ -1,4 +1,5 @@
-//! Virtual-structure pointing planner: patent KR 10-0865904 claims 1–4, generalised to N ≥ 3.
+//! Virtual-structure pointing planner: patent KR 10-0865904 claims 1–4, generalised to N ≥ 3
+//! (and, in [`plan_any`], to a lone satellite).
 //!
 //! **Frames and units.** Every input and output vector is in the chief's LVLH frame H (origin at
 //! the chief, +y radial out, +z along the orbit normal, +x = y × z), in metres or as a unit
@@ -114,7 +115,9 @@ pub struct Plan {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PlanError {
     /// Fewer than three satellites define no plane.
-    #[error("a formation needs at least 3 satellites to define a structure plane, got {count}")]
+    #[error(
+        "a formation needs at least 3 satellites to define a structure plane, got {count} (a lone satellite is simulated on its own)"
+    )]
     TooFewSatellites {
         /// How many were given.
         count: usize,
@@ -256,8 +259,12 @@ fn check_finite(what: impl Fn(&str) -> String, v: &Vector3<f64>) -> Result<(), P
     Ok(())
 }
 
-fn check_inputs(satellites: &[SatelliteSpec], target_h_m: &Vector3<f64>) -> Result<(), PlanError> {
-    if satellites.len() < 3 {
+fn check_inputs(
+    satellites: &[SatelliteSpec],
+    target_h_m: &Vector3<f64>,
+    minimum: usize,
+) -> Result<(), PlanError> {
+    if satellites.len() < minimum {
         return Err(PlanError::TooFewSatellites {
             count: satellites.len(),
         });
@@ -389,7 +396,7 @@ fn degenerate_normal(satellites: &[SatelliteSpec], x: &Vector3<f64>, radius_m: f
 /// # Ok::<(), boresight_core::PlanError>(())
 /// ```
 pub fn plan(satellites: &[SatelliteSpec], target_h_m: &Vector3<f64>) -> Result<Plan, PlanError> {
-    check_inputs(satellites, target_h_m)?;
+    check_inputs(satellites, target_h_m, 3)?;
     let n = satellites.len();
 
     // Step 1: centroid, scale, coincidence, normal (eq 7–8).
@@ -468,10 +475,92 @@ pub fn plan(satellites: &[SatelliteSpec], target_h_m: &Vector3<f64>) -> Result<P
     };
 
     // Steps 4–7 per satellite.
-    let structure = rot2_h * dcm_hv; // R2 R1
+    let plans = target_each(satellites, target_h_m, &x, &rot2_h, &(rot2_h * dcm_hv), tol)?;
+
+    let formation = FormationPlan {
+        centroid_h_m: x,
+        normal_h: v_z,
+        kappa_rad,
+        rotation_axis_h,
+        dcm_hv,
+        rot2_h,
+        reference_index,
+        radius_m,
+    };
+    let finite = plans
+        .iter()
+        .all(|p| p.r_after_h_m.iter().all(|c| c.is_finite()) && p.q_bh_cmd.norm().is_finite());
+    if !finite || !formation.centroid_h_m.iter().all(|c| c.is_finite()) {
+        return Err(PlanError::Overflow { radius_m });
+    }
+    Ok(Plan {
+        formation,
+        satellites: plans,
+    })
+}
+
+/// Plans a formation of three or more satellites ([`plan`]) or a lone satellite. A lone
+/// satellite has no structure plane: its structure frame is its own current body frame, which
+/// does not rotate (κ = 0, R2 = I, `P' = P`), and step 5 turns its boresight onto the line of
+/// sight by the minimal rotation. Two satellites remain [`PlanError::TooFewSatellites`].
+pub fn plan_any(
+    satellites: &[SatelliteSpec],
+    target_h_m: &Vector3<f64>,
+) -> Result<Plan, PlanError> {
+    if satellites.len() != 1 {
+        return plan(satellites, target_h_m);
+    }
+    check_inputs(satellites, target_h_m, 1)?;
+    let n = satellites.len();
+    let x = satellites
+        .iter()
+        .fold(Vector3::zeros(), |acc, s| acc + s.r_h_m)
+        / n as f64;
+    let radius_m = satellites
+        .iter()
+        .map(|s| (s.r_h_m - x).norm())
+        .fold(0.0, f64::max);
+    let scale = radius_m.max((target_h_m - x).norm());
+    if !scale.is_finite() {
+        return Err(PlanError::Overflow { radius_m: scale });
+    }
+    let tol = GEOMETRY_TOLERANCE * scale;
+    let dcm_hv = satellites[0]
+        .q_bh
+        .normalized()
+        .attitude_matrix()
+        .transpose();
+    let rot2_h = Matrix3::identity();
+    let plans = target_each(satellites, target_h_m, &x, &rot2_h, &dcm_hv, tol)?;
+    Ok(Plan {
+        formation: FormationPlan {
+            centroid_h_m: x,
+            normal_h: dcm_hv.column(2).into_owned(),
+            kappa_rad: 0.0,
+            rotation_axis_h: dcm_hv.column(0).into_owned(),
+            dcm_hv,
+            rot2_h,
+            reference_index: 0,
+            radius_m,
+        },
+        satellites: plans,
+    })
+}
+
+/// Steps 4–7 for every satellite: rotated position, minimal targeting rotation, commanded
+/// attitude and slew, given the centroid `x`, the structure rotation `rot2_h` and the rotated
+/// structure frame `structure = R2 R1`.
+fn target_each(
+    satellites: &[SatelliteSpec],
+    target_h_m: &Vector3<f64>,
+    x: &Vector3<f64>,
+    rot2_h: &Matrix3<f64>,
+    structure: &Matrix3<f64>,
+    tol: f64,
+) -> Result<Vec<SatellitePlan>, PlanError> {
     let z_after = structure.column(2).into_owned();
     let x_after = structure.column(0).into_owned();
-    let mut plans = Vec::with_capacity(n);
+    let mut plans = Vec::with_capacity(satellites.len());
     for sat in satellites {
         let r_after_h_m = x + rot2_h * (sat.r_h_m - x);
         let los = target_h_m - r_after_h_m;
@@ -513,27 +602,7 @@ pub fn plan(satellites: &[SatelliteSpec], target_h_m: &Vector3<f64>) -> Result<P
             slew_axis_b,
         });
     }
-
-    let formation = FormationPlan {
-        centroid_h_m: x,
-        normal_h: v_z,
-        kappa_rad,
-        rotation_axis_h,
-        dcm_hv,
-        rot2_h,
-        reference_index,
-        radius_m,
-    };
-    let finite = plans
-        .iter()
-        .all(|p| p.r_after_h_m.iter().all(|c| c.is_finite()) && p.q_bh_cmd.norm().is_finite());
-    if !finite || !formation.centroid_h_m.iter().all(|c| c.is_finite()) {
-        return Err(PlanError::Overflow { radius_m });
-    }
-    Ok(Plan {
-        formation,
-        satellites: plans,
-    })
+    Ok(plans)
 }
 
 /// Slew from `q_from` to `q_to` (both LVLH → body): `δq = q_to ⊗ q_from⁻¹`, the short way round.

@@ -33,10 +33,13 @@ use crate::chain::{
 };
 use crate::control::{self, AttitudeLaw};
 use crate::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
+use crate::estimator::{self, Mekf, MekfConfig};
 use crate::guidance::{Desired, SatGuidance};
 use crate::orbit::CircularOrbit;
 use crate::planner::{self, Plan, PlanError, SatelliteSpec};
-use nalgebra::{Matrix2, Vector3};
+use crate::rng::{Rng, derive_seed};
+use crate::sensors::{Gyro, GyroConfig, StarTracker, StarTrackerConfig};
+use nalgebra::{Matrix2, Matrix6, Vector3};
 
 /// Arcseconds per radian.
 pub const ARCSEC_PER_RAD: f64 = 180.0 * 3600.0 / std::f64::consts::PI;
@@ -70,6 +73,8 @@ pub struct SimSettings {
     pub settle_pointing_arcsec: f64,
     /// Position band for the settle time \[m\], > 0. Default 0.001.
     pub settle_position_m: f64,
+    /// Start of the window of the estimation statistics \[s\], ≥ 0. Default 250 (seed 2).
+    pub estimation_window_start_s: f64,
 }
 
 impl Default for SimSettings {
@@ -82,6 +87,7 @@ impl Default for SimSettings {
             seed: 1,
             settle_pointing_arcsec: 1.0,
             settle_position_m: 1e-3,
+            estimation_window_start_s: 250.0,
         }
     }
 }
@@ -118,6 +124,97 @@ impl Default for ControlSettings {
             kq: [0.2; 3],
             kw: [2.0; 3],
             max_torque_nm: 0.1,
+        }
+    }
+}
+
+/// Which attitude and rate the attitude law and the force demand use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Sensing {
+    /// The true attitude and rate.
+    #[default]
+    Ideal,
+    /// The filter's q̂ and ω̂ = u − b̂ (needs [`SensorSettings`]).
+    Estimated,
+}
+
+/// How the filter's initial error is chosen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum InitialErrors {
+    /// The given attitude error; the bias estimate starts at zero, so its error is the gyro's
+    /// initial bias.
+    #[default]
+    Given,
+    /// Both drawn from the filter's initial covariance (for Monte Carlo runs), from the
+    /// satellite's own random stream.
+    Drawn,
+}
+
+/// The filter's start (mission field `estimator`), SI units.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EstimatorSettings {
+    /// Initial attitude error δθ₀ per body axis \[rad\] (true = δq(δθ₀) ⊗ estimate), used
+    /// with [`InitialErrors::Given`]. Default 0.1° per axis.
+    pub initial_attitude_error_rad: Vector3<f64>,
+    /// Initial attitude σ per axis \[rad\], > 0. Default 0.1°.
+    pub initial_attitude_sigma_rad: Vector3<f64>,
+    /// Initial bias σ per axis \[rad/s\], > 0. Default 0.2°/h.
+    pub initial_bias_sigma_rad_s: Vector3<f64>,
+    /// Given or drawn initial errors. Default given.
+    pub initial_errors: InitialErrors,
+    /// Innovation χ² gate, > 0. Default [`estimator::DEFAULT_GATE_CHI2`].
+    pub gate_chi2: f64,
+}
+
+impl Default for EstimatorSettings {
+    fn default() -> Self {
+        let deg = 1f64.to_radians();
+        EstimatorSettings {
+            initial_attitude_error_rad: Vector3::repeat(0.1 * deg),
+            initial_attitude_sigma_rad: Vector3::repeat(0.1 * deg),
+            initial_bias_sigma_rad_s: Vector3::repeat(0.2 * deg / 3600.0),
+            initial_errors: InitialErrors::Given,
+            gate_chi2: estimator::DEFAULT_GATE_CHI2,
+        }
+    }
+}
+
+/// The attitude sensors every satellite carries and its filter (mission fields `sensors` and
+/// `estimator`). Each satellite has its own random streams.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SensorSettings {
+    /// The gyro.
+    pub gyro: GyroConfig,
+    /// The star trackers, any number.
+    pub star_trackers: Vec<StarTrackerConfig>,
+    /// The filter.
+    pub estimator: EstimatorSettings,
+}
+
+impl SensorSettings {
+    /// The sensors of seed 2 (§7 of the paper): gyro every 0.5 s with σ_v = 0.006″/s^½ and
+    /// σ_u = 0.000023″/s^{3/2}, initial bias 0.1°/h per axis; two star trackers on (1, 0, 0) and
+    /// (0, 1, 1)/√2 every 30 s with σ = 5.33″; initial error 0.1° per axis.
+    pub fn seed2() -> SensorSettings {
+        let arcsec = 1.0 / ARCSEC_PER_RAD;
+        let tracker = |y: Vector3<f64>| StarTrackerConfig {
+            reference_n: y,
+            sigma_rad: 5.33 * arcsec,
+            interval_s: 30.0,
+            outages_s: Vec::new(),
+        };
+        SensorSettings {
+            gyro: GyroConfig {
+                dt_s: 0.5,
+                arw_rad_per_sqrt_s: 0.006 * arcsec,
+                rrw_rad_per_s_sqrt_s: 0.000023 * arcsec,
+                initial_bias_rad_s: Vector3::repeat(0.1f64.to_radians() / 3600.0),
+            },
+            star_trackers: vec![
+                tracker(Vector3::x()),
+                tracker(Vector3::new(0.0, 1.0, 1.0) / 2f64.sqrt()),
+            ],
+            estimator: EstimatorSettings::default(),
         }
     }
 }
@@ -172,6 +269,10 @@ pub struct ScenarioSpec {
     pub sim: SimSettings,
     /// Controller settings.
     pub control: ControlSettings,
+    /// What the controllers use: truth or the estimate.
+    pub sensing: Sensing,
+    /// Attitude sensors and filter, if any. With them the filter runs whatever `sensing` is.
+    pub sensors: Option<SensorSettings>,
 }
 
 /// Why a scenario cannot run.
@@ -306,6 +407,8 @@ impl ScenarioSpec {
             maneuver_s: DEFAULT_MANEUVER_S,
             sim: SimSettings::default(),
             control: ControlSettings::default(),
+            sensing: Sensing::Ideal,
+            sensors: None,
         }
     }
 
@@ -315,8 +418,8 @@ impl ScenarioSpec {
         self.checked().map(drop)
     }
 
-    /// The validated orbit and the run's tick counts (total, control, output).
-    fn checked(&self) -> Result<(CircularOrbit, u64, u64, u64), ScenarioError> {
+    /// The validated orbit and the run's tick counts.
+    fn checked(&self) -> Result<Checked, ScenarioError> {
         let spec = self;
         let orbit = CircularOrbit::new(
             spec.orbit_radius_m,
@@ -404,8 +507,132 @@ impl ScenarioSpec {
             }
         }
 
-        Ok((orbit, total_ticks, control_ticks, output_ticks))
+        if spec.satellites.is_empty() {
+            return Err(field_error(
+                "satellites",
+                "expected at least one satellite, got none",
+            ));
+        }
+        non_negative(
+            "sim.estimation_window_start_s",
+            sim.estimation_window_start_s,
+            "s",
+        )?;
+        let (gyro_ticks, tracker_ticks) = match &spec.sensors {
+            None => {
+                if spec.sensing == Sensing::Estimated {
+                    return Err(field_error(
+                        "sensing",
+                        "Estimated needs a `sensors` section (a gyro and star trackers) to estimate from",
+                    ));
+                }
+                (0, Vec::new())
+            }
+            Some(sensors) => checked_sensors(sensors, dt)?,
+        };
+
+        Ok(Checked {
+            orbit,
+            total_ticks,
+            control_ticks,
+            output_ticks,
+            gyro_ticks,
+            tracker_ticks,
+        })
     }
+}
+
+/// What validation found: the orbit and every interval as a whole number of ticks.
+struct Checked {
+    orbit: CircularOrbit,
+    total_ticks: u64,
+    control_ticks: u64,
+    output_ticks: u64,
+    gyro_ticks: u64,
+    tracker_ticks: Vec<u64>,
+}
+
+fn finite_positive_vec(field: &str, v: &Vector3<f64>, unit: &str) -> Result<(), ScenarioError> {
+    for (i, c) in v.iter().enumerate() {
+        positive(&format!("{field}[{i}]"), *c, unit)?;
+    }
+    Ok(())
+}
+
+/// Validates the sensors: the gyro interval in ticks of `dt` and each tracker's interval in
+/// ticks of `dt` (a whole number of gyro intervals, so every reading meets a filter epoch).
+fn checked_sensors(sensors: &SensorSettings, dt: f64) -> Result<(u64, Vec<u64>), ScenarioError> {
+    let g = &sensors.gyro;
+    let gyro_dt = positive("sensors.gyro.dt_s", g.dt_s, "s")?;
+    let gyro_ticks = whole_ticks("sensors.gyro.dt_s", gyro_dt, dt)?;
+    if gyro_ticks == 0 {
+        return Err(field_error(
+            "sensors.gyro.dt_s",
+            format!("must be at least one step of sim.dt_s = {dt} s"),
+        ));
+    }
+    non_negative(
+        "sensors.gyro.arw_arcsec_per_sqrt_s",
+        g.arw_rad_per_sqrt_s,
+        "arcsec/s^½",
+    )?;
+    non_negative(
+        "sensors.gyro.rrw_arcsec_per_s_sqrt_s",
+        g.rrw_rad_per_s_sqrt_s,
+        "arcsec/s^3/2",
+    )?;
+    finite_vec("sensors.gyro.initial_bias_deg_per_h", &g.initial_bias_rad_s)?;
+    let mut tracker_ticks = Vec::with_capacity(sensors.star_trackers.len());
+    for (j, t) in sensors.star_trackers.iter().enumerate() {
+        let field = |name: &str| format!("sensors.star_trackers[{j}].{name}");
+        finite_vec(&field("reference_direction"), &t.reference_n)?;
+        let norm = t.reference_n.norm();
+        if (norm - 1.0).abs().is_nan() || (norm - 1.0).abs() > 1e-9 {
+            return Err(field_error(
+                field("reference_direction"),
+                format!("expected a unit vector, got one of length {norm}"),
+            ));
+        }
+        positive(&field("noise_arcsec"), t.sigma_rad, "arcsec")?;
+        let interval = positive(&field("interval_s"), t.interval_s, "s")?;
+        let k = whole_ticks(&field("interval_s"), interval, gyro_dt)
+            .map_err(|_| {
+                field_error(
+                    field("interval_s"),
+                    format!(
+                        "{interval} s is not a whole number of gyro samples (sensors.gyro.dt_s = {gyro_dt} s)"
+                    ),
+                )
+            })?
+            .max(1);
+        tracker_ticks.push(k * gyro_ticks);
+        for (w, &(a, b)) in t.outages_s.iter().enumerate() {
+            let f = format!("{}[{w}]", field("outages_s"));
+            if !(a.is_finite() && b.is_finite() && a >= 0.0 && a < b) {
+                return Err(field_error(
+                    f,
+                    format!("expected (start, end) with 0 ≤ start < end [s], got ({a}, {b})"),
+                ));
+            }
+        }
+    }
+    let e = &sensors.estimator;
+    finite_vec(
+        "estimator.initial_attitude_error_deg",
+        &e.initial_attitude_error_rad,
+    )?;
+    finite_positive_vec(
+        "estimator.initial_attitude_sigma_deg",
+        &e.initial_attitude_sigma_rad,
+        "deg",
+    )?;
+    finite_positive_vec(
+        "estimator.initial_bias_sigma_deg_per_h",
+        &e.initial_bias_sigma_rad_s,
+        "deg/h",
+    )?;
+    positive("estimator.gate_chi2", e.gate_chi2, "")?;
+    Ok((gyro_ticks, tracker_ticks))
 }
 
 /// A validated, planned scenario, ready to run.
@@ -417,6 +644,8 @@ pub struct Scenario {
     total_ticks: u64,
     control_ticks: u64,
     output_ticks: u64,
+    gyro_ticks: u64,
+    tracker_ticks: Vec<u64>,
     warnings: Vec<String>,
 }
 
@@ -424,7 +653,14 @@ impl Scenario {
     /// Validates `spec`, plans the formation and collects warnings (eq 40 and the sampled
     /// loops). An unusable field or a degenerate formation is an error.
     pub fn new(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
-        let (orbit, total_ticks, control_ticks, output_ticks) = spec.checked()?;
+        let Checked {
+            orbit,
+            total_ticks,
+            control_ticks,
+            output_ticks,
+            gyro_ticks,
+            tracker_ticks,
+        } = spec.checked()?;
         let specs: Vec<SatelliteSpec> = spec
             .satellites
             .iter()
@@ -434,7 +670,7 @@ impl Scenario {
                 q_bh: s.q_bh,
             })
             .collect();
-        let plan = planner::plan(&specs, &spec.target_h_m).map_err(ScenarioError::Geometry)?;
+        let plan = planner::plan_any(&specs, &spec.target_h_m).map_err(ScenarioError::Geometry)?;
 
         let warnings = Self::warnings_for(&spec, &orbit);
         Ok(Scenario {
@@ -444,6 +680,8 @@ impl Scenario {
             total_ticks,
             control_ticks,
             output_ticks,
+            gyro_ticks,
+            tracker_ticks,
             warnings,
         })
     }
@@ -487,6 +725,20 @@ impl Scenario {
                 "the run ({} s) ends before the manoeuvre (maneuver_s = {} s) does",
                 spec.sim.duration_s, spec.maneuver_s
             ));
+        }
+        if let Some(sensors) = &spec.sensors {
+            if sensors.star_trackers.is_empty() {
+                w.push(
+                    "no star trackers: the attitude estimate is the gyro's integral and drifts without bound"
+                        .to_string(),
+                );
+            }
+            if spec.sim.estimation_window_start_s > spec.sim.duration_s {
+                w.push(format!(
+                    "sim.estimation_window_start_s = {} s is after the end of the run ({} s): there are no estimation statistics",
+                    spec.sim.estimation_window_start_s, spec.sim.duration_s
+                ));
+            }
         }
         if orbit.radius_m() < EARTH_RADIUS_M {
             w.push(format!(
@@ -549,6 +801,41 @@ pub struct Sample {
     pub force_cmd_h_n: Vector3<f64>,
     /// Applied torque, body axes [N·m].
     pub torque_b_nm: Vector3<f64>,
+    /// Attitude estimation error δθ (true = δq(δθ) ⊗ estimate), body axes \[rad\]; zero
+    /// without sensors.
+    pub est_err_b_rad: Vector3<f64>,
+    /// The filter's 1σ attitude uncertainty per body axis \[rad\]; zero without sensors.
+    pub sigma_b_rad: Vector3<f64>,
+    /// Gyro bias estimation error `b − b̂`, body axes \[rad/s\]; zero without sensors.
+    pub bias_err_b_rad_s: Vector3<f64>,
+}
+
+/// Estimation statistics of one satellite over the window from
+/// `sim.estimation_window_start_s` to the end, taken at every filter epoch (gyro sample, after
+/// the star-tracker updates of that instant).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EstimationStats {
+    /// Filter epochs in the window.
+    pub epochs: u64,
+    /// RMS attitude estimation error per body axis \[rad\].
+    pub rms_attitude_error_rad: Vector3<f64>,
+    /// Mean 3σ per body axis \[rad\].
+    pub mean_3sigma_rad: Vector3<f64>,
+    /// Mean NEES of the attitude block (≈ 3 for a consistent filter).
+    pub nees_mean: f64,
+    /// RMS gyro-bias estimation error per body axis \[rad/s\].
+    pub rms_bias_error_rad_s: Vector3<f64>,
+}
+
+/// The estimator's figures for one satellite.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EstimationSummary {
+    /// Statistics over the window; `None` if the window holds no filter epoch.
+    pub window: Option<EstimationStats>,
+    /// Star-tracker readings applied.
+    pub accepted_measurements: u64,
+    /// Star-tracker readings rejected by the innovation gate.
+    pub rejected_measurements: u64,
 }
 
 /// End-of-run figures for one satellite.
@@ -568,6 +855,8 @@ pub struct SatelliteSummary {
     pub torque_saturated_s: f64,
     /// True attitude at the last tick, LVLH → body, `q4 ≥ 0`.
     pub final_q_bh: Quat,
+    /// The estimator's figures, if the satellite carries sensors.
+    pub estimation: Option<EstimationSummary>,
 }
 
 /// Why a run stopped early.
@@ -612,7 +901,153 @@ struct SatChain {
     settled_since: Option<u64>,
     last_pointing_arcsec: f64,
     last_position_m: f64,
+    estimation: Option<Box<Estimation>>,
 }
+
+/// Sums over the estimation window.
+#[derive(Clone, Debug, Default)]
+struct WindowSums {
+    epochs: u64,
+    sq_err: Vector3<f64>,
+    sigma3: Vector3<f64>,
+    nees: f64,
+    sq_bias: Vector3<f64>,
+}
+
+/// One satellite's sensors and filter, and the figures of its last epoch.
+#[derive(Clone, Debug)]
+struct Estimation {
+    gyro: Gyro,
+    trackers: Vec<StarTracker>,
+    filter: Mekf,
+    last_u: Vector3<f64>,
+    epoch_t_s: f64,
+    err: Vector3<f64>,
+    sigma: Vector3<f64>,
+    bias_err: Vector3<f64>,
+    sums: WindowSums,
+}
+
+impl Estimation {
+    /// The sensors and filter of satellite `index`, whose true initial attitude is `q_bn0`.
+    fn new(sensors: &SensorSettings, seed: u64, index: usize, q_bn0: &Quat) -> Estimation {
+        let e = &sensors.estimator;
+        let g = &sensors.gyro;
+        let (dtheta0, dbias0) = match e.initial_errors {
+            InitialErrors::Given => (e.initial_attitude_error_rad, g.initial_bias_rad_s),
+            InitialErrors::Drawn => {
+                let mut rng = Rng::new(derive_seed(seed, index, SOURCE_INITIAL_ERROR));
+                (
+                    rng.normal3().component_mul(&e.initial_attitude_sigma_rad),
+                    rng.normal3().component_mul(&e.initial_bias_sigma_rad_s),
+                )
+            }
+        };
+        let mut p0 = Matrix6::zeros();
+        for i in 0..3 {
+            p0[(i, i)] = e.initial_attitude_sigma_rad[i].powi(2);
+            p0[(i + 3, i + 3)] = e.initial_bias_sigma_rad_s[i].powi(2);
+        }
+        let q0 = estimator::rotation(&dtheta0).conjugate() * *q_bn0;
+        Estimation {
+            gyro: Gyro::new(g, derive_seed(seed, index, SOURCE_GYRO)),
+            trackers: sensors
+                .star_trackers
+                .iter()
+                .enumerate()
+                .map(|(j, c)| {
+                    StarTracker::new(c, derive_seed(seed, index, SOURCE_TRACKER + j as u64))
+                })
+                .collect(),
+            filter: Mekf::new(
+                q0,
+                g.initial_bias_rad_s - dbias0,
+                p0,
+                MekfConfig {
+                    arw_rad_per_sqrt_s: g.arw_rad_per_sqrt_s,
+                    rrw_rad_per_s_sqrt_s: g.rrw_rad_per_s_sqrt_s,
+                    gate_chi2: e.gate_chi2,
+                },
+            ),
+            last_u: Vector3::zeros(),
+            epoch_t_s: 0.0,
+            err: Vector3::zeros(),
+            sigma: Vector3::zeros(),
+            bias_err: Vector3::zeros(),
+            sums: WindowSums::default(),
+        }
+    }
+
+    /// One filter epoch at tick `k` (a gyro sample): read the gyro, propagate from the last
+    /// epoch, apply the trackers due now, and take the figures.
+    fn epoch(&mut self, sc: &Scenario, k: u64, t_s: f64, truth: &SatState) {
+        let u = self.gyro.sample(&truth.omega_bn_b);
+        if k > 0 {
+            self.filter.propagate(&u, t_s - self.epoch_t_s);
+        }
+        for (tracker, &every) in self.trackers.iter_mut().zip(&sc.tracker_ticks) {
+            if k.is_multiple_of(every)
+                && let Some(m) = tracker.measure(t_s, &truth.q_bn)
+            {
+                self.filter.update(&m);
+            }
+        }
+        self.last_u = u;
+        self.epoch_t_s = t_s;
+        self.err = estimator::attitude_error(&truth.q_bn, &self.filter.attitude());
+        self.sigma = self.filter.attitude_sigma();
+        self.bias_err = self.gyro.bias() - self.filter.bias();
+        if t_s >= sc.spec.sim.estimation_window_start_s {
+            let w = &mut self.sums;
+            w.epochs += 1;
+            w.sq_err += self.err.component_mul(&self.err);
+            w.sigma3 += self.sigma * 3.0;
+            w.nees += self.filter.attitude_nees(&truth.q_bn);
+            w.sq_bias += self.bias_err.component_mul(&self.bias_err);
+        }
+    }
+
+    /// The estimate at `t_s` (at or after the last epoch): q̂ carried forward with ω̂.
+    fn nav(&self, truth: &SatState, t_s: f64) -> NavState {
+        let omega = self.filter.rate(&self.last_u);
+        let dt = t_s - self.epoch_t_s;
+        let q = if dt > 0.0 {
+            estimator::rotate(&self.filter.attitude(), &omega, dt)
+        } else {
+            self.filter.attitude()
+        };
+        NavState {
+            r_h_m: truth.r_h_m,
+            v_h_m_s: truth.v_h_m_s,
+            q_bn: q,
+            omega_bn_b: omega,
+        }
+    }
+
+    fn summary(&self) -> EstimationSummary {
+        let w = &self.sums;
+        let window = (w.epochs > 0).then(|| {
+            let n = w.epochs as f64;
+            EstimationStats {
+                epochs: w.epochs,
+                rms_attitude_error_rad: (w.sq_err / n).map(f64::sqrt),
+                mean_3sigma_rad: w.sigma3 / n,
+                nees_mean: w.nees / n,
+                rms_bias_error_rad_s: (w.sq_bias / n).map(f64::sqrt),
+            }
+        });
+        EstimationSummary {
+            window,
+            accepted_measurements: self.filter.accepted(),
+            rejected_measurements: self.filter.rejected(),
+        }
+    }
+}
+
+/// Random-source numbers within a satellite (see [`derive_seed`]).
+const SOURCE_GYRO: u64 = 0;
+const SOURCE_INITIAL_ERROR: u64 = 1;
+const SOURCE_TRACKER: u64 = 2;
 
 /// A run in progress. Step it ([`Simulation::step`]) or run it to the end
 /// ([`Simulation::run`]); it owns its data, so it can move to a worker thread.
@@ -638,34 +1073,40 @@ impl Simulation {
             .satellites
             .iter()
             .enumerate()
-            .map(|(i, s)| SatChain {
-                state: SatState {
+            .map(|(i, s)| {
+                let state = SatState {
                     r_h_m: s.r_h_m,
                     v_h_m_s: s.v_h_m_s,
                     q_bn: (s.q_bh.normalized() * q_hn0).normalized(),
                     omega_bn_b: s.omega_bh_b + s.q_bh.normalized().transform(&orbit.omega_hn_h()),
-                },
-                sensors: IdealSensors,
-                estimator: IdealEstimator,
-                guidance: SatGuidance::new(
-                    &scenario.plan,
-                    i,
-                    &s.r_h_m,
-                    &spec.target_h_m,
-                    spec.maneuver_s,
-                    n,
-                ),
-                allocator: IdealAllocator,
-                actuators: Actuators::new(s.mass_kg),
-                inertia: Inertia::new(s.inertia_kg_m2),
-                mass_kg: s.mass_kg,
-                held: Actuation::default(),
-                force_cmd_h_n: Vector3::zeros(),
-                delta_v_m_s: 0.0,
-                saturated_ticks: 0,
-                settled_since: None,
-                last_pointing_arcsec: 0.0,
-                last_position_m: 0.0,
+                };
+                SatChain {
+                    state,
+                    estimation: spec.sensors.as_ref().map(|sensors| {
+                        Box::new(Estimation::new(sensors, spec.sim.seed, i, &state.q_bn))
+                    }),
+                    sensors: IdealSensors,
+                    estimator: IdealEstimator,
+                    guidance: SatGuidance::new(
+                        &scenario.plan,
+                        i,
+                        &s.r_h_m,
+                        &spec.target_h_m,
+                        spec.maneuver_s,
+                        n,
+                    ),
+                    allocator: IdealAllocator,
+                    actuators: Actuators::new(s.mass_kg),
+                    inertia: Inertia::new(s.inertia_kg_m2),
+                    mass_kg: s.mass_kg,
+                    held: Actuation::default(),
+                    force_cmd_h_n: Vector3::zeros(),
+                    delta_v_m_s: 0.0,
+                    saturated_ticks: 0,
+                    settled_since: None,
+                    last_pointing_arcsec: 0.0,
+                    last_position_m: 0.0,
+                }
             })
             .collect();
         let c = &spec.control;
@@ -722,6 +1163,13 @@ impl Simulation {
         let control_tick = k.is_multiple_of(sc.control_ticks);
         let output_tick = k.is_multiple_of(sc.output_ticks);
         let c = &sc.spec.control;
+        if sc.gyro_ticks > 0 && k.is_multiple_of(sc.gyro_ticks) {
+            for chain in self.chains.iter_mut() {
+                if let Some(e) = chain.estimation.as_mut() {
+                    e.epoch(sc, k, tick.t_s, &chain.state);
+                }
+            }
+        }
         if control_tick || output_tick || last {
             let q_hn = sc.orbit.q_hn(tick.t_s);
             let target = sc.spec.target_h_m;
@@ -730,8 +1178,13 @@ impl Simulation {
                 let desired = chain.guidance.step(tick, &q_hn);
                 let q_bh_true = chain.state.q_bn * q_hn.conjugate();
                 if control_tick {
-                    let meas = chain.sensors.step(tick, &chain.state);
-                    let nav = chain.estimator.step(tick, &meas);
+                    let nav = match (&chain.estimation, sc.spec.sensing) {
+                        (Some(e), Sensing::Estimated) => e.nav(&chain.state, tick.t_s),
+                        _ => {
+                            let meas = chain.sensors.step(tick, &chain.state);
+                            chain.estimator.step(tick, &meas)
+                        }
+                    };
                     let (cmd, torque_saturated) = control_step(
                         &self.relative,
                         &self.attitude_law,
@@ -769,6 +1222,10 @@ impl Simulation {
                     }
                 }
                 if output_tick {
+                    let (est_err_b_rad, sigma_b_rad, bias_err_b_rad_s) = match &chain.estimation {
+                        Some(e) => (e.err, e.sigma, e.bias_err),
+                        None => (Vector3::zeros(), Vector3::zeros(), Vector3::zeros()),
+                    };
                     series.push(Sample {
                         t_s: tick.t_s,
                         r_h_m: chain.state.r_h_m,
@@ -779,6 +1236,9 @@ impl Simulation {
                         position_error_m: position,
                         force_cmd_h_n: chain.force_cmd_h_n,
                         torque_b_nm: chain.held.torque_b_nm,
+                        est_err_b_rad,
+                        sigma_b_rad,
+                        bias_err_b_rad_s,
                     });
                 }
             }
@@ -831,6 +1291,7 @@ impl Simulation {
                 torque_saturated_s: chain.saturated_ticks as f64 * dt,
                 final_q_bh: (chain.state.q_bn * sc.orbit.q_hn(self.tick as f64 * dt).conjugate())
                     .with_positive_scalar(),
+                estimation: chain.estimation.as_ref().map(|e| e.summary()),
             })
             .collect();
         SimRecord {

@@ -21,7 +21,7 @@ fn every_mission_loads_through_the_library() {
     for path in missions() {
         let m = boresight::mission::Mission::load(&path)
             .unwrap_or_else(|e| panic!("{} does not load: {e}", path.display()));
-        boresight_core::plan(&m.satellite_specs(), &m.target_h_m())
+        boresight_core::planner::plan_any(&m.satellite_specs(), &m.target_h_m())
             .unwrap_or_else(|e| panic!("{} does not plan: {e}", path.display()));
     }
 }
