@@ -412,6 +412,34 @@ impl ScenarioSpec {
         }
     }
 
+    /// The simulation of seed 2 (§7 of the paper, the `missions/seed2_attitude_determination.ron`
+    /// file): one satellite at the chief turning at ω = (0, 0, 0.00106) rad/s relative to
+    /// inertial space, torque-free (both control loops off), 9000 s, with
+    /// [`SensorSettings::seed2`] and estimated sensing. Its boresight (+z) looks along the orbit
+    /// normal at a target 1 km away.
+    pub fn seed2_example() -> ScenarioSpec {
+        let mut spec = ScenarioSpec::patent_example();
+        let n = CircularOrbit::new(spec.orbit_radius_m, 0.0, 0.0, 0.0)
+            .map(|o| o.mean_motion_rad_s())
+            .unwrap_or_default();
+        spec.name = "Seed 2: gyro and two star trackers, MEKF".into();
+        spec.target_h_m = Vector3::new(0.0, 0.0, 1000.0);
+        spec.satellites = vec![SatelliteSetup {
+            name: "SC".into(),
+            r_h_m: Vector3::zeros(),
+            v_h_m_s: Vector3::zeros(),
+            q_bh: Quat::IDENTITY,
+            omega_bh_b: Vector3::new(0.0, 0.0, 0.00106 - n),
+            mass_kg: DEFAULT_MASS_KG,
+            inertia_kg_m2: DEFAULT_INERTIA_KG_M2,
+        }];
+        spec.control.position = false;
+        spec.control.attitude = false;
+        spec.sensing = Sensing::Estimated;
+        spec.sensors = Some(SensorSettings::seed2());
+        spec
+    }
+
     /// Checks every field without planning the geometry: the first unusable field is an error
     /// naming its mission path.
     pub fn validate(&self) -> Result<(), ScenarioError> {
