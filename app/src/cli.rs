@@ -1,5 +1,5 @@
 //! The command line: `boresight plan MISSION [--json]` and
-//! `boresight --batch MISSION --out DIR [--duration S] [--seed N]`.
+//! `boresight --batch MISSION --out DIR [--duration S] [--seed N] [--monte-carlo N]`.
 //!
 //! Exit codes: 0 success; 2 unusable input (a missing or malformed mission file, degenerate
 //! geometry, an impossible setting, a run that diverges, a usage error); 1 any other failure
@@ -7,6 +7,7 @@
 
 use crate::batch;
 use crate::mission::Mission;
+use crate::monte_carlo;
 use crate::plan_output;
 use boresight_core::planner;
 use boresight_core::sim::{Scenario, ScenarioError, Simulation};
@@ -29,6 +30,8 @@ Mission files are RON; missions/README.md documents every field and its unit.
   boresight plan MISSION [--json]           commanded attitudes and slews
   boresight --batch MISSION --out DIR       closed-loop run: DIR/summary.json and
                                             DIR/timeseries_<satellite>.csv
+  boresight --batch MISSION --monte-carlo N --out DIR
+                                            N seeds in parallel, plus DIR/monte_carlo.csv
 
 Exit codes: 0 success, 2 unusable input (bad file, degenerate geometry, bad usage), 1 any other
 failure.";
@@ -61,20 +64,37 @@ pub struct Cli {
     /// Override sim.seed.
     #[arg(long, value_name = "N", requires = "batch")]
     pub seed: Option<u64>,
+    /// Also run N seeds (sim.seed, sim.seed + 1, ...) in parallel on every core and write
+    /// DIR/monte_carlo.csv and a monte_carlo section in summary.json; run 0 is the usual run.
+    #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u32).range(1..))]
+    pub monte_carlo: Option<u32>,
 }
 
 const BATCH_HELP: &str = "\
 Run MISSION's closed-loop simulation headless (guidance, the patent's position and attitude laws,
-ideal sensors and actuators, RK4 dynamics) and write, into --out DIR:
+the gyro, star trackers and multiplicative EKF if the mission has sensors, ideal actuators, RK4
+dynamics) and write, into --out DIR:
   summary.json: {mission, mission_file, duration_s, seed, dt_s, control_dt_s, output_interval_s,
-    maneuver_s, quaternion_convention, settle_pointing_arcsec, settle_position_m,
+    maneuver_s, quaternion_convention, settle_pointing_arcsec, settle_position_m, sensing,
+    estimation_window_start_s,
     satellites: [{name, final_pointing_error_arcsec, final_position_error_m, delta_v_m_s,
-    settle_time_s (null if never), torque_saturated_s, final_q, q_cmd, timeseries}], warnings}
+    settle_time_s (null if never), torque_saturated_s, final_q, q_cmd, timeseries,
+    estimation (null without sensors): {rms_attitude_error_arcsec, mean_3sigma_arcsec,
+    nees_mean, rms_bias_error_deg_per_h, rejected_measurements, accepted_measurements,
+    window_epochs}}], warnings, monte_carlo (with --monte-carlo)}
   timeseries_<satellite>.csv: one row every sim.output_interval_s from t = 0, columns
     t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,
-    pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm
+    pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,
+    est_err_x_arcsec,est_err_y_arcsec,est_err_z_arcsec,sigma_x_arcsec,sigma_y_arcsec,
+    sigma_z_arcsec,bias_err_x_deg_h,bias_err_y_deg_h,bias_err_z_deg_h
     (true state in LVLH; q LVLH -> body, scalar last; w body rate relative to inertial, body
-    axes; force demand in LVLH; applied torque in body axes)
+    axes; force demand in LVLH; applied torque in body axes; attitude estimation error and
+    the filter's 1 sigma in body axes, gyro bias error; zero without sensors)
+With --monte-carlo N, runs sim.seed .. sim.seed + N - 1 in parallel; run 0 writes the files
+above, and summary.json gains monte_carlo: {runs, seeds, anees_attitude, anees_95_interval,
+rms_attitude_error_arcsec, pointing_error_arcsec_p50_p95_max, pointing_window_start_s,
+runs_file}; DIR/monte_carlo.csv has one row per run and satellite. Any run repeats alone
+with --seed.
 Each file is written whole or not at all. A short report goes to stdout, warnings (for example
 gains that break the patent's eq 40) to stdout and stderr.";
 
@@ -170,6 +190,7 @@ fn batch_command(
     out: &Path,
     duration: Option<f64>,
     seed: Option<u64>,
+    monte_carlo: Option<u32>,
 ) -> Result<(), Failure> {
     let mission = Mission::load(path).map_err(|e| Failure::input(format!("error: {e}")))?;
     let mut spec = mission.scenario_spec();
@@ -205,9 +226,25 @@ fn batch_command(
     for w in scenario.warnings() {
         eprintln!("warning: {w}");
     }
-    let record = Simulation::new(&scenario)
-        .run()
-        .map_err(|e| Failure::input(format!("error: {}: {e}", path.display())))?;
+    let (record, runs) = match monte_carlo {
+        None => (
+            Simulation::new(&scenario)
+                .run()
+                .map_err(|e| Failure::input(format!("error: {}: {e}", path.display())))?,
+            None,
+        ),
+        Some(n) => {
+            if scenario.spec().sensors.is_none() {
+                return Err(Failure::input(format!(
+                    "error: --monte-carlo: {} has no sensors, so every run would be the same; add a `sensors` section",
+                    path.display()
+                )));
+            }
+            let (record, runs) = monte_carlo::run(scenario.spec(), n as usize)
+                .map_err(|e| Failure::input(format!("error: {}: {e}", path.display())))?;
+            (record, Some(runs))
+        }
+    };
     std::fs::create_dir_all(out).map_err(|e| {
         Failure::other(format!(
             "error: cannot create the output directory {}: {e}",
@@ -225,11 +262,38 @@ fn batch_command(
     for (series, file) in record.series.iter().zip(&csv_files) {
         write(file, batch::csv(series).as_bytes())?;
     }
-    let summary = batch::summary_json(path, &scenario, &record, &csv_files);
+    let mut summary = batch::summary_json(path, &scenario, &record, &csv_files);
+    if let Some(runs) = &runs {
+        write("monte_carlo.csv", monte_carlo::csv(runs).as_bytes())?;
+        summary["monte_carlo"] = monte_carlo::summary_json(scenario.spec(), runs);
+    }
     let text = serde_json::to_string_pretty(&summary)
         .map_err(|e| Failure::other(format!("error: cannot encode JSON: {e}")))?;
     write("summary.json", (text + "\n").as_bytes())?;
-    write_out(&batch::report(&scenario, &record, &written))
+    let mut report = batch::report(&scenario, &record, &written);
+    if let Some(mc) = summary.get("monte_carlo") {
+        report.push_str(&monte_carlo_report(mc));
+    }
+    write_out(&report)
+}
+
+fn monte_carlo_report(mc: &serde_json::Value) -> String {
+    let f = |v: &serde_json::Value| v.as_f64().map_or("n/a".to_string(), |x| format!("{x:.3}"));
+    let triple = |v: &serde_json::Value| match v.as_array() {
+        Some(a) => a.iter().map(f).collect::<Vec<_>>().join(" / "),
+        None => "n/a".to_string(),
+    };
+    format!(
+        "\nMonte Carlo: {} runs, seeds {} to {}\n  ANEES (attitude) {}, 95 % interval {}\n  RMS attitude error x / y / z [arcsec] {}\n  pointing from t = {} s, p50 / p95 / max [arcsec] {}\n",
+        mc["runs"],
+        mc["seeds"][0],
+        mc["seeds"][1],
+        f(&mc["anees_attitude"]),
+        triple(&mc["anees_95_interval"]),
+        triple(&mc["rms_attitude_error_arcsec"]),
+        mc["pointing_window_start_s"],
+        triple(&mc["pointing_error_arcsec_p50_p95_max"]),
+    )
 }
 
 /// Runs the command line and returns the process exit code.
@@ -253,6 +317,7 @@ where
             cli.out.as_deref().unwrap_or(Path::new(".")),
             cli.duration,
             cli.seed,
+            cli.monte_carlo,
         ),
         (None, Some(mission)) => Err(Failure::input(format!(
             "error: the interactive workbench is not part of this version; run\n  boresight --batch {0} --out DIR\nor\n  boresight plan {0}",

@@ -11,4 +11,5 @@
 pub mod batch;
 pub mod cli;
 pub mod mission;
+pub mod monte_carlo;
 pub mod plan_output;

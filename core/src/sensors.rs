@@ -15,8 +15,10 @@
 //! ```
 //!
 //! with `N_k, M_k` independent N(0, I₃). The first reading (k = 0) is `ω_0 + b_0 + …M_0`.
-//! Using the true rate at the sample instant in place of the interval mean is exact for a
-//! constant rate; for a changing one it is the discrete model's own approximation.
+//! `ω_{k+1}` is the true mean rate over the interval: the scheduler takes it from the true
+//! attitude increment, `φ/Δt` with φ the rotation vector of `q_{k+1} ⊗ q_k⁻¹` (what a
+//! rate-integrating gyro accumulates, seed 2 eq 30), so a noise-free reading propagates the
+//! attitude exactly even while the body accelerates. ([`mean_rate`])
 //!
 //! **Star tracker** (seed 2 eq 39): `z = A(q_bn) y + v`, `v ~ N(0, σ² I₃)`; no reading inside an
 //! outage window `[start, end)`. The noise is isotropic in three dimensions, exactly the model
@@ -92,6 +94,12 @@ impl Stage for Gyro {
     fn step(&mut self, _tick: Tick, omega_b: &Vector3<f64>) -> Vector3<f64> {
         self.sample(omega_b)
     }
+}
+
+/// The mean body rate over `dt` that turns `q_from` into `q_to` (both inertial → body):
+/// the rotation vector of `q_to ⊗ q_from⁻¹` divided by `dt` \[rad/s\].
+pub fn mean_rate(q_from: &Quat, q_to: &Quat, dt: f64) -> Vector3<f64> {
+    crate::estimator::attitude_error(q_to, q_from) / dt
 }
 
 /// Star-tracker parameters, SI units.

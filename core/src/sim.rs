@@ -414,7 +414,7 @@ impl ScenarioSpec {
 
     /// The simulation of seed 2 (§7 of the paper, the `missions/seed2_attitude_determination.ron`
     /// file): one satellite at the chief turning at ω = (0, 0, 0.00106) rad/s relative to
-    /// inertial space, torque-free (both control loops off), 9000 s, with
+    /// inertial space, torque-free (both control loops off, no manoeuvre), 9000 s, with
     /// [`SensorSettings::seed2`] and estimated sensing. Its boresight (+z) looks along the orbit
     /// normal at a target 1 km away.
     pub fn seed2_example() -> ScenarioSpec {
@@ -433,6 +433,7 @@ impl ScenarioSpec {
             mass_kg: DEFAULT_MASS_KG,
             inertia_kg_m2: DEFAULT_INERTIA_KG_M2,
         }];
+        spec.maneuver_s = 0.0;
         spec.control.position = false;
         spec.control.attitude = false;
         spec.sensing = Sensing::Estimated;
@@ -950,6 +951,7 @@ struct Estimation {
     filter: Mekf,
     last_u: Vector3<f64>,
     epoch_t_s: f64,
+    epoch_q_bn: Quat,
     err: Vector3<f64>,
     sigma: Vector3<f64>,
     bias_err: Vector3<f64>,
@@ -999,6 +1001,7 @@ impl Estimation {
             ),
             last_u: Vector3::zeros(),
             epoch_t_s: 0.0,
+            epoch_q_bn: *q_bn0,
             err: Vector3::zeros(),
             sigma: Vector3::zeros(),
             bias_err: Vector3::zeros(),
@@ -1006,13 +1009,21 @@ impl Estimation {
         }
     }
 
-    /// One filter epoch at tick `k` (a gyro sample): read the gyro, propagate from the last
-    /// epoch, apply the trackers due now, and take the figures.
+    /// One filter epoch at tick `k` (a gyro sample): read the gyro (the true mean rate since
+    /// the last epoch, or the true rate at t = 0), propagate from the last epoch, apply the
+    /// trackers due now, and take the figures.
     fn epoch(&mut self, sc: &Scenario, k: u64, t_s: f64, truth: &SatState) {
-        let u = self.gyro.sample(&truth.omega_bn_b);
+        let dt = t_s - self.epoch_t_s;
+        let omega = if k > 0 {
+            crate::sensors::mean_rate(&self.epoch_q_bn, &truth.q_bn, dt)
+        } else {
+            truth.omega_bn_b
+        };
+        let u = self.gyro.sample(&omega);
         if k > 0 {
-            self.filter.propagate(&u, t_s - self.epoch_t_s);
+            self.filter.propagate(&u, dt);
         }
+        self.epoch_q_bn = truth.q_bn;
         for (tracker, &every) in self.trackers.iter_mut().zip(&sc.tracker_ticks) {
             if k.is_multiple_of(every)
                 && let Some(m) = tracker.measure(t_s, &truth.q_bn)

@@ -117,4 +117,48 @@ pub const BAD: &[(&str, &[&str])] = &[
             "`position`",
         ],
     ),
+    (
+        "estimated_without_sensors.ron",
+        &["estimated_without_sensors.ron:6:5:", "sensing", "`sensors`"],
+    ),
+    (
+        "estimator_without_sensors.ron",
+        &[
+            "estimator_without_sensors.ron:6:5:",
+            "estimator",
+            "`sensors`",
+        ],
+    ),
+    (
+        "zero_reference_direction.ron",
+        &[
+            "zero_reference_direction.ron:7:26:",
+            "sensors.star_trackers[0].reference_direction",
+            "not all zero",
+        ],
+    ),
+    (
+        "tracker_interval_not_multiple.ron",
+        &[
+            "tracker_interval_not_multiple.ron:8:64:",
+            "sensors.star_trackers[0].interval_s",
+            "whole number of gyro samples",
+        ],
+    ),
+    (
+        "outage_backwards.ron",
+        &[
+            "outage_backwards.ron:9:52:",
+            "sensors.star_trackers[1].outages_s[0]",
+            "start < end",
+        ],
+    ),
+    (
+        "negative_arw.ron",
+        &[
+            "negative_arw.ron:6:22:",
+            "sensors.gyro.arw_arcsec_per_sqrt_s",
+            "at least zero",
+        ],
+    ),
 ];
