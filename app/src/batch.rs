@@ -13,8 +13,11 @@
 //! `pointing_error_arcsec` is the angle between the true boresight (body +z) and the line of
 //! sight from the true position to the target. `position_error_m` is the distance from
 //! guidance's desired position at that instant. `fx..fz_cmd_n` is the force demand m·U in LVLH
-//! \[N\]; `tx..tz_nm` the applied torque in body axes [N·m]. Numbers are written in Rust's
-//! shortest round-trip form, so a reader gets back every bit.
+//! \[N\]; `tx..tz_nm` the applied torque in body axes [N·m]. `est_err_*_arcsec` is the attitude
+//! estimation error δθ in body axes (true = δq(δθ) ⊗ estimate), `sigma_*_arcsec` the filter's
+//! 1σ per body axis and `bias_err_*_deg_h` the gyro bias error `b − b̂`, all at the filter's
+//! last epoch at or before the row's time; they are zero for a mission without sensors.
+//! Numbers are written in Rust's shortest round-trip form, so a reader gets back every bit.
 
 use boresight_core::sim::{
     ARCSEC_PER_RAD, EstimationSummary, Sample, SatelliteSummary, Scenario, SimRecord,
@@ -151,9 +154,13 @@ fn estimation_json(e: &EstimationSummary) -> Value {
 ///
 /// `{"mission", "mission_file", "duration_s", "seed", "dt_s", "control_dt_s",
 /// "output_interval_s", "maneuver_s", "quaternion_convention", "settle_pointing_arcsec",
-/// "settle_position_m", "satellites": [{"name", "final_pointing_error_arcsec",
-/// "final_position_error_m", "delta_v_m_s", "settle_time_s" (null if it never settled),
-/// "torque_saturated_s", "final_q", "q_cmd", "timeseries"}], "warnings": [...]}`
+/// "settle_position_m", "sensing", "estimation_window_start_s", "satellites": [{"name",
+/// "final_pointing_error_arcsec", "final_position_error_m", "delta_v_m_s", "settle_time_s"
+/// (null if it never settled), "torque_saturated_s", "final_q", "q_cmd", "timeseries",
+/// "estimation" (null without sensors): {"rms_attitude_error_arcsec", "mean_3sigma_arcsec",
+/// "nees_mean", "rms_bias_error_deg_per_h", "rejected_measurements", "accepted_measurements",
+/// "window_epochs"}}], "warnings": [...]}`; `--monte-carlo` adds `"monte_carlo"`
+/// ([`crate::monte_carlo::summary_json`]).
 pub fn summary_json(
     mission_file: &Path,
     scenario: &Scenario,

@@ -18,7 +18,12 @@
 //! **Defaults.** Every field outside the planner's minimal file is optional, inside nested
 //! structs too: `control: (position: false)` is a whole `control`. The defaults are
 //! `boresight-core`'s ([`SimSettings::default`], [`ControlSettings::default`],
-//! [`DEFAULT_MASS_KG`], [`DEFAULT_INERTIA_KG_M2`], [`DEFAULT_MANEUVER_S`]).
+//! [`DEFAULT_MASS_KG`], [`DEFAULT_INERTIA_KG_M2`], [`DEFAULT_MANEUVER_S`],
+//! [`EstimatorSettings::default`]); the gyro's and a star tracker's are seed 2's. Optional
+//! sections (`sensors`, `estimator`, `sensing`) are written bare, without `Some(…)`.
+//!
+//! **Sensor units.** Gyro noise in arcsec/s^½ and arcsec/s^{3/2}, bias in deg/h, tracker noise
+//! in arcsec, filter σ in deg and deg/h; converted to SI radians on the way to the core.
 
 use boresight_core::attitude::{Quat, UNIT_NORM_TOLERANCE};
 use boresight_core::planner::SatelliteSpec;
@@ -35,7 +40,7 @@ use std::collections::HashMap;
 use std::fmt;
 use std::path::Path;
 
-/// A mission file: one formation, one target, and (in later versions) everything needed to
+/// A mission file: one formation (or a lone satellite), one target, and everything needed to
 /// simulate it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "Mission", deny_unknown_fields)]
@@ -1003,6 +1008,53 @@ mod tests {
         m.satellites[2].velocity_m_s = Vec3([0.1, -0.2, 1e-17]);
         let text = m.to_ron();
         assert_eq!(Mission::parse(&text, "saved").unwrap(), m, "{text}");
+    }
+
+    /// The minimal file with a sensor section appended.
+    fn with_sensors(extra: &str) -> String {
+        MINIMAL.replace(
+            "\n)\n",
+            &format!(
+                "\n    sensors: (star_trackers: [(reference_direction: (0.0, 1.0, 1.0))]),{extra}\n)\n"
+            ),
+        )
+    }
+
+    #[test]
+    fn sensing_defaults_to_estimated_only_with_sensors() {
+        let plain = Mission::parse(MINIMAL, "m").unwrap().scenario_spec();
+        assert_eq!(
+            (plain.sensing, plain.sensors.is_none()),
+            (Sensing::Ideal, true)
+        );
+        let m = Mission::parse(&with_sensors(""), "m").unwrap();
+        let spec = m.scenario_spec();
+        assert_eq!(spec.sensing, Sensing::Estimated);
+        let sensors = spec.sensors.unwrap();
+        // Seed 2's defaults, and the direction normalised.
+        assert_eq!(sensors.gyro.dt_s, 0.5);
+        let y = sensors.star_trackers[0].reference_n;
+        assert!((y - Vector3::new(0.0, 1.0, 1.0) / 2f64.sqrt()).norm() < 1e-16);
+        assert!((sensors.star_trackers[0].sigma_rad * ARCSEC_PER_RAD - 5.33).abs() < 1e-12);
+        let ideal = Mission::parse(&with_sensors("\n    sensing: Ideal,"), "m").unwrap();
+        assert_eq!(ideal.scenario_spec().sensing, Sensing::Ideal);
+    }
+
+    #[test]
+    fn saved_text_with_sensors_loads_to_the_same_mission() {
+        let text = with_sensors(
+            "\n    sensing: Estimated,\n    estimator: (initial_errors: Drawn, gate_chi2: 20.0),",
+        );
+        let mut m = Mission::parse(&text, "m").unwrap();
+        if let Some(s) = m.sensors.as_mut() {
+            s.star_trackers[0].outages_s = vec![(NonNegative(10.0), NonNegative(20.5))];
+        }
+        let saved = m.to_ron();
+        assert!(
+            !saved.contains("Some("),
+            "optional sections are written bare: {saved}"
+        );
+        assert_eq!(Mission::parse(&saved, "saved").unwrap(), m, "{saved}");
     }
 
     #[test]

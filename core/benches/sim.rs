@@ -1,12 +1,19 @@
 //! One whole closed-loop run of the patent mission: 3 satellites, 9000 s, dt = control_dt =
-//! 0.5 s, ideal sensors and actuators, samples every 10 s. Simulated seconds per wall second =
-//! 9000 / the median.
+//! 0.5 s, actuators ideal, samples every 10 s. Simulated seconds per wall second = 9000 / the
+//! median.
+//!
+//! * `sim/patent_3sat_9000s`: ideal sensors.
+//! * `sim/patent_3sat_9000s_estimated_st1hz`: every satellite with seed 2's gyro (0.5 s) and two
+//!   star trackers read at 1 Hz (the comparison set-up), the attitude law on the MEKF's
+//!   estimate.
 
-use boresight_core::sim::{Scenario, ScenarioSpec, SimSettings, Simulation};
+use boresight_core::sim::{
+    Scenario, ScenarioSpec, Sensing, SensorSettings, SimSettings, Simulation,
+};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
-fn patent() -> Scenario {
+fn patent() -> ScenarioSpec {
     let mut spec = ScenarioSpec::patent_example();
     spec.sim = SimSettings {
         duration_s: 9000.0,
@@ -14,13 +21,25 @@ fn patent() -> Scenario {
         control_dt_s: 0.5,
         ..SimSettings::default()
     };
-    Scenario::new(spec).expect("the patent scenario is valid")
+    spec
 }
 
 fn bench(c: &mut Criterion) {
-    let scenario = patent();
+    let ideal = Scenario::new(patent()).expect("the patent scenario is valid");
     c.bench_function("sim/patent_3sat_9000s", |b| {
-        b.iter(|| Simulation::new(black_box(&scenario)).run().expect("runs"))
+        b.iter(|| Simulation::new(black_box(&ideal)).run().expect("runs"))
+    });
+
+    let mut spec = patent();
+    let mut sensors = SensorSettings::seed2();
+    for t in &mut sensors.star_trackers {
+        t.interval_s = 1.0;
+    }
+    spec.sensors = Some(sensors);
+    spec.sensing = Sensing::Estimated;
+    let estimated = Scenario::new(spec).expect("valid");
+    c.bench_function("sim/patent_3sat_9000s_estimated_st1hz", |b| {
+        b.iter(|| Simulation::new(black_box(&estimated)).run().expect("runs"))
     });
 }
 

@@ -8,11 +8,12 @@
 //!
 //! Every stage is a [`Stage`]: a validated configuration, private state, and
 //! `step(tick, &Input) -> Output` over small `Copy` structs. The scheduler in [`crate::sim`]
-//! calls them in that order. This version has *ideal* sensors (they report the true state), an
-//! ideal estimator (it passes that state on), and an ideal allocator (the force and torque demand
-//! is delivered exactly). The gyro and star-tracker models with the multiplicative EKF, and the
-//! thrust-allocation QP, replace [`IdealSensors`], [`IdealEstimator`] and [`IdealAllocator`]
-//! behind the same interface.
+//! calls them in that order. Here are the *ideal* stages: sensors that report the true state, an
+//! estimator that passes it on, and an allocator that delivers the force and torque demand
+//! exactly. A mission with sensors replaces the first two for the attitude by the gyro and star
+//! trackers of [`crate::sensors`] (also [`Stage`]s) and the MEKF of [`crate::estimator`], which
+//! the scheduler steps on the gyro's own clock; the thrust-allocation QP will replace
+//! [`IdealAllocator`] behind the same interface.
 //!
 //! **Frames and units.** As in [`crate::dynamics`]: LVLH `H` positions \[m\] and velocities [m/s],
 //! inertial-to-body attitude `q_bn`, body rate relative to inertial in body axes [rad/s], forces

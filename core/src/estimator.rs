@@ -1,5 +1,5 @@
 //! Attitude determination: the multiplicative extended Kalman filter (MEKF) of Lefferts, Markley
-//! & Shuster 1982 (seed 2's ref. [2]) on a gyro and vector measurements (DESIGN.md §5).
+//! & Shuster 1982 (seed 2's ref. \[2\]) on a gyro and vector measurements (DESIGN.md §5).
 //!
 //! **Frames and units.** The estimate is `q̂ = q̂_bn` (inertial → body) and the gyro bias `b̂`
 //! (body axes, \[rad/s\]). The error state is `δx = [δθ, δb]` \[rad, rad/s\] with the true

@@ -7,9 +7,21 @@
 //! `output_interval = p·dt`, the first at t = 0, and at the last tick the final errors are
 //! taken. All intervals must be whole multiples of `dt` (checked, not rounded).
 //!
-//! **Order within a tick.** Sense → estimate → guide → control → allocate → actuate (at control
-//! ticks), record (at output ticks), then integrate to the next tick. A sample at time t
-//! therefore shows the state at t and the command computed from it.
+//! **Sensing and estimation** (when the mission has `sensors`, DESIGN.md §5): every
+//! `gyro.dt_s` is a filter epoch. The gyro reads the true mean rate since the last epoch (the
+//! rotation vector of the true attitude increment over Δt, plus bias and noise, see
+//! [`crate::sensors`]), the MEKF propagates with it, then applies every star tracker due at
+//! that instant (their intervals are whole numbers of gyro samples), one vector at a time
+//! ([`crate::estimator`]). The epoch's estimation error δθ (true = δq(δθ) ⊗ q̂), the filter's
+//! 1σ and the bias error are recorded, and from `sim.estimation_window_start_s` on they are
+//! summed into the window statistics: RMS error, mean 3σ, mean NEES `δθᵀ P_θθ⁻¹ δθ`, RMS bias
+//! error. With `sensing: Estimated` the controllers use `q̂` carried forward to the control
+//! instant with `ω̂ = u − b̂`, and `ω̂` itself; positions and velocities stay true.
+//!
+//! **Order within a tick.** Filter epoch (at gyro ticks) → guide → control → allocate →
+//! actuate (at control ticks), record (at output ticks), then integrate to the next tick. A
+//! sample at time t therefore shows the state at t, the command computed from it, and the
+//! filter's last epoch at or before t.
 //!
 //! **Metrics** (per satellite, evaluated at every control tick and the last tick):
 //! * pointing error: angle between the true boresight `A(q_bh)ᵀ e_z` and the unit line of sight
@@ -21,10 +33,12 @@
 //!   control is on); `None` if the last one is not, or if both loops are off.
 //!
 //! **Determinism.** No clocks, no threads, no hashing: a scenario and a seed give bit-for-bit the
-//! same record. Random sources (sensors, in a later version) derive their seeds from
-//! `sim.seed`; the ideal chain draws none.
+//! same record. Each satellite's gyro, star trackers and drawn initial errors have their own
+//! stream derived from `sim.seed` ([`crate::rng::derive_seed`]); the ideal chain draws none.
 //!
-//! **Limits.** One circular chief orbit, ideal sensors and actuators, no disturbances.
+//! **Limits.** One circular chief orbit, ideal actuators, no disturbances, ideal position and
+//! velocity knowledge. A formation is three or more satellites, or a lone one
+//! ([`planner::plan_any`]).
 
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{
