@@ -511,16 +511,9 @@ pub fn plan_any(
         return plan(satellites, target_h_m);
     }
     check_inputs(satellites, target_h_m, 1)?;
-    let n = satellites.len();
-    let x = satellites
-        .iter()
-        .fold(Vector3::zeros(), |acc, s| acc + s.r_h_m)
-        / n as f64;
-    let radius_m = satellites
-        .iter()
-        .map(|s| (s.r_h_m - x).norm())
-        .fold(0.0, f64::max);
-    let scale = radius_m.max((target_h_m - x).norm());
+    // The lone satellite is its own centroid, and the formation has no extent.
+    let (x, radius_m) = (satellites[0].r_h_m, 0.0);
+    let scale = (target_h_m - x).norm();
     if !scale.is_finite() {
         return Err(PlanError::Overflow { radius_m: scale });
     }

@@ -440,3 +440,48 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_lone_satellite_turns_its_boresight_onto_the_target_by_the_minimal_slew() {
+    use boresight_core::planner::plan_any;
+    let q0 = Quat::from_axis_angle(&Vector3::new(1.0, -2.0, 0.5).normalize(), 0.8);
+    let sat = SatelliteSpec {
+        name: "solo".into(),
+        r_h_m: Vector3::new(10.0, 20.0, -5.0),
+        q_bh: q0,
+    };
+    let target = Vector3::new(-300.0, 50.0, 400.0);
+    let p = plan_any(std::slice::from_ref(&sat), &target).unwrap();
+    let s = &p.satellites[0];
+    let los = (target - sat.r_h_m).normalize();
+    // Truth: the boresight is the line of sight, and the minimal slew is the angle between
+    // the current boresight and it (any other rotation doing the job is larger).
+    assert!((s.boresight_h - los).norm() < 1e-15);
+    let z0 = q0.transform_inverse(&Vector3::z());
+    let minimal = z0.cross(&los).norm().atan2(z0.dot(&los));
+    assert!(
+        (s.slew_rad - minimal).abs() < 1e-14,
+        "{} vs {minimal}",
+        s.slew_rad
+    );
+    assert_eq!(s.r_after_h_m, sat.r_h_m);
+    assert_eq!(p.formation.kappa_rad, 0.0);
+    // Two satellites are still no formation, and a satellite on the target is degenerate.
+    let two = [
+        sat.clone(),
+        SatelliteSpec {
+            name: "b".into(),
+            ..sat.clone()
+        },
+    ];
+    assert_eq!(
+        plan_any(&two, &target).unwrap_err(),
+        PlanError::TooFewSatellites { count: 2 }
+    );
+    assert_eq!(
+        plan_any(std::slice::from_ref(&sat), &sat.r_h_m)
+            .unwrap_err()
+            .case(),
+        "satellite_on_target"
+    );
+}
