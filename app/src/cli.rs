@@ -102,10 +102,12 @@ gains that break the patent's eq 40) to stdout and stderr.";
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Plan the formation: the virtual structure, and each satellite's commanded attitude
-    /// quaternion and slew (patent KR 10-0865904, claims 1-4, for N >= 3 satellites).
+    /// quaternion and slew (patent KR 10-0865904, claims 1-4, for N >= 3 satellites or a lone
+    /// one).
     #[command(long_about = "\
 Plan the formation: the virtual structure, and each satellite's commanded attitude quaternion and
-slew (patent KR 10-0865904, claims 1-4, generalised to N >= 3 satellites).
+slew (patent KR 10-0865904, claims 1-4, generalised to N >= 3 satellites; a lone satellite is
+simply turned by the minimal slew that puts its boresight on the target).
 
 The planner takes the satellites' centroid X and structure normal S, rotates the structure by the
 angle kappa about l so that S points at the target, then turns each satellite by gamma so that its

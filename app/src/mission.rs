@@ -54,7 +54,7 @@ pub struct Mission {
     pub orbit: Orbit,
     /// The common target.
     pub target: Target,
-    /// The formation, at least three satellites, names unique.
+    /// The formation, at least three satellites or a lone one, names unique.
     #[serde(deserialize_with = "unique_satellites")]
     pub satellites: Vec<Satellite>,
     /// Duration of the virtual-structure manoeuvre \[s\], ≥ 0. Default 1800.
