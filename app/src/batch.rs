@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 pub const CSV_HEADER: &str = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,est_err_y_arcsec,est_err_z_arcsec,sigma_x_arcsec,sigma_y_arcsec,sigma_z_arcsec,bias_err_x_deg_h,bias_err_y_deg_h,bias_err_z_deg_h";
 
 /// Degrees per hour in one rad/s.
-const DEG_H_PER_RAD_S: f64 = 180.0 / std::f64::consts::PI * 3600.0;
+pub(crate) const DEG_H_PER_RAD_S: f64 = 180.0 / std::f64::consts::PI * 3600.0;
 
 /// The file-name stem for a satellite name (see the module docs).
 pub fn file_stem(name: &str) -> String {

@@ -20,6 +20,7 @@
 //! **Limits.** Every run holds its series only until it is reduced; the nominal run's record
 //! is kept whole.
 
+use crate::batch::DEG_H_PER_RAD_S;
 use boresight_core::sim::{
     ARCSEC_PER_RAD, EstimationSummary, Scenario, ScenarioError, ScenarioSpec, SimError, SimRecord,
     Simulation,
@@ -228,7 +229,6 @@ pub const CSV_HEADER: &str = "run,seed,satellite,nees_mean,rms_att_err_x_arcsec,
 /// sample).
 pub fn csv(runs: &[Run]) -> String {
     use std::fmt::Write as _;
-    let deg_h = 180.0 / std::f64::consts::PI * 3600.0;
     let mut out = String::from(CSV_HEADER);
     out.push('\n');
     for r in runs {
@@ -246,7 +246,7 @@ pub fn csv(runs: &[Run]) -> String {
                         cells.push(format!("{:?}", v * ARCSEC_PER_RAD));
                     }
                     for v in w.rms_bias_error_rad_s.iter() {
-                        cells.push(format!("{:?}", v * deg_h));
+                        cells.push(format!("{:?}", v * DEG_H_PER_RAD_S));
                     }
                 }
                 None => cells.extend(std::iter::repeat_n(String::new(), 10)),

@@ -276,9 +276,13 @@ impl Mekf {
     /// Normalised estimation error squared of the attitude block for the true attitude
     /// `q_true`: `δθᵀ P_θθ⁻¹ δθ` (χ² with 3 degrees of freedom for a consistent filter).
     pub fn attitude_nees(&self, q_true: &Quat) -> f64 {
-        let e = attitude_error(q_true, &self.q);
+        self.nees_of_attitude_error(&attitude_error(q_true, &self.q))
+    }
+
+    /// [`Mekf::attitude_nees`] for an attitude error δθ already at hand.
+    pub fn nees_of_attitude_error(&self, dtheta: &Vector3<f64>) -> f64 {
         match self.attitude_covariance().cholesky() {
-            Some(c) => e.dot(&c.solve(&e)),
+            Some(c) => dtheta.dot(&c.solve(dtheta)),
             None => f64::INFINITY,
         }
     }

@@ -495,19 +495,8 @@ impl ScenarioSpec {
         )?;
         positive("sim.settle_position_m", sim.settle_position_m, "m")?;
         let total_ticks = whole_ticks("sim.duration_s", sim.duration_s, dt)?;
-        let control_ticks = whole_ticks("sim.control_dt_s", sim.control_dt_s, dt)?;
-        let output_ticks = whole_ticks("sim.output_interval_s", sim.output_interval_s, dt)?;
-        for (field, k) in [
-            ("sim.control_dt_s", control_ticks),
-            ("sim.output_interval_s", output_ticks),
-        ] {
-            if k == 0 {
-                return Err(field_error(
-                    field,
-                    format!("must be at least one step of sim.dt_s = {dt} s"),
-                ));
-            }
-        }
+        let control_ticks = whole_steps("sim.control_dt_s", sim.control_dt_s, dt)?;
+        let output_ticks = whole_steps("sim.output_interval_s", sim.output_interval_s, dt)?;
         let samples = total_ticks / output_ticks + 1;
         if samples > MAX_SAMPLES {
             return Err(field_error(
@@ -522,12 +511,8 @@ impl ScenarioSpec {
         let c = &spec.control;
         positive("control.k1", c.k1, "1/s")?;
         positive("control.k2", c.k2, "1/s²")?;
-        for (field, gains, unit) in [("control.kq", &c.kq, "N·m"), ("control.kw", &c.kw, "N·m·s")]
-        {
-            for (i, g) in gains.iter().enumerate() {
-                positive(&format!("{field}[{i}]"), *g, unit)?;
-            }
-        }
+        positive_each("control.kq", &c.kq, "N·m")?;
+        positive_each("control.kw", &c.kw, "N·m·s")?;
         positive("control.max_torque_nm", c.max_torque_nm, "N·m")?;
 
         for (i, s) in spec.satellites.iter().enumerate() {
@@ -535,9 +520,7 @@ impl ScenarioSpec {
             finite_vec(&field("velocity_m_s"), &s.v_h_m_s)?;
             finite_vec(&field("angular_velocity_rad_s"), &s.omega_bh_b)?;
             positive(&field("mass_kg"), s.mass_kg, "kg")?;
-            for (k, j) in s.inertia_kg_m2.iter().enumerate() {
-                positive(&format!("{}[{k}]", field("inertia_kg_m2")), *j, "kg·m²")?;
-            }
+            positive_each(&field("inertia_kg_m2"), &s.inertia_kg_m2, "kg·m²")?;
             let [j1, j2, j3] = s.inertia_kg_m2;
             let slack = 1e-12 * (j1 + j2 + j3);
             if j1 > j2 + j3 + slack || j2 > j3 + j1 + slack || j3 > j1 + j2 + slack {
@@ -595,11 +578,23 @@ struct Checked {
     tracker_ticks: Vec<u64>,
 }
 
-fn finite_positive_vec(field: &str, v: &Vector3<f64>, unit: &str) -> Result<(), ScenarioError> {
-    for (i, c) in v.iter().enumerate() {
+/// Every component positive, an error naming `field[i]` otherwise.
+fn positive_each(field: &str, values: &[f64], unit: &str) -> Result<(), ScenarioError> {
+    for (i, c) in values.iter().enumerate() {
         positive(&format!("{field}[{i}]"), *c, unit)?;
     }
     Ok(())
+}
+
+/// `value / dt` as a whole number of at least one tick, or an error naming `field`.
+fn whole_steps(field: &str, value: f64, dt: f64) -> Result<u64, ScenarioError> {
+    match whole_ticks(field, value, dt)? {
+        0 => Err(field_error(
+            field,
+            format!("must be at least one step of sim.dt_s = {dt} s"),
+        )),
+        k => Ok(k),
+    }
 }
 
 /// Validates the sensors: the gyro interval in ticks of `dt` and each tracker's interval in
@@ -607,13 +602,7 @@ fn finite_positive_vec(field: &str, v: &Vector3<f64>, unit: &str) -> Result<(), 
 fn checked_sensors(sensors: &SensorSettings, dt: f64) -> Result<(u64, Vec<u64>), ScenarioError> {
     let g = &sensors.gyro;
     let gyro_dt = positive("sensors.gyro.dt_s", g.dt_s, "s")?;
-    let gyro_ticks = whole_ticks("sensors.gyro.dt_s", gyro_dt, dt)?;
-    if gyro_ticks == 0 {
-        return Err(field_error(
-            "sensors.gyro.dt_s",
-            format!("must be at least one step of sim.dt_s = {dt} s"),
-        ));
-    }
+    let gyro_ticks = whole_steps("sensors.gyro.dt_s", gyro_dt, dt)?;
     non_negative(
         "sensors.gyro.arw_arcsec_per_sqrt_s",
         g.arw_rad_per_sqrt_s,
@@ -630,7 +619,7 @@ fn checked_sensors(sensors: &SensorSettings, dt: f64) -> Result<(u64, Vec<u64>),
         let field = |name: &str| format!("sensors.star_trackers[{j}].{name}");
         finite_vec(&field("reference_direction"), &t.reference_n)?;
         let norm = t.reference_n.norm();
-        if (norm - 1.0).abs().is_nan() || (norm - 1.0).abs() > 1e-9 {
+        if (norm - 1.0).abs() > 1e-9 {
             return Err(field_error(
                 field("reference_direction"),
                 format!("expected a unit vector, got one of length {norm}"),
@@ -664,14 +653,14 @@ fn checked_sensors(sensors: &SensorSettings, dt: f64) -> Result<(u64, Vec<u64>),
         "estimator.initial_attitude_error_deg",
         &e.initial_attitude_error_rad,
     )?;
-    finite_positive_vec(
+    positive_each(
         "estimator.initial_attitude_sigma_deg",
-        &e.initial_attitude_sigma_rad,
+        e.initial_attitude_sigma_rad.as_slice(),
         "deg",
     )?;
-    finite_positive_vec(
+    positive_each(
         "estimator.initial_bias_sigma_deg_per_h",
-        &e.initial_bias_sigma_rad_s,
+        e.initial_bias_sigma_rad_s.as_slice(),
         "deg/h",
     )?;
     positive("estimator.gate_chi2", e.gate_chi2, "")?;
@@ -1055,7 +1044,7 @@ impl Estimation {
             w.epochs += 1;
             w.sq_err += self.err.component_mul(&self.err);
             w.sigma3 += self.sigma * 3.0;
-            w.nees += self.filter.attitude_nees(&truth.q_bn);
+            w.nees += self.filter.nees_of_attitude_error(&self.err);
             w.sq_bias += self.bias_err.component_mul(&self.bias_err);
         }
     }
