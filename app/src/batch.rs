@@ -17,17 +17,33 @@
 //! estimation error δθ in body axes (true = δq(δθ) ⊗ estimate), `sigma_*_arcsec` the filter's
 //! 1σ per body axis and `bias_err_*_deg_h` the gyro bias error `b − b̂`, all at the filter's
 //! last epoch at or before the row's time; they are zero for a mission without sensors.
+//! `fbx..fbz_cmd_n` and `tbx..tbz_cmd_nm` are the demand the thrust allocator received, in body
+//! axes (the force through the estimated attitude when estimation is on; the torque zero when
+//! wheels hold the attitude), and `thr_0_n … thr_{m−1}_n` the thrust of each of the satellite's
+//! `m` thrusters in layout order, all as held at the row's time.
 //! Numbers are written in Rust's shortest round-trip form, so a reader gets back every bit.
 
+use boresight_core::allocation::{AllocationStats, AllocationWeights, Thruster};
 use boresight_core::sim::{
-    ARCSEC_PER_RAD, EstimationSummary, Sample, SatelliteSummary, Scenario, SimRecord,
+    ARCSEC_PER_RAD, EstimationSummary, Sample, SatelliteSetup, SatelliteSummary, Scenario,
+    SimRecord, ThrustSeries,
 };
 use serde_json::{Value, json};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// The CSV header, exactly as the issue fixes it.
-pub const CSV_HEADER: &str = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,est_err_y_arcsec,est_err_z_arcsec,sigma_x_arcsec,sigma_y_arcsec,sigma_z_arcsec,bias_err_x_deg_h,bias_err_y_deg_h,bias_err_z_deg_h";
+/// The CSV header's fixed columns, exactly as the issues fix them; [`csv_header`] appends one
+/// `thr_<j>_n` per thruster.
+pub const CSV_HEADER: &str = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,est_err_y_arcsec,est_err_z_arcsec,sigma_x_arcsec,sigma_y_arcsec,sigma_z_arcsec,bias_err_x_deg_h,bias_err_y_deg_h,bias_err_z_deg_h,fbx_cmd_n,fby_cmd_n,fbz_cmd_n,tbx_cmd_nm,tby_cmd_nm,tbz_cmd_nm";
+
+/// The header of a satellite with `thrusters` thrusters.
+pub fn csv_header(thrusters: usize) -> String {
+    let mut h = String::from(CSV_HEADER);
+    for j in 0..thrusters {
+        h.push_str(&format!(",thr_{j}_n"));
+    }
+    h
+}
 
 /// Degrees per hour in one rad/s.
 pub(crate) const DEG_H_PER_RAD_S: f64 = 180.0 / std::f64::consts::PI * 3600.0;
@@ -63,13 +79,14 @@ pub fn csv_names(names: &[String]) -> Result<Vec<String>, String> {
     Ok(files)
 }
 
-/// The CSV text of one satellite's series.
-pub fn csv(series: &[Sample]) -> String {
+/// The CSV text of one satellite's series and thrusts.
+pub fn csv(series: &[Sample], thrusts: &ThrustSeries) -> String {
     use std::fmt::Write as _;
-    let mut out = String::with_capacity(CSV_HEADER.len() + 1 + series.len() * 31 * 24);
-    out.push_str(CSV_HEADER);
+    let columns = 37 + thrusts.thrusters;
+    let mut out = String::with_capacity(CSV_HEADER.len() + 1 + series.len() * columns * 24);
+    out.push_str(&csv_header(thrusts.thrusters));
     out.push('\n');
-    for s in series {
+    for (k, s) in series.iter().enumerate() {
         let q = s.q_bh.to_array();
         let err = s.est_err_b_rad * ARCSEC_PER_RAD;
         let sigma = s.sigma_b_rad * ARCSEC_PER_RAD;
@@ -106,9 +123,15 @@ pub fn csv(series: &[Sample]) -> String {
             bias.x,
             bias.y,
             bias.z,
+            s.force_cmd_b_n.x,
+            s.force_cmd_b_n.y,
+            s.force_cmd_b_n.z,
+            s.torque_cmd_b_nm.x,
+            s.torque_cmd_b_nm.y,
+            s.torque_cmd_b_nm.z,
         ];
-        for (k, v) in values.iter().enumerate() {
-            if k > 0 {
+        for (i, v) in values.iter().chain(thrusts.sample(k)).enumerate() {
+            if i > 0 {
                 out.push(',');
             }
             // Writing to a String cannot fail.
@@ -119,7 +142,12 @@ pub fn csv(series: &[Sample]) -> String {
     out
 }
 
-fn satellite_json(s: &SatelliteSummary, q_cmd: [f64; 4], file: &str) -> Value {
+fn satellite_json(
+    s: &SatelliteSummary,
+    setup: &SatelliteSetup,
+    q_cmd: [f64; 4],
+    file: &str,
+) -> Value {
     json!({
         "name": s.name,
         "final_pointing_error_arcsec": s.final_pointing_error_arcsec,
@@ -131,6 +159,41 @@ fn satellite_json(s: &SatelliteSummary, q_cmd: [f64; 4], file: &str) -> Value {
         "q_cmd": q_cmd,
         "timeseries": file,
         "estimation": s.estimation.as_ref().map(estimation_json),
+        "allocation": allocation_json(&s.allocation, s.propellant_kg),
+        "thrusters": setup.thrusters.iter().map(thruster_json).collect::<Vec<_>>(),
+        "isp_s": setup.isp_s,
+    })
+}
+
+/// The `allocation` object of one satellite.
+fn allocation_json(a: &AllocationStats, propellant_kg: f64) -> Value {
+    json!({
+        "solves": a.solves,
+        "clarabel_solves": a.clarabel_solves,
+        "saturated": a.saturated,
+        "failures": a.failures,
+        "max_force_residual_n_when_attainable": a.max_force_residual_n_when_attainable,
+        "propellant_kg": propellant_kg,
+        "fast_path_solves": a.fast_path_solves,
+        "polished_clarabel_solves": a.polished,
+    })
+}
+
+fn thruster_json(t: &Thruster) -> Value {
+    json!({
+        "direction_body": <[f64; 3]>::from(t.direction_b),
+        "position_body_m": <[f64; 3]>::from(t.position_b_m),
+        "max_thrust_n": t.max_thrust_n,
+    })
+}
+
+/// The weights actually used.
+fn weights_json(w: &AllocationWeights) -> Value {
+    json!({
+        "force": w.force_weight,
+        "torque": w.torque_weight,
+        "fuel": w.fuel_weight,
+        "regularization": w.regularization,
     })
 }
 
@@ -159,7 +222,12 @@ fn estimation_json(e: &EstimationSummary) -> Value {
 /// (null if it never settled), "torque_saturated_s", "final_q", "q_cmd", "timeseries",
 /// "estimation" (null without sensors): {"rms_attitude_error_arcsec", "mean_3sigma_arcsec",
 /// "nees_mean", "rms_bias_error_deg_per_h", "rejected_measurements", "accepted_measurements",
-/// "window_epochs"}}], "warnings": [...]}`; `--monte-carlo` adds `"monte_carlo"`
+/// "window_epochs"}, "allocation": {"solves", "clarabel_solves", "saturated", "failures",
+/// "max_force_residual_n_when_attainable", "propellant_kg", "fast_path_solves",
+/// "polished_clarabel_solves"}, "thrusters": [{"direction_body", "position_body_m",
+/// "max_thrust_n"}], "isp_s", "allocation_weights": {"force", "torque", "fuel",
+/// "regularization"}}], "attitude_actuator", "warnings": [...]}`; `--monte-carlo` adds
+/// `"monte_carlo"`
 /// ([`crate::monte_carlo::summary_json`]).
 pub fn summary_json(
     mission_file: &Path,
@@ -171,9 +239,15 @@ pub fn summary_json(
     let satellites: Vec<Value> = record
         .summaries
         .iter()
+        .zip(&spec.satellites)
         .zip(&scenario.plan().satellites)
         .zip(csv_files)
-        .map(|((s, p), f)| satellite_json(s, p.q_bh_cmd.to_array(), f))
+        .map(|(((s, setup), p), f)| {
+            let mut v = satellite_json(s, setup, p.q_bh_cmd.to_array(), f);
+            // The same weights on every satellite, repeated so each entry stands alone.
+            v["allocation_weights"] = weights_json(&spec.allocation);
+            v
+        })
         .collect();
     json!({
         "mission": spec.name,
@@ -189,6 +263,7 @@ pub fn summary_json(
         "settle_position_m": spec.sim.settle_position_m,
         "sensing": format!("{:?}", spec.sensing),
         "estimation_window_start_s": spec.sim.estimation_window_start_s,
+        "attitude_actuator": format!("{:?}", spec.control.attitude_actuator),
         "satellites": satellites,
         "warnings": scenario.warnings(),
     })
@@ -281,10 +356,22 @@ mod tests {
 
     #[test]
     fn header_has_the_issue_columns() {
-        assert_eq!(CSV_HEADER.split(',').count(), 31);
-        // The simulation issue's 22 columns first, then the estimation issue's 9.
+        assert_eq!(CSV_HEADER.split(',').count(), 37);
+        // The simulation issue's 22 columns first, then the estimation issue's 9, then the
+        // allocation issue's 6 and one per thruster.
         assert!(CSV_HEADER.starts_with("t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,"));
-        assert_eq!(csv(&[]), format!("{CSV_HEADER}\n"));
+        assert!(CSV_HEADER.ends_with(
+            ",bias_err_z_deg_h,fbx_cmd_n,fby_cmd_n,fbz_cmd_n,tbx_cmd_nm,tby_cmd_nm,tbz_cmd_nm"
+        ));
+        assert_eq!(
+            csv_header(3),
+            format!("{CSV_HEADER},thr_0_n,thr_1_n,thr_2_n")
+        );
+        let empty = ThrustSeries {
+            thrusters: 2,
+            values_n: Vec::new(),
+        };
+        assert_eq!(csv(&[], &empty), format!("{CSV_HEADER},thr_0_n,thr_1_n\n"));
     }
 
     #[test]

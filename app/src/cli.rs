@@ -261,8 +261,8 @@ fn batch_command(
         written.push(p);
         Ok(())
     };
-    for (series, file) in record.series.iter().zip(&csv_files) {
-        write(file, batch::csv(series).as_bytes())?;
+    for ((series, thrusts), file) in record.series.iter().zip(&record.thrusts).zip(&csv_files) {
+        write(file, batch::csv(series, thrusts).as_bytes())?;
     }
     let mut summary = batch::summary_json(path, &scenario, &record, &csv_files);
     if let Some(runs) = &runs {

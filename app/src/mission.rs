@@ -25,6 +25,9 @@
 //! **Sensor units.** Gyro noise in arcsec/s^½ and arcsec/s^{3/2}, bias in deg/h, tracker noise
 //! in arcsec, filter σ in deg and deg/h; converted to SI radians on the way to the core.
 
+use boresight_core::allocation::{
+    self, AllocationWeights, AttitudeActuator, DEFAULT_ISP_S, Thruster as CoreThruster,
+};
 use boresight_core::attitude::{Quat, UNIT_NORM_TOLERANCE};
 use boresight_core::planner::SatelliteSpec;
 use boresight_core::sensors::{GyroConfig, StarTrackerConfig};
@@ -75,6 +78,58 @@ pub struct Mission {
     /// The attitude filter's start; needs `sensors`. Default: see [`Estimator`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub estimator: Option<Estimator>,
+    /// The weights of the thrust-allocation objective. Default: see [`Allocation`].
+    #[serde(default)]
+    pub allocation: Allocation,
+}
+
+/// Mission field `allocation`: the weights of the thrust-allocation QP (DESIGN.md §4); every
+/// field optional, defaults [`AllocationWeights::default`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Allocation {
+    /// `w_F` \[1/N²\], ≥ 0.
+    pub force_weight: NonNegative,
+    /// `w_τ` [1/(N·m)²], ≥ 0.
+    pub torque_weight: NonNegative,
+    /// `ρ` \[1/N\], ≥ 0.
+    pub fuel_weight: NonNegative,
+    /// `ε` \[1/N²\], > 0.
+    pub regularization: Positive,
+}
+
+impl Default for Allocation {
+    fn default() -> Self {
+        let d = AllocationWeights::default();
+        Allocation {
+            force_weight: NonNegative(d.force_weight),
+            torque_weight: NonNegative(d.torque_weight),
+            fuel_weight: NonNegative(d.fuel_weight),
+            regularization: Positive(d.regularization),
+        }
+    }
+}
+
+/// Mission field `control.attitude_actuator`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ActuatorMode {
+    /// Reaction wheels deliver the attitude torque; the thrusters are asked for none.
+    #[default]
+    Wheels,
+    /// The thrusters deliver the attitude torque too.
+    Thrusters,
+}
+
+/// One entry of a satellite's `thrusters`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Thruster {
+    /// Unit direction of the force on the satellite, body axes (not normalised for you).
+    pub direction_body: Vec3,
+    /// Position relative to the centre of mass, body axes \[m\].
+    pub position_body_m: Vec3,
+    /// Thrust limit \[N\], ≥ 0; 0 marks a failed thruster.
+    pub max_thrust_n: NonNegative,
 }
 
 /// Mission field `sensing`.
@@ -251,6 +306,8 @@ pub struct Control {
     pub kw: Positive3,
     /// Per-axis torque limit [N·m].
     pub max_torque_nm: Positive,
+    /// What delivers the attitude torque: `Wheels` or `Thrusters`.
+    pub attitude_actuator: ActuatorMode,
 }
 
 impl Default for Control {
@@ -265,6 +322,7 @@ impl Default for Control {
             kq: Positive3(d.kq),
             kw: Positive3(d.kw),
             max_torque_nm: Positive(d.max_torque_nm),
+            attitude_actuator: ActuatorMode::default(),
         }
     }
 }
@@ -325,6 +383,34 @@ pub struct Satellite {
     /// Principal moments of inertia (J1, J2, J3) [kg·m²]. Default (10, 12, 8).
     #[serde(default = "default_inertia")]
     pub inertia_kg_m2: Positive3,
+    /// Body-fixed thrusters. Default: the 12-thruster layout of
+    /// [`allocation::default_layout`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thrusters: Option<Vec<Thruster>>,
+    /// Specific impulse of the thrusters \[s\]. Default 220.
+    #[serde(default = "default_isp")]
+    pub isp_s: Positive,
+}
+
+fn default_isp() -> Positive {
+    Positive(DEFAULT_ISP_S)
+}
+
+impl Satellite {
+    /// The thrusters as the core takes them (the default layout if none are written).
+    pub fn core_thrusters(&self) -> Vec<CoreThruster> {
+        match &self.thrusters {
+            None => allocation::default_layout(),
+            Some(t) => t
+                .iter()
+                .map(|t| CoreThruster {
+                    direction_b: t.direction_body.to_vector(),
+                    position_b_m: t.position_body_m.to_vector(),
+                    max_thrust_n: t.max_thrust_n.0,
+                })
+                .collect(),
+        }
+    }
 }
 
 fn default_mass() -> Positive {
@@ -710,6 +796,8 @@ impl Mission {
                     omega_bh_b: sat.angular_velocity_rad_s.to_vector(),
                     mass_kg: sat.mass_kg.0,
                     inertia_kg_m2: sat.inertia_kg_m2.0,
+                    thrusters: sat.core_thrusters(),
+                    isp_s: sat.isp_s.0,
                 })
                 .collect(),
             maneuver_s: self.maneuver_s.0,
@@ -732,6 +820,10 @@ impl Mission {
                 kq: c.kq.0,
                 kw: c.kw.0,
                 max_torque_nm: c.max_torque_nm.0,
+                attitude_actuator: match c.attitude_actuator {
+                    ActuatorMode::Wheels => AttitudeActuator::Wheels,
+                    ActuatorMode::Thrusters => AttitudeActuator::Thrusters,
+                },
             },
             sensing: match (self.sensing, &self.sensors) {
                 (Some(SensingMode::Ideal), _) | (None, None) => Sensing::Ideal,
@@ -741,6 +833,12 @@ impl Mission {
                 .sensors
                 .as_ref()
                 .map(|sensors| self.sensor_settings(sensors)),
+            allocation: AllocationWeights {
+                force_weight: self.allocation.force_weight.0,
+                torque_weight: self.allocation.torque_weight.0,
+                fuel_weight: self.allocation.fuel_weight.0,
+                regularization: self.allocation.regularization.0,
+            },
         }
     }
 

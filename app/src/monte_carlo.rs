@@ -146,6 +146,7 @@ pub fn run(spec: &ScenarioSpec, runs: usize) -> Result<(SimRecord, Vec<Run>), Mo
     // Run 0 always exists (runs ≥ 1) and keeps its record.
     let nominal = nominal.unwrap_or(SimRecord {
         series: Vec::new(),
+        thrusts: Vec::new(),
         summaries: Vec::new(),
     });
     Ok((nominal, out))

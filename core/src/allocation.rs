@@ -53,6 +53,7 @@
 //! thrusters' directions, positions and the centre of mass are fixed; at most
 //! [`MAX_THRUSTERS`] thrusters.
 
+use crate::chain::{Demand, Stage, Tick};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus,
@@ -267,7 +268,10 @@ pub fn validate_thrusters(thrusters: &[Thruster]) -> Result<(), AllocatorError> 
         if !p.iter().all(|c| c.is_finite()) {
             return Err(bad(
                 "position_body_m",
-                format!("expected three finite numbers, got ({}, {}, {})", p.x, p.y, p.z),
+                format!(
+                    "expected three finite numbers, got ({}, {}, {})",
+                    p.x, p.y, p.z
+                ),
             ));
         }
         if !(t.max_thrust_n.is_finite() && t.max_thrust_n >= 0.0) {
@@ -366,7 +370,10 @@ fn cone_projection(a: &[Vector3<f64>], b: &Vector3<f64>) -> Vector3<f64> {
         let (best, w) = (0..n)
             .filter(|&j| !passive[j])
             .map(|j| (j, a[j].dot(&r)))
-            .fold((usize::MAX, 1e-12), |acc, (j, w)| if w > acc.1 { (j, w) } else { acc });
+            .fold(
+                (usize::MAX, 1e-12),
+                |acc, (j, w)| if w > acc.1 { (j, w) } else { acc },
+            );
         let _ = w;
         if best == usize::MAX {
             break;
@@ -450,7 +457,7 @@ impl ActiveSet {
                     s -= l[r * k + p] * l[c * k + p];
                 }
                 if r == c {
-                    if !(s > 0.0) {
+                    if s.is_nan() || s <= 0.0 {
                         return false;
                     }
                     l[r * k + r] = s.sqrt();
@@ -527,7 +534,6 @@ fn clarabel_settings() -> DefaultSettings<f64> {
         .presolve_enable(false)
         .max_iter(100)
         .tol_gap_rel(1e-10)
-
         .build()
         .expect("constant settings are valid")
 }
@@ -535,7 +541,10 @@ fn clarabel_settings() -> DefaultSettings<f64> {
 impl Allocator {
     /// An allocator for `thrusters` with `weights` (both validated), with its Clarabel solver
     /// built once.
-    pub fn new(thrusters: &[Thruster], weights: &AllocationWeights) -> Result<Self, AllocatorError> {
+    pub fn new(
+        thrusters: &[Thruster],
+        weights: &AllocationWeights,
+    ) -> Result<Self, AllocatorError> {
         validate_thrusters(thrusters)?;
         validate_weights(weights)?;
         let m = thrusters.len();
@@ -585,8 +594,15 @@ impl Allocator {
             .chain(max_thrust.iter().copied())
             .collect();
         let q = vec![weights.fuel_weight * clarabel_scale(weights); m];
-        let solver = DefaultSolver::new(&p, &q, &a, &b, &[NonnegativeConeT(2 * m)], clarabel_settings())
-            .map_err(|e| AllocatorError::Solver(e.to_string()))?;
+        let solver = DefaultSolver::new(
+            &p,
+            &q,
+            &a,
+            &b,
+            &[NonnegativeConeT(2 * m)],
+            clarabel_settings(),
+        )
+        .map_err(|e| AllocatorError::Solver(e.to_string()))?;
         Ok(Allocator {
             thrusters: thrusters.to_vec(),
             weights: *weights,
@@ -657,7 +673,11 @@ impl Allocator {
 
     /// The linear term `g` for the demand, with or without the fuel term.
     fn linear_term(&mut self, demand: &[f64; 6], with_fuel: bool) {
-        let rho = if with_fuel { self.weights.fuel_weight } else { 0.0 };
+        let rho = if with_fuel {
+            self.weights.fuel_weight
+        } else {
+            0.0
+        };
         for (gj, col) in self.g.iter_mut().zip(&self.cols) {
             let mut s = rho;
             for r in 0..6 {
@@ -779,7 +799,11 @@ impl Allocator {
     /// Tries the cached active set of the objective (`main`) or of the reach check; on success
     /// the optimum is in `self.f`.
     fn fast_path(&mut self, main: bool) -> bool {
-        let set = if main { &mut self.main } else { &mut self.reach };
+        let set = if main {
+            &mut self.main
+        } else {
+            &mut self.reach
+        };
         let ok = solve_on_set(set, &self.h, &self.g, &self.max_thrust, &mut self.trial);
         if ok {
             self.f.copy_from_slice(&self.trial);
@@ -793,17 +817,30 @@ impl Allocator {
     fn clarabel(&mut self, main: bool) -> bool {
         self.stats.clarabel_solves += 1;
         let scale = clarabel_scale(&self.weights);
-        self.q.iter_mut().zip(&self.g).for_each(|(q, g)| *q = g * scale);
+        self.q
+            .iter_mut()
+            .zip(&self.g)
+            .for_each(|(q, g)| *q = g * scale);
         if self.solver.update_q(&self.q).is_err() {
             return false;
         }
         self.solver.solve();
         let sol = &self.solver.solution;
         let m = self.max_thrust.len();
-        if sol.x.len() != m || !sol.x.iter().chain(&sol.s).chain(&sol.z).all(|v| v.is_finite()) {
+        if sol.x.len() != m
+            || !sol
+                .x
+                .iter()
+                .chain(&sol.s)
+                .chain(&sol.z)
+                .all(|v| v.is_finite())
+        {
             return false;
         }
-        let usable = matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved);
+        let usable = matches!(
+            sol.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        );
         for j in 0..m {
             self.f[j] = sol.x[j].clamp(0.0, self.max_thrust[j]);
         }
@@ -825,7 +862,11 @@ impl Allocator {
             .collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let usual = order.iter().take_while(|o| o.0 < 1.0).count();
-        let set = if main { &mut self.main } else { &mut self.reach };
+        let set = if main {
+            &mut self.main
+        } else {
+            &mut self.reach
+        };
         for k in std::iter::once(usual).chain((0..=m).filter(|&k| k != usual)) {
             for (r, &(_, j, side)) in order.iter().enumerate() {
                 self.bounds[j] = if r < k { side } else { Bound::Free };
@@ -917,3 +958,10 @@ fn solve_on_set(set: &mut ActiveSet, h: &[f64], g: &[f64], fmax: &[f64], f: &mut
     true
 }
 
+impl Stage for Allocator {
+    type Input = Demand;
+    type Output = AllocationResult;
+    fn step(&mut self, _tick: Tick, demand: &Demand) -> AllocationResult {
+        self.allocate(&demand.force_b_n, &demand.torque_b_nm)
+    }
+}

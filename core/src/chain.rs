@@ -8,12 +8,11 @@
 //!
 //! Every stage is a [`Stage`]: a validated configuration, private state, and
 //! `step(tick, &Input) -> Output` over small `Copy` structs. The scheduler in [`crate::sim`]
-//! calls them in that order. Here are the *ideal* stages: sensors that report the true state, an
-//! estimator that passes it on, and an allocator that delivers the force and torque demand
-//! exactly. A mission with sensors replaces the first two for the attitude by the gyro and star
-//! trackers of [`crate::sensors`] (also [`Stage`]s) and the MEKF of [`crate::estimator`], which
-//! the scheduler steps on the gyro's own clock; the thrust-allocation QP will replace
-//! [`IdealAllocator`] behind the same interface.
+//! calls them in that order. Here are the *ideal* stages — sensors that report the true state
+//! and an estimator that passes it on — and the actuators. A mission with sensors replaces the
+//! first two for the attitude by the gyro and star trackers of [`crate::sensors`] (also
+//! [`Stage`]s) and the MEKF of [`crate::estimator`], which the scheduler steps on the gyro's
+//! own clock. The allocation stage is the thrust-allocation QP of [`crate::allocation`].
 //!
 //! **Frames and units.** As in [`crate::dynamics`]: LVLH `H` positions \[m\] and velocities [m/s],
 //! inertial-to-body attitude `q_bn`, body rate relative to inertial in body axes [rad/s], forces
@@ -100,57 +99,32 @@ pub struct Demand {
     pub torque_b_nm: Vector3<f64>,
 }
 
-/// What the actuators will deliver over the next control period, in body axes.
+/// What the actuators will deliver over the next control period, in body axes: the
+/// thrusters' force, and their torque plus the wheels'.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Allocation {
     /// Force, body axes \[N\].
     pub force_b_n: Vector3<f64>,
     /// Torque, body axes [N·m].
     pub torque_b_nm: Vector3<f64>,
-    /// The demand could not be met exactly.
-    pub saturated: bool,
 }
 
-/// An allocator that delivers any demand exactly.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct IdealAllocator;
-
-impl Stage for IdealAllocator {
-    type Input = Demand;
-    type Output = Allocation;
-    fn step(&mut self, _tick: Tick, d: &Demand) -> Allocation {
-        Allocation {
-            force_b_n: d.force_b_n,
-            torque_b_nm: d.torque_b_nm,
-            saturated: false,
-        }
-    }
-}
-
-/// What the actuators act on: the allocation and the *true* attitude relative to LVLH.
+/// What the actuators act on: the allocation, the *true* attitude relative to LVLH and the
+/// current mass.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorInput {
-    /// The allocated force and torque.
+    /// The force and torque delivered (thrusters and wheels).
     pub allocation: Allocation,
     /// The true attitude, LVLH → body, at the control instant.
     pub q_bh_true: Quat,
+    /// The satellite's mass at the control instant \[kg\], > 0.
+    pub mass_kg: f64,
 }
 
-/// Body-fixed actuators of a satellite of mass `mass_kg`: the body force becomes an LVLH
-/// acceleration through the true attitude; both are held until the next control instant.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Actuators {
-    inv_mass: f64,
-}
-
-impl Actuators {
-    /// Actuators of a satellite of `mass_kg > 0`.
-    pub fn new(mass_kg: f64) -> Self {
-        Actuators {
-            inv_mass: 1.0 / mass_kg,
-        }
-    }
-}
+/// Body-fixed actuators: the body force becomes an LVLH acceleration through the true attitude;
+/// both are held until the next control instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Actuators;
 
 impl Stage for Actuators {
     type Input = ActuatorInput;
@@ -160,7 +134,7 @@ impl Stage for Actuators {
             accel_h_m_s2: input
                 .q_bh_true
                 .transform_inverse(&input.allocation.force_b_n)
-                * self.inv_mass,
+                / input.mass_kg,
             torque_b_nm: input.allocation.torque_b_nm,
         }
     }

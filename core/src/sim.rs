@@ -40,10 +40,14 @@
 //! velocity knowledge. A formation is three or more satellites, or a lone one
 //! ([`planner::plan_any`]).
 
+use crate::allocation::{
+    self, AllocationStats, AllocationWeights, Allocator, AllocatorError, AttitudeActuator, G0_M_S2,
+    Thruster,
+};
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{
-    ActuatorInput, Actuators, Demand, IdealAllocator, IdealEstimator, IdealSensors, NavState,
-    Stage, Tick,
+    ActuatorInput, Actuators, Allocation, Demand, IdealEstimator, IdealSensors, NavState, Stage,
+    Tick,
 };
 use crate::control::{self, AttitudeLaw};
 use crate::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
@@ -125,6 +129,9 @@ pub struct ControlSettings {
     pub kw: [f64; 3],
     /// Per-axis torque limit [N·m], > 0. Default 0.1.
     pub max_torque_nm: f64,
+    /// What delivers the attitude torque: reaction wheels (the thrusters are asked for none)
+    /// or the thrusters. Default wheels.
+    pub attitude_actuator: AttitudeActuator,
 }
 
 impl Default for ControlSettings {
@@ -138,6 +145,7 @@ impl Default for ControlSettings {
             kq: [0.2; 3],
             kw: [2.0; 3],
             max_torque_nm: 0.1,
+            attitude_actuator: AttitudeActuator::Wheels,
         }
     }
 }
@@ -251,6 +259,10 @@ pub struct SatelliteSetup {
     /// Principal moments of inertia (J1, J2, J3) [kg·m²], each > 0, obeying the triangle
     /// inequality. Default (10, 12, 8).
     pub inertia_kg_m2: [f64; 3],
+    /// Body-fixed thrusters. Default [`allocation::default_layout`].
+    pub thrusters: Vec<Thruster>,
+    /// Specific impulse of the thrusters \[s\], > 0. Default [`allocation::DEFAULT_ISP_S`].
+    pub isp_s: f64,
 }
 
 /// The default mass \[kg\].
@@ -287,6 +299,8 @@ pub struct ScenarioSpec {
     pub sensing: Sensing,
     /// Attitude sensors and filter, if any. With them the filter runs whatever `sensing` is.
     pub sensors: Option<SensorSettings>,
+    /// The weights of the thrust-allocation objective.
+    pub allocation: AllocationWeights,
 }
 
 /// Why a scenario cannot run.
@@ -405,6 +419,8 @@ impl ScenarioSpec {
             omega_bh_b: Vector3::zeros(),
             mass_kg: DEFAULT_MASS_KG,
             inertia_kg_m2: DEFAULT_INERTIA_KG_M2,
+            thrusters: allocation::default_layout(),
+            isp_s: allocation::DEFAULT_ISP_S,
         };
         ScenarioSpec {
             name: "KR 10-0865904 worked example".into(),
@@ -423,6 +439,7 @@ impl ScenarioSpec {
             control: ControlSettings::default(),
             sensing: Sensing::Ideal,
             sensors: None,
+            allocation: AllocationWeights::default(),
         }
     }
 
@@ -446,6 +463,8 @@ impl ScenarioSpec {
             omega_bh_b: Vector3::new(0.0, 0.0, 0.00106 - n),
             mass_kg: DEFAULT_MASS_KG,
             inertia_kg_m2: DEFAULT_INERTIA_KG_M2,
+            thrusters: allocation::default_layout(),
+            isp_s: allocation::DEFAULT_ISP_S,
         }];
         spec.maneuver_s = 0.0;
         spec.control.position = false;
@@ -531,7 +550,33 @@ impl ScenarioSpec {
                     ),
                 ));
             }
+            positive(&field("isp_s"), s.isp_s, "s")?;
+            allocation::validate_thrusters(&s.thrusters).map_err(|e| match e {
+                AllocatorError::Thruster {
+                    index,
+                    field: f,
+                    message,
+                } => field_error(field(&format!("thrusters[{index}].{f}")), message),
+                other => field_error(field("thrusters"), other.to_string()),
+            })?;
+            if s.thrusters.iter().all(|t| t.max_thrust_n > 0.0)
+                && let Some(d) = allocation::unreachable_force_direction(&s.thrusters)
+            {
+                return Err(field_error(
+                    field("thrusters"),
+                    format!(
+                        "the thrusters cannot push along ({:.4}, {:.4}, {:.4}) (body axes) at all: a layout must produce force in every direction",
+                        d.x, d.y, d.z
+                    ),
+                ));
+            }
         }
+        allocation::validate_weights(&spec.allocation).map_err(|e| match e {
+            AllocatorError::Weight { field, message } => {
+                field_error(format!("allocation.{field}"), message)
+            }
+            other => field_error("allocation", other.to_string()),
+        })?;
 
         if spec.satellites.is_empty() {
             return Err(field_error(
@@ -772,6 +817,25 @@ impl Scenario {
                 ));
             }
         }
+        for s in &spec.satellites {
+            let failed: Vec<String> = (0..s.thrusters.len())
+                .filter(|&j| s.thrusters[j].max_thrust_n == 0.0)
+                .map(|j| j.to_string())
+                .collect();
+            if failed.is_empty() {
+                continue;
+            }
+            if let Some(d) = allocation::unreachable_force_direction(&s.thrusters) {
+                w.push(format!(
+                    "satellite \"{}\": with thruster(s) {} failed it cannot push along ({:.4}, {:.4}, {:.4}) (body axes): demands with a component along it saturate",
+                    s.name,
+                    failed.join(", "),
+                    d.x,
+                    d.y,
+                    d.z
+                ));
+            }
+        }
         if orbit.radius_m() < EARTH_RADIUS_M {
             w.push(format!(
                 "orbit.radius_m = {} m is below the Earth's equatorial radius ({EARTH_RADIUS_M} m)",
@@ -831,8 +895,13 @@ pub struct Sample {
     pub position_error_m: f64,
     /// Force demand m·U, LVLH \[N\].
     pub force_cmd_h_n: Vector3<f64>,
-    /// Applied torque, body axes [N·m].
+    /// Applied torque (wheels and thrusters), body axes [N·m].
     pub torque_b_nm: Vector3<f64>,
+    /// The force demand the allocator received, body axes (through the estimated attitude
+    /// when estimation is on) \[N\].
+    pub force_cmd_b_n: Vector3<f64>,
+    /// The torque demand the allocator received, body axes [N·m]: zero with wheels.
+    pub torque_cmd_b_nm: Vector3<f64>,
     /// Attitude estimation error δθ (true = δq(δθ) ⊗ estimate), body axes \[rad\]; zero
     /// without sensors.
     pub est_err_b_rad: Vector3<f64>,
@@ -889,6 +958,10 @@ pub struct SatelliteSummary {
     pub final_q_bh: Quat,
     /// The estimator's figures, if the satellite carries sensors.
     pub estimation: Option<EstimationSummary>,
+    /// The thrust allocator's counters.
+    pub allocation: AllocationStats,
+    /// Propellant used \[kg\].
+    pub propellant_kg: f64,
 }
 
 /// Why a run stopped early.
@@ -911,8 +984,26 @@ pub enum SimError {
 pub struct SimRecord {
     /// One series per satellite, in mission order, one sample every `output_interval_s`.
     pub series: Vec<Vec<Sample>>,
+    /// The held thrust of every thruster at each sample, per satellite.
+    pub thrusts: Vec<ThrustSeries>,
     /// One summary per satellite, in mission order.
     pub summaries: Vec<SatelliteSummary>,
+}
+
+/// One satellite's thrusts at each sample: `thrusters` values per sample, in layout order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ThrustSeries {
+    /// Thrusters on the satellite.
+    pub thrusters: usize,
+    /// Thrusts \[N\], sample after sample.
+    pub values_n: Vec<f64>,
+}
+
+impl ThrustSeries {
+    /// The thrusts at sample `k` \[N\].
+    pub fn sample(&self, k: usize) -> &[f64] {
+        &self.values_n[k * self.thrusters..(k + 1) * self.thrusters]
+    }
 }
 
 /// The running chain of one satellite.
@@ -922,12 +1013,15 @@ struct SatChain {
     sensors: IdealSensors,
     estimator: IdealEstimator,
     guidance: SatGuidance,
-    allocator: IdealAllocator,
+    allocator: Allocator,
     actuators: Actuators,
     inertia: Inertia,
     mass_kg: f64,
+    exhaust_speed_m_s: f64,
+    propellant_kg: f64,
     held: Actuation,
     force_cmd_h_n: Vector3<f64>,
+    demand: Demand,
     delta_v_m_s: f64,
     saturated_ticks: u64,
     settled_since: Option<u64>,
@@ -1100,6 +1194,7 @@ pub struct Simulation {
     attitude_law: AttitudeLaw,
     chains: Vec<SatChain>,
     series: Vec<Vec<Sample>>,
+    thrusts: Vec<ThrustSeries>,
     tick: u64,
     finished: bool,
 }
@@ -1137,12 +1232,16 @@ impl Simulation {
                         spec.maneuver_s,
                         n,
                     ),
-                    allocator: IdealAllocator,
-                    actuators: Actuators::new(s.mass_kg),
+                    allocator: Allocator::new(&s.thrusters, &spec.allocation)
+                        .expect("thrusters and weights are validated with the scenario"),
+                    actuators: Actuators,
                     inertia: Inertia::new(s.inertia_kg_m2),
                     mass_kg: s.mass_kg,
+                    exhaust_speed_m_s: s.isp_s * G0_M_S2,
+                    propellant_kg: 0.0,
                     held: Actuation::default(),
                     force_cmd_h_n: Vector3::zeros(),
+                    demand: Demand::default(),
                     delta_v_m_s: 0.0,
                     saturated_ticks: 0,
                     settled_since: None,
@@ -1162,6 +1261,16 @@ impl Simulation {
             },
             series: (0..spec.satellites.len())
                 .map(|_| Vec::with_capacity(scenario.samples_per_satellite()))
+                .collect(),
+            thrusts: spec
+                .satellites
+                .iter()
+                .map(|s| ThrustSeries {
+                    thrusters: s.thrusters.len(),
+                    values_n: Vec::with_capacity(
+                        scenario.samples_per_satellite() * s.thrusters.len(),
+                    ),
+                })
                 .collect(),
             chains,
             tick: 0,
@@ -1216,7 +1325,12 @@ impl Simulation {
             let q_hn = sc.orbit.q_hn(tick.t_s);
             let target = sc.spec.target_h_m;
             let held_ticks = sc.control_ticks.min(sc.total_ticks - k);
-            for (chain, series) in self.chains.iter_mut().zip(self.series.iter_mut()) {
+            for ((chain, series), thrusts) in self
+                .chains
+                .iter_mut()
+                .zip(self.series.iter_mut())
+                .zip(self.thrusts.iter_mut())
+            {
                 let desired = chain.guidance.step(tick, &q_hn);
                 let q_bh_true = chain.state.q_bn * q_hn.conjugate();
                 if control_tick {
@@ -1236,17 +1350,36 @@ impl Simulation {
                         &desired,
                         &q_hn,
                     );
-                    let allocation = chain.allocator.step(tick, &cmd);
+                    // The thrusters are asked for the force, and for the torque only when
+                    // they deliver it; the wheels deliver the law's torque otherwise.
+                    let wheels = match c.attitude_actuator {
+                        AttitudeActuator::Wheels => cmd.torque_b_nm,
+                        AttitudeActuator::Thrusters => Vector3::zeros(),
+                    };
+                    chain.demand = Demand {
+                        force_b_n: cmd.force_b_n,
+                        torque_b_nm: cmd.torque_b_nm - wheels,
+                    };
+                    let thrust = chain.allocator.step(tick, &chain.demand);
                     chain.held = chain.actuators.step(
                         tick,
                         &ActuatorInput {
-                            allocation,
+                            allocation: Allocation {
+                                force_b_n: thrust.force_b_n,
+                                torque_b_nm: thrust.torque_b_nm + wheels,
+                            },
                             q_bh_true,
+                            mass_kg: chain.mass_kg,
                         },
                     );
                     let hold_s = held_ticks as f64 * dt;
                     chain.delta_v_m_s += chain.held.accel_h_m_s2.norm() * hold_s;
-                    if allocation.saturated || torque_saturated {
+                    // Propellant: ṁ = −Σf / (Isp g0), the mass at the period's start held.
+                    let used = chain.allocator.thrusts().iter().sum::<f64>() * hold_s
+                        / chain.exhaust_speed_m_s;
+                    chain.propellant_kg += used;
+                    chain.mass_kg -= used;
+                    if torque_saturated {
                         chain.saturated_ticks += held_ticks;
                     }
                 }
@@ -1278,10 +1411,15 @@ impl Simulation {
                         position_error_m: position,
                         force_cmd_h_n: chain.force_cmd_h_n,
                         torque_b_nm: chain.held.torque_b_nm,
+                        force_cmd_b_n: chain.demand.force_b_n,
+                        torque_cmd_b_nm: chain.demand.torque_b_nm,
                         est_err_b_rad,
                         sigma_b_rad,
                         bias_err_b_rad_s,
                     });
+                    thrusts
+                        .values_n
+                        .extend_from_slice(chain.allocator.thrusts());
                 }
             }
         }
@@ -1334,10 +1472,13 @@ impl Simulation {
                 final_q_bh: (chain.state.q_bn * sc.orbit.q_hn(self.tick as f64 * dt).conjugate())
                     .with_positive_scalar(),
                 estimation: chain.estimation.as_ref().map(|e| e.summary()),
+                allocation: *chain.allocator.stats(),
+                propellant_kg: chain.propellant_kg,
             })
             .collect();
         SimRecord {
             series: self.series,
+            thrusts: self.thrusts,
             summaries,
         }
     }
