@@ -1,6 +1,6 @@
 //! One whole closed-loop run of the patent mission: 3 satellites, 9000 s, dt = control_dt =
-//! 0.5 s, actuators ideal, samples every 10 s. Simulated seconds per wall second = 9000 / the
-//! median.
+//! 0.5 s, thrust allocation in the loop (default layout and weights), samples every 10 s.
+//! Simulated seconds per wall second = 9000 / the median.
 //!
 //! * `sim/patent_3sat_9000s`: ideal sensors.
 //! * `sim/patent_3sat_9000s_estimated_st1hz`: every satellite with seed 2's gyro (0.5 s) and two

@@ -21,26 +21,53 @@
 //! **Solvers.** Clarabel is the solver of record, in exactly DESIGN.md's form: `P` = upper
 //! triangle of `H`, `A = [−I; I]`, `b = [0; f_max]`, one `NonnegativeConeT(2m)`, presolve off.
 //! One solver per satellite is built once and reused: each period changes only `q = g`
-//! (`update_q`); a changed limit changes `b` (`update_b`). Before Clarabel is called, the
-//! *fast path* tries the previous solution's active set (each thruster off, free or at its
-//! limit): it solves the equality-constrained problem on the free thrusters (Cholesky of the
-//! free block of `H`) and checks every KKT condition of the full problem — bounds, the sign of
-//! every bound multiplier `∇_j = (Hf + g)_j` (≥ 0 for a thruster off, ≤ 0 at its limit) and
-//! stationarity `∇_j = 0` on the free ones — to a relative tolerance of 1e-9. A point that
-//! passes is *the* optimum (the problem is strictly convex), so Clarabel is skipped. After a
-//! Clarabel solve the same equality solve is run on the active set Clarabel identified (a bound
-//! is active when its multiplier exceeds its slack); when that passes the KKT check it replaces
-//! Clarabel's iterate (whose accuracy is Clarabel's 1e-8-class tolerances) by the exact optimum
-//! of the same active set. Otherwise Clarabel's iterate, clipped to the bounds, is used.
+//! (`update_q`); a changed limit changes `b` (`update_b`). The objective handed to Clarabel is
+//! multiplied by a constant `σ = 10¹²/max(w_F, w_τ)` (same minimiser): Clarabel's gap and
+//! residual tests are absolute for costs below 1, and an allocation costs about `½ w_F |F|²`,
+//! 1e-4 for a 10 mN demand, so unscaled its tolerances would not see the fuel term at all. Its
+//! relative gap tolerance is 1e-10.
 //!
-//! **Status.** [`AllocationStatus::Solved`]: the demand is attainable. When the optimum misses
-//! the demand by more than [`ATTAINABLE_TOLERANCE`] (force in N, torque in N·m, over the
-//! weighted rows), attainability is decided by a second problem on the same solver and `H`
-//! with the fuel term dropped (`ρ = 0`): the nearest force and torque the thrusters can
-//! produce. If that too misses by more than the tolerance the demand is out of reach and the
-//! status is [`AllocationStatus::Saturated`]; the optimum (best attainable `f` by the
-//! objective) is used and its residual recorded. [`AllocationStatus::Failed`]: Clarabel gave up
-//! (iteration limit, numerical error); the thrust is zero for this period and the run goes on.
+//! *Fast path.* Before Clarabel is called, the previous solution's active set (each thruster
+//! off, free or at its limit) is tried: the equality-constrained problem on the free
+//! thrusters, `H_FF f_F = −(g_F + H_FU f_max,U)` (Cholesky of the free block, refactored only
+//! when the set changes), then every KKT condition of the full problem — bounds, the sign of
+//! every bound multiplier `∇_j = (Hf + g)_j` (≥ 0 for a thruster off, ≤ 0 at its limit) and
+//! stationarity `∇_j = 0` on the free ones — each to [`KKT_TOLERANCE`] relative to the size of
+//! the terms in `∇_j`. A point that passes is *the* optimum (the problem is strictly convex),
+//! so Clarabel is skipped.
+//!
+//! *Polish.* After a Clarabel solve the same certified equality solve is run on the active set
+//! Clarabel's iterate indicates: bounds ordered by slack/multiplier (Tapia's indicator), the
+//! `k` most active taken as active, for the usual `k` (ratio < 1) first and then every other.
+//! The first set that passes the KKT check gives the exact optimum, which replaces Clarabel's
+//! iterate (a few 1e-10 N off in force, but up to millinewtons off in how the load is split
+//! between redundant thrusters when the fuel term is small). If none passes, Clarabel's iterate,
+//! clipped to the bounds, is used, provided Clarabel reported `Solved` or `AlmostSolved`.
+//! Otherwise the solver is rebuilt once around the demand at hand (Clarabel equilibrates its
+//! data only at set-up) and the solve repeated; the rebuilt solver is kept.
+//!
+//! *Conditioning.* `H` has eigenvalues from `ε` (the thrusters' null space) to about
+//! `4 max(w_F, w_τ)`; beyond a ratio of about [`MAX_CONDITIONING`] Clarabel stalls on some
+//! demands, which [`conditioning_warning`] reports.
+//!
+//! **Defaults.** `w_F = 1 /N²`, `w_τ = 1 /(N·m)²`, `ρ = 1e-8 /N`, `ε = 1e-10 /N²`: force and
+//! torque errors cost the same; the fuel term only chooses among (nearly) exact allocations —
+//! the optimum meets an attainable demand to about `2ρ/w_F` ≈ 2e-8 N — and `εf ≪ ρ`, so it
+//! chooses the least propellant, not the least-norm split. Smaller `ρ/w` would meet demands
+//! closer still, but Clarabel at double precision then no longer resolves the fuel term (its
+//! iterate stops near the centre of the box in the thrusters' null space, see the tests).
+//!
+//! **Status.** [`AllocationStatus::Solved`]: the demand is attainable: the optimum meets it to
+//! [`ATTAINABLE_TOLERANCE`] (force in N, torque in N·m, over the rows with non-zero weight), or
+//! it does not but a second problem — same solver and `H`, fuel term dropped, i.e. the nearest
+//! wrench the thrusters can make — does (the fuel price moved the optimum off an attainable
+//! demand; if that second problem cannot be solved the demand counts as attainable).
+//! [`AllocationStatus::Saturated`]: neither meets it, or a Farkas certificate from the
+//! optimum proves that no thrust in the box can (`y = W(d − Bf)`: if
+//! `Σ f_max,j max(0, (Bᵀy)_j) < yᵀd`, no `Bf'` reaches `d`); the optimum (the best attainable
+//! thrust by the objective) is used and its residual recorded. [`AllocationStatus::Failed`]:
+//! Clarabel gave up (iteration limit, numerical error) and nothing could be certified, or the
+//! demand was not finite; the thrust is zero for this period and the run goes on.
 //!
 //! **Reach of a layout.** [`unreachable_force_direction`] projects each of `±x, ±y, ±z` onto
 //! the cone `{B_F f : f ≥ 0}` of the healthy thrusters (Lawson–Hanson non-negative least
@@ -64,11 +91,26 @@ use nalgebra::Vector3;
 /// Most thrusters per satellite.
 pub const MAX_THRUSTERS: usize = 64;
 
-/// A demand met to within this much (N for force, N·m for torque) counts as met.
+/// A demand met to within this much (N for force, N·m for torque) counts as met, 50 times the
+/// default weights' own offset.
 pub const ATTAINABLE_TOLERANCE: f64 = 1e-6;
 
-/// Relative tolerance of the KKT check that certifies a fast-path solution.
+/// Relative tolerance of the KKT check that certifies a solution (10⁴ times the rounding
+/// of the gradient's terms).
 pub const KKT_TOLERANCE: f64 = 1e-12;
+
+/// Above this `max(w_F, w_τ)/ε` the QP is too ill-conditioned for Clarabel to be reliable.
+pub const MAX_CONDITIONING: f64 = 1e10;
+
+/// A warning when the weights make `H` too ill-conditioned (see the module docs).
+pub fn conditioning_warning(w: &AllocationWeights) -> Option<String> {
+    let ratio = w.force_weight.max(w.torque_weight) / w.regularization;
+    (ratio > MAX_CONDITIONING * (1.0 + 1e-9)).then(|| {
+        format!(
+            "allocation: max(force_weight, torque_weight)/regularization = {ratio:.3e} exceeds {MAX_CONDITIONING:e}: the QP is ill-conditioned and Clarabel may give up on some demands (zero thrust for that period); raise regularization, and fuel_weight with it"
+        )
+    })
+}
 
 /// Standard gravity \[m/s²\], for the specific impulse.
 pub const G0_M_S2: f64 = 9.80665;
@@ -141,8 +183,7 @@ pub struct AllocationWeights {
 }
 
 impl Default for AllocationWeights {
-    /// `w_F = w_τ = 1`, `ρ = 1e-4`, `ε = 1e-6`: force and torque errors cost the same, and the
-    /// fuel term moves the force by about `ρ/w_F` … but see the module docs.
+    /// `w_F = w_τ = 1`, `ρ = 1e-8`, `ε = 1e-10` (see the module docs).
     fn default() -> Self {
         AllocationWeights {
             force_weight: 1.0,
@@ -202,6 +243,8 @@ pub struct AllocationStats {
     pub fast_path_solves: u64,
     /// Clarabel solves whose active set gave a KKT-certified exact optimum.
     pub polished: u64,
+    /// Times Clarabel was rebuilt (around the demand at hand) after a solve it gave up on.
+    pub clarabel_rebuilds: u64,
     /// Saturated allocations.
     pub saturated: u64,
     /// Failed allocations.
@@ -519,13 +562,56 @@ impl Clone for Allocator {
     }
 }
 
-/// The factor the objective is multiplied by for Clarabel. Clarabel's gap and residual tests
-/// are absolute below 1 (`gap / max(1, |cost|)`), and an allocation's cost is about
-/// `½ w_F |F|²` — 1e-4 for a 10 mN demand — so unscaled, a tolerance of 1e-8 would not even see
-/// the fuel term. Scaled, every demand above about a micronewton is judged relatively. The
-/// minimiser is unchanged.
+/// The factor the objective is multiplied by for Clarabel (module docs): Clarabel's gap test is
+/// `gap / max(1, |cost|)`, absolute below 1; scaled, every demand above about a micronewton is
+/// judged relatively. The minimiser is unchanged.
 fn clarabel_scale(w: &AllocationWeights) -> f64 {
     1e12 / w.force_weight.max(w.torque_weight)
+}
+
+/// Clarabel's problem in DESIGN.md's form for `H` (scaled by [`clarabel_scale`]), the limits
+/// and the linear term `q`.
+fn build_solver(
+    h: &[f64],
+    weights: &AllocationWeights,
+    max_thrust: &[f64],
+    q: &[f64],
+) -> Result<DefaultSolver<f64>, AllocatorError> {
+    let m = max_thrust.len();
+    let scale = clarabel_scale(weights);
+    // P: upper triangle of H, every entry kept (dense), column by column.
+    let mut colptr = Vec::with_capacity(m + 1);
+    let mut rowval = Vec::with_capacity(m * (m + 1) / 2);
+    let mut nzval = Vec::with_capacity(m * (m + 1) / 2);
+    colptr.push(0);
+    for j in 0..m {
+        for i in 0..=j {
+            rowval.push(i);
+            nzval.push(h[i * m + j] * scale);
+        }
+        colptr.push(rowval.len());
+    }
+    let p = CscMatrix::new(m, m, colptr, rowval, nzval);
+    // A = [−I; I]: column j holds −1 at row j and +1 at row m + j.
+    let a = CscMatrix::new(
+        2 * m,
+        m,
+        (0..=m).map(|j| 2 * j).collect(),
+        (0..m).flat_map(|j| [j, m + j]).collect(),
+        (0..m).flat_map(|_| [-1.0, 1.0]).collect(),
+    );
+    let b: Vec<f64> = std::iter::repeat_n(0.0, m)
+        .chain(max_thrust.iter().copied())
+        .collect();
+    DefaultSolver::new(
+        &p,
+        q,
+        &a,
+        &b,
+        &[NonnegativeConeT(2 * m)],
+        clarabel_settings(),
+    )
+    .map_err(|e| AllocatorError::Solver(e.to_string()))
 }
 
 fn clarabel_settings() -> DefaultSettings<f64> {
@@ -568,41 +654,9 @@ impl Allocator {
                 h[i * m + j] = s;
             }
         }
-        // P: upper triangle of H, every entry kept (dense), column by column.
-        let mut colptr = Vec::with_capacity(m + 1);
-        let mut rowval = Vec::with_capacity(m * (m + 1) / 2);
-        let mut nzval = Vec::with_capacity(m * (m + 1) / 2);
-        colptr.push(0);
-        for j in 0..m {
-            for i in 0..=j {
-                rowval.push(i);
-                nzval.push(h[i * m + j] * clarabel_scale(weights));
-            }
-            colptr.push(rowval.len());
-        }
-        let p = CscMatrix::new(m, m, colptr, rowval, nzval);
-        // A = [−I; I]: column j holds −1 at row j and +1 at row m + j.
-        let a = CscMatrix::new(
-            2 * m,
-            m,
-            (0..=m).map(|j| 2 * j).collect(),
-            (0..m).flat_map(|j| [j, m + j]).collect(),
-            (0..m).flat_map(|_| [-1.0, 1.0]).collect(),
-        );
         let max_thrust: Vec<f64> = thrusters.iter().map(|t| t.max_thrust_n).collect();
-        let b: Vec<f64> = std::iter::repeat_n(0.0, m)
-            .chain(max_thrust.iter().copied())
-            .collect();
         let q = vec![weights.fuel_weight * clarabel_scale(weights); m];
-        let solver = DefaultSolver::new(
-            &p,
-            &q,
-            &a,
-            &b,
-            &[NonnegativeConeT(2 * m)],
-            clarabel_settings(),
-        )
-        .map_err(|e| AllocatorError::Solver(e.to_string()))?;
+        let solver = build_solver(&h, weights, &max_thrust, &q)?;
         Ok(Allocator {
             thrusters: thrusters.to_vec(),
             weights: *weights,
@@ -705,6 +759,25 @@ impl Allocator {
         force_b_n: &Vector3<f64>,
         torque_b_nm: &Vector3<f64>,
     ) -> AllocationResult {
+        self.allocate_with(force_b_n, torque_b_nm, true)
+    }
+
+    /// [`Allocator::allocate`] without the fast path: Clarabel solves every time (for checks
+    /// and benchmarks).
+    pub fn allocate_with_clarabel(
+        &mut self,
+        force_b_n: &Vector3<f64>,
+        torque_b_nm: &Vector3<f64>,
+    ) -> AllocationResult {
+        self.allocate_with(force_b_n, torque_b_nm, false)
+    }
+
+    fn allocate_with(
+        &mut self,
+        force_b_n: &Vector3<f64>,
+        torque_b_nm: &Vector3<f64>,
+        try_fast: bool,
+    ) -> AllocationResult {
         self.stats.solves += 1;
         let demand = [
             force_b_n.x,
@@ -717,7 +790,7 @@ impl Allocator {
         let mut fast = false;
         let solved = demand.iter().all(|v| v.is_finite()) && {
             self.linear_term(&demand, true);
-            fast = self.fast_path(true);
+            fast = try_fast && self.fast_path(true);
             fast || self.clarabel(true)
         };
         if !solved {
@@ -741,11 +814,12 @@ impl Allocator {
         let attainable = self.meets(fr, tr)
             || (!self.out_of_reach(&demand) && {
                 // The fuel price moved the optimum off an attainable demand, or the demand is
-                // just out of reach: the nearest wrench the thrusters can make, fuel aside.
+                // just out of reach: the nearest wrench the thrusters can make, fuel aside. If
+                // even that cannot be solved, nothing proves the demand out of reach.
                 self.linear_term(&demand, false);
-                let ok = self.fast_path(false) || self.clarabel(false);
+                let solved = self.fast_path(false) || self.clarabel(false);
                 let (rf, rt) = self.residuals(&self.f, &demand);
-                ok && self.meets(rf, rt)
+                !solved || self.meets(rf, rt)
             });
         let status = if attainable {
             self.stats.max_force_residual_n_when_attainable =
@@ -821,10 +895,28 @@ impl Allocator {
             .iter_mut()
             .zip(&self.g)
             .for_each(|(q, g)| *q = g * scale);
-        if self.solver.update_q(&self.q).is_err() {
-            return false;
+        if self.solver.update_q(&self.q).is_ok() {
+            self.solver.solve();
+            if self.polish(main) {
+                return true;
+            }
+        }
+        // Clarabel equilibrates its data once, at set-up; a demand far from the one it was
+        // built for can leave it badly scaled and stalling. Build it afresh around this
+        // demand (it is then reused from here on) and solve once more.
+        self.stats.clarabel_rebuilds += 1;
+        self.stats.clarabel_solves += 1;
+        match build_solver(&self.h, &self.weights, &self.max_thrust, &self.q) {
+            Ok(solver) => self.solver = solver,
+            Err(_) => return false,
         }
         self.solver.solve();
+        self.polish(main)
+    }
+
+    /// Reads Clarabel's solution and polishes it (module docs); true if the result in `self.f`
+    /// is usable: certified, or from a `Solved` / `AlmostSolved` run.
+    fn polish(&mut self, main: bool) -> bool {
         let sol = &self.solver.solution;
         let m = self.max_thrust.len();
         if sol.x.len() != m
@@ -941,6 +1033,8 @@ fn solve_on_set(set: &mut ActiveSet, h: &[f64], g: &[f64], fmax: &[f64], f: &mut
         }
         let tol = KKT_TOLERANCE * mag.max(f64::MIN_POSITIVE);
         let ok = match set.bounds[j] {
+            // A failed thruster (0 ≤ f ≤ 0) has both bounds active: either sign will do.
+            Bound::Lower if fmax[j] == 0.0 => true,
             Bound::Lower => grad >= -tol,
             Bound::Upper => grad <= tol,
             Bound::Free => {

@@ -18,6 +18,16 @@
 //! error. With `sensing: Estimated` the controllers use `q̂` carried forward to the control
 //! instant with `ω̂ = u − b̂`, and `ω̂` itself; positions and velocities stay true.
 //!
+//! **Thrust allocation** (DESIGN.md §4, [`crate::allocation`]): at each control tick the
+//! force demand m·U (LVLH, eq 36, m the current mass) goes into body axes through the attitude
+//! the controllers use (the estimate with `sensing: Estimated`), and with it the torque demand
+//! — the attitude law's torque when `control.attitude_actuator` is `Thrusters`, zero when
+//! wheels deliver it. The satellite's allocator turns that into thrusts within the limits,
+//! held for the control period. The truth then gets the thrusters' force `B_F f` through the
+//! *true* attitude, divided by the mass, and their torque `B_τ f` about the centre of mass
+//! (plus the wheels' torque). Propellant: `Σ f · hold / (I_sp g0)` per period, taken off the
+//! mass at the period's end (the mass is held over the period; the inertia is not changed).
+//!
 //! **Order within a tick.** Filter epoch (at gyro ticks) → guide → control → allocate →
 //! actuate (at control ticks), record (at output ticks), then integrate to the next tick. A
 //! sample at time t therefore shows the state at t, the command computed from it, and the
@@ -27,7 +37,7 @@
 //! * pointing error: angle between the true boresight `A(q_bh)ᵀ e_z` and the unit line of sight
 //!   from the true position to the target \[arcsec\];
 //! * position error: `|r − X_d(t)|` against guidance's desired position \[m\];
-//! * Δv: `Σ |a| · (hold time)` of the applied thrust acceleration [m/s];
+//! * Δv: `Σ |a| · (hold time)` of the delivered thrust acceleration [m/s];
 //! * settle time: the first evaluation after which every later one is within
 //!   `settle_pointing_arcsec` (if attitude control is on) and `settle_position_m` (if position
 //!   control is on); `None` if the last one is not, or if both loops are off.
@@ -36,8 +46,9 @@
 //! same record. Each satellite's gyro, star trackers and drawn initial errors have their own
 //! stream derived from `sim.seed` ([`crate::rng::derive_seed`]); the ideal chain draws none.
 //!
-//! **Limits.** One circular chief orbit, ideal actuators, no disturbances, ideal position and
-//! velocity knowledge. A formation is three or more satellites, or a lone one
+//! **Limits.** One circular chief orbit, continuous thrust and ideal wheels (torque up to
+//! `max_torque_nm`, no momentum limit), no disturbances, ideal position and velocity knowledge,
+//! no propellant budget (the mass only decreases). A formation is three or more satellites, or a lone one
 //! ([`planner::plan_any`]).
 
 use crate::allocation::{
@@ -817,6 +828,7 @@ impl Scenario {
                 ));
             }
         }
+        w.extend(allocation::conditioning_warning(&spec.allocation));
         for s in &spec.satellites {
             let failed: Vec<String> = (0..s.thrusters.len())
                 .filter(|&j| s.thrusters[j].max_thrust_n == 0.0)

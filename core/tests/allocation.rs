@@ -369,10 +369,8 @@ fn the_fast_path_agrees_with_clarabel() {
             continue;
         }
         fast += 1;
-        // A fresh allocator has no active set to reuse (all thrusters off fits no demand
-        // but zero), so it calls Clarabel.
         let mut fresh = Allocator::new(&t, &w).unwrap();
-        let check = fresh.allocate(&force, &Vector3::zeros());
+        let check = fresh.allocate_with_clarabel(&force, &Vector3::zeros());
         assert!(!check.fast_path);
         assert_eq!(fresh.stats().clarabel_solves, 1);
         let df = a

@@ -11,7 +11,8 @@ use common::{BAD, boresight, missions, stderr};
 use serde_json::Value;
 use std::path::Path;
 
-const HEADER: &str = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,est_err_y_arcsec,est_err_z_arcsec,sigma_x_arcsec,sigma_y_arcsec,sigma_z_arcsec,bias_err_x_deg_h,bias_err_y_deg_h,bias_err_z_deg_h";
+/// The fixed columns; `thr_0_n … thr_{m−1}_n` follow, one per thruster.
+const HEADER: &str = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,est_err_y_arcsec,est_err_z_arcsec,sigma_x_arcsec,sigma_y_arcsec,sigma_z_arcsec,bias_err_x_deg_h,bias_err_y_deg_h,bias_err_z_deg_h,fbx_cmd_n,fby_cmd_n,fbz_cmd_n,tbx_cmd_nm,tby_cmd_nm,tbz_cmd_nm";
 
 fn batch(mission: &str, out: &Path, extra: &[&str]) -> std::process::Output {
     let mut args = vec!["--batch", mission, "--out", out.to_str().unwrap()];
@@ -27,11 +28,15 @@ fn read_json(path: &Path) -> Value {
 fn rows(path: &Path) -> Vec<Vec<f64>> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some(HEADER), "{}", path.display());
+    let header = lines.next().unwrap();
+    let thrusters = header.matches(",thr_").count();
+    let expected: String =
+        (0..thrusters).fold(HEADER.to_string(), |h, j| h + &format!(",thr_{j}_n"));
+    assert_eq!(header, expected, "{}", path.display());
     lines
         .map(|l| {
             let r: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
-            assert_eq!(r.len(), 31);
+            assert_eq!(r.len(), 37 + thrusters);
             assert!(r.iter().all(|v| v.is_finite()), "{l}");
             r
         })
