@@ -161,4 +161,45 @@ pub const BAD: &[(&str, &[&str])] = &[
             "at least zero",
         ],
     ),
+    (
+        "thruster_not_unit.ron",
+        &[
+            "thruster_not_unit.ron:10:14:",
+            "satellites[1].thrusters[1].direction_body",
+            "unit vector",
+            "length 1.25",
+        ],
+    ),
+    (
+        "negative_thrust_limit.ron",
+        &[
+            "negative_thrust_limit.ron:8:82:",
+            "satellites[0].thrusters[0].max_thrust_n",
+            "at least zero",
+        ],
+    ),
+    (
+        "layout_cannot_push.ron",
+        &[
+            "layout_cannot_push.ron:10:13:",
+            "satellites[2].thrusters",
+            "cannot push along (0.6000, 0.0000, 0.8000)",
+        ],
+    ),
+    (
+        "zero_regularization.ron",
+        &[
+            "zero_regularization.ron:11:37:",
+            "allocation.regularization",
+            "greater than zero",
+        ],
+    ),
+    (
+        "unknown_actuator.ron",
+        &[
+            "unknown_actuator.ron:11:34:",
+            "control.attitude_actuator",
+            "`Wheels` or `Thrusters`",
+        ],
+    ),
 ];
