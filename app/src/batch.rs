@@ -310,19 +310,41 @@ pub fn report(scenario: &Scenario, record: &SimRecord, written: &[PathBuf]) -> S
         .unwrap_or(0)
         .max("satellite".len());
     out.push_str(&format!(
-        "{:<width$}  {:>22}  {:>20}  {:>10}  {:>10}\n",
-        "satellite", "final pointing [arcsec]", "final position [m]", "settle [s]", "Δv [m/s]"
+        "{:<width$}  {:>22}  {:>20}  {:>10}  {:>10}  {:>15}  {:>9}\n",
+        "satellite",
+        "final pointing [arcsec]",
+        "final position [m]",
+        "settle [s]",
+        "Δv [m/s]",
+        "propellant [kg]",
+        "saturated"
     ));
+    let mut failed = Vec::new();
     for s in &record.summaries {
         let settle = s
             .settle_time_s
             .map_or_else(|| "never".to_string(), |t| format!("{t:.1}"));
         out.push_str(&format!(
-            "{:<width$}  {:>23.3e}  {:>20.3e}  {:>10}  {:>10.4}\n",
-            s.name, s.final_pointing_error_arcsec, s.final_position_error_m, settle, s.delta_v_m_s
+            "{:<width$}  {:>23.3e}  {:>20.3e}  {:>10}  {:>10.4}  {:>15.5}  {:>9}\n",
+            s.name,
+            s.final_pointing_error_arcsec,
+            s.final_position_error_m,
+            settle,
+            s.delta_v_m_s,
+            s.propellant_kg,
+            s.allocation.saturated
         ));
+        if s.allocation.failures > 0 {
+            failed.push(format!(
+                "satellite \"{}\": the allocator gave up {} time(s); those periods had no thrust",
+                s.name, s.allocation.failures
+            ));
+        }
     }
     out.push('\n');
+    for f in &failed {
+        out.push_str(&format!("{f}\n"));
+    }
     if scenario.warnings().is_empty() {
         out.push_str("warnings: none\n");
     } else {

@@ -19,8 +19,14 @@
 //! structs too: `control: (position: false)` is a whole `control`. The defaults are
 //! `boresight-core`'s ([`SimSettings::default`], [`ControlSettings::default`],
 //! [`DEFAULT_MASS_KG`], [`DEFAULT_INERTIA_KG_M2`], [`DEFAULT_MANEUVER_S`],
-//! [`EstimatorSettings::default`]); the gyro's and a star tracker's are seed 2's. Optional
-//! sections (`sensors`, `estimator`, `sensing`) are written bare, without `Some(…)`.
+//! [`EstimatorSettings::default`], [`AllocationWeights::default`], the thrusters of
+//! [`allocation::default_layout`] with [`DEFAULT_ISP_S`]); the gyro's and a star tracker's are
+//! seed 2's. Optional sections (`sensors`, `estimator`, `sensing`, a satellite's `thrusters`)
+//! are written bare, without `Some(…)`.
+//!
+//! **Thrusters.** Directions must be unit (never normalised for you), limits at least zero (0
+//! marks a failed thruster); a layout whose healthy thrusters cannot push in every direction is
+//! an error when none has failed and a warning otherwise (both from `boresight-core`).
 //!
 //! **Sensor units.** Gyro noise in arcsec/s^½ and arcsec/s^{3/2}, bias in deg/h, tracker noise
 //! in arcsec, filter σ in deg and deg/h; converted to SI radians on the way to the core.
@@ -1106,6 +1112,25 @@ mod tests {
         m.satellites[2].velocity_m_s = Vec3([0.1, -0.2, 1e-17]);
         let text = m.to_ron();
         assert_eq!(Mission::parse(&text, "saved").unwrap(), m, "{text}");
+    }
+
+    #[test]
+    fn saved_text_with_thrusters_and_weights_loads_to_the_same_mission() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../missions/all_fields.ron");
+        let m = Mission::load(Path::new(path)).unwrap();
+        assert_eq!(m.control.attitude_actuator, ActuatorMode::Thrusters);
+        assert_eq!(m.satellites[3].thrusters.as_ref().map(Vec::len), Some(12));
+        assert_eq!(m.satellites[3].isp_s.0, 70.0);
+        assert_eq!(m.allocation.fuel_weight.0, 1e-7);
+        let text = m.to_ron();
+        assert_eq!(Mission::parse(&text, "saved").unwrap(), m, "{text}");
+        // Left out, the layout is the library's default and the weights its defaults.
+        let minimal = Mission::parse(MINIMAL, "minimal").unwrap();
+        let spec = minimal.scenario_spec();
+        assert_eq!(spec.satellites[0].thrusters, allocation::default_layout());
+        assert_eq!(spec.satellites[0].isp_s, DEFAULT_ISP_S);
+        assert_eq!(spec.allocation, AllocationWeights::default());
+        assert_eq!(spec.control.attitude_actuator, AttitudeActuator::Wheels);
     }
 
     /// The minimal file with a sensor section appended.

@@ -89,6 +89,7 @@ fn summary_and_csv_report_the_allocation() {
         }
 
         let c = columns(&dir.path().join(s["timeseries"].as_str().unwrap()));
+        #[allow(clippy::needless_range_loop)] // k indexes a dozen columns at once
         for k in 0..c["t_s"].len() {
             let [q1, q2, q3, q4] = ["q1", "q2", "q3", "q4"].map(|n| c[n][k]);
             let f_h = ["fx_cmd_n", "fy_cmd_n", "fz_cmd_n"].map(|n| c[n][k]);
@@ -128,12 +129,12 @@ fn summary_and_csv_report_the_allocation() {
             for (j, l) in layout.iter().enumerate() {
                 let f = c[&format!("thr_{j}_n")][k];
                 assert!((0.0..=1.0).contains(&f));
-                for r in 0..3 {
-                    delivered[r] += l.direction_b[r] * f;
+                for (d, u) in delivered.iter_mut().zip(l.direction_b.iter()) {
+                    *d += u * f;
                 }
             }
-            for r in 0..3 {
-                assert!((delivered[r] - f_b[r]).abs() <= 1e-7, "row {k}");
+            for (d, fb) in delivered.iter().zip(f_b) {
+                assert!((d - fb).abs() <= 1e-7, "row {k}");
             }
         }
     }
