@@ -409,18 +409,16 @@ fn cone_projection(a: &[Vector3<f64>], b: &Vector3<f64>) -> Vector3<f64> {
         full
     };
     for _ in 0..(3 * n + 10) {
+        // The column most aligned with the residual enters, if any still improves it.
         let r = b - combo(&x);
-        let (best, w) = (0..n)
+        let Some((best, _)) = (0..n)
             .filter(|&j| !passive[j])
             .map(|j| (j, a[j].dot(&r)))
-            .fold(
-                (usize::MAX, 1e-12),
-                |acc, (j, w)| if w > acc.1 { (j, w) } else { acc },
-            );
-        let _ = w;
-        if best == usize::MAX {
+            .filter(|&(_, w)| w > 1e-12)
+            .max_by(|p, q| p.1.total_cmp(&q.1))
+        else {
             break;
-        }
+        };
         passive[best] = true;
         loop {
             let z = solve(&passive);
@@ -692,14 +690,14 @@ impl Allocator {
         &self.thrust
     }
 
+    /// Clarabel's own iterate from its last solve, before the polish \[N\].
+    pub fn clarabel_iterate(&self) -> &[f64] {
+        &self.solver.solution.x
+    }
+
     /// The counters so far.
     pub fn stats(&self) -> &AllocationStats {
         &self.stats
-    }
-
-    /// `H` (m×m, row-major).
-    pub fn hessian(&self) -> &[f64] {
-        &self.h
     }
 
     /// Changes thruster `j`'s limit (0 fails it) through Clarabel's `update_b`.

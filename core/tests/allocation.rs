@@ -361,6 +361,7 @@ fn the_fast_path_agrees_with_clarabel() {
     let mut a = Allocator::new(&t, &w).unwrap();
     // A slowly turning demand, as in closed loop: the active set rarely changes.
     let mut fast = 0;
+    let mut worst_raw = 0.0f64;
     for k in 0..2000 {
         let s = k as f64 * 1e-3;
         let force = Vector3::new(s.cos(), (0.7 * s).sin(), 0.3 * (1.3 * s).cos()) * 0.05;
@@ -379,11 +380,25 @@ fn the_fast_path_agrees_with_clarabel() {
             .zip(fresh.thrusts())
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max);
+        let raw = a
+            .thrusts()
+            .iter()
+            .zip(fresh.clarabel_iterate())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        worst_raw = worst_raw.max(raw);
+        // Clarabel's own, unpolished iterate keeps every thruster that should be off a
+        // complementarity slack (μ/z) away from zero: micronewtons here (1.1e-6 N measured).
+        assert!(
+            raw <= 1e-5,
+            "step {k}: Clarabel's iterate differs by {raw:e} N"
+        );
         assert!(
             df <= 1e-9,
             "step {k}: fast path and Clarabel differ by {df:e} N"
         );
     }
+    eprintln!("worst difference from Clarabel's own iterate: {worst_raw:e} N");
     let st = a.stats();
     assert_eq!(st.fast_path_solves, fast);
     assert_eq!(st.solves, 2000);
@@ -411,33 +426,30 @@ fn thrusters_deliver_a_torque_demand() {
 
 #[test]
 fn bad_layouts_weights_and_demands_are_reported_not_panicked() {
+    let layout_error = |t: &[Thruster]| {
+        Allocator::new(t, &AllocationWeights::default())
+            .unwrap_err()
+            .to_string()
+    };
     let mut t = default_layout();
     t[3].direction_b = Vector3::new(1.0, 1.0, 0.0);
-    let e = Allocator::new(&t, &AllocationWeights::default())
-        .unwrap_err()
-        .to_string();
+    let e = layout_error(&t);
     assert!(
         e.contains("thrusters[3].direction_body") && e.contains("length 1.414"),
         "{e}"
     );
     let mut t = default_layout();
     t[5].max_thrust_n = -1.0;
-    let e = Allocator::new(&t, &AllocationWeights::default())
-        .unwrap_err()
-        .to_string();
+    let e = layout_error(&t);
     assert!(
         e.contains("thrusters[5].max_thrust_n") && e.contains("-1"),
         "{e}"
     );
     let mut t = default_layout();
     t[2].position_b_m.y = f64::NAN;
-    let e = Allocator::new(&t, &AllocationWeights::default())
-        .unwrap_err()
-        .to_string();
+    let e = layout_error(&t);
     assert!(e.contains("thrusters[2].position_body_m"), "{e}");
-    let e = Allocator::new(&[], &AllocationWeights::default())
-        .unwrap_err()
-        .to_string();
+    let e = layout_error(&[]);
     assert!(e.contains("got 0"), "{e}");
     for (w, field) in [
         (
