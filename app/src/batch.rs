@@ -176,6 +176,7 @@ fn allocation_json(a: &AllocationStats, propellant_kg: f64) -> Value {
         "propellant_kg": propellant_kg,
         "fast_path_solves": a.fast_path_solves,
         "polished_clarabel_solves": a.polished,
+        "clarabel_rebuilds": a.clarabel_rebuilds,
     })
 }
 
@@ -224,7 +225,7 @@ fn estimation_json(e: &EstimationSummary) -> Value {
 /// "nees_mean", "rms_bias_error_deg_per_h", "rejected_measurements", "accepted_measurements",
 /// "window_epochs"}, "allocation": {"solves", "clarabel_solves", "saturated", "failures",
 /// "max_force_residual_n_when_attainable", "propellant_kg", "fast_path_solves",
-/// "polished_clarabel_solves"}, "thrusters": [{"direction_body", "position_body_m",
+/// "polished_clarabel_solves", "clarabel_rebuilds"}, "thrusters": [{"direction_body", "position_body_m",
 /// "max_thrust_n"}], "isp_s", "allocation_weights": {"force", "torque", "fuel",
 /// "regularization"}}], "attitude_actuator", "warnings": [...]}`; `--monte-carlo` adds
 /// `"monte_carlo"`
