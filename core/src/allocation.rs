@@ -598,9 +598,7 @@ fn build_solver(
         (0..m).flat_map(|j| [j, m + j]).collect(),
         (0..m).flat_map(|_| [-1.0, 1.0]).collect(),
     );
-    let b: Vec<f64> = std::iter::repeat_n(0.0, m)
-        .chain(max_thrust.iter().copied())
-        .collect();
+    let b = constraint_bounds(max_thrust);
     DefaultSolver::new(
         &p,
         q,
@@ -610,6 +608,13 @@ fn build_solver(
         clarabel_settings(),
     )
     .map_err(|e| AllocatorError::Solver(e.to_string()))
+}
+
+/// `b = [0; f_max]` of the constraints `[−I; I] f ≤ b`.
+fn constraint_bounds(max_thrust: &[f64]) -> Vec<f64> {
+    std::iter::repeat_n(0.0, max_thrust.len())
+        .chain(max_thrust.iter().copied())
+        .collect()
 }
 
 fn clarabel_settings() -> DefaultSettings<f64> {
@@ -711,12 +716,8 @@ impl Allocator {
         }
         self.max_thrust[j] = max_thrust_n;
         self.thrusters[j].max_thrust_n = max_thrust_n;
-        let m = self.max_thrust.len();
-        let b: Vec<f64> = std::iter::repeat_n(0.0, m)
-            .chain(self.max_thrust.iter().copied())
-            .collect();
         self.solver
-            .update_b(&b)
+            .update_b(&constraint_bounds(&self.max_thrust))
             .map_err(|e| AllocatorError::Solver(e.to_string()))?;
         self.main.factored = false;
         self.reach.factored = false;
@@ -794,7 +795,7 @@ impl Allocator {
         if !solved {
             self.stats.failures += 1;
             self.thrust.iter_mut().for_each(|t| *t = 0.0);
-            let (fr, tr) = self.residuals(&self.thrust, &demand);
+            let (fr, tr) = residuals(&[0.0; 6], &demand);
             return AllocationResult {
                 status: AllocationStatus::Failed,
                 force_b_n: Vector3::zeros(),
@@ -808,15 +809,16 @@ impl Allocator {
             self.stats.fast_path_solves += 1;
         }
         self.thrust.copy_from_slice(&self.f);
-        let (fr, tr) = self.residuals(&self.thrust, &demand);
+        let w = self.wrench(&self.thrust);
+        let (fr, tr) = residuals(&w, &demand);
         let attainable = self.meets(fr, tr)
-            || (!self.out_of_reach(&demand) && {
+            || (!self.out_of_reach(&w, &demand) && {
                 // The fuel price moved the optimum off an attainable demand, or the demand is
                 // just out of reach: the nearest wrench the thrusters can make, fuel aside. If
                 // even that cannot be solved, nothing proves the demand out of reach.
                 self.linear_term(&demand, false);
                 let solved = self.fast_path(false) || self.clarabel(false);
-                let (rf, rt) = self.residuals(&self.f, &demand);
+                let (rf, rt) = residuals(&self.wrench(&self.f), &demand);
                 !solved || self.meets(rf, rt)
             });
         let status = if attainable {
@@ -827,7 +829,6 @@ impl Allocator {
             self.stats.saturated += 1;
             AllocationStatus::Saturated
         };
-        let w = self.wrench(&self.thrust);
         AllocationResult {
             status,
             force_b_n: Vector3::new(w[0], w[1], w[2]),
@@ -844,11 +845,10 @@ impl Allocator {
             && (self.weights.torque_weight == 0.0 || tr <= ATTAINABLE_TOLERANCE)
     }
 
-    /// A Farkas certificate that `demand` is out of reach, from the current thrust: with the
-    /// weighted residual `y = W(d − Bf)`, every thrust in the box makes `yᵀBf' ≤
-    /// Σ f_max,j max(0, (Bᵀy)_j)`; if that bound is below `yᵀd`, no thrust meets `d`.
-    fn out_of_reach(&self, demand: &[f64; 6]) -> bool {
-        let w = self.wrench(&self.thrust);
+    /// A Farkas certificate that `demand` is out of reach, from the wrench `w = Bf` of the
+    /// current thrust: with the weighted residual `y = W(d − Bf)`, every thrust in the box makes
+    /// `yᵀBf' ≤ Σ f_max,j max(0, (Bᵀy)_j)`; if that bound is below `yᵀd`, no thrust meets `d`.
+    fn out_of_reach(&self, w: &[f64; 6], demand: &[f64; 6]) -> bool {
         let y: [f64; 6] = std::array::from_fn(|r| self.row_w[r] * (demand[r] - w[r]));
         let yd: f64 = (0..6).map(|r| y[r] * demand[r]).sum();
         let best: f64 = self
@@ -858,14 +858,6 @@ impl Allocator {
             .map(|(col, fmax)| fmax * (0..6).map(|r| col[r] * y[r]).sum::<f64>().max(0.0))
             .sum();
         best < yd - 1e-12 * yd.abs()
-    }
-
-    /// Residuals of thrust `f` against `demand`: force \[N\] and torque [N·m].
-    fn residuals(&self, f: &[f64], demand: &[f64; 6]) -> (f64, f64) {
-        let w = self.wrench(f);
-        let fr = Vector3::new(w[0] - demand[0], w[1] - demand[1], w[2] - demand[2]).norm();
-        let tr = Vector3::new(w[3] - demand[3], w[4] - demand[4], w[5] - demand[5]).norm();
-        (fr, tr)
     }
 
     /// Tries the cached active set of the objective (`main`) or of the reach check; on success
@@ -976,6 +968,14 @@ impl Allocator {
         set.set(&self.bounds);
         usable
     }
+}
+
+/// Residuals of the wrench `w` (force, torque) against `demand`: force \[N\] and torque
+/// [N·m].
+fn residuals(w: &[f64; 6], demand: &[f64; 6]) -> (f64, f64) {
+    let fr = Vector3::new(w[0] - demand[0], w[1] - demand[1], w[2] - demand[2]).norm();
+    let tr = Vector3::new(w[3] - demand[3], w[4] - demand[4], w[5] - demand[5]).norm();
+    (fr, tr)
 }
 
 /// The equality-constrained optimum on `set` (thrusters off at 0, at limit at `f_max`, the free
