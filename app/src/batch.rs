@@ -231,7 +231,7 @@ fn estimation_json(e: &EstimationSummary) -> Value {
 /// `"monte_carlo"`
 /// ([`crate::monte_carlo::summary_json`]).
 pub fn summary_json(
-    mission_file: &Path,
+    mission_file: &str,
     scenario: &Scenario,
     record: &SimRecord,
     csv_files: &[String],
@@ -252,7 +252,7 @@ pub fn summary_json(
         .collect();
     json!({
         "mission": spec.name,
-        "mission_file": mission_file.display().to_string(),
+        "mission_file": mission_file,
         "duration_s": spec.sim.duration_s,
         "seed": spec.sim.seed,
         "dt_s": spec.sim.dt_s,
@@ -292,7 +292,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 }
 
 /// The human-readable report printed on stdout after a batch run.
-pub fn report(scenario: &Scenario, record: &SimRecord, written: &[PathBuf]) -> String {
+pub fn report(scenario: &Scenario, record: &SimRecord) -> String {
     let spec = scenario.spec();
     let mut out = format!(
         "{}: {} s in {} steps of {} s (control every {} s), seed {}\n\n",
@@ -352,9 +352,6 @@ pub fn report(scenario: &Scenario, record: &SimRecord, written: &[PathBuf]) -> S
         for w in scenario.warnings() {
             out.push_str(&format!("warning: {w}\n"));
         }
-    }
-    for p in written {
-        out.push_str(&format!("wrote {}\n", p.display()));
     }
     out
 }

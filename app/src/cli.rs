@@ -1,16 +1,21 @@
 //! The command line: `boresight plan MISSION [--json]` and
-//! `boresight --batch MISSION --out DIR [--duration S] [--seed N] [--monte-carlo N]`.
+//! `boresight --batch [MISSION] [--out DIR] [--duration S] [--seed N] [--monte-carlo N]
+//! [--quiet]`.
 //!
 //! Exit codes: 0 success; 2 unusable input (a missing or malformed mission file, degenerate
-//! geometry, an impossible setting, a run that diverges, a usage error); 1 any other failure
-//! (for example, stdout closed or an output file that cannot be written).
+//! geometry, an impossible setting, a run that diverges, a usage error); 130 a batch run
+//! stopped by Ctrl-C (its files are written and marked incomplete); 1 any other failure (for
+//! example, stdout closed or an output file that cannot be written).
 
 use crate::batch;
 use crate::mission::Mission;
 use crate::monte_carlo;
 use crate::plan_output;
+use crate::plots;
+use crate::progress::{self, Interrupt, Progress};
+use crate::report;
 use boresight_core::planner;
-use boresight_core::sim::{Scenario, ScenarioError, Simulation};
+use boresight_core::sim::{Scenario, ScenarioError};
 use clap::{Parser, Subcommand};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -28,13 +33,16 @@ metres. The instrument boresight is body +z. Quaternions are Shuster/JPL scalar-
 Mission files are RON; missions/README.md documents every field and its unit.
 
   boresight plan MISSION [--json]           commanded attitudes and slews
-  boresight --batch MISSION --out DIR       closed-loop run: DIR/summary.json and
-                                            DIR/timeseries_<satellite>.csv
-  boresight --batch MISSION --monte-carlo N --out DIR
+  boresight --batch [MISSION] [--out DIR]   closed-loop run and its report: DIR/report.md,
+                                            PNG plots, DIR/summary.json and
+                                            DIR/timeseries_<satellite>.csv (default: the
+                                            patent's worked example into ./boresight-report/)
+  boresight --batch MISSION --monte-carlo N
                                             N seeds in parallel, plus DIR/monte_carlo.csv
+                                            and percentile-band plots
 
-Exit codes: 0 success, 2 unusable input (bad file, degenerate geometry, bad usage), 1 any other
-failure.";
+Exit codes: 0 success, 2 unusable input (bad file, degenerate geometry, bad usage), 130 a batch
+run stopped by Ctrl-C (files written, marked incomplete), 1 any other failure.";
 
 /// Parsed command line.
 #[derive(Debug, Parser)]
@@ -44,15 +52,21 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Option<Command>,
-    /// Run MISSION's closed-loop simulation headless and write DIR/summary.json and one
-    /// DIR/timeseries_SATELLITE.csv per satellite (see --help for the columns).
-    #[arg(long, requires = "out", requires = "mission", long_help = BATCH_HELP)]
+    /// Run MISSION's closed-loop simulation headless and write the report into DIR:
+    /// report.md, PNG plots, summary.json and one timeseries_SATELLITE.csv per satellite (see
+    /// --help for the columns). Without MISSION, the patent's worked example.
+    #[arg(long, long_help = BATCH_HELP)]
     pub batch: bool,
     /// Mission file (RON), e.g. missions/kr0865904.ron.
     pub mission: Option<PathBuf>,
-    /// Output directory for --batch; created if absent, files in it are replaced.
+    /// Output directory for --batch [default: ./boresight-report]; created if absent, files
+    /// in it are replaced.
     #[arg(long, value_name = "DIR", requires = "batch")]
     pub out: Option<PathBuf>,
+    /// No progress bar and no table: only the final one-line summary on stdout (warnings and
+    /// errors still go to stderr). Without a terminal on stderr this is the default.
+    #[arg(long, short = 'q', requires = "batch")]
+    pub quiet: bool,
     /// Override sim.duration_s, in seconds: a whole number of sim.dt_s steps.
     #[arg(
         long,
@@ -72,8 +86,15 @@ pub struct Cli {
 
 const BATCH_HELP: &str = "\
 Run MISSION's closed-loop simulation headless (guidance, the patent's position and attitude laws,
-the gyro, star trackers and multiplicative EKF if the mission has sensors, ideal actuators, RK4
-dynamics) and write, into --out DIR:
+the gyro, star trackers and multiplicative EKF if the mission has sensors, the thrust allocator,
+RK4 dynamics) and write, into --out DIR (default ./boresight-report; without MISSION, the
+patent's worked example, missions/kr0865904.ron, built in):
+  report.md: the mission, the plan (commanded quaternions, slews, gamma), the results, the
+    warnings, and links to every plot;
+  *.png (1600 x 1000 or taller): geometry, pointing_error, position_error, attitude_<sat>,
+    body_rates, torques, thrusters_<sat>, delta_v, estimation_<sat>, lyapunov, and with
+    --monte-carlo mc_pointing_error and mc_estimation_error; each only when the mission has
+    it (no estimation plot for ideal sensing, for example);
   summary.json: {mission, mission_file, duration_s, seed, dt_s, control_dt_s, output_interval_s,
     maneuver_s, quaternion_convention, settle_pointing_arcsec, settle_position_m, sensing,
     estimation_window_start_s,
@@ -95,8 +116,15 @@ above, and summary.json gains monte_carlo: {runs, seeds, anees_attitude, anees_9
 rms_attitude_error_arcsec, pointing_error_arcsec_p50_p95_max, pointing_window_start_s,
 runs_file}; DIR/monte_carlo.csv has one row per run and satellite. Any run repeats alone
 with --seed.
-Each file is written whole or not at all. A short report goes to stdout, warnings (for example
-gains that break the patent's eq 40) to stdout and stderr.";
+summary.json also holds complete (false for a run stopped by Ctrl-C), simulated_s, and
+wall_clock {started_unix_s, simulation_s, report_s, total_s}: the only fields that differ
+between two runs of the same mission and seed (floats are written at full round-trip precision).
+Each file is written whole or not at all. On a terminal a progress bar (simulated time, time
+left) is drawn on stderr and a table printed at the end; otherwise, or with --quiet, stdout gets
+only a final one-line summary. Warnings (for example gains that break the patent's eq 40) go to
+stderr. Ctrl-C stops the run at the next step and writes every file from what was simulated,
+marked incomplete (report.md says INCOMPLETE, summary.json has complete: false); the exit code
+is then 130. A second Ctrl-C exits at once.";
 
 /// Subcommands.
 #[derive(Debug, Subcommand)]
@@ -187,34 +215,61 @@ fn plan_command(path: &std::path::Path, json: bool) -> Result<(), Failure> {
     }
 }
 
-fn batch_command(
-    path: &Path,
-    out: &Path,
+/// The built-in mission of `boresight --batch` without a mission file: the patent's worked
+/// example, the same text as `missions/kr0865904.ron`.
+pub const BUILTIN_MISSION: &str = include_str!("../../missions/kr0865904.ron");
+
+/// How summary.json and report.md name the built-in mission.
+pub const BUILTIN_LABEL: &str = "(built-in) missions/kr0865904.ron";
+
+/// The default `--out`.
+pub const DEFAULT_OUT: &str = "boresight-report";
+
+/// The options of one batch run.
+struct BatchArgs<'a> {
+    mission: Option<&'a Path>,
+    out: &'a Path,
     duration: Option<f64>,
     seed: Option<u64>,
     monte_carlo: Option<u32>,
-) -> Result<(), Failure> {
-    let mission = Mission::load(path).map_err(|e| Failure::input(format!("error: {e}")))?;
+    quiet: bool,
+}
+
+fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
+    let started = std::time::Instant::now();
+    let started_unix_s = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64());
+    let (mission, label) = match a.mission {
+        Some(p) => (
+            Mission::load(p).map_err(|e| Failure::input(format!("error: {e}")))?,
+            p.display().to_string(),
+        ),
+        None => (
+            Mission::parse(BUILTIN_MISSION, BUILTIN_LABEL)
+                .map_err(|e| Failure::other(format!("error: the built-in mission: {e}")))?,
+            BUILTIN_LABEL.to_string(),
+        ),
+    };
     let mut spec = mission.scenario_spec();
-    if let Some(d) = duration {
+    if let Some(d) = a.duration {
         spec.sim.duration_s = d;
     }
-    if let Some(s) = seed {
+    if let Some(s) = a.seed {
         spec.sim.seed = s;
     }
     let scenario = Scenario::new(spec).map_err(|e| {
         Failure::input(match e {
             ScenarioError::Field { field, message }
-                if field == "sim.duration_s" && duration.is_some() =>
+                if field == "sim.duration_s" && a.duration.is_some() =>
             {
                 format!("error: --duration: {message}")
             }
-            ScenarioError::Field { field, message } if duration.is_some() => format!(
-                "error: {}: {field}: {message} (with --duration {})",
-                path.display(),
-                duration.unwrap_or_default()
+            ScenarioError::Field { field, message } if a.duration.is_some() => format!(
+                "error: {label}: {field}: {message} (with --duration {})",
+                a.duration.unwrap_or_default()
             ),
-            other => format!("error: {}: {other}", path.display()),
+            other => format!("error: {label}: {other}"),
         })
     })?;
     let names: Vec<String> = scenario
@@ -223,60 +278,161 @@ fn batch_command(
         .iter()
         .map(|s| s.name.clone())
         .collect();
-    let csv_files = batch::csv_names(&names)
-        .map_err(|e| Failure::input(format!("error: {}: {e}", path.display())))?;
+    let csv_files =
+        batch::csv_names(&names).map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
+    if a.monte_carlo.is_some() && scenario.spec().sensors.is_none() {
+        return Err(Failure::input(format!(
+            "error: --monte-carlo: {label} has no sensors, so every run would be the same; add a `sensors` section"
+        )));
+    }
     for w in scenario.warnings() {
         eprintln!("warning: {w}");
     }
-    let (record, runs) = match monte_carlo {
-        None => (
-            Simulation::new(&scenario)
-                .run()
-                .map_err(|e| Failure::input(format!("error: {}: {e}", path.display())))?,
-            None,
-        ),
+    let runs = a.monte_carlo.unwrap_or(1) as u64;
+    let progress = Progress::new(
+        !a.quiet,
+        runs,
+        scenario.total_ticks() + 1,
+        scenario.spec().sim.dt_s,
+    );
+    let interrupt = Interrupt::install();
+    let (record, complete, ensemble) = match a.monte_carlo {
+        None => {
+            let o = progress::simulate(&scenario, &progress, interrupt)
+                .map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
+            (o.record, o.complete, None)
+        }
         Some(n) => {
-            if scenario.spec().sensors.is_none() {
-                return Err(Failure::input(format!(
-                    "error: --monte-carlo: {} has no sensors, so every run would be the same; add a `sensors` section",
-                    path.display()
-                )));
-            }
-            let (record, runs) = monte_carlo::run(scenario.spec(), n as usize)
-                .map_err(|e| Failure::input(format!("error: {}: {e}", path.display())))?;
-            (record, Some(runs))
+            let e = monte_carlo::run(scenario.spec(), n as usize, &progress, interrupt)
+                .map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
+            let complete = e.nominal_complete && e.runs.len() == e.requested;
+            (e.nominal, complete, Some((e.runs, e.requested)))
         }
     };
+    let simulation_s = started.elapsed().as_secs_f64();
+    let simulated_s = if complete {
+        scenario.spec().sim.duration_s
+    } else {
+        record
+            .series
+            .iter()
+            .filter_map(|s| s.last())
+            .map(|s| s.t_s)
+            .fold(0.0, f64::max)
+    };
+    progress.message("writing the report");
+    let out = a.out;
     std::fs::create_dir_all(out).map_err(|e| {
         Failure::other(format!(
             "error: cannot create the output directory {}: {e}",
             out.display()
         ))
     })?;
-    let mut written = Vec::new();
-    let mut write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
+    let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
         let p = out.join(name);
         batch::write_atomic(&p, bytes)
-            .map_err(|e| Failure::other(format!("error: cannot write {}: {e}", p.display())))?;
-        written.push(p);
-        Ok(())
+            .map_err(|e| Failure::other(format!("error: cannot write {}: {e}", p.display())))
     };
+    let mut data_files = Vec::new();
     for ((series, thrusts), file) in record.series.iter().zip(&record.thrusts).zip(&csv_files) {
         write(file, batch::csv(series, thrusts).as_bytes())?;
+        data_files.push(file.clone());
     }
-    let mut summary = batch::summary_json(path, &scenario, &record, &csv_files);
-    if let Some(runs) = &runs {
-        write("monte_carlo.csv", monte_carlo::csv(runs).as_bytes())?;
-        summary["monte_carlo"] = monte_carlo::summary_json(scenario.spec(), runs);
+    let mut summary = batch::summary_json(&label, &scenario, &record, &csv_files);
+    summary["complete"] = complete.into();
+    summary["simulated_s"] = simulated_s.into();
+    let bands = match &ensemble {
+        Some((runs, requested)) => {
+            write("monte_carlo.csv", monte_carlo::csv(runs).as_bytes())?;
+            data_files.push("monte_carlo.csv".to_string());
+            summary["monte_carlo"] = monte_carlo::summary_json(scenario.spec(), runs);
+            summary["monte_carlo"]["runs_requested"] = (*requested).into();
+            monte_carlo::ensemble(scenario.spec(), &record, runs)
+        }
+        None => None,
+    };
+    data_files.push("summary.json".to_string());
+    let figures = plots::figures(&plots::PlotInput {
+        scenario: &scenario,
+        record: &record,
+        ensemble: bands.as_ref(),
+    })
+    .map_err(|e| Failure::other(format!("error: {e}")))?;
+    for f in &figures {
+        write(&f.file, &f.png)?;
     }
+    let md = report::markdown(&report::ReportInput {
+        mission_file: &label,
+        scenario: &scenario,
+        record: &record,
+        complete,
+        simulated_s,
+        figures: &figures,
+        data_files: &data_files,
+        monte_carlo: summary.get("monte_carlo"),
+    });
+    write("report.md", md.as_bytes())?;
+    // The only fields that differ between two identical runs, in one place, last.
+    let total_s = started.elapsed().as_secs_f64();
+    summary["wall_clock"] = serde_json::json!({
+        "started_unix_s": started_unix_s,
+        "simulation_s": simulation_s,
+        "report_s": total_s - simulation_s,
+        "total_s": total_s,
+    });
     let text = serde_json::to_string_pretty(&summary)
         .map_err(|e| Failure::other(format!("error: cannot encode JSON: {e}")))?;
     write("summary.json", (text + "\n").as_bytes())?;
-    let mut report = batch::report(&scenario, &record, &written);
-    if let Some(mc) = summary.get("monte_carlo") {
-        report.push_str(&monte_carlo_report(mc));
+    progress.finish();
+
+    let report_path = out.join("report.md");
+    let worst = record
+        .summaries
+        .iter()
+        .map(|s| s.final_pointing_error_arcsec)
+        .fold(0.0, f64::max);
+    let files = data_files.len() + figures.len() + 1;
+    let line = if complete {
+        format!(
+            "{}: {} s simulated, {} satellite(s), worst final pointing {:.3e} arcsec, {} warning(s); report {} ({files} files, {:.2} s)\n",
+            scenario.spec().name,
+            simulated_s,
+            record.summaries.len(),
+            worst,
+            scenario.warnings().len(),
+            report_path.display(),
+            total_s
+        )
+    } else {
+        format!(
+            "{}: INTERRUPTED at t = {simulated_s} s of {} s; partial report {} ({files} files, marked incomplete)\n",
+            scenario.spec().name,
+            scenario.spec().sim.duration_s,
+            report_path.display()
+        )
+    };
+    if progress.is_shown() {
+        let mut text = batch::report(&scenario, &record);
+        if let Some(mc) = summary.get("monte_carlo") {
+            text.push_str(&monte_carlo_report(mc));
+        }
+        text.push('\n');
+        text.push_str(&line);
+        write_out(&text)?;
+    } else {
+        write_out(&line)?;
     }
-    write_out(&report)
+    if complete {
+        Ok(())
+    } else {
+        Err(Failure {
+            code: 130,
+            message: format!(
+                "interrupted: the files in {} cover t = 0 to {simulated_s} s and are marked incomplete",
+                out.display()
+            ),
+        })
+    }
 }
 
 fn monte_carlo_report(mc: &serde_json::Value) -> String {
@@ -314,13 +470,14 @@ where
     };
     let result = match (&cli.command, &cli.mission) {
         (Some(Command::Plan { mission, json }), _) => plan_command(mission, *json),
-        (None, Some(mission)) if cli.batch => batch_command(
-            mission,
-            cli.out.as_deref().unwrap_or(Path::new(".")),
-            cli.duration,
-            cli.seed,
-            cli.monte_carlo,
-        ),
+        (None, mission) if cli.batch => batch_command(&BatchArgs {
+            mission: mission.as_deref(),
+            out: cli.out.as_deref().unwrap_or(Path::new(DEFAULT_OUT)),
+            duration: cli.duration,
+            seed: cli.seed,
+            monte_carlo: cli.monte_carlo,
+            quiet: cli.quiet,
+        }),
         (None, Some(mission)) => Err(Failure::input(format!(
             "error: the interactive workbench is not part of this version; run\n  boresight --batch {0} --out DIR\nor\n  boresight plan {0}",
             mission.display()

@@ -13,3 +13,6 @@ pub mod cli;
 pub mod mission;
 pub mod monte_carlo;
 pub mod plan_output;
+pub mod plots;
+pub mod progress;
+pub mod report;

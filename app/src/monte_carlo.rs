@@ -17,13 +17,24 @@
 //!   pointing error of every recorded sample at or after `max(estimation_window_start_s,
 //!   maneuver_s)`: the pointing a user can count on once the formation is in place.
 //!
-//! **Limits.** Every run holds its series only until it is reduced; the nominal run's record
-//! is kept whole.
+//! **Bands** ([`ensemble`]): at up to [`TRACE_POINTS`] common instants (every k-th recorded
+//! sample), the nearest-rank 5th, 50th and 95th percentiles over the runs of each satellite's
+//! pointing error, and over the runs and satellites of the attitude estimation error per body
+//! axis, with the filter's RMS σ over the same set times 1.645 as the reference a consistent
+//! filter's band edges follow.
+//!
+//! **Interruption.** Every run polls the Ctrl-C flag between steps. Runs cut short are left out
+//! of the statistics and of `monte_carlo.csv`; run 0's record is kept as far as it got.
+//!
+//! **Limits.** Every run holds its series only until it is reduced (to the window's pointing
+//! errors and the band traces); the nominal run's record is kept whole.
 
 use crate::batch::DEG_H_PER_RAD_S;
+use crate::plots::{Bands, Ensemble};
+use crate::progress::{self, Interrupt, Progress};
 use boresight_core::sim::{
-    ARCSEC_PER_RAD, EstimationSummary, Scenario, ScenarioError, ScenarioSpec, SimError, SimRecord,
-    Simulation,
+    ARCSEC_PER_RAD, EstimationSummary, Sample, Scenario, ScenarioError, ScenarioSpec, SimError,
+    SimRecord,
 };
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -41,6 +52,24 @@ pub struct RunSatellite {
     pub final_position_error_m: f64,
     /// Recorded pointing errors inside the statistics window \[arcsec\].
     pub pointing_in_window_arcsec: Vec<f64>,
+    /// At every [`trace_stride`]-th sample: pointing error \[arcsec\], then the attitude
+    /// estimation error and the filter's σ about body x, y, z \[arcsec\] (for the bands; single
+    /// precision is ample for a plot).
+    pub trace: Vec<[f32; 7]>,
+}
+
+/// The most instants a band has.
+pub const TRACE_POINTS: usize = 500;
+
+/// Every how many recorded samples a trace keeps one.
+pub fn trace_stride(samples: usize) -> usize {
+    samples.div_ceil(TRACE_POINTS).max(1)
+}
+
+fn trace_point(x: &Sample) -> [f32; 7] {
+    let e = x.est_err_b_rad * ARCSEC_PER_RAD;
+    let s = x.sigma_b_rad * ARCSEC_PER_RAD;
+    [x.pointing_error_arcsec, e.x, e.y, e.z, s.x, s.y, s.z].map(|v| v as f32)
 }
 
 /// One run, reduced.
@@ -103,15 +132,38 @@ fn reduce(run: usize, seed: u64, spec: &ScenarioSpec, record: &SimRecord) -> Run
                     .filter(|x| x.t_s >= start)
                     .map(|x| x.pointing_error_arcsec)
                     .collect(),
+                trace: series
+                    .iter()
+                    .step_by(trace_stride(series.len()))
+                    .map(trace_point)
+                    .collect(),
             })
             .collect(),
     }
 }
 
-/// Runs `runs ≥ 1` seeds of `spec` in parallel. Returns run 0's whole record and every run
-/// reduced, in run order.
-pub fn run(spec: &ScenarioSpec, runs: usize) -> Result<(SimRecord, Vec<Run>), MonteCarloError> {
-    let results: Vec<Result<(Run, Option<SimRecord>), MonteCarloError>> = (0..runs)
+/// The outcome of an ensemble.
+pub struct Ensembled {
+    /// Run 0's record (cut short if interrupted).
+    pub nominal: SimRecord,
+    /// Whether run 0 reached its end.
+    pub nominal_complete: bool,
+    /// Every run that reached its end, reduced, in run order.
+    pub runs: Vec<Run>,
+    /// How many runs were asked for.
+    pub requested: usize,
+}
+
+/// Runs `runs ≥ 1` seeds of `spec` in parallel, advancing `progress` and stopping on
+/// `interrupt`. Returns run 0's record and every completed run reduced, in run order.
+pub fn run(
+    spec: &ScenarioSpec,
+    runs: usize,
+    progress: &Progress,
+    interrupt: Interrupt,
+) -> Result<Ensembled, MonteCarloError> {
+    type One = Result<(Option<Run>, Option<(SimRecord, bool)>), MonteCarloError>;
+    let results: Vec<One> = (0..runs)
         .into_par_iter()
         .map(|i| {
             let seed = spec.sim.seed.wrapping_add(i as u64);
@@ -122,35 +174,132 @@ pub fn run(spec: &ScenarioSpec, runs: usize) -> Result<(SimRecord, Vec<Run>), Mo
                 seed,
                 source,
             })?;
-            let record =
-                Simulation::new(&scenario)
-                    .run()
-                    .map_err(|source| MonteCarloError::Diverged {
-                        run: i,
-                        seed,
-                        source,
-                    })?;
-            let reduced = reduce(i, seed, scenario.spec(), &record);
-            Ok((reduced, (i == 0).then_some(record)))
+            let out = progress::simulate(&scenario, progress, interrupt).map_err(|source| {
+                MonteCarloError::Diverged {
+                    run: i,
+                    seed,
+                    source,
+                }
+            })?;
+            let reduced = out
+                .complete
+                .then(|| reduce(i, seed, scenario.spec(), &out.record));
+            Ok((reduced, (i == 0).then_some((out.record, out.complete))))
         })
         .collect();
     let mut nominal = None;
-    let mut out = Vec::with_capacity(runs);
+    let mut done = Vec::with_capacity(runs);
     for r in results {
         let (reduced, record) = r?;
         if record.is_some() {
             nominal = record;
         }
-        out.push(reduced);
+        done.extend(reduced);
     }
     // Run 0 always exists (runs ≥ 1) and keeps its record.
-    let nominal = nominal.unwrap_or(SimRecord {
-        series: Vec::new(),
-        thrusts: Vec::new(),
-        summaries: Vec::new(),
-    });
-    Ok((nominal, out))
+    let (nominal, nominal_complete) = nominal.unwrap_or((
+        SimRecord {
+            series: Vec::new(),
+            thrusts: Vec::new(),
+            summaries: Vec::new(),
+        },
+        false,
+    ));
+    Ok(Ensembled {
+        nominal,
+        nominal_complete,
+        runs: done,
+        requested: runs,
+    })
 }
+
+/// The percentile bands of the completed runs (see the module docs); `None` with fewer than
+/// two runs. `t_s` are the nominal run's sample times.
+pub fn ensemble(spec: &ScenarioSpec, nominal: &SimRecord, runs: &[Run]) -> Option<Ensemble> {
+    if runs.len() < 2 {
+        return None;
+    }
+    let series = nominal.series.first()?;
+    let t_s: Vec<f64> = series
+        .iter()
+        .step_by(trace_stride(series.len()))
+        .map(|x| x.t_s)
+        .collect();
+    let n = runs
+        .iter()
+        .flat_map(|r| &r.satellites)
+        .map(|s| s.trace.len())
+        .min()
+        .unwrap_or(0)
+        .min(t_s.len());
+    let t_s = t_s[..n].to_vec();
+    let bands = |label: String,
+                 values: &dyn Fn(usize) -> Vec<f64>,
+                 sigma: Option<&dyn Fn(usize) -> f64>| {
+        let mut b = Bands {
+            label,
+            ..Bands::default()
+        };
+        for k in 0..n {
+            let mut v = values(k);
+            v.sort_by(f64::total_cmp);
+            b.p05.push(nearest_rank(&v, 0.05).unwrap_or(0.0));
+            b.p50.push(nearest_rank(&v, 0.5).unwrap_or(0.0));
+            b.p95.push(nearest_rank(&v, 0.95).unwrap_or(0.0));
+            if let Some(s) = sigma {
+                b.reference.push(Z_95 * s(k));
+            }
+        }
+        b
+    };
+    let pointing = spec
+        .satellites
+        .iter()
+        .enumerate()
+        .map(|(i, sat)| {
+            bands(
+                sat.name.clone(),
+                &|k| {
+                    runs.iter()
+                        .map(|r| f64::from(r.satellites[i].trace[k][0]))
+                        .collect()
+                },
+                None,
+            )
+        })
+        .collect();
+    let estimation = if spec.sensors.is_some() {
+        ["x", "y", "z"]
+            .iter()
+            .enumerate()
+            .map(|(a, axis)| {
+                let all = |k: usize, col: usize| -> Vec<f64> {
+                    runs.iter()
+                        .flat_map(|r| &r.satellites)
+                        .map(|s| f64::from(s.trace[k][col]))
+                        .collect()
+                };
+                let rms = |k: usize| {
+                    let v = all(k, 4 + a);
+                    (v.iter().map(|s| s * s).sum::<f64>() / v.len().max(1) as f64).sqrt()
+                };
+                bands(axis.to_string(), &|k| all(k, 1 + a), Some(&rms))
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    Some(Ensemble {
+        runs: runs.len(),
+        t_s,
+        pointing_arcsec: pointing,
+        estimation_arcsec: estimation,
+    })
+}
+
+/// The 95 % point of the standard normal distribution: a zero-mean Gaussian lies within ±Z_95 σ
+/// 90 % of the time, so its 5th and 95th percentiles are ∓Z_95 σ.
+const Z_95: f64 = 1.644_853_626_951_472_2;
 
 /// The `p`-quantile (0 < p ≤ 1) of the χ² distribution with `k` degrees of freedom by the
 /// Wilson–Hilferty approximation, with `z` its standard normal quantile.

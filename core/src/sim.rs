@@ -921,6 +921,17 @@ pub struct Sample {
     pub sigma_b_rad: Vector3<f64>,
     /// Gyro bias estimation error `b − b̂`, body axes \[rad/s\]; zero without sensors.
     pub bias_err_b_rad_s: Vector3<f64>,
+    /// Guidance's commanded attitude, LVLH → body, `q4 ≥ 0` (in a regulation run it repeats the
+    /// inertial hold attitude, see [`crate::guidance::Desired::regulation`]).
+    pub q_cmd_bh: Quat,
+    /// The eq 41 function `Σ J_i ω_e,i²/(2k_qi) + |q_e,v|² + (q_e4 − 1)²` of the true state
+    /// against guidance (`q_e` of eq 39, `ω_e = ω − A(q_e) ω_d`); dimensionless. Eq 42 makes
+    /// it non-increasing only for regulation with eq 40 and unsaturated torque.
+    pub lyapunov: f64,
+    /// Δv spent from t = 0 to this instant [m/s] (the summary's `delta_v_m_s` at the end).
+    pub delta_v_m_s: f64,
+    /// Propellant burned from t = 0 to this instant \[kg\].
+    pub propellant_kg: f64,
 }
 
 /// Estimation statistics of one satellite over the window from
@@ -1035,6 +1046,11 @@ struct SatChain {
     force_cmd_h_n: Vector3<f64>,
     demand: Demand,
     delta_v_m_s: f64,
+    /// The current hold period: its start \[s\], the Δv and propellant spent before it, and
+    /// their rates during it, so a sample inside it reads the totals at its own instant.
+    hold_start_s: f64,
+    hold_start_totals: [f64; 2],
+    hold_rates: [f64; 2],
     saturated_ticks: u64,
     settled_since: Option<u64>,
     last_pointing_arcsec: f64,
@@ -1255,6 +1271,9 @@ impl Simulation {
                     force_cmd_h_n: Vector3::zeros(),
                     demand: Demand::default(),
                     delta_v_m_s: 0.0,
+                    hold_start_s: 0.0,
+                    hold_start_totals: [0.0; 2],
+                    hold_rates: [0.0; 2],
                     saturated_ticks: 0,
                     settled_since: None,
                     last_pointing_arcsec: 0.0,
@@ -1385,10 +1404,14 @@ impl Simulation {
                         },
                     );
                     let hold_s = held_ticks as f64 * dt;
-                    chain.delta_v_m_s += chain.held.accel_h_m_s2.norm() * hold_s;
                     // Propellant: ṁ = −Σf / (Isp g0), the mass at the period's start held.
-                    let used = chain.allocator.thrusts().iter().sum::<f64>() * hold_s
-                        / chain.exhaust_speed_m_s;
+                    let flow =
+                        chain.allocator.thrusts().iter().sum::<f64>() / chain.exhaust_speed_m_s;
+                    chain.hold_start_s = tick.t_s;
+                    chain.hold_start_totals = [chain.delta_v_m_s, chain.propellant_kg];
+                    chain.hold_rates = [chain.held.accel_h_m_s2.norm(), flow];
+                    chain.delta_v_m_s += chain.hold_rates[0] * hold_s;
+                    let used = flow * hold_s;
                     chain.propellant_kg += used;
                     chain.mass_kg -= used;
                     if torque_saturated {
@@ -1413,6 +1436,10 @@ impl Simulation {
                         Some(e) => (e.err, e.sigma, e.bias_err),
                         None => (Vector3::zeros(), Vector3::zeros(), Vector3::zeros()),
                     };
+                    let q_e = control::attitude_error(&chain.state.q_bn, &desired.q_bn);
+                    let w_e = chain.state.omega_bn_b - q_e.transform(&desired.omega_bn_b);
+                    let into_hold = tick.t_s - chain.hold_start_s;
+                    let [dv0, prop0] = chain.hold_start_totals;
                     series.push(Sample {
                         t_s: tick.t_s,
                         r_h_m: chain.state.r_h_m,
@@ -1428,6 +1455,15 @@ impl Simulation {
                         est_err_b_rad,
                         sigma_b_rad,
                         bias_err_b_rad_s,
+                        q_cmd_bh: desired.q_bh.with_positive_scalar(),
+                        lyapunov: control::lyapunov(
+                            &chain.inertia.moments().into(),
+                            &self.attitude_law.kq.into(),
+                            &q_e,
+                            &w_e,
+                        ),
+                        delta_v_m_s: dv0 + chain.hold_rates[0] * into_hold,
+                        propellant_kg: prop0 + chain.hold_rates[1] * into_hold,
                     });
                     thrusts
                         .values_n

@@ -84,8 +84,10 @@ fn every_mission_runs_headless_and_writes_its_files() {
                 assert!((q_norm - 1.0).abs() < 1e-12 && row[10] >= 0.0);
             }
         }
+        // Not a terminal: one line, naming the report.
         let report = String::from_utf8(o.stdout).unwrap();
-        assert!(report.contains("summary.json"), "{report}");
+        assert_eq!(report.lines().count(), 1, "{report}");
+        assert!(report.contains("report.md"), "{report}");
     }
 }
 
@@ -225,15 +227,23 @@ fn bad_missions_exit_2_in_batch_too() {
 
 #[test]
 fn usage_errors() {
-    // --batch needs --out and a mission; --out needs --batch.
+    // --out, --quiet and the run overrides need --batch (which itself needs neither a mission
+    // nor --out: see report_cli.rs); --monte-carlo needs at least one run.
     for args in [
-        vec!["--batch", "missions/kr0865904.ron"],
-        vec!["--batch", "--out", "/tmp/x"],
         vec!["missions/kr0865904.ron", "--out", "/tmp/x"],
+        vec!["missions/kr0865904.ron", "--quiet"],
+        vec!["missions/kr0865904.ron", "--seed", "3"],
+        vec!["--batch", "--monte-carlo", "0"],
     ] {
         let o = boresight(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        assert!(stderr(&o).contains("required") || stderr(&o).contains("--batch"));
+        assert!(
+            stderr(&o).contains("required")
+                || stderr(&o).contains("--batch")
+                || stderr(&o).contains("--monte-carlo"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
     }
     let o = boresight(&["missions/kr0865904.ron"]);
     assert_eq!(o.status.code(), Some(2));
@@ -280,12 +290,16 @@ fn two_runs_write_identical_files() {
         let o = batch("missions/all_fields.ron", d.path(), &["--duration", "600"]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     }
-    for f in [
-        "summary.json",
-        "timeseries_alpha.csv",
-        "timeseries_delta.csv",
-    ] {
+    for f in ["timeseries_alpha.csv", "timeseries_delta.csv"] {
         let read = |d: &tempfile::TempDir| std::fs::read(d.path().join(f)).unwrap();
         assert_eq!(read(&a), read(&b), "{f}");
     }
+    // summary.json: identical but for its wall_clock object (report_cli.rs checks every file
+    // byte for byte once that object is taken out).
+    let strip = |d: &tempfile::TempDir| {
+        let mut v = read_json(&d.path().join("summary.json"));
+        v.as_object_mut().unwrap().remove("wall_clock").unwrap();
+        v
+    };
+    assert_eq!(strip(&a), strip(&b));
 }

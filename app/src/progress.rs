@@ -1,0 +1,163 @@
+//! Progress and interruption of a batch run.
+//!
+//! * [`Progress`]: a bar on stderr (indicatif) showing the simulated time and an estimate of
+//!   the time left, only when stderr is a terminal and `--quiet` is not given; otherwise it
+//!   draws nothing. It is `Sync`, so Monte Carlo workers advance it from every thread.
+//! * [`Interrupt`]: Ctrl-C (SIGINT) sets a flag that the simulation loops poll between steps,
+//!   so a run stops cleanly at a step boundary and the files are written from what was
+//!   simulated, marked incomplete. A second Ctrl-C exits at once with code 130.
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Ticks between two updates of the bar from one loop (an update costs far more than a tick).
+pub const TICKS_PER_UPDATE: u64 = 500;
+
+/// A progress bar over `runs × ticks` simulation ticks, or nothing.
+pub struct Progress {
+    bar: Option<ProgressBar>,
+}
+
+impl Progress {
+    /// A bar when `show` and stderr is a terminal; `ticks` per run of `dt_s` seconds each.
+    pub fn new(show: bool, runs: u64, ticks: u64, dt_s: f64) -> Progress {
+        if !show || !std::io::stderr().is_terminal() {
+            return Progress { bar: None };
+        }
+        let total = runs.saturating_mul(ticks).max(1);
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+        let per_run = ticks.max(1);
+        let style = ProgressStyle::with_template(
+            "{spinner} {bar:40.cyan/blue} {percent:>3}%  {simulated}  elapsed {elapsed}, about {eta} left",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .with_key(
+            "simulated",
+            move |s: &ProgressState, w: &mut dyn std::fmt::Write| {
+                let pos = s.pos();
+                let _ = if runs > 1 {
+                    write!(
+                        w,
+                        "run {}/{runs}, simulated {:.0} s of {:.0} s each",
+                        (pos / per_run + 1).min(runs),
+                        (pos % per_run) as f64 * dt_s,
+                        ticks as f64 * dt_s
+                    )
+                } else {
+                    write!(
+                        w,
+                        "t = {:.0} s of {:.0} s",
+                        pos as f64 * dt_s,
+                        ticks as f64 * dt_s
+                    )
+                };
+            },
+        )
+        .progress_chars("█▉▊▋▌▍▎▏ ");
+        bar.set_style(style);
+        Progress { bar: Some(bar) }
+    }
+
+    /// A silent progress (library use and tests).
+    pub fn hidden() -> Progress {
+        Progress { bar: None }
+    }
+
+    /// Whether a bar is drawn.
+    pub fn is_shown(&self) -> bool {
+        self.bar.is_some()
+    }
+
+    /// Adds `ticks` simulated ticks.
+    pub fn advance(&self, ticks: u64) {
+        if let Some(b) = &self.bar {
+            b.inc(ticks);
+        }
+    }
+
+    /// A message after the bar, e.g. "writing the report".
+    pub fn message(&self, text: &str) {
+        if let Some(b) = &self.bar {
+            b.set_message(text.to_string());
+        }
+    }
+
+    /// Removes the bar from the terminal.
+    pub fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// The Ctrl-C flag.
+#[derive(Clone, Copy)]
+pub struct Interrupt {
+    flag: &'static AtomicBool,
+}
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+impl Interrupt {
+    /// Installs the SIGINT handler (once per process; later calls share it).
+    pub fn install() -> Interrupt {
+        static INSTALLED: std::sync::Once = std::sync::Once::new();
+        INSTALLED.call_once(|| {
+            // If a handler cannot be installed, Ctrl-C keeps its default (immediate exit); the
+            // run itself is unaffected.
+            let _ = ctrlc::set_handler(|| {
+                if INTERRUPTED.swap(true, Ordering::SeqCst) {
+                    std::process::exit(130);
+                }
+            });
+        });
+        Interrupt { flag: &INTERRUPTED }
+    }
+
+    /// A flag nothing sets (library use and tests).
+    pub fn never() -> Interrupt {
+        static NEVER: AtomicBool = AtomicBool::new(false);
+        Interrupt { flag: &NEVER }
+    }
+
+    /// Whether Ctrl-C was pressed.
+    pub fn is_set(&self) -> bool {
+        self.flag.load(Ordering::Relaxed)
+    }
+}
+
+/// A run that may have been cut short.
+pub struct Outcome {
+    /// What was recorded (the whole run when `complete`).
+    pub record: boresight_core::sim::SimRecord,
+    /// Whether the run reached its end.
+    pub complete: bool,
+}
+
+/// Runs `scenario` to its end or until Ctrl-C, advancing `progress` as it goes.
+pub fn simulate(
+    scenario: &boresight_core::sim::Scenario,
+    progress: &Progress,
+    interrupt: Interrupt,
+) -> Result<Outcome, boresight_core::sim::SimError> {
+    let mut sim = boresight_core::sim::Simulation::new(scenario);
+    let mut pending = 0;
+    while !sim.is_finished() {
+        if interrupt.is_set() {
+            break;
+        }
+        sim.step()?;
+        pending += 1;
+        if pending == TICKS_PER_UPDATE {
+            progress.advance(pending);
+            pending = 0;
+        }
+    }
+    progress.advance(pending);
+    let complete = sim.is_finished();
+    Ok(Outcome {
+        record: sim.into_record(),
+        complete,
+    })
+}

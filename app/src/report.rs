@@ -1,0 +1,369 @@
+//! `DIR/report.md`: the batch run as a review document.
+//!
+//! Sections: the mission (file, orbit, target, timing, control, sensing), the plan (each
+//! satellite's start and planned position, γ, slew and commanded quaternion LVLH → body,
+//! scalar last, `q4 ≥ 0`), the results (final pointing and position errors, settle time, Δv,
+//! propellant, saturation, allocator figures, and the estimator's figures with sensors), the
+//! Monte Carlo statistics with `--monte-carlo`, the warnings, the plots (each linked and
+//! embedded) and the data files. A run cut short by Ctrl-C is marked INCOMPLETE at the top.
+//!
+//! The text holds no wall-clock time, so two runs of the same mission and seed give the same
+//! file byte for byte.
+
+use crate::plots::Figure;
+use boresight_core::sim::{ARCSEC_PER_RAD, Scenario, SimRecord};
+use serde_json::Value;
+use std::fmt::Write as _;
+
+/// What report.md describes.
+pub struct ReportInput<'a> {
+    /// The mission file as given, or the built-in mission's label.
+    pub mission_file: &'a str,
+    /// The scenario run.
+    pub scenario: &'a Scenario,
+    /// Its record.
+    pub record: &'a SimRecord,
+    /// Whether the run reached its end.
+    pub complete: bool,
+    /// Simulated time reached \[s\].
+    pub simulated_s: f64,
+    /// The figures written, in order.
+    pub figures: &'a [Figure],
+    /// The data files written beside it (CSV and JSON).
+    pub data_files: &'a [String],
+    /// summary.json's `monte_carlo` object, with `--monte-carlo`.
+    pub monte_carlo: Option<&'a Value>,
+}
+
+/// Six significant digits, trailing zeros dropped; scientific notation below 1e-3 and from
+/// 1e6 on (`9000`, `0.0271`, `6.424e-8`).
+fn sci(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 {
+            "0".to_string()
+        } else {
+            v.to_string()
+        };
+    }
+    let e = format!("{v:.5e}");
+    let (mantissa, exp) = e.split_once('e').unwrap_or((&e, "0"));
+    let exp: i32 = exp.parse().unwrap_or(0);
+    let trim = |s: &str| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s.to_string()
+        }
+    };
+    if (-3..6).contains(&exp) {
+        trim(&format!("{v:.*}", (5 - exp).max(0) as usize))
+    } else {
+        format!("{}e{exp}", trim(mantissa))
+    }
+}
+
+/// A quaternion component to 9 decimals, with rounding noise at zero shown as 0.
+fn q9(v: f64) -> String {
+    if v.abs() < 5e-10 {
+        format!("{:.9}", 0.0)
+    } else {
+        format!("{v:.9}")
+    }
+}
+
+fn vec3(v: &nalgebra::Vector3<f64>) -> String {
+    format!("({}, {}, {})", sci(v.x), sci(v.y), sci(v.z))
+}
+
+/// A Markdown link target for a file name in the same directory (spaces and parentheses
+/// escaped).
+pub fn link(file: &str) -> String {
+    file.replace('%', "%25")
+        .replace(' ', "%20")
+        .replace('(', "%28")
+        .replace(')', "%29")
+}
+
+/// Escapes text for a table cell.
+fn cell(text: &str) -> String {
+    text.replace('|', "\\|").replace('\n', " ")
+}
+
+/// The report text.
+pub fn markdown(r: &ReportInput) -> String {
+    let sc = r.scenario;
+    let spec = sc.spec();
+    let plan = sc.plan();
+    let mut md = String::new();
+    let _ = writeln!(md, "# {}\n", cell(&spec.name));
+    if !r.complete {
+        let _ = writeln!(
+            md,
+            "> **INCOMPLETE**: the run was interrupted at t = {} s of {} s. Every figure, table \
+             and file below covers only the simulated part.\n",
+            sci(r.simulated_s),
+            sci(spec.sim.duration_s)
+        );
+    }
+    let c = &spec.control;
+    let _ = writeln!(md, "## Mission\n");
+    let _ = writeln!(md, "| | |\n|---|---|");
+    let rows: Vec<(&str, String)> = vec![
+        ("mission file", format!("`{}`", r.mission_file)),
+        (
+            "orbit",
+            format!(
+                "circular, radius {} m, inclination {}°",
+                sci(spec.orbit_radius_m),
+                sci(spec.inclination_rad.to_degrees())
+            ),
+        ),
+        ("target (LVLH)", format!("{} m", vec3(&spec.target_h_m))),
+        ("satellites", spec.satellites.len().to_string()),
+        (
+            "simulated",
+            format!(
+                "{} s of {} s, step {} s, control every {} s, output every {} s",
+                sci(r.simulated_s),
+                sci(spec.sim.duration_s),
+                spec.sim.dt_s,
+                spec.sim.control_dt_s,
+                spec.sim.output_interval_s
+            ),
+        ),
+        ("manoeuvre", format!("{} s", spec.maneuver_s)),
+        ("seed", spec.sim.seed.to_string()),
+        (
+            "control",
+            format!(
+                "position {} (k1 = {}, k2 = {}), attitude {} (Kq = {:?}, Kω = {:?}, limit {} N·m, feed-forward {}), attitude actuator {:?}",
+                if c.position { "on" } else { "off" },
+                c.k1,
+                c.k2,
+                if c.attitude { "on" } else { "off" },
+                c.kq,
+                c.kw,
+                c.max_torque_nm,
+                if c.feedforward { "on" } else { "off" },
+                c.attitude_actuator
+            ),
+        ),
+        (
+            "sensing",
+            match &spec.sensors {
+                None => "ideal (true state fed back)".to_string(),
+                Some(_) => format!(
+                    "{:?}: gyro and star trackers with the multiplicative EKF",
+                    spec.sensing
+                ),
+            },
+        ),
+        (
+            "quaternions",
+            "Shuster/JPL scalar last (q1, q2, q3, q4), LVLH → body, q4 ≥ 0; boresight is body +z"
+                .to_string(),
+        ),
+    ];
+    for (k, v) in rows {
+        let _ = writeln!(md, "| {k} | {} |", cell(&v));
+    }
+
+    let f = &plan.formation;
+    let _ = writeln!(md, "\n## Plan\n");
+    let _ = writeln!(
+        md,
+        "Centroid X = {} m, structure normal S = {}, rotation κ = {}° about l = {}, formation radius {} m.\n",
+        vec3(&f.centroid_h_m),
+        vec3(&f.normal_h),
+        sci(f.kappa_rad.to_degrees()),
+        vec3(&f.rotation_axis_h),
+        sci(f.radius_m)
+    );
+    let _ = writeln!(
+        md,
+        "| satellite | start [m] | planned [m] | γ [deg] | slew [deg] | q_cmd (q1, q2, q3, q4) |\n|---|---|---|---:|---:|---|"
+    );
+    for (s, p) in spec.satellites.iter().zip(&plan.satellites) {
+        let q = p.q_bh_cmd.to_array();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.6} | {:.6} | ({}, {}, {}, {}) |",
+            cell(&s.name),
+            vec3(&s.r_h_m),
+            vec3(&p.r_after_h_m),
+            p.gamma_rad.to_degrees(),
+            p.slew_rad.to_degrees(),
+            q9(q[0]),
+            q9(q[1]),
+            q9(q[2]),
+            q9(q[3])
+        );
+    }
+
+    let _ = writeln!(md, "\n## Results\n");
+    let _ = writeln!(
+        md,
+        "| satellite | final pointing [arcsec] | final position [m] | settle [s] | Δv [m/s] | propellant [kg] | torque saturated [s] | allocator saturated / failed |\n|---|---:|---:|---:|---:|---:|---:|---:|"
+    );
+    for s in &r.record.summaries {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} / {} |",
+            cell(&s.name),
+            sci(s.final_pointing_error_arcsec),
+            sci(s.final_position_error_m),
+            s.settle_time_s
+                .map_or("never".to_string(), |t| format!("{t:.1}")),
+            sci(s.delta_v_m_s),
+            sci(s.propellant_kg),
+            sci(s.torque_saturated_s),
+            s.allocation.saturated,
+            s.allocation.failures
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nSettled means pointing within {} arcsec and position within {} m from then on.",
+        spec.sim.settle_pointing_arcsec, spec.sim.settle_position_m
+    );
+    if spec.sensors.is_some() {
+        let _ = writeln!(
+            md,
+            "\n### Estimation (from t = {} s)\n",
+            spec.sim.estimation_window_start_s
+        );
+        let _ = writeln!(
+            md,
+            "| satellite | RMS error x / y / z [arcsec] | mean 3σ x / y / z [arcsec] | NEES (≈ 3) | RMS bias error x / y / z [deg/h] | readings accepted / rejected |\n|---|---|---|---:|---|---:|"
+        );
+        for s in &r.record.summaries {
+            let Some(e) = &s.estimation else { continue };
+            let triple =
+                |v: nalgebra::Vector3<f64>| format!("{} / {} / {}", sci(v.x), sci(v.y), sci(v.z));
+            let (rms, sig, nees, bias) = match &e.window {
+                Some(w) => (
+                    triple(w.rms_attitude_error_rad * ARCSEC_PER_RAD),
+                    triple(w.mean_3sigma_rad * ARCSEC_PER_RAD),
+                    format!("{:.3}", w.nees_mean),
+                    triple(w.rms_bias_error_rad_s * crate::batch::DEG_H_PER_RAD_S),
+                ),
+                None => ("n/a".into(), "n/a".into(), "n/a".into(), "n/a".into()),
+            };
+            let _ = writeln!(
+                md,
+                "| {} | {rms} | {sig} | {nees} | {bias} | {} / {} |",
+                cell(&s.name),
+                e.accepted_measurements,
+                e.rejected_measurements
+            );
+        }
+    }
+    if let Some(mc) = r.monte_carlo {
+        let num = |v: &Value| v.as_f64().map_or("n/a".to_string(), sci);
+        let list = |v: &Value| {
+            v.as_array().map_or("n/a".to_string(), |a| {
+                a.iter().map(num).collect::<Vec<_>>().join(" / ")
+            })
+        };
+        let _ = writeln!(md, "\n### Monte Carlo\n");
+        let _ = writeln!(
+            md,
+            "| | |\n|---|---|\n| runs completed | {} of {} (seeds {} to {}) |\n| ANEES, attitude (95 % interval) | {} ({}) |\n| RMS attitude error x / y / z [arcsec] | {} |\n| pointing error p50 / p95 / max from t = {} s [arcsec] | {} |",
+            mc["runs"],
+            mc["runs_requested"],
+            mc["seeds"][0],
+            mc["seeds"][1],
+            num(&mc["anees_attitude"]),
+            list(&mc["anees_95_interval"]),
+            list(&mc["rms_attitude_error_arcsec"]),
+            mc["pointing_window_start_s"],
+            list(&mc["pointing_error_arcsec_p50_p95_max"])
+        );
+    }
+
+    let _ = writeln!(md, "\n## Warnings\n");
+    let mut any = false;
+    for w in sc.warnings() {
+        let _ = writeln!(md, "- {w}");
+        any = true;
+    }
+    for s in &r.record.summaries {
+        if s.allocation.failures > 0 {
+            let _ = writeln!(
+                md,
+                "- satellite \"{}\": the allocator gave up {} time(s); those periods had no thrust",
+                s.name, s.allocation.failures
+            );
+            any = true;
+        }
+    }
+    if !any {
+        let _ = writeln!(md, "None.");
+    }
+
+    let _ = writeln!(md, "\n## Plots\n");
+    for fig in r.figures {
+        let _ = writeln!(md, "- [{}]({})", fig.title, link(&fig.file));
+    }
+    for fig in r.figures {
+        let _ = writeln!(
+            md,
+            "\n### {}\n\n![{}]({})",
+            fig.title,
+            fig.title,
+            link(&fig.file)
+        );
+    }
+
+    let _ = writeln!(md, "\n## Data\n");
+    for f in r.data_files {
+        let _ = writeln!(md, "- [{f}]({})", link(f));
+    }
+    md
+}
+
+/// Every link target of a Markdown text (`[..](target)` and `![..](target)`), unescaped.
+pub fn link_targets(md: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = md;
+    while let Some(i) = rest.find("](") {
+        let after = &rest[i + 2..];
+        match after.find(')') {
+            Some(j) => {
+                out.push(
+                    after[..j]
+                        .replace("%20", " ")
+                        .replace("%28", "(")
+                        .replace("%29", ")")
+                        .replace("%25", "%"),
+                );
+                rest = &after[j + 1..];
+            }
+            None => break,
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_short() {
+        assert_eq!(sci(9000.0), "9000");
+        assert_eq!(sci(0.0271), "0.0271");
+        assert_eq!(sci(86.60254037844386), "86.6025");
+        assert_eq!(sci(6.4243e-8), "6.4243e-8");
+        assert_eq!(sci(7.2e6), "7.2e6");
+        assert_eq!(sci(-1.0), "-1");
+        assert_eq!(sci(0.0), "0");
+        assert_eq!(q9(-1e-17), "0.000000000");
+    }
+
+    #[test]
+    fn links_round_trip() {
+        let md = format!("[a]({}) and ![b]({})", link("x (1).png"), link("50%.csv"));
+        assert_eq!(link_targets(&md), ["x (1).png", "50%.csv"]);
+    }
+}
