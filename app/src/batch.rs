@@ -291,14 +291,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
-/// The human-readable report printed on stdout after a batch run.
-pub fn report(scenario: &Scenario, record: &SimRecord) -> String {
+/// The table printed on stdout after a batch run on a terminal (`simulated_s`: how far the run
+/// got).
+pub fn report(scenario: &Scenario, record: &SimRecord, simulated_s: f64) -> String {
     let spec = scenario.spec();
     let mut out = format!(
-        "{}: {} s in {} steps of {} s (control every {} s), seed {}\n\n",
+        "{}: {} s of {} s simulated in steps of {} s (control every {} s), seed {}\n\n",
         spec.name,
+        simulated_s,
         spec.sim.duration_s,
-        scenario.total_ticks(),
         spec.sim.dt_s,
         spec.sim.control_dt_s,
         spec.sim.seed

@@ -296,7 +296,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         scenario.spec().sim.dt_s,
     );
     let interrupt = Interrupt::install();
-    let (record, complete, ensemble) = match a.monte_carlo {
+    let (record, nominal_complete, ensemble) = match a.monte_carlo {
         None => {
             let o = progress::simulate(&scenario, &progress, interrupt)
                 .map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
@@ -305,13 +305,13 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         Some(n) => {
             let e = monte_carlo::run(scenario.spec(), n as usize, &progress, interrupt)
                 .map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
-            let complete = e.nominal_complete && e.runs.len() == e.requested;
-            (e.nominal, complete, Some((e.runs, e.requested)))
+            (e.nominal, e.nominal_complete, Some((e.runs, e.requested)))
         }
     };
     let simulation_s = started.elapsed().as_secs_f64();
-    let simulated_s = if complete {
-        scenario.spec().sim.duration_s
+    let duration_s = scenario.spec().sim.duration_s;
+    let simulated_s = if nominal_complete {
+        duration_s
     } else {
         record
             .series
@@ -320,7 +320,23 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
             .map(|s| s.t_s)
             .fold(0.0, f64::max)
     };
-    progress.message("writing the report");
+    // Why the files are incomplete, in one sentence; None for a whole run.
+    let interruption = match &ensemble {
+        Some((runs, requested)) if runs.len() < *requested || !nominal_complete => Some(format!(
+            "the Monte Carlo run was interrupted with {} of {requested} runs complete (the statistics and bands cover those only); run 0 reached t = {simulated_s} s of {duration_s} s",
+            runs.len()
+        )),
+        None if !nominal_complete => Some(format!(
+            "the run was interrupted at t = {simulated_s} s of {duration_s} s"
+        )),
+        _ => None,
+    };
+    let complete = interruption.is_none();
+    progress.phase(&format!(
+        "{}; writing the report into {}",
+        if complete { "simulated" } else { "interrupted" },
+        a.out.display()
+    ));
     let out = a.out;
     std::fs::create_dir_all(out).map_err(|e| {
         Failure::other(format!(
@@ -365,7 +381,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         mission_file: &label,
         scenario: &scenario,
         record: &record,
-        complete,
+        interruption: interruption.as_deref(),
         simulated_s,
         figures: &figures,
         data_files: &data_files,
@@ -405,14 +421,14 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         )
     } else {
         format!(
-            "{}: INTERRUPTED at t = {simulated_s} s of {} s; partial report {} ({files} files, marked incomplete)\n",
+            "{}: INTERRUPTED: {}; partial report {} ({files} files, marked incomplete)\n",
             scenario.spec().name,
-            scenario.spec().sim.duration_s,
+            interruption.as_deref().unwrap_or_default(),
             report_path.display()
         )
     };
     if progress.is_shown() {
-        let mut text = batch::report(&scenario, &record);
+        let mut text = batch::report(&scenario, &record, simulated_s);
         if let Some(mc) = summary.get("monte_carlo") {
             text.push_str(&monte_carlo_report(mc));
         }
@@ -428,7 +444,8 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         Err(Failure {
             code: 130,
             message: format!(
-                "interrupted: the files in {} cover t = 0 to {simulated_s} s and are marked incomplete",
+                "interrupted: {}; the files in {} are marked incomplete",
+                interruption.as_deref().unwrap_or_default(),
                 out.display()
             ),
         })
@@ -441,9 +458,14 @@ fn monte_carlo_report(mc: &serde_json::Value) -> String {
         Some(a) => a.iter().map(f).collect::<Vec<_>>().join(" / "),
         None => "n/a".to_string(),
     };
+    let requested = mc["runs_requested"].as_u64().unwrap_or(0);
+    let runs = if mc["runs"].as_u64() == Some(requested) {
+        format!("{} runs", mc["runs"])
+    } else {
+        format!("{} of {requested} runs completed", mc["runs"])
+    };
     format!(
-        "\nMonte Carlo: {} runs, seeds {} to {}\n  ANEES (attitude) {}, 95 % interval {}\n  RMS attitude error x / y / z [arcsec] {}\n  pointing from t = {} s, p50 / p95 / max [arcsec] {}\n",
-        mc["runs"],
+        "\nMonte Carlo: {runs}, seeds {} to {}\n  ANEES (attitude) {}, 95 % interval {}\n  RMS attitude error x / y / z [arcsec] {}\n  pointing from t = {} s, p50 / p95 / max [arcsec] {}\n",
         mc["seeds"][0],
         mc["seeds"][1],
         f(&mc["anees_attitude"]),

@@ -20,16 +20,18 @@ pub struct Progress {
 }
 
 impl Progress {
-    /// A bar when `show` and stderr is a terminal; `ticks` per run of `dt_s` seconds each.
-    pub fn new(show: bool, runs: u64, ticks: u64, dt_s: f64) -> Progress {
+    /// A bar when `show` and stderr is a terminal, over `runs` runs of `steps` simulation
+    /// steps each (the ticks 0 to N of an N-step run of `dt_s` seconds: N + 1 steps).
+    pub fn new(show: bool, runs: u64, steps: u64, dt_s: f64) -> Progress {
         if !show || !std::io::stderr().is_terminal() {
             return Progress { bar: None };
         }
-        let total = runs.saturating_mul(ticks).max(1);
+        let total = runs.saturating_mul(steps).max(1);
+        let ticks = steps.saturating_sub(1);
         let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-        let per_run = ticks.max(1);
+        let per_run = steps.max(1);
         let style = ProgressStyle::with_template(
-            "{spinner} {bar:40.cyan/blue} {percent:>3}%  {simulated}  elapsed {elapsed}, about {eta} left",
+            "{spinner} {bar:30.cyan/blue} {percent:>3}%  {simulated}  {elapsed} elapsed, ~{eta} left",
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar())
         .with_key(
@@ -37,18 +39,19 @@ impl Progress {
             move |s: &ProgressState, w: &mut dyn std::fmt::Write| {
                 let pos = s.pos();
                 let _ = if runs > 1 {
+                    // Runs go in parallel: the runs' simulated time together.
                     write!(
                         w,
-                        "run {}/{runs}, simulated {:.0} s of {:.0} s each",
-                        (pos / per_run + 1).min(runs),
-                        (pos % per_run) as f64 * dt_s,
-                        ticks as f64 * dt_s
+                        "{}/{runs} runs done, {:.0} of {:.0} s",
+                        (pos / per_run).min(runs),
+                        (pos - pos / per_run).min(runs * ticks) as f64 * dt_s,
+                        (runs * ticks) as f64 * dt_s
                     )
                 } else {
                     write!(
                         w,
                         "t = {:.0} s of {:.0} s",
-                        pos as f64 * dt_s,
+                        pos.min(ticks) as f64 * dt_s,
                         ticks as f64 * dt_s
                     )
                 };
@@ -76,10 +79,16 @@ impl Progress {
         }
     }
 
-    /// A message after the bar, e.g. "writing the report".
-    pub fn message(&self, text: &str) {
+    /// Ends the bar's simulation phase: a spinner with `text` (e.g. "writing the report")
+    /// turns until [`Progress::finish`].
+    pub fn phase(&self, text: &str) {
         if let Some(b) = &self.bar {
+            b.set_style(
+                ProgressStyle::with_template("{spinner} {msg}  elapsed {elapsed}")
+                    .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+            );
             b.set_message(text.to_string());
+            b.enable_steady_tick(std::time::Duration::from_millis(120));
         }
     }
 

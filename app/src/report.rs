@@ -23,8 +23,8 @@ pub struct ReportInput<'a> {
     pub scenario: &'a Scenario,
     /// Its record.
     pub record: &'a SimRecord,
-    /// Whether the run reached its end.
-    pub complete: bool,
+    /// Why the files are incomplete (Ctrl-C), in one sentence; `None` for a whole run.
+    pub interruption: Option<&'a str>,
     /// Simulated time reached \[s\].
     pub simulated_s: f64,
     /// The figures written, in order.
@@ -96,13 +96,11 @@ pub fn markdown(r: &ReportInput) -> String {
     let plan = sc.plan();
     let mut md = String::new();
     let _ = writeln!(md, "# {}\n", cell(&spec.name));
-    if !r.complete {
+    if let Some(why) = r.interruption {
         let _ = writeln!(
             md,
-            "> **INCOMPLETE**: the run was interrupted at t = {} s of {} s. Every figure, table \
-             and file below covers only the simulated part.\n",
-            sci(r.simulated_s),
-            sci(spec.sim.duration_s)
+            "> **INCOMPLETE**: {why}. Every figure, table and file below covers only what was \
+             simulated.\n"
         );
     }
     let c = &spec.control;
