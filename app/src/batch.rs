@@ -270,6 +270,81 @@ pub fn summary_json(
     })
 }
 
+/// What a batch run produced, for [`render`].
+pub struct RunResult<'a> {
+    /// The mission file as given, or the built-in mission's label.
+    pub mission_file: &'a str,
+    /// The scenario run.
+    pub scenario: &'a Scenario,
+    /// Run 0's record (cut short if interrupted).
+    pub record: &'a SimRecord,
+    /// One CSV file name per satellite ([`csv_names`]).
+    pub csv_files: &'a [String],
+    /// With `--monte-carlo`: the completed runs and how many were asked for.
+    pub monte_carlo: Option<(&'a [crate::monte_carlo::Run], usize)>,
+    /// Why the files are incomplete, in one sentence; `None` for a whole run.
+    pub interruption: Option<&'a str>,
+    /// Simulated time that run 0 reached \[s\].
+    pub simulated_s: f64,
+}
+
+/// Every output file but summary.json, in memory and in writing order, and the summary
+/// object (written last, once the caller adds its `wall_clock`).
+pub struct Rendered {
+    /// (file name, bytes): the CSV files, monte_carlo.csv, the PNG plots, report.md.
+    pub files: Vec<(String, Vec<u8>)>,
+    /// summary.json's object without `wall_clock`.
+    pub summary: Value,
+}
+
+/// Renders a run's report: the CSV time series, the summary object, the Monte Carlo table
+/// and bands, the plots ([`crate::plots::figures`]) and report.md. No I/O; deterministic for
+/// a given run.
+pub fn render(r: &RunResult) -> Result<Rendered, crate::plots::PlotError> {
+    let (scenario, record) = (r.scenario, r.record);
+    let mut files = Vec::new();
+    let mut data_files = Vec::new();
+    for ((series, thrusts), file) in record.series.iter().zip(&record.thrusts).zip(r.csv_files) {
+        files.push((file.clone(), csv(series, thrusts).into_bytes()));
+        data_files.push(file.clone());
+    }
+    let mut summary = summary_json(r.mission_file, scenario, record, r.csv_files);
+    summary["complete"] = r.interruption.is_none().into();
+    summary["simulated_s"] = r.simulated_s.into();
+    let bands = match r.monte_carlo {
+        Some((runs, requested)) => {
+            files.push((
+                "monte_carlo.csv".to_string(),
+                crate::monte_carlo::csv(runs).into_bytes(),
+            ));
+            data_files.push("monte_carlo.csv".to_string());
+            summary["monte_carlo"] = crate::monte_carlo::summary_json(scenario.spec(), runs);
+            summary["monte_carlo"]["runs_requested"] = requested.into();
+            crate::monte_carlo::ensemble(scenario.spec(), record, runs)
+        }
+        None => None,
+    };
+    data_files.push("summary.json".to_string());
+    let figures = crate::plots::figures(&crate::plots::PlotInput {
+        scenario,
+        record,
+        ensemble: bands.as_ref(),
+    })?;
+    let md = crate::report::markdown(&crate::report::ReportInput {
+        mission_file: r.mission_file,
+        scenario,
+        record,
+        interruption: r.interruption,
+        simulated_s: r.simulated_s,
+        figures: &figures,
+        data_files: &data_files,
+        monte_carlo: summary.get("monte_carlo"),
+    });
+    files.extend(figures.into_iter().map(|f| (f.file, f.png)));
+    files.push(("report.md".to_string(), md.into_bytes()));
+    Ok(Rendered { files, summary })
+}
+
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory, synced, then
 /// renamed over `path`. On failure the temporary file is removed and `path` is untouched.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {

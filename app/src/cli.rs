@@ -11,9 +11,7 @@ use crate::batch;
 use crate::mission::Mission;
 use crate::monte_carlo;
 use crate::plan_output;
-use crate::plots;
 use crate::progress::{self, Interrupt, Progress};
-use crate::report;
 use boresight_core::planner;
 use boresight_core::sim::{Scenario, ScenarioError};
 use clap::{Parser, Subcommand};
@@ -344,50 +342,25 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
             out.display()
         ))
     })?;
+    let rendered = batch::render(&batch::RunResult {
+        mission_file: &label,
+        scenario: &scenario,
+        record: &record,
+        csv_files: &csv_files,
+        monte_carlo: ensemble.as_ref().map(|(r, n)| (r.as_slice(), *n)),
+        interruption: interruption.as_deref(),
+        simulated_s,
+    })
+    .map_err(|e| Failure::other(format!("error: {e}")))?;
     let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
         let p = out.join(name);
         batch::write_atomic(&p, bytes)
             .map_err(|e| Failure::other(format!("error: cannot write {}: {e}", p.display())))
     };
-    let mut data_files = Vec::new();
-    for ((series, thrusts), file) in record.series.iter().zip(&record.thrusts).zip(&csv_files) {
-        write(file, batch::csv(series, thrusts).as_bytes())?;
-        data_files.push(file.clone());
+    for (name, bytes) in &rendered.files {
+        write(name, bytes)?;
     }
-    let mut summary = batch::summary_json(&label, &scenario, &record, &csv_files);
-    summary["complete"] = complete.into();
-    summary["simulated_s"] = simulated_s.into();
-    let bands = match &ensemble {
-        Some((runs, requested)) => {
-            write("monte_carlo.csv", monte_carlo::csv(runs).as_bytes())?;
-            data_files.push("monte_carlo.csv".to_string());
-            summary["monte_carlo"] = monte_carlo::summary_json(scenario.spec(), runs);
-            summary["monte_carlo"]["runs_requested"] = (*requested).into();
-            monte_carlo::ensemble(scenario.spec(), &record, runs)
-        }
-        None => None,
-    };
-    data_files.push("summary.json".to_string());
-    let figures = plots::figures(&plots::PlotInput {
-        scenario: &scenario,
-        record: &record,
-        ensemble: bands.as_ref(),
-    })
-    .map_err(|e| Failure::other(format!("error: {e}")))?;
-    for f in &figures {
-        write(&f.file, &f.png)?;
-    }
-    let md = report::markdown(&report::ReportInput {
-        mission_file: &label,
-        scenario: &scenario,
-        record: &record,
-        interruption: interruption.as_deref(),
-        simulated_s,
-        figures: &figures,
-        data_files: &data_files,
-        monte_carlo: summary.get("monte_carlo"),
-    });
-    write("report.md", md.as_bytes())?;
+    let mut summary = rendered.summary;
     // The only fields that differ between two identical runs, in one place, last.
     let total_s = started.elapsed().as_secs_f64();
     summary["wall_clock"] = serde_json::json!({
@@ -407,7 +380,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         .iter()
         .map(|s| s.final_pointing_error_arcsec)
         .fold(0.0, f64::max);
-    let files = data_files.len() + figures.len() + 1;
+    let files = rendered.files.len() + 1;
     let line = if complete {
         format!(
             "{}: {} s simulated, {} satellite(s), worst final pointing {:.3e} arcsec, {} warning(s); report {} ({files} files, {:.2} s)\n",

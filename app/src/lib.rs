@@ -3,7 +3,10 @@
 //!
 //! * [`mission`]: the RON mission schema, validation with file:line:column errors.
 //! * [`plan_output`]: the `boresight plan` table and JSON object.
-//! * [`batch`]: `boresight --batch`: the closed-loop run's CSV time series and JSON summary.
+//! * [`batch`]: `boresight --batch`: the closed-loop run's CSV time series and JSON summary,
+//!   and [`batch::render`], every output file in memory.
+//! * [`plots`]: the PNG plots (plotters, fonts embedded); [`report`]: report.md.
+//! * [`progress`]: the progress bar and Ctrl-C; [`monte_carlo`]: ensembles and their bands.
 //! * [`cli`]: the command line and its exit codes.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]

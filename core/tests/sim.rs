@@ -6,7 +6,9 @@ use boresight_core::control::{self, AttitudeLaw};
 use boresight_core::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
 use boresight_core::guidance::Desired;
 use boresight_core::orbit::{CircularOrbit, MU_EARTH_M3_S2};
-use boresight_core::sim::{ARCSEC_PER_RAD, Scenario, ScenarioError, ScenarioSpec, Simulation};
+use boresight_core::sim::{
+    ARCSEC_PER_RAD, Sample, Scenario, ScenarioError, ScenarioSpec, Simulation,
+};
 use nalgebra::{Vector3, Vector6};
 
 fn patent_spec() -> ScenarioSpec {
@@ -422,4 +424,61 @@ fn eq40_violation_is_a_warning_and_the_run_proceeds() {
     assert_eq!(eq40.len(), 3, "{:?}", scenario.warnings());
     assert!(eq40[0].starts_with("satellite \"A\""), "{}", eq40[0]);
     assert!(Simulation::new(&scenario).run().is_ok());
+}
+
+#[test]
+fn recorded_totals_lyapunov_and_command_are_consistent() {
+    let delta_v = |s: &Sample| s.delta_v_m_s;
+    let propellant = |s: &Sample| s.propellant_kg;
+    // Truths: (1) within one control hold the thrust is constant, so the recorded Δv and
+    // propellant grow linearly between hold boundaries, and their last samples equal the
+    // summary's totals, which are accumulated separately at the control ticks; (2) eq 41's
+    // attitude part |q_e,v|² + (q_e4 − 1)² depends only on q_e = q_bh ⊗ q_cmd_bh⁻¹ (the LVLH
+    // rotation cancels), and the kinetic part is ≥ 0, so L ≥ that part; (3) after the
+    // manoeuvre the commanded attitude is the planner's q_cmd.
+    let mut spec = patent_spec();
+    spec.sim.duration_s = 2000.0;
+    spec.sim.control_dt_s = 5.0;
+    spec.sim.output_interval_s = 1.0;
+    let sc = Scenario::new(spec).unwrap();
+    let rec = Simulation::new(&sc).run().unwrap();
+    for ((series, summary), plan) in rec
+        .series
+        .iter()
+        .zip(&rec.summaries)
+        .zip(&sc.plan().satellites)
+    {
+        let last = series.last().unwrap();
+        assert_eq!(last.t_s, 2000.0);
+        assert!((last.delta_v_m_s - summary.delta_v_m_s).abs() <= 1e-12 * summary.delta_v_m_s);
+        assert!(
+            (last.propellant_kg - summary.propellant_kg).abs() <= 1e-12 * summary.propellant_kg
+        );
+        assert!(summary.delta_v_m_s > 0.0 && summary.propellant_kg > 0.0);
+        for hold in series.chunks_exact(5) {
+            // Samples at 5k, 5k+1, ..., 5k+4 s: one hold period.
+            for f in [delta_v as fn(&Sample) -> f64, propellant] {
+                let step = f(&hold[1]) - f(&hold[0]);
+                assert!(step >= 0.0);
+                for w in hold.windows(2) {
+                    assert!(((f(&w[1]) - f(&w[0])) - step).abs() <= 1e-12 * f(&w[1]).max(1e-30));
+                }
+            }
+        }
+        for s in series {
+            let q_e = control::attitude_error(&s.q_bh, &s.q_cmd_bh);
+            let attitude_part = control::lyapunov(&[1.0; 3], &[1.0; 3], &q_e, &Vector3::zeros());
+            // Rounding: the two products of unit quaternions differ by ~1e-16 in each
+            // component, so the small-angle part by ~1e-16 · |q_e,v|.
+            let slack = 1e-9 * attitude_part + 1e-15 * q_e.v.norm();
+            assert!(
+                s.lyapunov >= attitude_part - slack,
+                "t = {}: {} < {attitude_part}",
+                s.t_s,
+                s.lyapunov
+            );
+        }
+        assert!(control::attitude_error(&last.q_cmd_bh, &plan.q_bh_cmd).angle_rad() < 1e-12);
+        assert!(last.lyapunov < 1e-12);
+    }
 }

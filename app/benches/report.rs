@@ -1,0 +1,60 @@
+//! Report generation for the patent mission (3 satellites, 9000 s, 901 samples each): the
+//! in-memory part of `boresight --batch` after the simulation, without the disk writes.
+//!
+//! * `report/patent_all`: CSV files, summary object, the 14 PNG plots and report.md
+//!   ([`boresight::batch::render`]); the plots are drawn in parallel on every core.
+//! * `report/patent_figures`: the plots alone.
+//! * `report/patent_csv`: the three CSV files alone.
+
+use boresight::batch;
+use boresight::plots;
+use boresight_core::sim::{Scenario, ScenarioSpec, Simulation};
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let scenario = Scenario::new(ScenarioSpec::patent_example()).expect("valid");
+    let record = Simulation::new(&scenario).run().expect("runs");
+    let names: Vec<String> = scenario
+        .spec()
+        .satellites
+        .iter()
+        .map(|s| s.name.clone())
+        .collect();
+    let csv_files = batch::csv_names(&names).expect("distinct names");
+    let run = batch::RunResult {
+        mission_file: "missions/kr0865904.ron",
+        scenario: &scenario,
+        record: &record,
+        csv_files: &csv_files,
+        monte_carlo: None,
+        interruption: None,
+        simulated_s: scenario.spec().sim.duration_s,
+    };
+    let mut group = c.benchmark_group("report");
+    group.sample_size(20);
+    group.bench_function("patent_all", |b| {
+        b.iter(|| batch::render(black_box(&run)).expect("renders"))
+    });
+    group.bench_function("patent_figures", |b| {
+        b.iter(|| {
+            plots::figures(black_box(&plots::PlotInput {
+                scenario: &scenario,
+                record: &record,
+                ensemble: None,
+            }))
+            .expect("renders")
+        })
+    });
+    group.bench_function("patent_csv", |b| {
+        b.iter(|| {
+            for (s, t) in record.series.iter().zip(&record.thrusts) {
+                black_box(batch::csv(s, t));
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
