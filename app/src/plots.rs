@@ -139,6 +139,7 @@ fn color(i: usize) -> RGBColor {
 const GREY: RGBColor = RGBColor(90, 90, 90);
 
 /// One polyline of a panel.
+#[derive(Clone)]
 struct Line {
     label: String,
     color: RGBColor,
@@ -147,6 +148,7 @@ struct Line {
 }
 
 /// A shaded band between two curves at the same x.
+#[derive(Clone)]
 struct Band {
     label: String,
     color: RGBColor,
@@ -156,6 +158,7 @@ struct Band {
 }
 
 /// One chart: its lines, bands and reference marks.
+#[derive(Clone)]
 struct Panel {
     title: String,
     y_desc: String,
@@ -375,20 +378,62 @@ fn legend_corner(p: &Panel, t: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition
 
 /// Renders `panels` stacked in one column, sharing the time axis `[t0, t1]`.
 fn draw_time_panels(area: &Area, t: (f64, f64), panels: &[Panel]) -> DrawResult {
+    draw_column(area, t, panels, true)
+}
+
+/// As [`draw_time_panels`], with a second column beside it showing `[t.0, zoom_end]` (the
+/// slew and settling, which the whole run squeezes into a few pixels), without legends.
+fn draw_zoomed_panels(area: &Area, t: (f64, f64), zoom_end: f64, panels: &[Panel]) -> DrawResult {
+    if zoom_end >= 0.5 * t.1 {
+        return draw_time_panels(area, t, panels);
+    }
+    let (w, _) = area.dim_in_pixel();
+    let (left, right) = area.split_horizontally((w as f64 * 0.64) as u32);
+    draw_column(&left, t, panels, true)?;
+    let zoomed: Vec<Panel> = panels
+        .iter()
+        .map(|p| {
+            let mut z = p.clone();
+            z.title = format!("first {} s", tick_label(zoom_end));
+            z.y_range = Some(p.range());
+            z
+        })
+        .collect();
+    draw_column(&right, (t.0, zoom_end), &zoomed, false)
+}
+
+/// The zoom of [`draw_zoomed_panels`]: three times the latest settle time (all satellites
+/// settled), or the first tenth of the run.
+fn zoom_end(record: &SimRecord, t: (f64, f64)) -> f64 {
+    let settled: Option<Vec<f64>> = record.summaries.iter().map(|s| s.settle_time_s).collect();
+    match settled {
+        Some(v) if !v.is_empty() => (3.0 * v.iter().fold(0.0_f64, |a, b| a.max(*b))).max(60.0),
+        _ => 0.1 * t.1,
+    }
+}
+
+fn draw_column(area: &Area, t: (f64, f64), panels: &[Panel], legend: bool) -> DrawResult {
     let areas = area.split_evenly((panels.len(), 1));
     for (i, (a, p)) in areas.iter().zip(panels).enumerate() {
         let last = i + 1 == panels.len();
         let (lo, hi) = p.range();
         if p.is_log() {
-            draw_panel(a, p, t, (lo..hi).log_scale(), last)?;
+            draw_panel(a, p, t, (lo..hi).log_scale(), last, legend)?;
         } else {
-            draw_panel(a, p, t, lo..hi, last)?;
+            draw_panel(a, p, t, lo..hi, last, legend)?;
         }
     }
     Ok(())
 }
 
-fn draw_panel<Y>(area: &Area, p: &Panel, t: (f64, f64), y: Y, last: bool) -> DrawResult
+fn draw_panel<Y>(
+    area: &Area,
+    p: &Panel,
+    t: (f64, f64),
+    y: Y,
+    last: bool,
+    legend: bool,
+) -> DrawResult
 where
     Y: AsRangedCoord<Value = f64>,
     Y::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
@@ -442,11 +487,13 @@ where
     }
     for (v, label) in &p.hlines {
         let style = ShapeStyle::from(&GREY).stroke_width(2);
-        chart
+        let anno = chart
             .draw_series(DashedLineSeries::new([(t.0, *v), (t.1, *v)], 10, 6, style))
-            .map_err(err)?
-            .label(label.as_str())
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style));
+            .map_err(err)?;
+        if !label.is_empty() {
+            anno.label(label.as_str())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style));
+        }
     }
     for (v, label) in &p.vlines {
         if *v <= t.0 || *v >= t.1 {
@@ -476,7 +523,11 @@ where
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style));
         }
     }
-    if p.lines.iter().any(|l| !l.label.is_empty()) || !p.bands.is_empty() || !p.hlines.is_empty() {
+    if legend
+        && (p.lines.iter().any(|l| !l.label.is_empty())
+            || !p.bands.is_empty()
+            || !p.hlines.is_empty())
+    {
         chart
             .configure_series_labels()
             .position(legend_corner(p, t, (y_lo, y_hi)))
@@ -609,6 +660,7 @@ fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
         spec.maneuver_s,
         format!("end of manoeuvre ({} s)", spec.maneuver_s),
     );
+    let zoom = zoom_end(rec, t);
     let mut jobs = vec![job(
         "geometry.png",
         "Formation geometry: start, planned and final positions, centroid, target and lines of sight",
@@ -697,12 +749,13 @@ fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
             ),
             TALL_HEIGHT,
             move |a| {
-                draw_time_panels(
+                draw_zoomed_panels(
                     &heading(
                         a,
                         &format!("{mission}: satellite {name}, attitude LVLH → body (scalar last)"),
                     )?,
                     t,
+                    zoom,
                     &panels,
                 )
             },
@@ -710,66 +763,63 @@ fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
     }
 
     let axes = ["x", "y", "z"];
-    let per_sat_axis = move |f: fn(&Sample) -> Vector3<f64>, scale: f64, unit: &str, what: &str| {
-        let names = names_ref;
-        (0..3)
-            .map(|k| {
-                let mut p = Panel::new(
-                    format!("{what} about body {}", axes[k]),
-                    format!("{}{} [{unit}]", what.chars().next().unwrap_or('?'), axes[k]),
-                );
-                for (i, s) in rec.series.iter().enumerate() {
-                    p.line(names[i], color(i), series_of(s, |x| f(x)[k] * scale));
-                }
-                p
-            })
-            .collect::<Vec<Panel>>()
-    };
+    // One panel per body axis, one line per satellite: "<title> about body x", "<symbol>x [unit]".
+    let per_sat_axis =
+        move |f: fn(&Sample) -> Vector3<f64>, scale: f64, title: &str, symbol: &str, unit: &str| {
+            let names = names_ref;
+            (0..3)
+                .map(|k| {
+                    let mut p = Panel::new(
+                        format!("{title} about body {}", axes[k]),
+                        format!("{symbol}{} [{unit}]", axes[k]),
+                    );
+                    for (i, s) in rec.series.iter().enumerate() {
+                        p.line(names[i], color(i), series_of(s, |x| f(x)[k] * scale));
+                    }
+                    p
+                })
+                .collect::<Vec<Panel>>()
+        };
     let rates = per_sat_axis(
         |s| s.omega_bn_b,
         180.0 / std::f64::consts::PI,
+        "Body rate relative to inertial,",
+        "ω",
         "deg/s",
-        "ω body rate",
     );
-    let rates: Vec<Panel> = rates
-        .into_iter()
-        .enumerate()
-        .map(|(k, mut p)| {
-            p.title = format!("Body rate about body {} (relative to inertial)", axes[k]);
-            p.y_desc = format!("ω{} [deg/s]", axes[k]);
-            p
-        })
-        .collect();
     jobs.push(job(
         "body_rates.png",
         "Body rates relative to inertial space, body axes",
         HEIGHT,
-        move |a| draw_time_panels(&heading(a, &format!("{mission}: body rates"))?, t, &rates),
+        move |a| {
+            draw_zoomed_panels(
+                &heading(a, &format!("{mission}: body rates"))?,
+                t,
+                zoom,
+                &rates,
+            )
+        },
     ));
 
     if c.attitude {
-        let torques: Vec<Panel> = per_sat_axis(|s| s.torque_b_nm, 1.0, "N·m", "τ")
-            .into_iter()
-            .enumerate()
-            .map(|(k, mut p)| {
-                p.title = format!("Applied control torque about body {}", axes[k]);
-                p.y_desc = format!("τ{} [N·m]", axes[k]);
-                if c.max_torque_nm.is_finite() && c.attitude_actuator == AttitudeActuator::Wheels {
-                    p.hlines
-                        .push((c.max_torque_nm, format!("limit ±{} N·m", c.max_torque_nm)));
-                    p.hlines.push((-c.max_torque_nm, String::new()));
-                }
-                p
-            })
-            .collect();
+        let mut torques =
+            per_sat_axis(|s| s.torque_b_nm, 1.0, "Applied control torque", "τ", "N·m");
+        if c.max_torque_nm.is_finite() && c.attitude_actuator == AttitudeActuator::Wheels {
+            for p in &mut torques {
+                p.hlines
+                    .push((c.max_torque_nm, format!("limit ±{} N·m", c.max_torque_nm)));
+                p.hlines.push((-c.max_torque_nm, String::new()));
+            }
+        }
         jobs.push(job(
             "torques.png",
             "Applied control torques (wheels and thrusters), body axes",
             HEIGHT,
             move |a| {
-                draw_time_panels(
+                draw_zoomed_panels(
                     &heading(a, &format!("{mission}: control torques"))?,
                     t,
+                    zoom,
                     &torques,
                 )
             },
