@@ -506,21 +506,37 @@ where
             .label(label.as_str())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style));
     }
+    // plotters pulls points outside the ranges onto the frame, which would draw false
+    // edges: lines are clipped to the view here (in log space for a log axis).
+    let (to_axis, from_axis): (fn(f64) -> f64, fn(f64) -> f64) = if log {
+        (f64::ln, f64::exp)
+    } else {
+        (|v| v, |v| v)
+    };
+    let view = [t.0, t.1, to_axis(y_lo), to_axis(y_hi)];
     for l in &p.lines {
         let style = ShapeStyle::from(&l.color).stroke_width(if l.dashed { 2 } else { 3 });
-        let pts = l.points.iter().map(|(x, v)| (*x, floor(*v)));
-        let anno = if l.dashed {
-            chart
-                .draw_series(DashedLineSeries::new(pts, 12, 8, style))
-                .map_err(err)?
-        } else {
-            chart
-                .draw_series(LineSeries::new(pts, style))
-                .map_err(err)?
-        };
-        if !l.label.is_empty() {
-            anno.label(l.label.as_str())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style));
+        let axis_pts: Vec<(f64, f64)> = l
+            .points
+            .iter()
+            .map(|(x, v)| (*x, to_axis(floor(*v))))
+            .collect();
+        let pieces = clip_polyline(&axis_pts, view);
+        for (k, piece) in pieces.iter().enumerate() {
+            let pts = piece.iter().map(|(x, v)| (*x, from_axis(*v)));
+            let anno = if l.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(pts, 12, 8, style))
+                    .map_err(err)?
+            } else {
+                chart
+                    .draw_series(LineSeries::new(pts, style))
+                    .map_err(err)?
+            };
+            if k == 0 && !l.label.is_empty() {
+                anno.label(l.label.as_str())
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style));
+            }
         }
     }
     if legend
@@ -539,6 +555,67 @@ where
             .map_err(err)?;
     }
     Ok(())
+}
+
+/// Clips segment `a`–`b` to the box `[x0, x1, y0, y1]` (Liang–Barsky); `None` if it misses.
+fn clip_segment(a: (f64, f64), b: (f64, f64), view: [f64; 4]) -> Option<((f64, f64), (f64, f64))> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+    for (p, q) in [
+        (-dx, a.0 - view[0]),
+        (dx, view[1] - a.0),
+        (-dy, a.1 - view[2]),
+        (dy, view[3] - a.1),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+            if t0 > t1 {
+                return None;
+            }
+        }
+    }
+    let at = |t: f64| (a.0 + t * dx, a.1 + t * dy);
+    Some((at(t0), at(t1)))
+}
+
+/// The parts of a polyline inside `view`, each a polyline of its own (a lone point inside
+/// counts as a part).
+fn clip_polyline(points: &[(f64, f64)], view: [f64; 4]) -> Vec<Vec<(f64, f64)>> {
+    let inside =
+        |p: &(f64, f64)| p.0 >= view[0] && p.0 <= view[1] && p.1 >= view[2] && p.1 <= view[3];
+    if points.len() == 1 {
+        return if inside(&points[0]) {
+            vec![points.to_vec()]
+        } else {
+            Vec::new()
+        };
+    }
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut open = false;
+    for w in points.windows(2) {
+        match clip_segment(w[0], w[1], view) {
+            Some((a, b)) => {
+                if !(open && a == w[0]) {
+                    out.push(vec![a]);
+                }
+                if let Some(piece) = out.last_mut() {
+                    piece.push(b);
+                }
+                open = b == w[1];
+            }
+            None => open = false,
+        }
+    }
+    out
 }
 
 /// Draws into an RGB buffer of `w × h` and encodes it as PNG.
@@ -1161,14 +1238,22 @@ fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResult {
             } else {
                 r + d.normalize() * 3.0 * half
             };
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [p2(r), p2(&end)],
-                    8,
-                    6,
-                    ShapeStyle::from(&color(i).mix(0.8)).stroke_width(2),
-                ))
-                .map_err(err)?;
+            let view = [
+                center[u] - half,
+                center[u] + half,
+                center[v] - half,
+                center[v] + half,
+            ];
+            for piece in clip_polyline(&[p2(r), p2(&end)], view) {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        piece,
+                        8,
+                        6,
+                        ShapeStyle::from(&color(i).mix(0.8)).stroke_width(2),
+                    ))
+                    .map_err(err)?;
+            }
         }
         for (i, s) in rec.series.iter().enumerate() {
             chart
@@ -1368,6 +1453,24 @@ fn bounds(pts: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn polylines_are_clipped_to_the_view() {
+        // Truth: the crossings of y = 1 by the segments (0,0)–(1,2) and (2,2)–(3,0), worked
+        // by hand, and a polyline wholly inside left as it is.
+        let view = [0.0, 3.0, -1.0, 1.0];
+        let parts = clip_polyline(&[(0.0, 0.0), (1.0, 2.0), (2.0, 2.0), (3.0, 0.0)], view);
+        assert_eq!(
+            parts,
+            vec![vec![(0.0, 0.0), (0.5, 1.0)], vec![(2.5, 1.0), (3.0, 0.0)]]
+        );
+        let inside = vec![(0.0, 0.0), (1.0, 0.5), (2.0, -0.5)];
+        assert_eq!(clip_polyline(&inside, view), vec![inside.clone()]);
+        // Beyond the x range (a zoomed column): cut at the edge, nothing drawn back to it.
+        let parts = clip_polyline(&[(0.0, 0.0), (2.0, 0.0), (4.0, 0.9), (5.0, -0.9)], view);
+        assert_eq!(parts, vec![vec![(0.0, 0.0), (2.0, 0.0), (3.0, 0.45)]]);
+        assert!(clip_polyline(&[(5.0, 0.0), (6.0, 0.0)], view).is_empty());
+    }
 
     #[test]
     fn tick_labels_are_short_and_exact() {
