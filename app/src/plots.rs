@@ -508,11 +508,8 @@ where
     }
     // plotters pulls points outside the ranges onto the frame, which would draw false
     // edges: lines are clipped to the view here (in log space for a log axis).
-    let (to_axis, from_axis): (fn(f64) -> f64, fn(f64) -> f64) = if log {
-        (f64::ln, f64::exp)
-    } else {
-        (|v| v, |v| v)
-    };
+    let to_axis = |v: f64| if log { v.ln() } else { v };
+    let from_axis = |v: f64| if log { v.exp() } else { v };
     let view = [t.0, t.1, to_axis(y_lo), to_axis(y_hi)];
     for l in &p.lines {
         let style = ShapeStyle::from(&l.color).stroke_width(if l.dashed { 2 } else { 3 });
