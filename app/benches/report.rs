@@ -15,13 +15,7 @@ use std::hint::black_box;
 fn bench(c: &mut Criterion) {
     let scenario = Scenario::new(ScenarioSpec::patent_example()).expect("valid");
     let record = Simulation::new(&scenario).run().expect("runs");
-    let names: Vec<String> = scenario
-        .spec()
-        .satellites
-        .iter()
-        .map(|s| s.name.clone())
-        .collect();
-    let csv_files = batch::csv_names(&names).expect("distinct names");
+    let csv_files = batch::scenario_csv_names(&scenario).expect("distinct names");
     let run = batch::RunResult {
         mission_file: "missions/kr0865904.ron",
         scenario: &scenario,

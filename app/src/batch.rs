@@ -79,6 +79,17 @@ pub fn csv_names(names: &[String]) -> Result<Vec<String>, String> {
     Ok(files)
 }
 
+/// [`csv_names`] for a scenario's satellites.
+pub fn scenario_csv_names(scenario: &Scenario) -> Result<Vec<String>, String> {
+    let names: Vec<String> = scenario
+        .spec()
+        .satellites
+        .iter()
+        .map(|s| s.name.clone())
+        .collect();
+    csv_names(&names)
+}
+
 /// The CSV text of one satellite's series and thrusts.
 pub fn csv(series: &[Sample], thrusts: &ThrustSeries) -> String {
     use std::fmt::Write as _;

@@ -270,14 +270,8 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
             other => format!("error: {label}: {other}"),
         })
     })?;
-    let names: Vec<String> = scenario
-        .spec()
-        .satellites
-        .iter()
-        .map(|s| s.name.clone())
-        .collect();
-    let csv_files =
-        batch::csv_names(&names).map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
+    let csv_files = batch::scenario_csv_names(&scenario)
+        .map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
     if a.monte_carlo.is_some() && scenario.spec().sensors.is_none() {
         return Err(Failure::input(format!(
             "error: --monte-carlo: {label} has no sensors, so every run would be the same; add a `sensors` section"

@@ -284,22 +284,30 @@ fn err<E: std::fmt::Debug>(e: E) -> String {
     format!("{e:?}")
 }
 
-/// Tick labels: plain for moderate magnitudes, scientific otherwise.
-fn tick_label(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 {
-        "0".to_string()
-    } else if !(1e-3..1e5).contains(&a) {
-        let s = format!("{v:.0e}");
-        if s.parse::<f64>().is_ok_and(|p| (p - v).abs() <= 1e-9 * a) {
-            s
+/// Six significant digits, trailing zeros dropped; scientific notation below 1e-3 and from
+/// 1e6 on (`9000`, `0.0271`, `6.424e-8`).
+pub fn short_number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 {
+            "0".to_string()
         } else {
-            format!("{v:.2e}")
+            v.to_string()
+        };
+    }
+    let e = format!("{v:.5e}");
+    let (mantissa, exp) = e.split_once('e').unwrap_or((&e, "0"));
+    let exp: i32 = exp.parse().unwrap_or(0);
+    let trim = |s: &str| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s.to_string()
         }
+    };
+    if (-3..6).contains(&exp) {
+        trim(&format!("{v:.*}", (5 - exp).max(0) as usize))
     } else {
-        let s = format!("{v:.6}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
+        format!("{}e{exp}", trim(mantissa))
     }
 }
 
@@ -308,14 +316,14 @@ fn axis_label(v: f64, span: f64) -> String {
     if v.abs() < 1e-9 * span.abs() {
         "0".to_string()
     } else {
-        tick_label(v)
+        short_number(v)
     }
 }
 
 /// Tick labels of a log axis: plain from 0.01 to 1000, `1e5` style beyond.
-fn log_tick_label(v: f64) -> String {
+fn log_short_number(v: f64) -> String {
     if (1e-2..=1e3).contains(&v.abs()) {
-        return tick_label(v);
+        return short_number(v);
     }
     // Three significant digits, trailing zeros of the mantissa dropped: 9.999999998e-3 → 1e-2.
     let s = format!("{v:.2e}");
@@ -394,7 +402,7 @@ fn draw_zoomed_panels(area: &Area, t: (f64, f64), zoom_end: f64, panels: &[Panel
         .iter()
         .map(|p| {
             let mut z = p.clone();
-            z.title = format!("first {} s", tick_label(zoom_end));
+            z.title = format!("first {} s", short_number(zoom_end));
             z.y_range = Some(p.range());
             z
         })
@@ -443,7 +451,7 @@ where
     let floor = |v: f64| if log { v.max(y_lo) } else { v };
     let y_label = |v: &f64| {
         if log {
-            log_tick_label(*v)
+            log_short_number(*v)
         } else {
             axis_label(*v, y_hi - y_lo)
         }
@@ -463,7 +471,7 @@ where
     mesh.y_desc(p.y_desc.as_str())
         .label_style(text_style(18.0))
         .axis_desc_style(text_style(20.0))
-        .x_label_formatter(&|v| tick_label(*v))
+        .x_label_formatter(&|v| short_number(*v))
         .y_label_formatter(&y_label)
         .light_line_style(RGBColor(246, 246, 246))
         .bold_line_style(RGBColor(210, 210, 210));
@@ -930,7 +938,7 @@ fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
                 p.title = format!(
                     "Thrust of each of the {} thrusters (peak {} N, limit {max} N)",
                     setup.thrusters.len(),
-                    tick_label(peak)
+                    short_number(peak)
                 );
             }
             let name = names[i];
@@ -1356,20 +1364,20 @@ fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResult {
         (
             format!(
                 "target ({}, {}, {}) m, {} m from the centroid",
-                tick_label(target.x),
-                tick_label(target.y),
-                tick_label(target.z),
-                tick_label((target - centroid).norm())
+                short_number(target.x),
+                short_number(target.y),
+                short_number(target.z),
+                short_number((target - centroid).norm())
             ),
             None,
         ),
         (
             format!(
                 "centroid ({}, {}, {}) m, formation radius {} m",
-                tick_label(centroid.x),
-                tick_label(centroid.y),
-                tick_label(centroid.z),
-                tick_label(f.radius_m)
+                short_number(centroid.x),
+                short_number(centroid.y),
+                short_number(centroid.z),
+                short_number(f.radius_m)
             ),
             None,
         ),
@@ -1471,15 +1479,15 @@ mod tests {
 
     #[test]
     fn tick_labels_are_short_and_exact() {
-        assert_eq!(tick_label(0.0), "0");
-        assert_eq!(tick_label(1500.0), "1500");
-        assert_eq!(tick_label(0.25), "0.25");
-        assert_eq!(tick_label(1e-6), "1e-6");
-        assert_eq!(tick_label(-2e6), "-2e6");
-        assert_eq!(log_tick_label(9.999_999_998e-3), "1e-2");
-        assert_eq!(log_tick_label(1e-5 * 0.999_999_999_9), "1e-5");
-        assert_eq!(log_tick_label(2.5e6), "2.5e6");
-        assert_eq!(log_tick_label(100.0), "100");
+        assert_eq!(short_number(0.0), "0");
+        assert_eq!(short_number(1500.0), "1500");
+        assert_eq!(short_number(0.25), "0.25");
+        assert_eq!(short_number(1e-6), "1e-6");
+        assert_eq!(short_number(-2e6), "-2e6");
+        assert_eq!(log_short_number(9.999_999_998e-3), "1e-2");
+        assert_eq!(log_short_number(1e-5 * 0.999_999_999_9), "1e-5");
+        assert_eq!(log_short_number(2.5e6), "2.5e6");
+        assert_eq!(log_short_number(100.0), "100");
     }
 
     #[test]

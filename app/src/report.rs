@@ -10,7 +10,7 @@
 //! The text holds no wall-clock time, so two runs of the same mission and seed give the same
 //! file byte for byte.
 
-use crate::plots::Figure;
+use crate::plots::{Figure, short_number as sci};
 use boresight_core::sim::{ARCSEC_PER_RAD, Scenario, SimRecord};
 use serde_json::Value;
 use std::fmt::Write as _;
@@ -33,33 +33,6 @@ pub struct ReportInput<'a> {
     pub data_files: &'a [String],
     /// summary.json's `monte_carlo` object, with `--monte-carlo`.
     pub monte_carlo: Option<&'a Value>,
-}
-
-/// Six significant digits, trailing zeros dropped; scientific notation below 1e-3 and from
-/// 1e6 on (`9000`, `0.0271`, `6.424e-8`).
-fn sci(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return if v == 0.0 {
-            "0".to_string()
-        } else {
-            v.to_string()
-        };
-    }
-    let e = format!("{v:.5e}");
-    let (mantissa, exp) = e.split_once('e').unwrap_or((&e, "0"));
-    let exp: i32 = exp.parse().unwrap_or(0);
-    let trim = |s: &str| {
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s.to_string()
-        }
-    };
-    if (-3..6).contains(&exp) {
-        trim(&format!("{v:.*}", (5 - exp).max(0) as usize))
-    } else {
-        format!("{}e{exp}", trim(mantissa))
-    }
 }
 
 /// A quaternion component to 9 decimals, with rounding noise at zero shown as 0.

@@ -7,17 +7,13 @@
 
 mod common;
 
-use common::{boresight, stderr};
+use common::{boresight, read_json, stderr};
 use serde_json::Value;
 use std::collections::HashMap;
 use std::path::Path;
 
 fn run(mission: &str, out: &Path) -> std::process::Output {
     boresight(&["--batch", mission, "--out", out.to_str().unwrap()])
-}
-
-fn read_json(path: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 /// The CSV as columns by name.

@@ -7,20 +7,14 @@
 
 mod common;
 
-use common::{boresight, stderr};
+use common::{boresight, read_json, stderr};
 use serde_json::Value;
 use std::path::Path;
 
 fn batch(mission: &str, out: &Path, extra: &[&str]) -> std::process::Output {
-    let mut args = vec!["--batch", mission, "--out", out.to_str().unwrap()];
-    args.extend_from_slice(extra);
-    let o = boresight(&args);
+    let o = common::batch(mission, out, extra);
     assert_eq!(o.status.code(), Some(0), "{mission}: {}", stderr(&o));
     o
-}
-
-fn read_json(path: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 fn vec3(v: &Value) -> [f64; 3] {

@@ -7,20 +7,10 @@
 
 mod common;
 
-use common::{binary, boresight, missions, root, stderr};
+use common::{batch, binary, boresight, missions, read_json, root, stderr};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-
-fn batch(mission: &str, out: &Path, extra: &[&str]) -> std::process::Output {
-    let mut args = vec!["--batch", mission, "--out", out.to_str().unwrap()];
-    args.extend_from_slice(extra);
-    boresight(&args)
-}
-
-fn read_json(path: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
 
 fn pngs(dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)

@@ -37,6 +37,17 @@ pub fn boresight(args: &[&str]) -> Output {
         .expect("the boresight binary runs")
 }
 
+/// `boresight --batch MISSION --out OUT EXTRA...` from the workspace root.
+pub fn batch(mission: &str, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["--batch", mission, "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    boresight(&args)
+}
+
+pub fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
 pub fn missions() -> Vec<PathBuf> {
     let mut files: Vec<_> = std::fs::read_dir(root().join("missions"))
         .expect("missions/ exists")
