@@ -240,7 +240,9 @@ fn estimation_json(e: &EstimationSummary) -> Value {
 /// "max_thrust_n"}], "isp_s", "allocation_weights": {"force", "torque", "fuel",
 /// "regularization"}}], "attitude_actuator", "warnings": [...]}`; `--monte-carlo` adds
 /// `"monte_carlo"`
-/// ([`crate::monte_carlo::summary_json`]).
+/// ([`crate::monte_carlo::summary_json`]). [`render`] adds `"complete"` and `"simulated_s"`,
+/// and the command line adds `"wall_clock"` last, the only fields that change between two runs
+/// of one mission and seed.
 pub fn summary_json(
     mission_file: &str,
     scenario: &Scenario,

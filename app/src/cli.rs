@@ -110,9 +110,9 @@ patent's worked example, missions/kr0865904.ron, built in):
     axes; force demand in LVLH; applied torque in body axes; attitude estimation error and
     the filter's 1 sigma in body axes, gyro bias error; zero without sensors)
 With --monte-carlo N, runs sim.seed .. sim.seed + N - 1 in parallel; run 0 writes the files
-above, and summary.json gains monte_carlo: {runs, seeds, anees_attitude, anees_95_interval,
-rms_attitude_error_arcsec, pointing_error_arcsec_p50_p95_max, pointing_window_start_s,
-runs_file}; DIR/monte_carlo.csv has one row per run and satellite. Any run repeats alone
+above, and summary.json gains monte_carlo: {runs (completed), runs_requested, seeds,
+anees_attitude, anees_95_interval, rms_attitude_error_arcsec,
+pointing_error_arcsec_p50_p95_max, pointing_window_start_s, runs_file}; DIR/monte_carlo.csv has one row per run and satellite. Any run repeats alone
 with --seed.
 summary.json also holds complete (false for a run stopped by Ctrl-C), simulated_s, and
 wall_clock {started_unix_s, simulation_s, report_s, total_s}: the only fields that differ
