@@ -247,7 +247,8 @@ impl Panel {
                 .fold(f64::INFINITY, f64::min)
                 .max(max * LOG_DECADES_FLOOR);
             let lo = 10f64.powf(min.log10().floor());
-            let hi = 10f64.powf(max.log10().ceil());
+            // Headroom: a value on a decade (a threshold line) stays off the frame.
+            let hi = 10f64.powf((2.0 * max).log10().ceil());
             (lo, if hi > lo { hi } else { lo * 10.0 })
         } else {
             let (lo, hi) = self
