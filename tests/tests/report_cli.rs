@@ -54,9 +54,10 @@ fn pixel_stats(rgb: &[u8]) -> (f64, f64) {
     (var, coloured)
 }
 
-/// Thresholds: a white canvas has variance 0 and no coloured pixel; a canvas with only a title
-/// line stays under 500 with none coloured. Every plot looked at had variance ≥ 680 and at
-/// least 0.25 % coloured pixels.
+/// Thresholds: a white canvas has variance 0 and no coloured pixel, and axes, grid and text
+/// alone colour none. Of the 107 plots of every shipped mission and a 20-run Monte Carlo, the
+/// least varied has 465 (seed 2's pointing error, a flat line at zero) and the least coloured
+/// 0.25 % (seed 2's geometry).
 const MIN_VARIANCE: f64 = 300.0;
 const MIN_COLOURED: f64 = 0.001;
 
