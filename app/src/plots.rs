@@ -231,16 +231,14 @@ impl Panel {
     }
 
     /// The y range: the data's, padded by 5 %; for a log axis, whole decades around the
-    /// positive values, at most 12 decades below the top.
+    /// positive values, at most [`LOG_DECADES_FLOOR`] below the largest.
     fn range(&self) -> (f64, f64) {
         if let Some(r) = self.y_range {
             return r;
         }
         if self.is_log() {
+            // is_log: some value is positive.
             let max = self.y_values().fold(0.0_f64, f64::max);
-            if max <= 0.0 {
-                return (1e-3, 1.0);
-            }
             let min = self
                 .y_values()
                 .filter(|v| *v > 0.0)
@@ -322,7 +320,7 @@ fn axis_label(v: f64, span: f64) -> String {
 }
 
 /// Tick labels of a log axis: plain from 0.01 to 1000, `1e5` style beyond.
-fn log_short_number(v: f64) -> String {
+fn log_tick_label(v: f64) -> String {
     if (1e-2..=1e3).contains(&v.abs()) {
         return short_number(v);
     }
@@ -427,19 +425,22 @@ fn draw_column(area: &Area, t: (f64, f64), panels: &[Panel], legend: bool) -> Dr
         let last = i + 1 == panels.len();
         let (lo, hi) = p.range();
         if p.is_log() {
-            draw_panel(a, p, t, (lo..hi).log_scale(), last, legend)?;
+            draw_panel(a, p, t, (lo..hi).log_scale(), (lo, hi), last, legend)?;
         } else {
-            draw_panel(a, p, t, lo..hi, last, legend)?;
+            draw_panel(a, p, t, lo..hi, (lo, hi), last, legend)?;
         }
     }
     Ok(())
 }
 
+/// One panel on `area`: `y` is the y axis built from `(y_lo, y_hi)`, `last` puts the time axis
+/// description under it, `legend` draws the series labels.
 fn draw_panel<Y>(
     area: &Area,
     p: &Panel,
     t: (f64, f64),
     y: Y,
+    (y_lo, y_hi): (f64, f64),
     last: bool,
     legend: bool,
 ) -> DrawResult
@@ -447,12 +448,11 @@ where
     Y: AsRangedCoord<Value = f64>,
     Y::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
-    let (y_lo, y_hi) = p.range();
     let log = p.is_log();
     let floor = |v: f64| if log { v.max(y_lo) } else { v };
     let y_label = |v: &f64| {
         if log {
-            log_short_number(*v)
+            log_tick_label(*v)
         } else {
             axis_label(*v, y_hi - y_lo)
         }
@@ -1406,7 +1406,7 @@ fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResult {
             Some(("dot", color(i))),
         ));
     }
-    let (w, h) = info.dim_in_pixel();
+    let (_, h) = info.dim_in_pixel();
     let row = (h as i32 - 40) / (lines.len() as i32 + 1);
     let row = row.clamp(14, 34);
     for (k, (text, mark)) in lines.iter().enumerate() {
@@ -1438,7 +1438,6 @@ fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResult {
             text_style(if mark.is_some() { 20.0 } else { 19.0 }),
         ))
         .map_err(err)?;
-        let _ = w;
     }
     Ok(())
 }
@@ -1485,10 +1484,10 @@ mod tests {
         assert_eq!(short_number(0.25), "0.25");
         assert_eq!(short_number(1e-6), "1e-6");
         assert_eq!(short_number(-2e6), "-2e6");
-        assert_eq!(log_short_number(9.999_999_998e-3), "1e-2");
-        assert_eq!(log_short_number(1e-5 * 0.999_999_999_9), "1e-5");
-        assert_eq!(log_short_number(2.5e6), "2.5e6");
-        assert_eq!(log_short_number(100.0), "100");
+        assert_eq!(log_tick_label(9.999_999_998e-3), "1e-2");
+        assert_eq!(log_tick_label(1e-5 * 0.999_999_999_9), "1e-5");
+        assert_eq!(log_tick_label(2.5e6), "2.5e6");
+        assert_eq!(log_tick_label(100.0), "100");
     }
 
     #[test]

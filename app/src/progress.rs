@@ -62,11 +62,6 @@ impl Progress {
         Progress { bar: Some(bar) }
     }
 
-    /// A silent progress (library use and tests).
-    pub fn hidden() -> Progress {
-        Progress { bar: None }
-    }
-
     /// Whether a bar is drawn.
     pub fn is_shown(&self) -> bool {
         self.bar.is_some()
@@ -122,12 +117,6 @@ impl Interrupt {
             });
         });
         Interrupt { flag: &INTERRUPTED }
-    }
-
-    /// A flag nothing sets (library use and tests).
-    pub fn never() -> Interrupt {
-        static NEVER: AtomicBool = AtomicBool::new(false);
-        Interrupt { flag: &NEVER }
     }
 
     /// Whether Ctrl-C was pressed.

@@ -66,6 +66,19 @@ pub fn attitude_error(q: &Quat, q_d: &Quat) -> Quat {
     (*q * q_d.conjugate()).with_positive_scalar()
 }
 
+/// The tracking errors of eq 38 for attitude `q_bn` and rate `omega_bn_b` against `desired`:
+/// `q_e` (eq 39) and the reference rate `ω_r = A(q_e) ω_d` in the actual body axes, so the rate
+/// error is `ω − ω_r`.
+pub fn tracking_error(
+    q_bn: &Quat,
+    omega_bn_b: &Vector3<f64>,
+    desired: &Desired,
+) -> (Quat, Vector3<f64>, Vector3<f64>) {
+    let q_e = attitude_error(q_bn, &desired.q_bn);
+    let w_r = q_e.transform(&desired.omega_bn_b);
+    (q_e, w_r, omega_bn_b - w_r)
+}
+
 /// The position law, eq 36: the commanded thrust acceleration [m/s²] in LVLH.
 pub fn position_law(
     orbit: &RelativeOrbit,
@@ -111,9 +124,8 @@ impl AttitudeLaw {
         omega_bn_b: &Vector3<f64>,
         desired: &Desired,
     ) -> TorqueCommand {
-        let q_e = attitude_error(q_bn, &desired.q_bn);
-        let w_r = q_e.transform(&desired.omega_bn_b);
-        let mut tau = -self.kq.component_mul(&q_e.v) - self.kw.component_mul(&(omega_bn_b - w_r));
+        let (q_e, w_r, w_e) = tracking_error(q_bn, omega_bn_b, desired);
+        let mut tau = -self.kq.component_mul(&q_e.v) - self.kw.component_mul(&w_e);
         if self.feedforward {
             tau += inertia.times(&q_e.transform(&desired.alpha_bn_b))
                 + w_r.cross(&inertia.times(&w_r));

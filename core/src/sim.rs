@@ -1436,8 +1436,11 @@ impl Simulation {
                         Some(e) => (e.err, e.sigma, e.bias_err),
                         None => (Vector3::zeros(), Vector3::zeros(), Vector3::zeros()),
                     };
-                    let q_e = control::attitude_error(&chain.state.q_bn, &desired.q_bn);
-                    let w_e = chain.state.omega_bn_b - q_e.transform(&desired.omega_bn_b);
+                    let (q_e, _, w_e) = control::tracking_error(
+                        &chain.state.q_bn,
+                        &chain.state.omega_bn_b,
+                        &desired,
+                    );
                     let into_hold = tick.t_s - chain.hold_start_s;
                     let [dv0, prop0] = chain.hold_start_totals;
                     series.push(Sample {
