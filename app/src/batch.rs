@@ -379,6 +379,33 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
+/// Renders `r` and writes every file into `out` (created if absent), each atomically, and
+/// summary.json last, with the `wall_clock` object that `wall_clock` gives once the other files
+/// are written. Returns the summary and the number of files written; an error names the path.
+pub fn write_report(
+    out: &Path,
+    r: &RunResult,
+    wall_clock: impl FnOnce() -> Value,
+) -> Result<(Value, usize), String> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| format!("cannot create the output directory {}: {e}", out.display()))?;
+    let rendered = render(r).map_err(|e| e.to_string())?;
+    let write = |name: &str, bytes: &[u8]| {
+        let p = out.join(name);
+        write_atomic(&p, bytes).map_err(|e| format!("cannot write {}: {e}", p.display()))
+    };
+    for (name, bytes) in &rendered.files {
+        write(name, bytes)?;
+    }
+    let mut summary = rendered.summary;
+    // The only fields that differ between two identical runs, in one place, last.
+    summary["wall_clock"] = wall_clock();
+    let text =
+        serde_json::to_string_pretty(&summary).map_err(|e| format!("cannot encode JSON: {e}"))?;
+    write("summary.json", (text + "\n").as_bytes())?;
+    Ok((summary, rendered.files.len() + 1))
+}
+
 /// The table printed on stdout after a batch run on a terminal (`simulated_s`: how far the run
 /// got).
 pub fn report(scenario: &Scenario, record: &SimRecord, simulated_s: f64) -> String {

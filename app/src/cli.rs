@@ -45,7 +45,7 @@ run stopped by Ctrl-C (files written, marked incomplete), 1 any other failure.";
 /// Parsed command line.
 #[derive(Debug, Parser)]
 #[command(name = "boresight", version, about = ABOUT, long_about = LONG_ABOUT)]
-#[command(arg_required_else_help = true, args_conflicts_with_subcommands = true)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -166,10 +166,10 @@ pub struct Failure {
 }
 
 impl Failure {
-    fn input(message: String) -> Self {
+    pub(crate) fn input(message: String) -> Self {
         Failure { code: 2, message }
     }
-    fn other(message: String) -> Self {
+    pub(crate) fn other(message: String) -> Self {
         Failure { code: 1, message }
     }
 }
@@ -330,42 +330,31 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         a.out.display()
     ));
     let out = a.out;
-    std::fs::create_dir_all(out).map_err(|e| {
-        Failure::other(format!(
-            "error: cannot create the output directory {}: {e}",
-            out.display()
-        ))
-    })?;
-    let rendered = batch::render(&batch::RunResult {
-        mission_file: &label,
-        scenario: &scenario,
-        record: &record,
-        csv_files: &csv_files,
-        monte_carlo: ensemble.as_ref().map(|(r, n)| (r.as_slice(), *n)),
-        interruption: interruption.as_deref(),
-        simulated_s,
-    })
+    let (summary, files) = batch::write_report(
+        out,
+        &batch::RunResult {
+            mission_file: &label,
+            scenario: &scenario,
+            record: &record,
+            csv_files: &csv_files,
+            monte_carlo: ensemble.as_ref().map(|(r, n)| (r.as_slice(), *n)),
+            interruption: interruption.as_deref(),
+            simulated_s,
+        },
+        || {
+            let total_s = started.elapsed().as_secs_f64();
+            serde_json::json!({
+                "started_unix_s": started_unix_s,
+                "simulation_s": simulation_s,
+                "report_s": total_s - simulation_s,
+                "total_s": total_s,
+            })
+        },
+    )
     .map_err(|e| Failure::other(format!("error: {e}")))?;
-    let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
-        let p = out.join(name);
-        batch::write_atomic(&p, bytes)
-            .map_err(|e| Failure::other(format!("error: cannot write {}: {e}", p.display())))
-    };
-    for (name, bytes) in &rendered.files {
-        write(name, bytes)?;
-    }
-    let mut summary = rendered.summary;
-    // The only fields that differ between two identical runs, in one place, last.
-    let total_s = started.elapsed().as_secs_f64();
-    summary["wall_clock"] = serde_json::json!({
-        "started_unix_s": started_unix_s,
-        "simulation_s": simulation_s,
-        "report_s": total_s - simulation_s,
-        "total_s": total_s,
-    });
-    let text = serde_json::to_string_pretty(&summary)
-        .map_err(|e| Failure::other(format!("error: cannot encode JSON: {e}")))?;
-    write("summary.json", (text + "\n").as_bytes())?;
+    let total_s = summary["wall_clock"]["total_s"]
+        .as_f64()
+        .unwrap_or_default();
     progress.finish();
 
     let report_path = out.join("report.md");
@@ -374,7 +363,6 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         .iter()
         .map(|s| s.final_pointing_error_arcsec)
         .fold(0.0, f64::max);
-    let files = rendered.files.len() + 1;
     let line = if complete {
         format!(
             "{}: {} s simulated, {} satellite(s), worst final pointing {:.3e} arcsec, {} warning(s); report {} ({files} files, {:.2} s)\n",
@@ -467,13 +455,7 @@ where
             monte_carlo: cli.monte_carlo,
             quiet: cli.quiet,
         }),
-        (None, Some(mission)) => Err(Failure::input(format!(
-            "error: the interactive workbench is not part of this version; run\n  boresight --batch {0} --out DIR\nor\n  boresight plan {0}",
-            mission.display()
-        ))),
-        (None, None) => Err(Failure::input(
-            "error: nothing to do; see boresight --help".to_string(),
-        )),
+        (None, mission) => crate::tui::run(mission.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

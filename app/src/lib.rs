@@ -7,6 +7,7 @@
 //!   and [`batch::render`], every output file in memory.
 //! * [`plots`]: the PNG plots (plotters, fonts embedded); [`report`]: report.md.
 //! * [`progress`]: the progress bar and Ctrl-C; [`monte_carlo`]: ensembles and their bands.
+//! * [`tui`]: the interactive workbench (`boresight [MISSION]`).
 //! * [`cli`]: the command line and its exit codes.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -19,3 +20,4 @@ pub mod plan_output;
 pub mod plots;
 pub mod progress;
 pub mod report;
+pub mod tui;

@@ -31,6 +31,13 @@
 //! `c40 = (J2−J3)/k_q1 + (J3−J1)/k_q2 + (J1−J2)/k_q3` \[s²\]. Eq 40 (`c40 = 0`) removes the
 //! indefinite term and gives eq 42, `L̇ ≤ 0`. Equal gains satisfy it; `K_q ∝ J` does not. The
 //! proof assumes continuous, unsaturated torque.
+//!
+//! **Slew time at the torque limit** ([`slew_time_at_torque_limit`]). A rest-to-rest rotation
+//! by θ about a fixed body axis ê at the largest torque the per-axis limit allows along ê,
+//! `τ_ê = τ_max / max_i |ê_i|`, accelerating for half the time and braking for the other half:
+//! `t = 2 √(θ J_ê / τ_ê)` with `J_ê = Σ J_i ê_i²`. It is the bang-bang minimum for an eigen-axis
+//! slew and neglects the gyroscopic torque `ω × Jω`, which vanishes about a principal axis or
+//! for a symmetric body; the closed loop (finite gains, rate limits of the feedback) is slower.
 
 use crate::attitude::Quat;
 use crate::dynamics::{Inertia, RelativeOrbit};
@@ -49,6 +56,25 @@ pub fn eq40_residual(j: &[f64; 3], kq: &[f64; 3]) -> f64 {
 pub fn eq40_holds(j: &[f64; 3], kq: &[f64; 3]) -> bool {
     let scale: f64 = (0..3).map(|i| j[i] / kq[i]).sum();
     eq40_residual(j, kq).abs() <= EQ40_TOLERANCE * scale
+}
+
+/// The rest-to-rest eigen-axis slew time \[s\] for `angle_rad` about the unit body axis `axis_b`,
+/// diagonal inertia `j` \[kg·m²\] and per-axis torque limit `max_torque_nm` (see the module
+/// docs). Zero for a zero angle; `max_torque_nm` must be positive.
+pub fn slew_time_at_torque_limit(
+    angle_rad: f64,
+    axis_b: &Vector3<f64>,
+    j: &[f64; 3],
+    max_torque_nm: f64,
+) -> f64 {
+    let largest = axis_b.amax();
+    if angle_rad <= 0.0 || largest == 0.0 {
+        return 0.0;
+    }
+    let e = axis_b / axis_b.norm();
+    let j_axis: f64 = (0..3).map(|i| j[i] * e[i] * e[i]).sum();
+    let torque_axis = max_torque_nm / e.amax();
+    2.0 * (angle_rad * j_axis / torque_axis).sqrt()
 }
 
 /// The Lyapunov candidate of eq 41 for an error quaternion `q_e` (unit, `q_e4 ≥ 0`) and rate
@@ -154,6 +180,67 @@ mod tests {
         // Unequal gains can satisfy it too: 4/k1 − 2/k2 − 2/k3 = 4 − 3 − 1 = 0.
         assert!(eq40_holds(&j, &[1.0, 2.0 / 3.0, 2.0]));
         assert!(!eq40_holds(&j, &[1.0, 0.7, 2.0]));
+    }
+
+    /// Bang-bang about `axis` for the computed time, integrated by the truth dynamics' RK4: the
+    /// body must turn by `angle` and end at rest. Truth: the rigid-body equations, not the
+    /// closed form.
+    fn integrate_bang_bang(axis: Vector3<f64>, angle: f64, j: [f64; 3], tau: f64) -> (f64, f64) {
+        use crate::dynamics::{Actuation, SatState, rk4_step};
+        let t = slew_time_at_torque_limit(angle, &axis, &j, tau);
+        let orbit = RelativeOrbit::new(7.2e6, 1e-3);
+        let inertia = Inertia::new(j);
+        let steps = 20_000;
+        let dt = t / steps as f64;
+        // Every axis at its limit in the direction of ê's component: the torque along ê.
+        let e = axis.normalize();
+        let torque = e * (tau / e.amax());
+        let mut state = SatState {
+            r_h_m: Vector3::zeros(),
+            v_h_m_s: Vector3::zeros(),
+            q_bn: Quat::IDENTITY,
+            omega_bn_b: Vector3::zeros(),
+        };
+        for k in 0..steps {
+            let sign = if k < steps / 2 { 1.0 } else { -1.0 };
+            let u = Actuation {
+                accel_h_m_s2: Vector3::zeros(),
+                torque_b_nm: torque * sign,
+            };
+            state = rk4_step(&orbit, &inertia, &state, &u, dt);
+        }
+        (state.q_bn.angle_rad(), state.omega_bn_b.norm())
+    }
+
+    #[test]
+    fn slew_time_turns_the_body_by_the_angle_and_stops_it() {
+        // A principal axis of an asymmetric body, and a skew axis of a symmetric one (no
+        // gyroscopic torque in either case, so the closed form is exact).
+        let cases = [
+            (Vector3::z(), 2.0, [10.0, 12.0, 8.0], 0.1),
+            (Vector3::new(1.0, 1.0, 1.0), 1.0, [5.0; 3], 0.05),
+            (Vector3::new(0.0, -3.0, 1.0), 0.3, [7.0; 3], 0.2),
+        ];
+        for (axis, angle, j, tau) in cases {
+            let (turned, rate) = integrate_bang_bang(axis, angle, j, tau);
+            // RK4 with 20 000 steps of a piecewise-constant torque: exact to rounding.
+            assert!(
+                (turned - angle).abs() < 1e-9,
+                "{axis:?}: turned {turned}, wanted {angle}"
+            );
+            assert!(rate < 1e-12, "{axis:?}: ends at {rate} rad/s");
+        }
+        // Closed form on a principal axis: 2√(θJ/τ) = 2√(2·8/0.1) s.
+        let t = slew_time_at_torque_limit(2.0, &Vector3::z(), &[10.0, 12.0, 8.0], 0.1);
+        assert!((t - 2.0 * 160f64.sqrt()).abs() < 1e-12);
+        assert_eq!(
+            slew_time_at_torque_limit(0.0, &Vector3::z(), &[1.0; 3], 0.1),
+            0.0
+        );
+        assert_eq!(
+            slew_time_at_torque_limit(1.0, &Vector3::zeros(), &[1.0; 3], 0.1),
+            0.0
+        );
     }
 
     #[test]

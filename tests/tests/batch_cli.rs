@@ -235,9 +235,18 @@ fn usage_errors() {
             stderr(&o)
         );
     }
-    let o = boresight(&["missions/kr0865904.ron"]);
+    // Without --batch a mission opens the workbench, which needs a terminal: without one
+    // (as here) it says so and points at the headless commands.
+    for args in [vec!["missions/kr0865904.ron"], vec![]] {
+        let o = boresight(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains("needs a terminal"), "{}", stderr(&o));
+        assert!(stderr(&o).contains("boresight --batch [MISSION] --out DIR"));
+    }
+    // A bad mission file is reported before the terminal is touched.
+    let o = boresight(&["tests/fixtures/bad/does_not_exist.ron"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("boresight --batch missions/kr0865904.ron --out DIR"));
+    assert!(stderr(&o).contains("cannot read the mission file"), "{}", stderr(&o));
 }
 
 #[test]

@@ -1,0 +1,265 @@
+//! The interactive workbench: `boresight [MISSION]`.
+//!
+//! **Architecture** (an Elm-style loop). Input becomes a typed [`Msg`] ([`key_message`]); the
+//! one function [`update`] changes the [`App`] state and may ask for an [`Effect`]; the
+//! [`Runtime`] carries effects out (atomic file writes, loading, the simulation and the export
+//! on their own threads) and answers with messages; [`view::draw`] only reads the state. The
+//! loop [`run_loop`] is generic over the ratatui [`Backend`] and the [`Input`] source, so tests
+//! drive the real app on a `TestBackend` with scripted keys.
+//!
+//! **Frames and units** are the mission file's: LVLH metres (+y radial out, +z orbit normal,
+//! +x = y × z), quaternions Shuster scalar-last LVLH → body with `q4 ≥ 0`, angles in degrees
+//! on screen.
+//!
+//! **What it computes.** Every edit re-plans the formation with
+//! [`boresight_core::planner::plan_any`] (patent claims 1–4, eq 7–34 as corrected in
+//! DESIGN.md §2) and checks eq 40 for each satellite; the command panel adds the slew time at
+//! the torque limit ([`boresight_core::control::slew_time_at_torque_limit`]). `r` runs the
+//! closed-loop simulation of [`boresight_core::sim`]; `e` writes the `--batch` report.
+//!
+//! **Terminal.** `ratatui::try_init` enters raw mode and the alternate screen and installs a
+//! panic hook that restores the terminal; every exit path calls `ratatui::restore`.
+//!
+//! **Limits.** A terminal of at least [`view::MIN_WIDTH`] × [`view::MIN_HEIGHT`] cells; a
+//! smaller one shows a message instead of the screens. Saving writes the mission as RON from
+//! its fields, so comments in an opened file are not kept (the first save over an existing file
+//! keeps its previous content as `FILE.bak`).
+
+pub mod state;
+pub mod view;
+pub mod worker;
+
+#[cfg(test)]
+mod tests;
+
+pub use state::{App, Effect, Msg, key_message, update};
+
+use crate::batch;
+use crate::mission::Mission;
+use ratatui::Terminal;
+use ratatui::backend::Backend;
+use ratatui::crossterm::event::{self, Event};
+use std::collections::{HashSet, VecDeque};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, Receiver, Sender};
+use std::time::Duration;
+
+/// How long the loop waits for a key before it looks at the workers again.
+const POLL: Duration = Duration::from_millis(40);
+
+/// A source of terminal events.
+pub trait Input {
+    /// The next event, or `None` if none came within `timeout`.
+    fn next(&mut self, timeout: Duration) -> std::io::Result<Option<Event>>;
+    /// Whether no event will ever come again (a script that ran out).
+    fn is_closed(&self) -> bool {
+        false
+    }
+}
+
+/// The real terminal's events.
+pub struct TerminalInput;
+
+impl Input for TerminalInput {
+    fn next(&mut self, timeout: Duration) -> std::io::Result<Option<Event>> {
+        if event::poll(timeout)? {
+            event::read().map(Some)
+        } else {
+            Ok(None)
+        }
+    }
+}
+
+/// Events given in advance (for tests); closed once they are used up.
+pub struct Scripted(pub VecDeque<Event>);
+
+impl Input for Scripted {
+    fn next(&mut self, _timeout: Duration) -> std::io::Result<Option<Event>> {
+        Ok(self.0.pop_front())
+    }
+    fn is_closed(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+/// Carries out effects and collects the workers' messages.
+pub struct Runtime {
+    tx: Sender<Msg>,
+    rx: Receiver<Msg>,
+    cancel: Option<Arc<AtomicBool>>,
+    /// Files whose previous content this session already kept as `.bak`.
+    backed_up: HashSet<PathBuf>,
+}
+
+impl Default for Runtime {
+    fn default() -> Self {
+        let (tx, rx) = mpsc::channel();
+        Runtime {
+            tx,
+            rx,
+            cancel: None,
+            backed_up: HashSet::new(),
+        }
+    }
+}
+
+impl Runtime {
+    /// Applies `msg` and every message its effects answer with at once.
+    pub fn dispatch(&mut self, app: &mut App, msg: Msg) {
+        let mut queue = VecDeque::from([msg]);
+        while let Some(msg) = queue.pop_front() {
+            if let Some(effect) = update(app, msg)
+                && let Some(answer) = self.execute(app, effect)
+            {
+                queue.push_back(answer);
+            }
+        }
+    }
+
+    /// Applies every message the workers have sent; returns whether there was one.
+    pub fn drain(&mut self, app: &mut App) -> bool {
+        let mut any = false;
+        while let Ok(msg) = self.rx.try_recv() {
+            self.dispatch(app, msg);
+            any = true;
+        }
+        any
+    }
+
+    /// Waits up to `timeout` for a worker's message and applies it (for tests and scripts).
+    pub fn wait(&mut self, app: &mut App, timeout: Duration) -> bool {
+        match self.rx.recv_timeout(timeout) {
+            Ok(msg) => {
+                self.dispatch(app, msg);
+                self.drain(app);
+                true
+            }
+            Err(_) => false,
+        }
+    }
+
+    fn execute(&mut self, app: &App, effect: Effect) -> Option<Msg> {
+        match effect {
+            Effect::Run { spec, label } => {
+                let cancel = Arc::new(AtomicBool::new(false));
+                self.cancel = Some(Arc::clone(&cancel));
+                worker::spawn_run(*spec, label, self.tx.clone(), cancel);
+                None
+            }
+            Effect::CancelRun => {
+                if let Some(c) = &self.cancel {
+                    c.store(true, Ordering::Relaxed);
+                }
+                None
+            }
+            Effect::Save {
+                path,
+                text,
+                replace,
+            } => {
+                if !replace && path.exists() {
+                    return Some(Msg::AskOverwrite(path));
+                }
+                Some(Msg::Saved(self.save(&path, &text, &app.mission)))
+            }
+            Effect::Open(path) => Some(Msg::Opened(
+                Mission::load(&path)
+                    .map(|m| (Box::new(m), path))
+                    .map_err(|e| format!("not opened: {e}")),
+            )),
+            Effect::Export(dir) => match &app.results {
+                Some(results) => {
+                    worker::spawn_export(dir, results, self.tx.clone());
+                    None
+                }
+                None => Some(Msg::Exported(Err("no results to export".into()))),
+            },
+        }
+    }
+
+    /// Writes `text` to `path` atomically after checking that it reads back to `mission`. The
+    /// first save over an existing file with other content keeps that content as `FILE.bak`.
+    fn save(&mut self, path: &Path, text: &str, mission: &Mission) -> Result<PathBuf, String> {
+        match Mission::parse(text, &path.display().to_string()) {
+            Ok(m) if m == *mission => {}
+            Ok(_) => return Err("the mission text does not read back to the same mission (please report it); nothing was written".into()),
+            Err(e) => return Err(format!("the mission is not valid, nothing was written: {e}")),
+        }
+        if !self.backed_up.contains(path) {
+            if let Ok(old) = std::fs::read(path)
+                && old != text.as_bytes()
+            {
+                let mut bak = path.as_os_str().to_owned();
+                bak.push(".bak");
+                batch::write_atomic(Path::new(&bak), &old).map_err(|e| {
+                    format!(
+                        "cannot keep the previous version as {}: {e}; nothing was written",
+                        Path::new(&bak).display()
+                    )
+                })?;
+            }
+            self.backed_up.insert(path.to_path_buf());
+        }
+        batch::write_atomic(path, text.as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        Ok(path.to_path_buf())
+    }
+}
+
+/// The event loop: draw, wait for a key or a worker, update; until the app quits or `input`
+/// closes.
+pub fn run_loop<B: Backend, I: Input>(
+    terminal: &mut Terminal<B>,
+    app: &mut App,
+    input: &mut I,
+    runtime: &mut Runtime,
+) -> Result<(), String> {
+    loop {
+        terminal
+            .draw(|frame| view::draw(app, frame))
+            .map_err(|e| format!("cannot draw: {e}"))?;
+        if app.quit || input.is_closed() {
+            return Ok(());
+        }
+        let event = input
+            .next(POLL)
+            .map_err(|e| format!("cannot read the terminal: {e}"))?;
+        if let Some(Event::Key(key)) = event
+            && let Some(msg) = key_message(app, key)
+        {
+            runtime.dispatch(app, msg);
+        }
+        runtime.drain(app);
+    }
+}
+
+/// Opens the workbench on `path` (`None`: the built-in patent example) in this terminal.
+pub fn run(path: Option<&Path>) -> Result<(), crate::cli::Failure> {
+    use crate::cli::Failure;
+    use std::io::IsTerminal;
+    let mission = match path {
+        Some(p) => Mission::load(p).map_err(|e| Failure::input(format!("error: {e}")))?,
+        None => Mission::parse(crate::cli::BUILTIN_MISSION, crate::cli::BUILTIN_LABEL)
+            .map_err(|e| Failure::other(format!("error: the built-in mission: {e}")))?,
+    };
+    if !std::io::stdin().is_terminal() || !std::io::stdout().is_terminal() {
+        return Err(Failure::input(
+            "error: the interactive workbench needs a terminal on stdin and stdout; for a headless run use\n  boresight --batch [MISSION] --out DIR\nor\n  boresight plan MISSION".to_string(),
+        ));
+    }
+    let mut app = App::new(mission, path.map(Path::to_path_buf));
+    let mut terminal = ratatui::try_init().map_err(|e| {
+        ratatui::restore();
+        Failure::other(format!("error: cannot start the terminal interface: {e}"))
+    })?;
+    let result = run_loop(
+        &mut terminal,
+        &mut app,
+        &mut TerminalInput,
+        &mut Runtime::default(),
+    );
+    ratatui::restore();
+    result.map_err(|e| Failure::other(format!("error: {e}")))
+}

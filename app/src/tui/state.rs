@@ -1,0 +1,1112 @@
+//! The workbench's state, the typed messages that change it and the one function that does.
+//!
+//! Keys become a [`Msg`] in [`key_message`] (which depends on what is open: a prompt takes
+//! text, a dialog takes its answer). [`update`] applies a message and may return an [`Effect`],
+//! work with side effects (file I/O, threads) that the runtime in [`super`] carries out and
+//! answers with another message. Drawing ([`super::view`]) only reads [`App`].
+//!
+//! **Units.** Positions are LVLH metres (+y radial out, +z orbit normal, +x = y × z); the nudge
+//! step is in metres; gains as in the mission file (K_q in N·m, inertia in kg·m²).
+
+use crate::mission::{Mission, Name, Positive3, Satellite, Vec3};
+use boresight_core::control;
+use boresight_core::planner::{self, Plan};
+use boresight_core::sim::{Scenario, ScenarioError, ScenarioSpec, SimRecord};
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// The nudge steps offered by `[` and `]` \[m\].
+pub const STEPS_M: [f64; 7] = [0.001, 0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
+
+/// The step a session starts with (index into [`STEPS_M`]): 1 m.
+pub const DEFAULT_STEP: usize = 3;
+
+/// How many edits undo remembers.
+pub const UNDO_DEPTH: usize = 500;
+
+/// The panel that arrows and `hjkl` act on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Focus {
+    /// The satellite table: arrows select.
+    Table,
+    /// The geometry view: arrows nudge the selection in the projection's plane.
+    Geometry,
+    /// The command panel: arrows select.
+    Command,
+}
+
+impl Focus {
+    fn next(self) -> Focus {
+        match self {
+            Focus::Table => Focus::Geometry,
+            Focus::Geometry => Focus::Command,
+            Focus::Command => Focus::Table,
+        }
+    }
+    fn prev(self) -> Focus {
+        self.next().next()
+    }
+}
+
+/// An orthogonal projection of LVLH: the axes drawn across and up, and the one looked along.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Projection {
+    /// x across, y (radial) up: the orbit plane, looking along −z.
+    XY,
+    /// x across, z (orbit normal) up: looking along +y (from above).
+    XZ,
+    /// y across, z up: looking along −x (against the flight direction).
+    YZ,
+}
+
+impl Projection {
+    /// The LVLH axes `(across, up, depth)`.
+    pub fn axes(self) -> (usize, usize, usize) {
+        match self {
+            Projection::XY => (0, 1, 2),
+            Projection::XZ => (0, 2, 1),
+            Projection::YZ => (1, 2, 0),
+        }
+    }
+    /// The name shown in the geometry view's title.
+    pub fn label(self) -> &'static str {
+        match self {
+            Projection::XY => "x-y (orbit plane)",
+            Projection::XZ => "x-z",
+            Projection::YZ => "y-z",
+        }
+    }
+    fn next(self) -> Projection {
+        match self {
+            Projection::XY => Projection::XZ,
+            Projection::XZ => Projection::YZ,
+            Projection::YZ => Projection::XY,
+        }
+    }
+}
+
+/// The main screens.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Screen {
+    /// Satellites, geometry and commands.
+    Editor,
+    /// The last run's charts and figures.
+    Results,
+}
+
+/// What a text prompt asks for.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum PromptKind {
+    /// The selection's position `x, y, z` \[m\].
+    Coordinates,
+    /// The selected satellite's new name.
+    Rename,
+    /// The attitude gains K_q `kq1, kq2, kq3` \[N·m\] (mission-wide).
+    Gains,
+    /// The selected satellite's principal inertia `J1, J2, J3` \[kg·m²\].
+    Inertia,
+    /// A file name to save to.
+    SaveAs,
+    /// A mission file to open.
+    Open,
+    /// The directory the PNG report is exported to.
+    ExportDir,
+}
+
+/// An open text prompt.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Prompt {
+    /// What it asks for.
+    pub kind: PromptKind,
+    /// The text typed so far (it starts with the current value).
+    pub input: String,
+    /// Why the last submission was refused, if it was.
+    pub error: Option<String>,
+}
+
+/// Something held back until the user answers about unsaved changes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pending {
+    /// Quit the workbench.
+    Quit,
+    /// Open this mission file.
+    Open(PathBuf),
+}
+
+/// What is drawn over the screen and takes the keys.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Overlay {
+    /// Nothing: the screen has the keys.
+    None,
+    /// The key list.
+    Help,
+    /// A text prompt.
+    Prompt(Prompt),
+    /// "Unsaved changes: save, discard or cancel?" before `Pending`.
+    Unsaved(Pending),
+    /// "Replace this existing file?" before saving to it.
+    Overwrite(PathBuf),
+}
+
+/// How a status message is shown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Level {
+    /// Something done.
+    Info,
+    /// Something refused or failed.
+    Error,
+}
+
+/// The background simulation, as the UI sees it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunStatus {
+    /// Nothing running.
+    Idle,
+    /// A run in progress.
+    Running {
+        /// Simulated time reached \[s\].
+        t_s: f64,
+        /// The run's duration \[s\].
+        duration_s: f64,
+        /// Whether Esc was pressed and the worker has not stopped yet.
+        cancelling: bool,
+    },
+}
+
+/// One line of the results table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResultRow {
+    /// Satellite name.
+    pub name: String,
+    /// Pointing error at the last tick \[arcsec\].
+    pub final_pointing_arcsec: f64,
+    /// Position error at the last tick \[m\].
+    pub final_position_m: f64,
+    /// Settle time \[s\], `None` if it never settled.
+    pub settle_s: Option<f64>,
+    /// Δv spent [m/s].
+    pub delta_v_m_s: f64,
+    /// RMS of the attitude-estimation error's norm over the window \[arcsec\], with sensors.
+    pub estimation_rms_arcsec: Option<f64>,
+}
+
+/// A finished (or cancelled) run, ready to draw and to export.
+#[derive(Debug)]
+pub struct Results {
+    /// The scenario that ran.
+    pub scenario: Arc<Scenario>,
+    /// What it recorded.
+    pub record: Arc<SimRecord>,
+    /// How reports name the mission file.
+    pub label: String,
+    /// Whether the run reached its end (false after Esc).
+    pub complete: bool,
+    /// Simulated time reached \[s\].
+    pub simulated_s: f64,
+    /// Wall-clock time of the simulation \[s\].
+    pub wall_s: f64,
+    /// Pointing error per satellite as `(t [s], log10 arcsec)`, thinned for the chart.
+    pub pointing: Vec<Vec<(f64, f64)>>,
+    /// Norm of the attitude-estimation error per satellite as `(t, log10 arcsec)`; `None`
+    /// under ideal sensing.
+    pub estimation: Option<Vec<Vec<(f64, f64)>>>,
+    /// The summary figures.
+    pub rows: Vec<ResultRow>,
+}
+
+/// The planner's answer for the mission being edited, recomputed after every change.
+#[derive(Clone, Debug)]
+pub struct Preview {
+    /// The plan, or why the geometry has none (inline error).
+    pub plan: Result<Plan, String>,
+    /// Field problems that would stop a run (for example an invalid inertia).
+    pub problem: Option<String>,
+    /// Warnings: eq 40 failing for the gains and a satellite's inertia.
+    pub warnings: Vec<String>,
+}
+
+impl Preview {
+    /// Plans `mission` and checks its gains; never fails.
+    pub fn of(mission: &Mission) -> Preview {
+        let plan = planner::plan_any(&mission.satellite_specs(), &mission.target_h_m())
+            .map_err(|e| format!("degenerate geometry ({}): {e}", e.case()));
+        let problem = match mission.scenario_spec().validate() {
+            Err(ScenarioError::Field { field, message }) => Some(format!("{field}: {message}")),
+            _ => None,
+        };
+        let kq = mission.control.kq.0;
+        let warnings = if mission.control.attitude {
+            mission
+                .satellites
+                .iter()
+                .filter(|s| !control::eq40_holds(&s.inertia_kg_m2.0, &kq))
+                .map(|s| {
+                    format!(
+                        "eq 40 fails for {}: (J2−J3)/kq1 + (J3−J1)/kq2 + (J1−J2)/kq3 = {:.4e} s² ≠ 0 (equal kq satisfy it)",
+                        s.name,
+                        control::eq40_residual(&s.inertia_kg_m2.0, &kq)
+                    )
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Preview {
+            plan,
+            problem,
+            warnings,
+        }
+    }
+}
+
+/// Work with side effects for the runtime, answered by a message.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Effect {
+    /// Start the closed-loop run of this spec in the background.
+    Run {
+        /// The mission as the core runs it.
+        spec: Box<ScenarioSpec>,
+        /// How reports name the mission file.
+        label: String,
+    },
+    /// Ask the running simulation to stop.
+    CancelRun,
+    /// Write `text` to `path` atomically; `replace` allows replacing a file other than the
+    /// one opened.
+    Save {
+        /// Destination.
+        path: PathBuf,
+        /// The mission as RON.
+        text: String,
+        /// Whether an existing file there may be replaced without asking.
+        replace: bool,
+    },
+    /// Load this mission file.
+    Open(PathBuf),
+    /// Write the PNG report of the last run into this directory.
+    Export(PathBuf),
+}
+
+/// A typed message: from a key, or from the runtime.
+#[derive(Debug)]
+pub enum Msg {
+    /// Quit (asks first with unsaved changes).
+    Quit,
+    /// Open or close the key list.
+    ToggleHelp,
+    /// Close whatever is open, or cancel the run, or leave the results.
+    Escape,
+    /// Next panel.
+    FocusNext,
+    /// Previous panel.
+    FocusPrev,
+    /// Select the next satellite (then the target).
+    SelectNext,
+    /// Select the previous one.
+    SelectPrev,
+    /// Select the target.
+    SelectTarget,
+    /// Move the selection by `sign` steps along LVLH axis `axis` (0, 1, 2).
+    Nudge {
+        /// 0 = x, 1 = y, 2 = z.
+        axis: usize,
+        /// +1 or −1.
+        sign: f64,
+    },
+    /// Move the selection by `sign` steps along the projection's axis: 0 across, 1 up, 2 depth.
+    NudgeView {
+        /// 0 = across, 1 = up, 2 = depth (out of the screen).
+        view_axis: usize,
+        /// +1 or −1.
+        sign: f64,
+    },
+    /// Larger nudge step.
+    StepUp,
+    /// Smaller nudge step.
+    StepDown,
+    /// Next projection.
+    NextProjection,
+    /// Prompt for the selection's coordinates.
+    EditCoordinates,
+    /// Prompt for the selected satellite's name.
+    Rename,
+    /// Prompt for K_q.
+    EditGains,
+    /// Prompt for the selected satellite's inertia.
+    EditInertia,
+    /// Add a satellite (a copy of the selected one, placed on the formation's circle).
+    AddSatellite,
+    /// Delete the selected satellite.
+    DeleteSatellite,
+    /// Undo the last edit.
+    Undo,
+    /// Redo the last undone edit.
+    Redo,
+    /// Run the closed-loop simulation.
+    Run,
+    /// Switch between the editor and the results.
+    ToggleResults,
+    /// Prompt for the export directory, then export.
+    Export,
+    /// Save to the opened file (or ask for a name).
+    Save,
+    /// Save to a name asked for.
+    SaveAs,
+    /// Prompt for a mission file to open.
+    Open,
+    /// A character typed into a prompt.
+    Input(char),
+    /// Delete the prompt's last character.
+    Backspace,
+    /// Submit the prompt.
+    Submit,
+    /// Answer to a dialog: save first (unsaved changes) or yes (overwrite).
+    Confirm,
+    /// Answer to the unsaved-changes dialog: go on without saving.
+    Discard,
+    /// The runtime found a file where a save would go.
+    AskOverwrite(PathBuf),
+    /// The file was saved.
+    Saved(Result<PathBuf, String>),
+    /// A mission file was read.
+    Opened(Result<(Box<Mission>, PathBuf), String>),
+    /// The simulation reached `t_s`.
+    RunProgress {
+        /// Simulated time \[s\].
+        t_s: f64,
+    },
+    /// The simulation ended (or could not start).
+    RunFinished(Result<Box<Results>, String>),
+    /// The report was written: the directory and the number of files.
+    Exported(Result<(PathBuf, usize), String>),
+}
+
+/// The whole state of the workbench.
+#[derive(Debug)]
+pub struct App {
+    /// The mission being edited.
+    pub mission: Mission,
+    /// The mission as last saved or opened: unsaved changes are a difference from it.
+    pub saved: Mission,
+    /// The file it came from or was last saved to; `None` for the built-in example.
+    pub path: Option<PathBuf>,
+    /// The planner's answer for `mission`.
+    pub preview: Preview,
+    /// Earlier versions, newest last.
+    pub undo: Vec<Mission>,
+    /// Undone versions, newest last.
+    pub redo: Vec<Mission>,
+    /// Selected satellite index; `mission.satellites.len()` is the target.
+    pub selected: usize,
+    /// The panel arrows act on.
+    pub focus: Focus,
+    /// Index into [`STEPS_M`].
+    pub step: usize,
+    /// The geometry view's projection.
+    pub projection: Projection,
+    /// The screen shown.
+    pub screen: Screen,
+    /// What is drawn over it.
+    pub overlay: Overlay,
+    /// The background simulation.
+    pub run: RunStatus,
+    /// The last run.
+    pub results: Option<Results>,
+    /// Where `e` exports (shown, changeable at each export).
+    pub export_dir: PathBuf,
+    /// Whether an export is being written.
+    pub exporting: bool,
+    /// The status message.
+    pub message: Option<(Level, String)>,
+    /// What to do once a save asked for by a dialog succeeds.
+    pub after_save: Option<Pending>,
+    /// Set when the loop should end.
+    pub quit: bool,
+}
+
+impl App {
+    /// A workbench on `mission`, read from `path` (`None`: the built-in example).
+    pub fn new(mission: Mission, path: Option<PathBuf>) -> App {
+        App {
+            preview: Preview::of(&mission),
+            saved: mission.clone(),
+            mission,
+            path,
+            undo: Vec::new(),
+            redo: Vec::new(),
+            selected: 0,
+            focus: Focus::Table,
+            step: DEFAULT_STEP,
+            projection: Projection::XY,
+            screen: Screen::Editor,
+            overlay: Overlay::None,
+            run: RunStatus::Idle,
+            results: None,
+            export_dir: PathBuf::from(crate::cli::DEFAULT_OUT),
+            exporting: false,
+            message: None,
+            after_save: None,
+            quit: false,
+        }
+    }
+
+    /// Whether the mission differs from the one last saved or opened.
+    pub fn is_modified(&self) -> bool {
+        self.mission != self.saved
+    }
+
+    /// The nudge step \[m\].
+    pub fn step_m(&self) -> f64 {
+        STEPS_M[self.step]
+    }
+
+    /// Whether the target is selected.
+    pub fn target_selected(&self) -> bool {
+        self.selected >= self.mission.satellites.len()
+    }
+
+    /// The selection's name.
+    pub fn selected_name(&self) -> String {
+        match self.mission.satellites.get(self.selected) {
+            Some(s) => s.name.0.clone(),
+            None => self.mission.target.name.clone(),
+        }
+    }
+
+    /// How reports and the title name the mission file.
+    pub fn label(&self) -> String {
+        match &self.path {
+            Some(p) => p.display().to_string(),
+            None => crate::cli::BUILTIN_LABEL.to_string(),
+        }
+    }
+
+    fn selected_position(&self) -> [f64; 3] {
+        match self.mission.satellites.get(self.selected) {
+            Some(s) => s.position_m.0,
+            None => self.mission.target.position_m.0,
+        }
+    }
+
+    fn info(&mut self, text: impl Into<String>) {
+        self.message = Some((Level::Info, text.into()));
+    }
+
+    fn error(&mut self, text: impl Into<String>) {
+        self.message = Some((Level::Error, text.into()));
+    }
+
+    /// Applies an edit to the mission, remembering the old one for undo.
+    fn edit(&mut self, change: impl FnOnce(&mut Mission)) {
+        let before = self.mission.clone();
+        change(&mut self.mission);
+        if self.mission == before {
+            return;
+        }
+        self.undo.push(before);
+        if self.undo.len() > UNDO_DEPTH {
+            self.undo.remove(0);
+        }
+        self.redo.clear();
+        self.refresh();
+    }
+
+    /// Recomputes the preview and keeps the selection in range.
+    fn refresh(&mut self) {
+        self.selected = self.selected.min(self.mission.satellites.len());
+        self.preview = Preview::of(&self.mission);
+    }
+
+    fn set_position(&mut self, p: [f64; 3]) {
+        let i = self.selected;
+        self.edit(|m| match m.satellites.get_mut(i) {
+            Some(s) => s.position_m = Vec3(p),
+            None => m.target.position_m = Vec3(p),
+        });
+    }
+
+    fn open_prompt(&mut self, kind: PromptKind) {
+        let input = match &kind {
+            PromptKind::Coordinates => {
+                let p = self.selected_position();
+                format!("{}, {}, {}", p[0], p[1], p[2])
+            }
+            PromptKind::Rename => self.selected_name(),
+            PromptKind::Gains => triple_text(self.mission.control.kq.0),
+            PromptKind::Inertia => match self.mission.satellites.get(self.selected) {
+                Some(s) => triple_text(s.inertia_kg_m2.0),
+                None => return self.error("the target has no inertia: select a satellite"),
+            },
+            PromptKind::SaveAs => self
+                .path
+                .as_ref()
+                .map_or("mission.ron".to_string(), |p| p.display().to_string()),
+            PromptKind::Open => self
+                .path
+                .as_ref()
+                .map_or("missions/".to_string(), |p| p.display().to_string()),
+            PromptKind::ExportDir => self.export_dir.display().to_string(),
+        };
+        if kind == PromptKind::Rename && self.target_selected() {
+            return self.error("the target's name is kept: select a satellite to rename");
+        }
+        self.overlay = Overlay::Prompt(Prompt {
+            kind,
+            input,
+            error: None,
+        });
+    }
+
+    /// Handles a submitted prompt; `Err` keeps the prompt open with the reason.
+    fn submit(&mut self, kind: &PromptKind, text: &str) -> Result<Option<Effect>, String> {
+        let text = text.trim();
+        match kind {
+            PromptKind::Coordinates => {
+                let p = parse_triple(text, "coordinates", |_| true, "finite")?;
+                self.set_position(p);
+                Ok(None)
+            }
+            PromptKind::Rename => {
+                if text.is_empty() {
+                    return Err("a name cannot be empty".into());
+                }
+                let i = self.selected;
+                if self
+                    .mission
+                    .satellites
+                    .iter()
+                    .enumerate()
+                    .any(|(k, s)| k != i && s.name.0 == text)
+                {
+                    return Err(format!("another satellite is already named \"{text}\""));
+                }
+                self.edit(|m| m.satellites[i].name = Name(text.to_string()));
+                Ok(None)
+            }
+            PromptKind::Gains => {
+                let kq = parse_triple(text, "kq", |v| v > 0.0, "positive")?;
+                self.edit(|m| m.control.kq = Positive3(kq));
+                Ok(None)
+            }
+            PromptKind::Inertia => {
+                let j = parse_triple(text, "inertia_kg_m2", |v| v > 0.0, "positive")?;
+                let i = self.selected;
+                self.edit(|m| m.satellites[i].inertia_kg_m2 = Positive3(j));
+                Ok(None)
+            }
+            PromptKind::SaveAs => {
+                if text.is_empty() {
+                    return Err("type a file name".into());
+                }
+                Ok(Some(self.save_effect(PathBuf::from(text), false)))
+            }
+            PromptKind::Open => {
+                if text.is_empty() {
+                    return Err("type a file name".into());
+                }
+                Ok(self.guard(Pending::Open(PathBuf::from(text))))
+            }
+            PromptKind::ExportDir => {
+                if text.is_empty() {
+                    return Err("type a directory".into());
+                }
+                self.export_dir = PathBuf::from(text);
+                self.exporting = true;
+                self.info(format!("exporting the report into {text} …"));
+                Ok(Some(Effect::Export(self.export_dir.clone())))
+            }
+        }
+    }
+
+    fn save_effect(&self, path: PathBuf, replace: bool) -> Effect {
+        // Saving over the file that was opened needs no question.
+        let replace = replace || self.path.as_ref() == Some(&path);
+        Effect::Save {
+            path,
+            text: self.mission.to_ron(),
+            replace,
+        }
+    }
+
+    /// Runs `pending` now, or asks first when there are unsaved changes.
+    fn guard(&mut self, pending: Pending) -> Option<Effect> {
+        if self.is_modified() {
+            self.overlay = Overlay::Unsaved(pending);
+            None
+        } else {
+            self.proceed(pending)
+        }
+    }
+
+    fn proceed(&mut self, pending: Pending) -> Option<Effect> {
+        match pending {
+            Pending::Quit => {
+                self.quit = true;
+                if matches!(self.run, RunStatus::Running { .. }) {
+                    Some(Effect::CancelRun)
+                } else {
+                    None
+                }
+            }
+            Pending::Open(path) => Some(Effect::Open(path)),
+        }
+    }
+
+    fn add_satellite(&mut self) {
+        let n = self.mission.satellites.len();
+        let Some(template) = self
+            .mission
+            .satellites
+            .get(self.selected.min(n.saturating_sub(1)))
+            .cloned()
+        else {
+            return;
+        };
+        let name = (n + 1..)
+            .map(|k| format!("S{k}"))
+            .find(|c| self.mission.satellites.iter().all(|s| &s.name.0 != c))
+            .unwrap_or_default();
+        let position = new_position(&self.mission, self.selected.min(n - 1));
+        let sat = Satellite {
+            name: Name(name.clone()),
+            position_m: Vec3(position),
+            ..template
+        };
+        let at = self.selected.min(n - 1) + 1;
+        self.edit(|m| m.satellites.insert(at, sat));
+        self.selected = at;
+        self.info(format!(
+            "added {name} at ({:.3}, {:.3}, {:.3}) m",
+            position[0], position[1], position[2]
+        ));
+    }
+}
+
+/// Where a new satellite goes: between the selected one and the next, pushed out to the
+/// selected one's distance from the centroid (in the formation plane when it is flat). Falls
+/// back to one metre beyond the selected satellite along +x when that point is the centroid.
+fn new_position(mission: &Mission, selected: usize) -> [f64; 3] {
+    let r: Vec<nalgebra::Vector3<f64>> = mission
+        .satellites
+        .iter()
+        .map(|s| s.position_m.to_vector())
+        .collect();
+    let n = r.len();
+    let x = r.iter().sum::<nalgebra::Vector3<f64>>() / n as f64;
+    let a = r[selected];
+    let b = r[(selected + 1) % n];
+    let mid = (a + b) / 2.0 - x;
+    let radius = (a - x).norm();
+    let p = if n > 1 && mid.norm() > 1e-9 * radius.max(1.0) {
+        x + mid * (radius / mid.norm())
+    } else {
+        a + nalgebra::Vector3::new(radius.max(1.0), 0.0, 0.0)
+    };
+    p.into()
+}
+
+fn triple_text(v: [f64; 3]) -> String {
+    format!("{}, {}, {}", v[0], v[1], v[2])
+}
+
+/// Three numbers separated by commas or spaces, each accepted by `ok`.
+fn parse_triple(
+    text: &str,
+    field: &str,
+    ok: impl Fn(f64) -> bool,
+    what: &str,
+) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = text
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|p| !p.is_empty())
+        .collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "{field}: expected three numbers separated by commas, got {} in \"{text}\"",
+            parts.len()
+        ));
+    }
+    let mut out = [0.0; 3];
+    for (k, p) in parts.iter().enumerate() {
+        let v: f64 = p
+            .parse()
+            .map_err(|_| format!("{field}: \"{p}\" is not a number"))?;
+        if !v.is_finite() || !ok(v) {
+            return Err(format!("{field}: {v} is not {what}"));
+        }
+        out[k] = v;
+    }
+    Ok(out)
+}
+
+/// Turns a key press into a message, given what is open. `None`: the key means nothing here.
+pub fn key_message(app: &App, key: KeyEvent) -> Option<Msg> {
+    if key.kind == KeyEventKind::Release {
+        return None;
+    }
+    let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
+    if ctrl && key.code == KeyCode::Char('c') {
+        return Some(Msg::Quit);
+    }
+    match &app.overlay {
+        Overlay::Help => {
+            return match key.code {
+                KeyCode::Char('q') => Some(Msg::Quit),
+                _ => Some(Msg::ToggleHelp),
+            };
+        }
+        Overlay::Prompt(_) => {
+            return match key.code {
+                KeyCode::Enter => Some(Msg::Submit),
+                KeyCode::Esc => Some(Msg::Escape),
+                KeyCode::Backspace => Some(Msg::Backspace),
+                KeyCode::Char(c) if !ctrl => Some(Msg::Input(c)),
+                _ => None,
+            };
+        }
+        Overlay::Unsaved(_) => {
+            return match key.code {
+                KeyCode::Char('s' | 'y') => Some(Msg::Confirm),
+                KeyCode::Char('d') => Some(Msg::Discard),
+                KeyCode::Esc | KeyCode::Char('n' | 'c') => Some(Msg::Escape),
+                _ => None,
+            };
+        }
+        Overlay::Overwrite(_) => {
+            return match key.code {
+                KeyCode::Char('y') => Some(Msg::Confirm),
+                KeyCode::Esc | KeyCode::Char('n') => Some(Msg::Escape),
+                _ => None,
+            };
+        }
+        Overlay::None => {}
+    }
+    if ctrl {
+        return match key.code {
+            KeyCode::Char('r') => Some(Msg::Redo),
+            KeyCode::Char('s') => Some(Msg::Save),
+            _ => None,
+        };
+    }
+    let arrows_nudge = app.screen == Screen::Editor && app.focus == Focus::Geometry;
+    let nudge = |view_axis, sign| Some(Msg::NudgeView { view_axis, sign });
+    match key.code {
+        KeyCode::Char('q') => Some(Msg::Quit),
+        KeyCode::Char('?') | KeyCode::F(1) => Some(Msg::ToggleHelp),
+        KeyCode::Esc => Some(Msg::Escape),
+        KeyCode::Tab => Some(Msg::FocusNext),
+        KeyCode::BackTab => Some(Msg::FocusPrev),
+        KeyCode::Left | KeyCode::Char('h') if arrows_nudge => nudge(0, -1.0),
+        KeyCode::Right | KeyCode::Char('l') if arrows_nudge => nudge(0, 1.0),
+        KeyCode::Up | KeyCode::Char('k') if arrows_nudge => nudge(1, 1.0),
+        KeyCode::Down | KeyCode::Char('j') if arrows_nudge => nudge(1, -1.0),
+        KeyCode::PageUp if arrows_nudge => nudge(2, 1.0),
+        KeyCode::PageDown if arrows_nudge => nudge(2, -1.0),
+        KeyCode::Up | KeyCode::Char('k') | KeyCode::Left | KeyCode::Char('h') => {
+            Some(Msg::SelectPrev)
+        }
+        KeyCode::Down | KeyCode::Char('j') | KeyCode::Right | KeyCode::Char('l') => {
+            Some(Msg::SelectNext)
+        }
+        KeyCode::Char('x') => Some(Msg::Nudge { axis: 0, sign: 1.0 }),
+        KeyCode::Char('X') => Some(Msg::Nudge {
+            axis: 0,
+            sign: -1.0,
+        }),
+        KeyCode::Char('y') => Some(Msg::Nudge { axis: 1, sign: 1.0 }),
+        KeyCode::Char('Y') => Some(Msg::Nudge {
+            axis: 1,
+            sign: -1.0,
+        }),
+        KeyCode::Char('z') => Some(Msg::Nudge { axis: 2, sign: 1.0 }),
+        KeyCode::Char('Z') => Some(Msg::Nudge {
+            axis: 2,
+            sign: -1.0,
+        }),
+        KeyCode::Char(']') | KeyCode::Char('+') => Some(Msg::StepUp),
+        KeyCode::Char('[') | KeyCode::Char('-') => Some(Msg::StepDown),
+        KeyCode::Char('p') => Some(Msg::NextProjection),
+        KeyCode::Char('t') => Some(Msg::SelectTarget),
+        KeyCode::Char('c') | KeyCode::Enter => Some(Msg::EditCoordinates),
+        KeyCode::Char('n') => Some(Msg::Rename),
+        KeyCode::Char('g') => Some(Msg::EditGains),
+        KeyCode::Char('i') => Some(Msg::EditInertia),
+        KeyCode::Char('a') | KeyCode::Insert => Some(Msg::AddSatellite),
+        KeyCode::Char('d') | KeyCode::Delete => Some(Msg::DeleteSatellite),
+        KeyCode::Char('u') => Some(Msg::Undo),
+        KeyCode::Char('U') => Some(Msg::Redo),
+        KeyCode::Char('r') => Some(Msg::Run),
+        KeyCode::Char('v') => Some(Msg::ToggleResults),
+        KeyCode::Char('e') => Some(Msg::Export),
+        KeyCode::Char('s') => Some(Msg::Save),
+        KeyCode::Char('S') => Some(Msg::SaveAs),
+        KeyCode::Char('o') => Some(Msg::Open),
+        _ => None,
+    }
+}
+
+/// The one function that changes the state. It returns the work, if any, that the runtime
+/// must do; the runtime answers with a message.
+pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
+    match msg {
+        Msg::Quit => return app.guard(Pending::Quit),
+        Msg::ToggleHelp => {
+            app.overlay = match app.overlay {
+                Overlay::Help => Overlay::None,
+                _ => Overlay::Help,
+            };
+        }
+        Msg::Escape => match (&app.overlay, &app.run, app.screen) {
+            (Overlay::None, RunStatus::Running { .. }, _) => return cancel_run(app),
+            (Overlay::None, _, Screen::Results) => app.screen = Screen::Editor,
+            (Overlay::None, _, Screen::Editor) => app.message = None,
+            _ => {
+                app.overlay = Overlay::None;
+                app.after_save = None;
+            }
+        },
+        Msg::FocusNext => app.focus = app.focus.next(),
+        Msg::FocusPrev => app.focus = app.focus.prev(),
+        Msg::SelectNext => {
+            app.selected = (app.selected + 1) % (app.mission.satellites.len() + 1);
+        }
+        Msg::SelectPrev => {
+            let n = app.mission.satellites.len() + 1;
+            app.selected = (app.selected + n - 1) % n;
+        }
+        Msg::SelectTarget => app.selected = app.mission.satellites.len(),
+        Msg::Nudge { axis, sign } => {
+            let mut p = app.selected_position();
+            p[axis] += sign * app.step_m();
+            app.set_position(p);
+        }
+        Msg::NudgeView { view_axis, sign } => {
+            let (across, up, depth) = app.projection.axes();
+            let axis = [across, up, depth][view_axis];
+            // The depth axis points out of the screen for a right-handed view.
+            let out_of_screen = if app.projection == Projection::XZ {
+                -1.0
+            } else {
+                1.0
+            };
+            let sign = if view_axis == 2 {
+                sign * out_of_screen
+            } else {
+                sign
+            };
+            return update(app, Msg::Nudge { axis, sign });
+        }
+        Msg::StepUp => {
+            app.step = (app.step + 1).min(STEPS_M.len() - 1);
+            app.info(format!("step {} m", STEPS_M[app.step]));
+        }
+        Msg::StepDown => {
+            app.step = app.step.saturating_sub(1);
+            app.info(format!("step {} m", STEPS_M[app.step]));
+        }
+        Msg::NextProjection => app.projection = app.projection.next(),
+        Msg::EditCoordinates => app.open_prompt(PromptKind::Coordinates),
+        Msg::Rename => app.open_prompt(PromptKind::Rename),
+        Msg::EditGains => app.open_prompt(PromptKind::Gains),
+        Msg::EditInertia => app.open_prompt(PromptKind::Inertia),
+        Msg::AddSatellite => app.add_satellite(),
+        Msg::DeleteSatellite => {
+            if app.target_selected() {
+                app.error("the target cannot be deleted");
+            } else if app.mission.satellites.len() == 1 {
+                app.error("the last satellite cannot be deleted");
+            } else {
+                let i = app.selected;
+                let name = app.selected_name();
+                app.edit(|m| {
+                    m.satellites.remove(i);
+                });
+                app.selected = i.min(app.mission.satellites.len() - 1);
+                app.info(format!("deleted {name} (u undoes)"));
+            }
+        }
+        Msg::Undo => match app.undo.pop() {
+            Some(m) => {
+                app.redo.push(std::mem::replace(&mut app.mission, m));
+                app.refresh();
+                app.info(format!("undone ({} more)", app.undo.len()));
+            }
+            None => app.error("nothing to undo"),
+        },
+        Msg::Redo => match app.redo.pop() {
+            Some(m) => {
+                app.undo.push(std::mem::replace(&mut app.mission, m));
+                app.refresh();
+                app.info(format!("redone ({} more)", app.redo.len()));
+            }
+            None => app.error("nothing to redo"),
+        },
+        Msg::Run => {
+            if matches!(app.run, RunStatus::Running { .. }) {
+                app.error("a run is already in progress (Esc cancels it)");
+            } else if let Err(e) = &app.preview.plan {
+                let e = e.clone();
+                app.error(format!("cannot run: {e}"));
+            } else if let Some(p) = &app.preview.problem {
+                let p = p.clone();
+                app.error(format!("cannot run: {p}"));
+            } else {
+                let spec = app.mission.scenario_spec();
+                app.run = RunStatus::Running {
+                    t_s: 0.0,
+                    duration_s: spec.sim.duration_s,
+                    cancelling: false,
+                };
+                app.info("simulating … (Esc cancels)");
+                let label = if app.is_modified() {
+                    format!("{} (unsaved changes)", app.label())
+                } else {
+                    app.label()
+                };
+                return Some(Effect::Run {
+                    spec: Box::new(spec),
+                    label,
+                });
+            }
+        }
+        Msg::ToggleResults => match (&app.results, app.screen) {
+            (Some(_), Screen::Editor) => app.screen = Screen::Results,
+            (_, Screen::Results) => app.screen = Screen::Editor,
+            (None, Screen::Editor) => app.error("no results yet: r runs the simulation"),
+        },
+        Msg::Export => {
+            if app.results.is_none() {
+                app.error("nothing to export yet: r runs the simulation");
+            } else if app.exporting {
+                app.error("an export is already being written");
+            } else {
+                app.open_prompt(PromptKind::ExportDir);
+            }
+        }
+        Msg::Save => match app.path.clone() {
+            Some(path) => return Some(app.save_effect(path, true)),
+            None => app.open_prompt(PromptKind::SaveAs),
+        },
+        Msg::SaveAs => app.open_prompt(PromptKind::SaveAs),
+        Msg::Open => app.open_prompt(PromptKind::Open),
+        Msg::Input(c) => {
+            if let Overlay::Prompt(p) = &mut app.overlay {
+                p.input.push(c);
+                p.error = None;
+            }
+        }
+        Msg::Backspace => {
+            if let Overlay::Prompt(p) = &mut app.overlay {
+                p.input.pop();
+                p.error = None;
+            }
+        }
+        Msg::Submit => {
+            if let Overlay::Prompt(p) = app.overlay.clone() {
+                app.overlay = Overlay::None;
+                match app.submit(&p.kind, &p.input) {
+                    Ok(effect) => return effect,
+                    Err(e) => {
+                        // Keep the prompt (unless submitting opened a dialog) with the reason.
+                        if app.overlay == Overlay::None {
+                            app.overlay = Overlay::Prompt(Prompt {
+                                error: Some(e),
+                                ..p
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        Msg::Confirm => match std::mem::replace(&mut app.overlay, Overlay::None) {
+            Overlay::Unsaved(pending) => {
+                app.after_save = Some(pending);
+                match app.path.clone() {
+                    Some(path) => return Some(app.save_effect(path, true)),
+                    None => app.open_prompt(PromptKind::SaveAs),
+                }
+            }
+            Overlay::Overwrite(path) => return Some(app.save_effect(path, true)),
+            other => app.overlay = other,
+        },
+        Msg::Discard => {
+            if let Overlay::Unsaved(pending) = std::mem::replace(&mut app.overlay, Overlay::None) {
+                return app.proceed(pending);
+            }
+        }
+        Msg::AskOverwrite(path) => app.overlay = Overlay::Overwrite(path),
+        Msg::Saved(Ok(path)) => {
+            app.saved = app.mission.clone();
+            app.info(format!("saved {}", path.display()));
+            app.path = Some(path);
+            if let Some(pending) = app.after_save.take() {
+                return app.proceed(pending);
+            }
+        }
+        Msg::Saved(Err(e)) => {
+            app.after_save = None;
+            app.error(format!("not saved: {e}"));
+        }
+        Msg::Opened(Ok((mission, path))) => {
+            app.mission = *mission;
+            app.saved = app.mission.clone();
+            app.path = Some(path.clone());
+            app.undo.clear();
+            app.redo.clear();
+            app.selected = 0;
+            app.screen = Screen::Editor;
+            app.results = None;
+            app.refresh();
+            app.info(format!("opened {}", path.display()));
+        }
+        Msg::Opened(Err(e)) => app.error(e),
+        Msg::RunProgress { t_s } => {
+            if let RunStatus::Running { t_s: t, .. } = &mut app.run {
+                *t = t_s;
+            }
+        }
+        Msg::RunFinished(result) => {
+            app.run = RunStatus::Idle;
+            match result {
+                Ok(results) => {
+                    app.info(if results.complete {
+                        format!(
+                            "simulated {} s in {:.2} s · e exports the PNG report · v switches views",
+                            results.simulated_s, results.wall_s
+                        )
+                    } else {
+                        format!(
+                            "cancelled at t = {} s: the results cover that much",
+                            results.simulated_s
+                        )
+                    });
+                    app.results = Some(*results);
+                    if !app.quit {
+                        app.screen = Screen::Results;
+                    }
+                }
+                Err(e) => app.error(format!("the run failed: {e}")),
+            }
+        }
+        Msg::Exported(result) => {
+            app.exporting = false;
+            match result {
+                Ok((dir, files)) => app.info(format!(
+                    "exported {files} files into {} (report.md)",
+                    dir.display()
+                )),
+                Err(e) => app.error(format!("export failed: {e}")),
+            }
+        }
+    }
+    None
+}
+
+fn cancel_run(app: &mut App) -> Option<Effect> {
+    if let RunStatus::Running { cancelling, .. } = &mut app.run {
+        *cancelling = true;
+    }
+    app.info("cancelling the run …");
+    Some(Effect::CancelRun)
+}

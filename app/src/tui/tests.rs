@@ -1,0 +1,502 @@
+//! The workbench without a terminal: the update function (message in, state out) and every
+//! screen drawn into a `TestBackend` and compared with its insta snapshot.
+//!
+//! Truth for the numbers on screen: DESIGN.md's worked example (patent ¶109), q_d,A =
+//! (0.162528792, −0.281508125, 0.888073834, 0.325057584), κ = 54.7356103°, γ = 30°, slew from
+//! LVLH-aligned 142.0619°.
+
+use super::state::{Focus, Overlay, Pending, PromptKind, Screen};
+use super::*;
+use crate::mission::Mission;
+use boresight_core::sim::{Scenario, Simulation};
+use ratatui::backend::TestBackend;
+use ratatui::crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
+
+fn patent() -> App {
+    let m = Mission::parse(crate::cli::BUILTIN_MISSION, "patent").expect("built-in mission");
+    App::new(m, None)
+}
+
+fn key(c: KeyCode) -> KeyEvent {
+    KeyEvent::new(c, KeyModifiers::NONE)
+}
+
+/// Sends keys through the key map and the update function, as the loop does.
+fn press(app: &mut App, rt: &mut Runtime, keys: &str) {
+    for c in keys.chars() {
+        if let Some(msg) = key_message(app, key(KeyCode::Char(c))) {
+            rt.dispatch(app, msg);
+        }
+    }
+}
+
+fn press_code(app: &mut App, rt: &mut Runtime, code: KeyCode) {
+    if let Some(msg) = key_message(app, key(code)) {
+        rt.dispatch(app, msg);
+    }
+}
+
+fn screen(app: &App, w: u16, h: u16) -> String {
+    let mut terminal = Terminal::new(TestBackend::new(w, h)).expect("test terminal");
+    terminal
+        .draw(|f| view::draw(app, f))
+        .expect("draw into the test backend");
+    terminal.backend().to_string()
+}
+
+/// A finished run of `app`'s mission, shortened to `duration_s`, with the wall clock zeroed so
+/// that screens repeat exactly.
+fn finished_run(app: &mut App, duration_s: f64) {
+    let mut spec = app.mission.scenario_spec();
+    spec.sim.duration_s = duration_s;
+    let scenario = Scenario::new(spec).expect("scenario");
+    let record = Simulation::new(&scenario).run().expect("run");
+    let results = worker::results(
+        Arc::new(scenario),
+        Arc::new(record),
+        app.label(),
+        true,
+        duration_s,
+        0.0,
+    );
+    app.run = state::RunStatus::Running {
+        t_s: duration_s,
+        duration_s,
+        cancelling: false,
+    };
+    update(app, Msg::RunFinished(Ok(Box::new(results))));
+}
+
+#[test]
+fn the_patent_example_opens_with_the_worked_example_commands() {
+    let app = patent();
+    let plan = app.preview.plan.as_ref().expect("plan");
+    let q = plan.satellites[0].q_bh_cmd.to_array();
+    let truth = [0.162528792, -0.281508125, 0.888073834, 0.325057584];
+    for k in 0..4 {
+        assert!((q[k] - truth[k]).abs() < 5e-10, "q_d,A[{k}] = {}", q[k]);
+    }
+    let text = screen(&app, 120, 40);
+    assert!(text.contains(" 0.162528792 -0.281508125  0.888073834  0.325057584"));
+    assert!(text.contains("54.7356103°"));
+    assert!(text.contains("142.0619°"));
+    assert!(text.contains("30.0000000°"));
+}
+
+#[test]
+fn nudging_moves_the_selection_by_the_step_and_replans() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    let before = app.preview.plan.as_ref().expect("plan").satellites[0].q_bh_cmd;
+    press(&mut app, &mut rt, "x");
+    assert_eq!(
+        app.mission.satellites[0].position_m.0[0],
+        86.60254037844386 + 1.0
+    );
+    assert!(app.is_modified());
+    let after = app.preview.plan.as_ref().expect("plan").satellites[0].q_bh_cmd;
+    assert_ne!(before, after);
+    // A larger step, then minus y: 10 m down.
+    press(&mut app, &mut rt, "]Y");
+    assert_eq!(app.step_m(), 10.0);
+    assert_eq!(app.mission.satellites[0].position_m.0[1], -10.0);
+    // In the geometry view the arrows move in the projection's plane: x-z, up is +z.
+    press_code(&mut app, &mut rt, KeyCode::Tab);
+    assert_eq!(app.focus, Focus::Geometry);
+    press(&mut app, &mut rt, "p");
+    press_code(&mut app, &mut rt, KeyCode::Up);
+    assert_eq!(app.mission.satellites[0].position_m.0[2], -40.0);
+    // Undo three times returns to the file's mission: no longer modified; redo comes back.
+    press(&mut app, &mut rt, "uuu");
+    assert!(!app.is_modified());
+    assert_eq!(
+        app.preview.plan.as_ref().expect("plan").satellites[0].q_bh_cmd,
+        before
+    );
+    press(&mut app, &mut rt, "U");
+    assert_eq!(app.mission.satellites[0].position_m.0[0], 87.60254037844386);
+}
+
+#[test]
+fn typed_coordinates_are_applied_exactly_and_bad_ones_refused() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    press(&mut app, &mut rt, "jc");
+    assert_eq!(app.selected, 1);
+    assert!(matches!(&app.overlay, Overlay::Prompt(p) if p.kind == PromptKind::Coordinates));
+    // Clear the prefilled text and type a new position.
+    for _ in 0..60 {
+        press_code(&mut app, &mut rt, KeyCode::Backspace);
+    }
+    press(&mut app, &mut rt, "-80, 5.5, -45");
+    press_code(&mut app, &mut rt, KeyCode::Enter);
+    assert_eq!(app.overlay, Overlay::None);
+    assert_eq!(app.mission.satellites[1].position_m.0, [-80.0, 5.5, -45.0]);
+    // Two numbers, or a NaN, keep the prompt open with the reason and change nothing.
+    for bad in ["1, 2", "1, nan, 2", "1, x, 2"] {
+        press(&mut app, &mut rt, "c");
+        for _ in 0..60 {
+            press_code(&mut app, &mut rt, KeyCode::Backspace);
+        }
+        press(&mut app, &mut rt, bad);
+        press_code(&mut app, &mut rt, KeyCode::Enter);
+        match &app.overlay {
+            Overlay::Prompt(p) => assert!(p.error.is_some(), "{bad}"),
+            other => panic!("{bad}: prompt closed: {other:?}"),
+        }
+        press_code(&mut app, &mut rt, KeyCode::Esc);
+        assert_eq!(app.mission.satellites[1].position_m.0, [-80.0, 5.5, -45.0]);
+    }
+}
+
+#[test]
+fn collinear_satellites_are_an_inline_error_and_the_app_keeps_going() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    // C onto the line through A and B.
+    press(&mut app, &mut rt, "jjc");
+    for _ in 0..60 {
+        press_code(&mut app, &mut rt, KeyCode::Backspace);
+    }
+    press(&mut app, &mut rt, "0, 0, -50");
+    press_code(&mut app, &mut rt, KeyCode::Enter);
+    let e = app.preview.plan.as_ref().expect_err("degenerate");
+    assert!(e.contains("collinear"), "{e}");
+    assert!(screen(&app, 120, 40).contains("degenerate geometry (collinear)"));
+    // A run is refused with the reason; undo brings the preview back.
+    press(&mut app, &mut rt, "r");
+    assert_eq!(app.run, state::RunStatus::Idle);
+    assert!(
+        app.message
+            .as_ref()
+            .is_some_and(|m| m.1.contains("cannot run"))
+    );
+    press(&mut app, &mut rt, "u");
+    assert!(app.preview.plan.is_ok());
+}
+
+#[test]
+fn gains_that_break_eq40_warn() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    assert!(app.preview.warnings.is_empty());
+    press(&mut app, &mut rt, "g");
+    for _ in 0..40 {
+        press_code(&mut app, &mut rt, KeyCode::Backspace);
+    }
+    // K_q ∝ J (the default inertia 10, 12, 8) breaks eq 40.
+    press(&mut app, &mut rt, "1, 1.2, 0.8");
+    press_code(&mut app, &mut rt, KeyCode::Enter);
+    assert_eq!(app.mission.control.kq.0, [1.0, 1.2, 0.8]);
+    assert_eq!(app.preview.warnings.len(), 3);
+    assert!(app.preview.warnings[0].contains("eq 40 fails for A"));
+    // A zero gain is refused.
+    press(&mut app, &mut rt, "g");
+    for _ in 0..40 {
+        press_code(&mut app, &mut rt, KeyCode::Backspace);
+    }
+    press(&mut app, &mut rt, "0, 1, 1");
+    press_code(&mut app, &mut rt, KeyCode::Enter);
+    assert!(
+        matches!(&app.overlay, Overlay::Prompt(p) if p.error.as_deref().is_some_and(|e| e.contains("not positive")))
+    );
+}
+
+#[test]
+fn adding_and_deleting_satellites() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    press(&mut app, &mut rt, "a");
+    assert_eq!(app.mission.satellites.len(), 4);
+    assert_eq!(app.mission.satellites[1].name.0, "S4");
+    assert_eq!(app.selected, 1);
+    // Between A and B, at A's distance (100 m) from the centroid: (0, 0, −100).
+    let p = app.mission.satellites[1].position_m.to_vector();
+    assert!(
+        (p - nalgebra::Vector3::new(0.0, 0.0, -100.0)).norm() < 1e-9,
+        "{p}"
+    );
+    assert!(app.preview.plan.is_ok());
+    press(&mut app, &mut rt, "d");
+    assert_eq!(app.mission.satellites.len(), 3);
+    assert!(!app.is_modified());
+    // The target cannot be deleted, nor the last satellite.
+    press(&mut app, &mut rt, "t");
+    press(&mut app, &mut rt, "d");
+    assert_eq!(app.mission.satellites.len(), 3);
+    press(&mut app, &mut rt, "kdd");
+    assert_eq!(app.mission.satellites.len(), 1);
+    press(&mut app, &mut rt, "d");
+    assert_eq!(app.mission.satellites.len(), 1);
+    assert!(
+        app.message
+            .as_ref()
+            .is_some_and(|m| m.1.contains("last satellite"))
+    );
+}
+
+#[test]
+fn quitting_with_unsaved_changes_asks_first() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    press(&mut app, &mut rt, "q");
+    assert!(app.quit, "nothing to save: quits at once");
+    let mut app = patent();
+    press(&mut app, &mut rt, "xq");
+    assert!(!app.quit);
+    assert_eq!(app.overlay, Overlay::Unsaved(Pending::Quit));
+    press_code(&mut app, &mut rt, KeyCode::Esc);
+    assert_eq!(app.overlay, Overlay::None);
+    press(&mut app, &mut rt, "qd");
+    assert!(app.quit, "discarded");
+    // Ctrl-C is quit too, with the same question.
+    let mut app = patent();
+    press(&mut app, &mut rt, "x");
+    let msg = key_message(
+        &app,
+        KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL),
+    );
+    rt.dispatch(&mut app, msg.expect("ctrl-c"));
+    assert_eq!(app.overlay, Overlay::Unsaved(Pending::Quit));
+}
+
+#[test]
+fn save_as_writes_atomically_and_reads_back_to_the_same_mission() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("edited.ron");
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    press(&mut app, &mut rt, "xs");
+    // The built-in mission has no file: `s` asks for a name.
+    assert!(matches!(&app.overlay, Overlay::Prompt(p) if p.kind == PromptKind::SaveAs));
+    for _ in 0..20 {
+        press_code(&mut app, &mut rt, KeyCode::Backspace);
+    }
+    press(&mut app, &mut rt, &path.display().to_string());
+    press_code(&mut app, &mut rt, KeyCode::Enter);
+    assert!(!app.is_modified(), "{:?}", app.message);
+    assert_eq!(app.path.as_deref(), Some(path.as_path()));
+    let loaded = Mission::load(&path).expect("saved file loads");
+    assert_eq!(loaded, app.mission);
+    assert_eq!(loaded.satellites[0].position_m.0[0], 87.60254037844386);
+    // No temporary file is left behind.
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name())
+        .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("edited.ron")]);
+    // Save As onto another existing file asks before replacing it and keeps a .bak.
+    let other = dir.path().join("other.ron");
+    std::fs::write(&other, "// mine\n").expect("write");
+    press(&mut app, &mut rt, "S");
+    for _ in 0..200 {
+        press_code(&mut app, &mut rt, KeyCode::Backspace);
+    }
+    press(&mut app, &mut rt, &other.display().to_string());
+    press_code(&mut app, &mut rt, KeyCode::Enter);
+    assert_eq!(app.overlay, Overlay::Overwrite(other.clone()));
+    press(&mut app, &mut rt, "y");
+    assert_eq!(Mission::load(&other).expect("replaced"), app.mission);
+    let bak = dir.path().join("other.ron.bak");
+    assert_eq!(std::fs::read_to_string(bak).expect("backup"), "// mine\n");
+}
+
+#[test]
+fn opening_a_file_replaces_the_mission_and_a_bad_one_is_an_error() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    let path = root.join("missions/hexagon6_nadir.ron");
+    rt.dispatch(&mut app, Msg::Open);
+    rt.dispatch(
+        &mut app,
+        Msg::Opened(
+            Mission::load(&path)
+                .map(|m| (Box::new(m), path.clone()))
+                .map_err(|e| e.to_string()),
+        ),
+    );
+    assert_eq!(app.mission.satellites.len(), 6);
+    assert!(!app.is_modified());
+    // Through the prompt and the runtime: a missing file is an error message.
+    press(&mut app, &mut rt, "o");
+    for _ in 0..200 {
+        press_code(&mut app, &mut rt, KeyCode::Backspace);
+    }
+    press(&mut app, &mut rt, "no/such/file.ron");
+    press_code(&mut app, &mut rt, KeyCode::Enter);
+    let (_, text) = app.message.clone().expect("message");
+    assert!(
+        text.contains("no/such/file.ron") && text.contains("cannot read"),
+        "{text}"
+    );
+    assert_eq!(app.mission.satellites.len(), 6);
+}
+
+#[test]
+fn a_background_run_reports_progress_and_can_be_cancelled() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    press(&mut app, &mut rt, "r");
+    assert!(matches!(app.run, state::RunStatus::Running { .. }));
+    // The UI thread is free: keys still work while the worker runs.
+    press(&mut app, &mut rt, "j");
+    assert_eq!(app.selected, 1);
+    press_code(&mut app, &mut rt, KeyCode::Esc);
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while app.results.is_none() && std::time::Instant::now() < deadline {
+        rt.wait(&mut app, std::time::Duration::from_millis(100));
+    }
+    let r = app.results.as_ref().expect("results after cancel");
+    assert_eq!(app.run, state::RunStatus::Idle);
+    assert_eq!(app.screen, Screen::Results);
+    // Cancelled at once, or finished first on a fast machine: either way consistent.
+    assert!(r.simulated_s <= 9000.0);
+    assert_eq!(r.complete, r.simulated_s == 9000.0);
+    assert_eq!(r.rows.len(), 3);
+}
+
+#[test]
+fn export_writes_the_batch_report() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("report");
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    finished_run(&mut app, 60.0);
+    press(&mut app, &mut rt, "e");
+    assert!(matches!(&app.overlay, Overlay::Prompt(p) if p.input == "boresight-report"));
+    for _ in 0..40 {
+        press_code(&mut app, &mut rt, KeyCode::Backspace);
+    }
+    press(&mut app, &mut rt, &out.display().to_string());
+    press_code(&mut app, &mut rt, KeyCode::Enter);
+    assert!(app.exporting);
+    assert!(rt.wait(&mut app, std::time::Duration::from_secs(120)));
+    assert!(!app.exporting);
+    let (_, text) = app.message.clone().expect("message");
+    assert!(text.starts_with("exported"), "{text}");
+    for f in [
+        "report.md",
+        "summary.json",
+        "pointing_error.png",
+        "timeseries_A.csv",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("read"))
+            .expect("json");
+    assert_eq!(summary["complete"], true);
+    assert_eq!(summary["duration_s"], 60.0);
+}
+
+#[test]
+fn the_loop_runs_on_a_test_backend_until_quit() {
+    let mut app = patent();
+    let mut terminal = Terminal::new(TestBackend::new(120, 40)).expect("terminal");
+    let keys = [KeyCode::Char('x'), KeyCode::Char('q'), KeyCode::Char('d')];
+    let mut input = Scripted(keys.iter().map(|c| Event::Key(key(*c))).collect());
+    run_loop(&mut terminal, &mut app, &mut input, &mut Runtime::default()).expect("loop");
+    assert!(app.quit);
+    assert_eq!(app.mission.satellites[0].position_m.0[0], 87.60254037844386);
+}
+
+// Snapshots of every screen on the patent mission.
+
+#[test]
+fn snapshot_editor() {
+    insta::assert_snapshot!(screen(&patent(), 120, 40));
+}
+
+#[test]
+fn snapshot_editor_target_selected_xz_projection() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    press(&mut app, &mut rt, "tp");
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
+
+#[test]
+fn snapshot_editor_minimum_size_with_warning() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    press(&mut app, &mut rt, "g");
+    for _ in 0..40 {
+        press_code(&mut app, &mut rt, KeyCode::Backspace);
+    }
+    press(&mut app, &mut rt, "0.1, 0.2, 0.3");
+    press_code(&mut app, &mut rt, KeyCode::Enter);
+    assert_eq!(app.preview.warnings.len(), 3);
+    insta::assert_snapshot!(screen(&app, 100, 30));
+}
+
+#[test]
+fn snapshot_degenerate_geometry() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    press(&mut app, &mut rt, "jjc");
+    for _ in 0..60 {
+        press_code(&mut app, &mut rt, KeyCode::Backspace);
+    }
+    press(&mut app, &mut rt, "0, 0, -50");
+    press_code(&mut app, &mut rt, KeyCode::Enter);
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
+
+#[test]
+fn snapshot_help() {
+    let mut app = patent();
+    update(&mut app, Msg::ToggleHelp);
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
+
+#[test]
+fn snapshot_prompt() {
+    let mut app = patent();
+    update(&mut app, Msg::EditCoordinates);
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
+
+#[test]
+fn snapshot_unsaved_dialog() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    press(&mut app, &mut rt, "xq");
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
+
+#[test]
+fn snapshot_running() {
+    let mut app = patent();
+    app.run = state::RunStatus::Running {
+        t_s: 2250.0,
+        duration_s: 9000.0,
+        cancelling: false,
+    };
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
+
+#[test]
+fn snapshot_results() {
+    let mut app = patent();
+    finished_run(&mut app, 600.0);
+    assert_eq!(app.screen, Screen::Results);
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
+
+#[test]
+fn snapshot_results_with_estimation() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let path = root.join("missions/kr0865904_estimated.ron");
+    let m = Mission::load(&path).expect("mission");
+    let mut app = App::new(m, Some("missions/kr0865904_estimated.ron".into()));
+    finished_run(&mut app, 300.0);
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
+
+#[test]
+fn snapshot_too_small() {
+    let text = screen(&patent(), 80, 24);
+    assert!(text.contains("Terminal too small"));
+    insta::assert_snapshot!(text);
+}

@@ -1,0 +1,934 @@
+//! Drawing: every screen is a function of `&App` and nothing else.
+//!
+//! Editor: a title line; the satellite table (LVLH positions before and after the structure
+//! rotation, metres); the command panel for the selection (q_d, slew angle and eigen-axis, γ,
+//! displacement, slew time at the torque limit, κ, warnings); the geometry view (a Canvas in
+//! an orthogonal projection at equal scale on both axes); the message line and the key line.
+//! Results: charts of the pointing and estimation errors per satellite on log axes (arcsec) and
+//! the summary figures. Overlays: help, prompts and dialogs.
+
+use super::state::{App, Focus, Level, Overlay, Pending, PromptKind, RunStatus, STEPS_M, Screen};
+use boresight_core::control::slew_time_at_torque_limit;
+use boresight_core::planner::Plan;
+use ratatui::Frame;
+use ratatui::layout::{Alignment, Constraint, Layout, Rect};
+use ratatui::style::{Color, Style, Stylize};
+use ratatui::symbols::Marker;
+use ratatui::text::{Line, Span, Text};
+use ratatui::widgets::canvas::{Canvas, Line as CanvasLine, Points};
+use ratatui::widgets::{
+    Axis, Block, BorderType, Cell, Chart, Clear, Dataset, Gauge, GraphType, LegendPosition,
+    Paragraph, Row, Table, TableState, Wrap,
+};
+
+/// The smallest terminal the screens are drawn in.
+pub const MIN_WIDTH: u16 = 100;
+/// See [`MIN_WIDTH`].
+pub const MIN_HEIGHT: u16 = 30;
+
+/// Width of the left column (table and command panel) of the editor.
+const LEFT_WIDTH: u16 = 72;
+
+const PALETTE: [Color; 8] = [
+    Color::Cyan,
+    Color::Yellow,
+    Color::LightMagenta,
+    Color::LightGreen,
+    Color::LightBlue,
+    Color::LightRed,
+    Color::Magenta,
+    Color::Green,
+];
+
+const TARGET_COLOR: Color = Color::LightRed;
+
+/// The colour of satellite `i` in the geometry view and the charts.
+pub fn color(i: usize) -> Color {
+    PALETTE[i % PALETTE.len()]
+}
+
+/// Draws the whole screen.
+pub fn draw(app: &App, frame: &mut Frame) {
+    let area = frame.area();
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        too_small(frame, area);
+    } else {
+        let [title, body, message, keys] = Layout::vertical([
+            Constraint::Length(1),
+            Constraint::Min(10),
+            Constraint::Length(1),
+            Constraint::Length(1),
+        ])
+        .areas(area);
+        frame.render_widget(title_line(app), title);
+        match app.screen {
+            Screen::Editor => editor(app, frame, body),
+            Screen::Results => results(app, frame, body),
+        }
+        message_line(app, frame, message);
+        frame.render_widget(key_line(app), keys);
+    }
+    match &app.overlay {
+        Overlay::None => {}
+        Overlay::Help => help(frame, area),
+        Overlay::Prompt(p) => {
+            let (title, hint) = prompt_text(app, &p.kind);
+            let mut lines = vec![
+                Line::from(hint).dim(),
+                Line::from(vec![
+                    Span::raw("> "),
+                    Span::raw(p.input.clone()).bold(),
+                    Span::raw("█"),
+                ]),
+            ];
+            if let Some(e) = &p.error {
+                lines.push(Line::from(e.clone()).fg(Color::LightRed));
+            }
+            lines.push(Line::from("Enter accept · Esc cancel · Backspace delete").dim());
+            dialog(frame, area, &title, lines);
+        }
+        Overlay::Unsaved(pending) => {
+            let what = match pending {
+                Pending::Quit => "quitting".to_string(),
+                Pending::Open(p) => format!("opening {}", p.display()),
+            };
+            dialog(
+                frame,
+                area,
+                "Unsaved changes",
+                vec![
+                    Line::from(format!("The mission has unsaved changes. Before {what}:")),
+                    Line::from(""),
+                    Line::from(vec![
+                        Span::raw("s").bold(),
+                        Span::raw(" save first   "),
+                        Span::raw("d").bold(),
+                        Span::raw(" discard the changes   "),
+                        Span::raw("Esc").bold(),
+                        Span::raw(" go back"),
+                    ]),
+                ],
+            );
+        }
+        Overlay::Overwrite(path) => dialog(
+            frame,
+            area,
+            "Replace file?",
+            vec![
+                Line::from(format!("{} already exists.", path.display())),
+                Line::from(""),
+                Line::from(vec![
+                    Span::raw("y").bold(),
+                    Span::raw(" replace it (its content is kept as .bak)   "),
+                    Span::raw("Esc").bold(),
+                    Span::raw(" go back"),
+                ]),
+            ],
+        ),
+    }
+}
+
+fn too_small(frame: &mut Frame, area: Rect) {
+    let text = Text::from(vec![
+        Line::from("Terminal too small").bold(),
+        Line::from(format!(
+            "{}×{} now; Boresight needs at least {MIN_WIDTH}×{MIN_HEIGHT}.",
+            area.width, area.height
+        )),
+        Line::from("Enlarge the window, or press q to quit (? lists the keys)."),
+    ]);
+    let height = 3.min(area.height);
+    let y = area.y + area.height.saturating_sub(height) / 2;
+    frame.render_widget(
+        Paragraph::new(text)
+            .alignment(Alignment::Center)
+            .wrap(Wrap { trim: true }),
+        Rect::new(area.x, y, area.width, height),
+    );
+}
+
+fn title_line(app: &App) -> Line<'static> {
+    let mut spans = vec![Span::raw(" Boresight ").bold().reversed()];
+    if app.is_modified() {
+        spans.push(Span::raw(" [modified]").fg(Color::Yellow).bold());
+    }
+    spans.push(Span::raw(format!(" {} ", app.mission.name)).bold());
+    spans.push(Span::raw(format!("· {}", app.label())).dim());
+    Line::from(spans)
+}
+
+fn message_line(app: &App, frame: &mut Frame, area: Rect) {
+    if let RunStatus::Running {
+        t_s,
+        duration_s,
+        cancelling,
+    } = &app.run
+    {
+        let ratio = if *duration_s > 0.0 {
+            (t_s / duration_s).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let label = format!(
+            "{} {:.0} / {} s ({:.0} %){}",
+            if *cancelling {
+                "cancelling"
+            } else {
+                "simulating"
+            },
+            t_s,
+            duration_s,
+            ratio * 100.0,
+            if *cancelling { "" } else { " · Esc cancels" }
+        );
+        frame.render_widget(
+            Gauge::default()
+                .ratio(ratio)
+                .label(label)
+                .gauge_style(Style::new().fg(Color::Cyan).bg(Color::DarkGray)),
+            area,
+        );
+        return;
+    }
+    let line = match &app.message {
+        Some((Level::Info, m)) => Line::from(format!(" {m}")).fg(Color::Green),
+        Some((Level::Error, m)) => Line::from(format!(" {m}")).fg(Color::LightRed).bold(),
+        None => Line::from(""),
+    };
+    frame.render_widget(line, area);
+}
+
+fn key_line(app: &App) -> Line<'static> {
+    let keys: &[(&str, &str)] = match app.screen {
+        Screen::Editor => &[
+            ("?", "help"),
+            ("q", "quit"),
+            ("Tab", "focus"),
+            ("↑↓", "select"),
+            ("xX yY zZ", "nudge"),
+            ("[ ]", "step"),
+            ("c", "coords"),
+            ("u", "undo"),
+            ("r", "run"),
+            ("s", "save"),
+        ],
+        Screen::Results => &[
+            ("?", "help"),
+            ("q", "quit"),
+            ("v/Esc", "editor"),
+            ("e", "export PNG report"),
+            ("r", "run again"),
+            ("s", "save mission"),
+        ],
+    };
+    let mut spans = Vec::new();
+    for (k, what) in keys {
+        spans.push(Span::raw(format!(" {k}")).bold().fg(Color::Cyan));
+        spans.push(Span::raw(format!(" {what} ")));
+    }
+    Line::from(spans)
+}
+
+fn panel(title: impl Into<Line<'static>>, focused: bool) -> Block<'static> {
+    let block = Block::bordered().title(title);
+    if focused {
+        block
+            .border_type(BorderType::Thick)
+            .border_style(Style::new().fg(Color::Cyan))
+    } else {
+        block.border_style(Style::new().fg(Color::DarkGray))
+    }
+}
+
+fn editor(app: &App, frame: &mut Frame, area: Rect) {
+    let [left, right] =
+        Layout::horizontal([Constraint::Length(LEFT_WIDTH), Constraint::Min(20)]).areas(area);
+    let rows_wanted = app.mission.satellites.len() as u16 + 1 + 3;
+    let [table_area, command_area] = Layout::vertical([
+        Constraint::Length(rows_wanted.min(left.height / 2).max(5)),
+        Constraint::Min(8),
+    ])
+    .areas(left);
+    satellite_table(app, frame, table_area);
+    command_panel(app, frame, command_area);
+    geometry(app, frame, right);
+}
+
+/// A fixed-point number without a sign on a value that rounds to zero; exponent form for
+/// values too wide for `width`.
+fn fixed(x: f64, width: usize, prec: usize) -> String {
+    let mut text = format!("{x:.prec$}");
+    if let Some(rest) = text.strip_prefix('-')
+        && rest.chars().all(|c| c == '0' || c == '.')
+    {
+        text = rest.to_string();
+    }
+    if text.chars().count() > width {
+        text = format!("{x:.2e}");
+    }
+    format!("{text:>width$}")
+}
+
+fn vector(v: &[f64], width: usize, prec: usize) -> String {
+    let parts: Vec<String> = v.iter().map(|c| fixed(*c, width, prec)).collect();
+    format!("({})", parts.join(", "))
+}
+
+fn satellite_table(app: &App, frame: &mut Frame, area: Rect) {
+    let plan = app.preview.plan.as_ref().ok();
+    let num = |v: f64| Cell::from(fixed(v, 9, 2));
+    let mut rows: Vec<Row> = app
+        .mission
+        .satellites
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let mut cells = vec![Cell::from(s.name.0.clone()).fg(color(i))];
+            cells.extend(s.position_m.0.iter().map(|v| num(*v)));
+            match plan.and_then(|p| p.satellites.get(i)) {
+                Some(sp) => cells.extend(sp.r_after_h_m.iter().map(|v| num(*v))),
+                None => cells.extend((0..3).map(|_| Cell::from("        —"))),
+            }
+            Row::new(cells)
+        })
+        .collect();
+    let t = &app.mission.target;
+    let mut target = vec![Cell::from(format!("⊕ {}", t.name)).fg(TARGET_COLOR)];
+    target.extend(t.position_m.0.iter().map(|v| num(*v)));
+    rows.push(Row::new(target));
+    let header = Row::new([
+        "name", "x [m]", "y [m]", "z [m]", "x' [m]", "y' [m]", "z' [m]",
+    ])
+    .style(Style::new().bold().underlined());
+    let widths = [
+        Constraint::Min(8),
+        Constraint::Length(9),
+        Constraint::Length(9),
+        Constraint::Length(9),
+        Constraint::Length(9),
+        Constraint::Length(9),
+        Constraint::Length(9),
+    ];
+    let table = Table::new(rows, widths)
+        .header(header)
+        .column_spacing(1)
+        .row_highlight_style(Style::new().reversed())
+        .highlight_symbol("▶")
+        .block(panel(
+            format!(
+                " Satellites ({}) and target · ' = after the structure rotation ",
+                app.mission.satellites.len()
+            ),
+            app.focus == Focus::Table,
+        ));
+    let mut state = TableState::default().with_selected(Some(app.selected));
+    frame.render_stateful_widget(table, area, &mut state);
+}
+
+fn command_panel(app: &App, frame: &mut Frame, area: Rect) {
+    let mut lines: Vec<Line> = Vec::new();
+    let label = |s: &str| Span::raw(format!("{s:<14}")).dim();
+    match &app.preview.plan {
+        Err(e) => {
+            lines.push(Line::from(format!("✖ {e}")).fg(Color::LightRed).bold());
+            lines.push(Line::from(
+                "The preview returns when the geometry is valid again (u undoes the last edit).",
+            ));
+        }
+        Ok(plan) => match app.mission.satellites.get(app.selected) {
+            Some(sat) => satellite_lines(app, plan, sat, &mut lines, &label),
+            None => target_lines(app, plan, &mut lines, &label),
+        },
+    }
+    if let Ok(plan) = &app.preview.plan {
+        let f = &plan.formation;
+        lines.push(Line::from(vec![
+            label("κ formation"),
+            Span::raw(format!("{:.7}°", f.kappa_rad.to_degrees())).bold(),
+            Span::raw(format!(
+                " about l = {}",
+                vector(f.rotation_axis_h.as_slice(), 7, 4)
+            )),
+        ]));
+        lines.push(Line::from(vec![
+            label("centroid X"),
+            Span::raw(format!("{} m", vector(f.centroid_h_m.as_slice(), 11, 4))),
+        ]));
+    }
+    if let Some(p) = &app.preview.problem {
+        lines.push(Line::from(format!("✖ {p}")).fg(Color::LightRed));
+    }
+    for w in &app.preview.warnings {
+        lines.push(Line::from(format!("⚠ {w}")).fg(Color::Yellow));
+    }
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(Wrap { trim: false })
+            .block(panel(
+                format!(
+                    " Command · {} · step {} m ",
+                    app.selected_name(),
+                    STEPS_M[app.step]
+                ),
+                app.focus == Focus::Command,
+            )),
+        area,
+    );
+}
+
+fn satellite_lines<'a>(
+    app: &App,
+    plan: &Plan,
+    sat: &crate::mission::Satellite,
+    lines: &mut Vec<Line<'a>>,
+    label: &dyn Fn(&str) -> Span<'a>,
+) {
+    let i = app.selected;
+    let sp = &plan.satellites[i];
+    let q = sp.q_bh_cmd.to_array();
+    let displacement = sp.r_after_h_m - sat.position_m.to_vector();
+    let torque = app.mission.control.max_torque_nm.0;
+    let slew_s =
+        slew_time_at_torque_limit(sp.slew_rad, &sp.slew_axis_b, &sat.inertia_kg_m2.0, torque);
+    lines.push(Line::from(vec![
+        label("position"),
+        Span::raw(format!("{} m", vector(&sat.position_m.0, 12, 6))),
+    ]));
+    lines.push(Line::from(vec![
+        label("rotated"),
+        Span::raw(format!("{} m", vector(sp.r_after_h_m.as_slice(), 12, 6))),
+    ]));
+    lines.push(Line::from(vec![
+        label("displacement"),
+        Span::raw(format!("{:.6} m", displacement.norm())).bold(),
+        Span::raw(format!(" {}", vector(displacement.as_slice(), 10, 4))).dim(),
+    ]));
+    lines.push(Line::from(vec![
+        label("q_d"),
+        Span::raw(
+            q.iter()
+                .map(|c| fixed(*c, 12, 9))
+                .collect::<Vec<_>>()
+                .join(" "),
+        )
+        .bold()
+        .fg(color(i)),
+    ]));
+    lines.push(Line::from(vec![
+        label(""),
+        Span::raw("(q1 q2 q3 q4) LVLH → body, scalar last").dim(),
+    ]));
+    let axis = if sp.slew_rad == 0.0 {
+        "none (already there)".to_string()
+    } else {
+        format!("about {} body", vector(sp.slew_axis_b.as_slice(), 9, 6))
+    };
+    lines.push(Line::from(vec![
+        label("slew"),
+        Span::raw(format!("{:.4}°", sp.slew_rad.to_degrees())).bold(),
+        Span::raw(format!(" {axis}")),
+    ]));
+    lines.push(Line::from(vec![
+        label("γ targeting"),
+        Span::raw(format!("{:.7}°", sp.gamma_rad.to_degrees())).bold(),
+    ]));
+    lines.push(Line::from(vec![
+        label("slew time"),
+        Span::raw(format!("{slew_s:.1} s")).bold(),
+        Span::raw(format!(" rest to rest at {torque} N·m per axis")).dim(),
+    ]));
+}
+
+fn target_lines<'a>(
+    app: &App,
+    plan: &Plan,
+    lines: &mut Vec<Line<'a>>,
+    label: &dyn Fn(&str) -> Span<'a>,
+) {
+    let t = app.mission.target_h_m();
+    lines.push(Line::from(vec![
+        label("target"),
+        Span::raw(format!("\"{}\"", app.mission.target.name)).fg(TARGET_COLOR),
+    ]));
+    lines.push(Line::from(vec![
+        label("position"),
+        Span::raw(format!("{} m", vector(t.as_slice(), 12, 6))),
+    ]));
+    lines.push(Line::from(vec![
+        label("from centroid"),
+        Span::raw(format!("{:.6} m", (t - plan.formation.centroid_h_m).norm())),
+    ]));
+    for (s, sp) in app.mission.satellites.iter().zip(&plan.satellites) {
+        lines.push(Line::from(vec![
+            label(&format!("range {}", s.name)),
+            Span::raw(format!("{:.6} m", (t - sp.r_after_h_m).norm())),
+        ]));
+        if lines.len() > 8 {
+            break;
+        }
+    }
+}
+
+fn geometry(app: &App, frame: &mut Frame, area: Rect) {
+    let (across, up, depth) = app.projection.axes();
+    let names = ["x", "y", "z"];
+    let title = format!(
+        " Geometry · {} · {} → {} ↑ · p switches ",
+        app.projection.label(),
+        names[across],
+        names[up]
+    );
+    let block = panel(title, app.focus == Focus::Geometry);
+    let inner = block.inner(area);
+    let project = |v: &[f64]| (v[across], v[up]);
+    let target = app.mission.target.position_m.0;
+    let before: Vec<(f64, f64)> = app
+        .mission
+        .satellites
+        .iter()
+        .map(|s| project(&s.position_m.0))
+        .collect();
+    let plan = app.preview.plan.as_ref().ok();
+    let after: Vec<(f64, f64)> = plan
+        .map(|p| {
+            p.satellites
+                .iter()
+                .map(|s| project(s.r_after_h_m.as_slice()))
+                .collect()
+        })
+        .unwrap_or_default();
+    let centroid = plan.map(|p| project(p.formation.centroid_h_m.as_slice()));
+    let t = project(&target);
+    let (xb, yb) = bounds(
+        before
+            .iter()
+            .chain(&after)
+            .chain(std::iter::once(&t))
+            .copied(),
+        inner,
+    );
+    let selected = app.selected;
+    let n = before.len();
+    let canvas = Canvas::default()
+        .block(block)
+        .marker(Marker::Braille)
+        .x_bounds(xb)
+        .y_bounds(yb)
+        .paint(move |ctx| {
+            // The structure before (dim) and after the rotation, as closed outlines.
+            for (pts, c) in [(&before, Color::DarkGray), (&after, Color::Gray)] {
+                if pts.len() >= 3 {
+                    for k in 0..pts.len() {
+                        let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
+                        ctx.draw(&CanvasLine::new(a.0, a.1, b.0, b.1, c));
+                    }
+                }
+            }
+            // Lines of sight from the rotated positions to the target.
+            for (i, p) in after.iter().enumerate() {
+                ctx.draw(&CanvasLine::new(p.0, p.1, t.0, t.1, color(i)));
+            }
+            ctx.layer();
+            ctx.draw(&Points {
+                coords: &before,
+                color: Color::DarkGray,
+            });
+            for (i, p) in after.iter().enumerate() {
+                ctx.draw(&Points {
+                    coords: &[*p],
+                    color: color(i),
+                });
+            }
+            if let Some(c) = centroid {
+                ctx.print(c.0, c.1, Span::raw("+").fg(Color::White).bold());
+            }
+            for (i, p) in after.iter().enumerate() {
+                let name = app.mission.satellites[i].name.0.clone();
+                let span = if i == selected {
+                    Span::raw(format!("[{name}]"))
+                        .fg(color(i))
+                        .bold()
+                        .reversed()
+                } else {
+                    Span::raw(name).fg(color(i)).bold()
+                };
+                ctx.print(p.0, p.1, span);
+            }
+            if after.is_empty() {
+                for (i, p) in before.iter().enumerate() {
+                    let name = app.mission.satellites[i].name.0.clone();
+                    ctx.print(p.0, p.1, Span::raw(name).fg(color(i)));
+                }
+            }
+            let t_name = format!("⊕ {}", app.mission.target.name);
+            let t_span = if selected == n {
+                Span::raw(format!("[{t_name}]"))
+                    .fg(TARGET_COLOR)
+                    .bold()
+                    .reversed()
+            } else {
+                Span::raw(t_name).fg(TARGET_COLOR).bold()
+            };
+            ctx.print(t.0, t.1, t_span);
+        });
+    frame.render_widget(canvas, area);
+    // The depth axis and the legend, over the bottom border.
+    if inner.height > 2 {
+        let legend = Line::from(vec![
+            Span::raw(format!(" depth {} ", names[depth])).dim(),
+            Span::raw("· before ").fg(Color::DarkGray),
+            Span::raw("· after ").fg(Color::Gray),
+            Span::raw("+ centroid ").fg(Color::White),
+            Span::raw("— line of sight ").fg(Color::Cyan),
+        ]);
+        let y = area.y + area.height - 1;
+        frame.render_widget(legend, Rect::new(area.x + 1, y, area.width - 2, 1));
+    }
+}
+
+/// Canvas bounds around `points` with a margin, at equal metres per braille dot on both axes
+/// (a cell is 2 × 4 dots and about twice as tall as wide, so dots are square).
+fn bounds(points: impl Iterator<Item = (f64, f64)>, inner: Rect) -> ([f64; 2], [f64; 2]) {
+    let (mut lo, mut hi) = (
+        (f64::INFINITY, f64::INFINITY),
+        (f64::NEG_INFINITY, f64::NEG_INFINITY),
+    );
+    for (x, y) in points.filter(|(x, y)| x.is_finite() && y.is_finite()) {
+        lo = (lo.0.min(x), lo.1.min(y));
+        hi = (hi.0.max(x), hi.1.max(y));
+    }
+    if !lo.0.is_finite() {
+        return ([-1.0, 1.0], [-1.0, 1.0]);
+    }
+    let center = ((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0);
+    let span = ((hi.0 - lo.0).max(1e-9), (hi.1 - lo.1).max(1e-9));
+    let dots = (
+        f64::from(inner.width.max(1)) * 2.0,
+        f64::from(inner.height.max(1)) * 4.0,
+    );
+    // A margin so that labels (printed to the right of their point) stay inside.
+    let per_dot = (span.0 / dots.0).max(span.1 / dots.1) * 1.5;
+    let half = (per_dot * dots.0 / 2.0, per_dot * dots.1 / 2.0);
+    (
+        [center.0 - half.0, center.0 + half.0],
+        [center.1 - half.1, center.1 + half.1],
+    )
+}
+
+fn results(app: &App, frame: &mut Frame, area: Rect) {
+    let Some(r) = &app.results else {
+        frame.render_widget(
+            Paragraph::new("No results yet: r runs the closed-loop simulation.")
+                .block(panel(" Results ", true)),
+            area,
+        );
+        return;
+    };
+    let [charts, side] =
+        Layout::horizontal([Constraint::Percentage(62), Constraint::Min(30)]).areas(area);
+    let names: Vec<String> = r.rows.iter().map(|row| row.name.clone()).collect();
+    match &r.estimation {
+        Some(est) => {
+            let [top, bottom] =
+                Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)])
+                    .areas(charts);
+            log_chart(
+                frame,
+                top,
+                " Pointing error [arcsec] vs t [s] ",
+                &r.pointing,
+                &names,
+                r.scenario.spec().sim.duration_s,
+            );
+            log_chart(
+                frame,
+                bottom,
+                " Attitude-estimation error |δθ| [arcsec] vs t [s] ",
+                est,
+                &names,
+                r.scenario.spec().sim.duration_s,
+            );
+        }
+        None => {
+            let [top, bottom] =
+                Layout::vertical([Constraint::Min(8), Constraint::Length(4)]).areas(charts);
+            log_chart(
+                frame,
+                top,
+                " Pointing error [arcsec] vs t [s] ",
+                &r.pointing,
+                &names,
+                r.scenario.spec().sim.duration_s,
+            );
+            frame.render_widget(
+                Paragraph::new("Ideal sensing: the controllers use the true attitude, so there is no estimation error to chart.")
+                    .wrap(Wrap { trim: true })
+                    .block(panel(" Estimation ", false)),
+                bottom,
+            );
+        }
+    }
+    summary_panel(app, r, frame, side);
+}
+
+fn summary_panel(app: &App, r: &super::state::Results, frame: &mut Frame, area: Rect) {
+    let spec = r.scenario.spec();
+    let mut lines = vec![
+        Line::from(if r.complete {
+            Span::raw(format!("complete: {} s simulated", r.simulated_s)).fg(Color::Green)
+        } else {
+            Span::raw(format!(
+                "INCOMPLETE: cancelled at t = {} s of {} s",
+                r.simulated_s, spec.sim.duration_s
+            ))
+            .fg(Color::Yellow)
+            .bold()
+        }),
+        Line::from(format!(
+            "dt {} s · control {} s · seed {} · {:.2} s wall clock",
+            spec.sim.dt_s, spec.sim.control_dt_s, spec.sim.seed, r.wall_s
+        ))
+        .dim(),
+        Line::from(r.label.clone()).dim(),
+        Line::from("final pointing error, settle time, Δv, estimation RMS:").dim(),
+    ];
+    lines.push(Line::from(""));
+    lines.push(Line::from(vec![
+        Span::raw("e").bold().fg(Color::Cyan),
+        Span::raw(format!(
+            " exports the PNG report to {}{}",
+            app.export_dir.display(),
+            if app.exporting { " (writing …)" } else { "" }
+        )),
+    ]));
+    let block = panel(" Summary ", false);
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
+    let head = lines.len() as u16 + 1;
+    let [info, table] =
+        Layout::vertical([Constraint::Length(head), Constraint::Min(3)]).areas(inner);
+    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), info);
+    let rows = r.rows.iter().enumerate().map(|(i, row)| {
+        Row::new([
+            Cell::from(row.name.clone()).fg(color(i)),
+            Cell::from(format!("{:.3e}", row.final_pointing_arcsec)),
+            Cell::from(row.settle_s.map_or("never".to_string(), |s| format!("{s}"))),
+            Cell::from(format!("{:.4}", row.delta_v_m_s)),
+            Cell::from(
+                row.estimation_rms_arcsec
+                    .map_or("—".to_string(), |e| format!("{e:.3}")),
+            ),
+        ])
+    });
+    let header = Row::new(["", "point ″", "settle s", "Δv m/s", "est ″"])
+        .style(Style::new().bold().underlined());
+    frame.render_widget(
+        Table::new(
+            rows,
+            [
+                Constraint::Min(3),
+                Constraint::Length(9),
+                Constraint::Length(8),
+                Constraint::Length(7),
+                Constraint::Length(6),
+            ],
+        )
+        .header(header),
+        table,
+    );
+}
+
+fn log_chart(
+    frame: &mut Frame,
+    area: Rect,
+    title: &str,
+    series: &[Vec<(f64, f64)>],
+    names: &[String],
+    duration_s: f64,
+) {
+    let (lo, hi) = series
+        .iter()
+        .flatten()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.1), hi.max(p.1))
+        });
+    let (lo, hi) = if lo.is_finite() {
+        (lo.floor(), hi.ceil().max(lo.floor() + 1.0))
+    } else {
+        (0.0, 1.0)
+    };
+    let decades = (hi - lo) as usize;
+    let stride = decades.div_ceil(6).max(1);
+    let y_labels: Vec<Span> = (0..=decades)
+        .step_by(stride)
+        .map(|k| Span::raw(format!("1e{}", lo as i64 + k as i64)))
+        .collect();
+    let datasets: Vec<Dataset> = series
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            Dataset::default()
+                .name(names.get(i).cloned().unwrap_or_default())
+                .marker(Marker::Braille)
+                .graph_type(GraphType::Line)
+                .style(Style::new().fg(color(i)))
+                .data(s)
+        })
+        .collect();
+    let x_labels = [0.0, duration_s / 2.0, duration_s].map(|t| Span::raw(format!("{t}")));
+    let chart = Chart::new(datasets)
+        .block(panel(title.to_string(), false))
+        .hidden_legend_constraints((Constraint::Ratio(1, 3), Constraint::Ratio(1, 2)))
+        .legend_position(if series.len() <= 8 {
+            Some(LegendPosition::TopRight)
+        } else {
+            None
+        })
+        .x_axis(
+            Axis::default()
+                .bounds([0.0, duration_s.max(1e-9)])
+                .labels(x_labels)
+                .style(Style::new().fg(Color::Gray)),
+        )
+        .y_axis(
+            Axis::default()
+                .bounds([lo, hi])
+                .labels(y_labels)
+                .style(Style::new().fg(Color::Gray)),
+        );
+    frame.render_widget(chart, area);
+}
+
+fn prompt_text(app: &App, kind: &PromptKind) -> (String, String) {
+    let name = app.selected_name();
+    match kind {
+        PromptKind::Coordinates => (
+            format!(" Position of {name} "),
+            "x, y, z in LVLH metres (+y radial out, +z orbit normal)".into(),
+        ),
+        PromptKind::Rename => (format!(" Rename {name} "), "a new, unique name".into()),
+        PromptKind::Gains => (
+            " Attitude gains K_q ".into(),
+            "kq1, kq2, kq3 in N·m, each > 0 (all satellites); equal gains satisfy eq 40".into(),
+        ),
+        PromptKind::Inertia => (
+            format!(" Inertia of {name} "),
+            "J1, J2, J3 principal moments in kg·m², each > 0".into(),
+        ),
+        PromptKind::SaveAs => (
+            " Save mission as ".into(),
+            "file name (RON); written whole or not at all".into(),
+        ),
+        PromptKind::Open => (" Open mission ".into(), "mission file (RON)".into()),
+        PromptKind::ExportDir => (
+            " Export the PNG report ".into(),
+            "directory for report.md, PNGs, CSVs and summary.json (created if absent)".into(),
+        ),
+    }
+}
+
+fn centered(area: Rect, width: u16, height: u16) -> Rect {
+    let w = width.min(area.width);
+    let h = height.min(area.height);
+    Rect::new(
+        area.x + (area.width - w) / 2,
+        area.y + (area.height - h) / 2,
+        w,
+        h,
+    )
+}
+
+fn dialog(frame: &mut Frame, area: Rect, title: &str, lines: Vec<Line>) {
+    let height = lines.len() as u16 + 2;
+    let rect = centered(area, 84, height);
+    frame.render_widget(Clear, rect);
+    frame.render_widget(
+        Paragraph::new(lines).wrap(Wrap { trim: false }).block(
+            Block::bordered()
+                .border_type(BorderType::Double)
+                .title(title.to_string())
+                .border_style(Style::new().fg(Color::Yellow)),
+        ),
+        rect,
+    );
+}
+
+/// Every key, in the order the help overlay lists them.
+pub const KEYS: &[(&str, &str)] = &[
+    ("?  F1", "this help (any key closes it)"),
+    (
+        "q  Ctrl-C",
+        "quit (asks first if there are unsaved changes)",
+    ),
+    (
+        "Tab  Shift-Tab",
+        "next / previous panel: table, geometry, command",
+    ),
+    (
+        "↑↓←→  hjkl",
+        "select (table, command); nudge in the view's plane (geometry)",
+    ),
+    ("PgUp PgDn", "nudge along the view's depth axis (geometry)"),
+    (
+        "x X  y Y  z Z",
+        "nudge the selection by +/− one step along LVLH x, y, z",
+    ),
+    ("[ ]  - +", "smaller / larger step (1 mm … 1 km)"),
+    ("t", "select the target"),
+    ("c  Enter", "type the selection's exact coordinates"),
+    (
+        "a  Insert",
+        "add a satellite (a copy of the selected one, on the formation's circle)",
+    ),
+    ("d  Delete", "delete the selected satellite"),
+    ("n", "rename the selected satellite"),
+    ("g", "edit the attitude gains K_q (checked against eq 40)"),
+    ("i", "edit the selected satellite's inertia"),
+    ("u  U  Ctrl-R", "undo; redo"),
+    ("p", "switch the projection: x-y, x-z, y-z"),
+    (
+        "r",
+        "run the closed-loop simulation in the background (Esc cancels)",
+    ),
+    ("v", "switch between the editor and the results"),
+    (
+        "e",
+        "export the PNG report of the last run (asks for the directory)",
+    ),
+    (
+        "s  Ctrl-S",
+        "save (atomically) to the opened file, or ask for a name",
+    ),
+    ("S", "save as"),
+    ("o", "open a mission file"),
+    ("Esc", "close a prompt; cancel a run; leave the results"),
+];
+
+fn help(frame: &mut Frame, area: Rect) {
+    let mut lines: Vec<Line> = KEYS
+        .iter()
+        .map(|(k, what)| {
+            Line::from(vec![
+                Span::raw(format!(" {k:<16}")).bold().fg(Color::Cyan),
+                Span::raw(what.to_string()),
+            ])
+        })
+        .collect();
+    lines.push(Line::from(""));
+    lines.push(
+        Line::from(" Positions: LVLH metres (+y radial out, +z orbit normal, +x = y × z).").dim(),
+    );
+    lines.push(Line::from(" q_d: Shuster scalar-last (q1 q2 q3 q4), LVLH → body, q4 ≥ 0.").dim());
+    let height = lines.len() as u16 + 2;
+    let rect = centered(area, 96, height);
+    frame.render_widget(Clear, rect);
+    frame.render_widget(
+        Paragraph::new(lines).wrap(Wrap { trim: false }).block(
+            Block::bordered()
+                .border_type(BorderType::Double)
+                .title(" Keys ")
+                .border_style(Style::new().fg(Color::Cyan)),
+        ),
+        rect,
+    );
+}
