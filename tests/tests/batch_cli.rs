@@ -246,7 +246,11 @@ fn usage_errors() {
     // A bad mission file is reported before the terminal is touched.
     let o = boresight(&["tests/fixtures/bad/does_not_exist.ron"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("cannot read the mission file"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("cannot read the mission file"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

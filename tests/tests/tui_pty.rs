@@ -75,7 +75,11 @@ fn the_workbench_in_a_pseudo_terminal() {
         .unwrap();
     let fd = pair.master.as_raw_fd().expect("the master's descriptor");
     let cooked = local_flags(fd);
-    assert_ne!(cooked & libc::ICANON, 0, "a new pty starts in canonical mode");
+    assert_ne!(
+        cooked & libc::ICANON,
+        0,
+        "a new pty starts in canonical mode"
+    );
 
     let mut cmd = CommandBuilder::new(common::binary());
     cmd.arg(&mission);
@@ -105,7 +109,10 @@ fn the_workbench_in_a_pseudo_terminal() {
     // Satellite A's commanded quaternion, DESIGN.md's q_d,A to nine digits.
     let q_a = "0.162528792 -0.281508125  0.888073834  0.325057584";
     screen.wait_for("q_d of A", |s| s.contains(q_a));
-    assert!(screen.alternate(), "the workbench draws on the alternate screen");
+    assert!(
+        screen.alternate(),
+        "the workbench draws on the alternate screen"
+    );
     assert_eq!(local_flags(fd) & libc::ICANON, 0, "raw mode while running");
 
     // Nudge A by +1 m in x: the position and the command change at once.
@@ -124,7 +131,10 @@ fn the_workbench_in_a_pseudo_terminal() {
     screen.wait_for("the saved message", |s| s.contains("saved "));
     let m = Mission::load(&saved).expect("the saved file loads");
     let original = Mission::load(&mission).unwrap();
-    assert_eq!(m.satellites[0].position_m.0, [87.60254037844386, 0.0, -50.0]);
+    assert_eq!(
+        m.satellites[0].position_m.0,
+        [87.60254037844386, 0.0, -50.0]
+    );
     assert_eq!(m.satellites[1..], original.satellites[1..]);
     assert_eq!(m.target, original.target);
     assert_eq!(
@@ -150,5 +160,8 @@ fn the_workbench_in_a_pseudo_terminal() {
     assert!(!screen.alternate(), "the alternate screen was left");
     let raw = screen.bytes.lock().unwrap().clone();
     let text = String::from_utf8_lossy(&raw);
-    assert!(text.contains("\x1b[?1049l"), "leave-alternate-screen sequence");
+    assert!(
+        text.contains("\x1b[?1049l"),
+        "leave-alternate-screen sequence"
+    );
 }

@@ -49,15 +49,16 @@ impl Focus {
     }
 }
 
-/// An orthogonal projection of LVLH: the axes drawn across and up, and the one looked along.
+/// An orthogonal projection of LVLH, the same three as the report's geometry plot: the axes
+/// drawn across and up, and the depth axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Projection {
-    /// x across, y (radial) up: the orbit plane, looking along −z.
+    /// x across, y (radial) up: the orbit plane, +z out of the screen.
     XY,
-    /// x across, z (orbit normal) up: looking along +y (from above).
+    /// x across, z (orbit normal) up: the local horizontal, −y out of the screen.
     XZ,
-    /// y across, z up: looking along −x (against the flight direction).
-    YZ,
+    /// z across, y up: along-track, −x out of the screen.
+    ZY,
 }
 
 impl Projection {
@@ -66,22 +67,30 @@ impl Projection {
         match self {
             Projection::XY => (0, 1, 2),
             Projection::XZ => (0, 2, 1),
-            Projection::YZ => (1, 2, 0),
+            Projection::ZY => (2, 1, 0),
+        }
+    }
+    /// +1 if the depth axis points out of the screen (towards the viewer), −1 if into it:
+    /// `(e_across × e_up) · e_depth`.
+    pub fn depth_sign(self) -> f64 {
+        match self {
+            Projection::XY => 1.0,
+            Projection::XZ | Projection::ZY => -1.0,
         }
     }
     /// The name shown in the geometry view's title.
     pub fn label(self) -> &'static str {
         match self {
             Projection::XY => "x-y (orbit plane)",
-            Projection::XZ => "x-z",
-            Projection::YZ => "y-z",
+            Projection::XZ => "x-z (local horizontal)",
+            Projection::ZY => "z-y (along-track)",
         }
     }
     fn next(self) -> Projection {
         match self {
             Projection::XY => Projection::XZ,
-            Projection::XZ => Projection::YZ,
-            Projection::YZ => Projection::XY,
+            Projection::XZ => Projection::ZY,
+            Projection::ZY => Projection::XY,
         }
     }
 }
@@ -581,7 +590,9 @@ impl App {
                 {
                     return Err(format!("another satellite is already named \"{text}\""));
                 }
+                let old = self.selected_name();
                 self.edit(|m| m.satellites[i].name = Name(text.to_string()));
+                self.info(format!("renamed {old} to {text}"));
                 Ok(None)
             }
             PromptKind::Gains => {
@@ -884,14 +895,9 @@ pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
         Msg::NudgeView { view_axis, sign } => {
             let (across, up, depth) = app.projection.axes();
             let axis = [across, up, depth][view_axis];
-            // The depth axis points out of the screen for a right-handed view.
-            let out_of_screen = if app.projection == Projection::XZ {
-                -1.0
-            } else {
-                1.0
-            };
+            // PgUp moves towards the viewer, whichever way the depth axis points.
             let sign = if view_axis == 2 {
-                sign * out_of_screen
+                sign * app.projection.depth_sign()
             } else {
                 sign
             };

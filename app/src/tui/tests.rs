@@ -106,8 +106,12 @@ fn nudging_moves_the_selection_by_the_step_and_replans() {
     press(&mut app, &mut rt, "p");
     press_code(&mut app, &mut rt, KeyCode::Up);
     assert_eq!(app.mission.satellites[0].position_m.0[2], -40.0);
-    // Undo three times returns to the file's mission: no longer modified; redo comes back.
-    press(&mut app, &mut rt, "uuu");
+    // PgUp moves towards the viewer: in x-z that is −y.
+    press_code(&mut app, &mut rt, KeyCode::PageUp);
+    assert_eq!(app.mission.satellites[0].position_m.0[1], -20.0);
+    press_code(&mut app, &mut rt, KeyCode::PageDown);
+    // Undo three times (the PgUp/PgDn pair is two more) returns to the file's mission: no longer modified; redo comes back.
+    press(&mut app, &mut rt, "uuuuu");
     assert!(!app.is_modified());
     assert_eq!(
         app.preview.plan.as_ref().expect("plan").satellites[0].q_bh_cmd,
@@ -401,7 +405,34 @@ fn the_loop_runs_on_a_test_backend_until_quit() {
     assert_eq!(app.mission.satellites[0].position_m.0[0], 87.60254037844386);
 }
 
+#[test]
+fn the_help_lists_every_key() {
+    let app = patent();
+    let help: Vec<&str> = view::KEYS
+        .iter()
+        .flat_map(|(keys, _)| keys.split_whitespace())
+        .collect();
+    let mut mapped = 0;
+    for c in ' '..='~' {
+        if key_message(&app, key(KeyCode::Char(c))).is_some() {
+            mapped += 1;
+            let listed = help
+                .iter()
+                .any(|k| *k == c.to_string() || (*k == "hjkl" && "hjkl".contains(c)));
+            assert!(listed, "key {c:?} is mapped but not in the help");
+        }
+    }
+    assert!(mapped >= 25, "{mapped} keys mapped");
+}
+
 // Snapshots of every screen on the patent mission.
+
+#[test]
+fn snapshot_overwrite_dialog() {
+    let mut app = patent();
+    update(&mut app, Msg::AskOverwrite("missions/other.ron".into()));
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
 
 #[test]
 fn snapshot_editor() {

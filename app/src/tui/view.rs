@@ -509,6 +509,12 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
     );
     let selected = app.selected;
     let n = before.len();
+    // Labels are printed to the right of their point: move one left when it would run off.
+    let cell_w = (xb[1] - xb[0]) / f64::from(inner.width.max(1));
+    let fit = move |x: f64, text: &str| {
+        let w = text.chars().count() as f64 * cell_w;
+        if x + w > xb[1] { (x - w).max(xb[0]) } else { x }
+    };
     let canvas = Canvas::default()
         .block(block)
         .marker(Marker::Braille)
@@ -542,23 +548,19 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
             if let Some(c) = centroid {
                 ctx.print(c.0, c.1, Span::raw("+").fg(Color::White).bold());
             }
-            for (i, p) in after.iter().enumerate() {
-                let name = app.mission.satellites[i].name.0.clone();
+            // The rotated positions carry the names; before a plan exists, the file's do.
+            let labelled = if after.is_empty() { &before } else { &after };
+            for (i, p) in labelled.iter().enumerate() {
+                let name = &app.mission.satellites[i].name.0;
                 let span = if i == selected {
                     Span::raw(format!("[{name}]"))
                         .fg(color(i))
                         .bold()
                         .reversed()
                 } else {
-                    Span::raw(name).fg(color(i)).bold()
+                    Span::raw(name.clone()).fg(color(i)).bold()
                 };
-                ctx.print(p.0, p.1, span);
-            }
-            if after.is_empty() {
-                for (i, p) in before.iter().enumerate() {
-                    let name = app.mission.satellites[i].name.0.clone();
-                    ctx.print(p.0, p.1, Span::raw(name).fg(color(i)));
-                }
+                ctx.print(fit(p.0, &span.content), p.1, span);
             }
             let t_name = format!("⊕ {}", app.mission.target.name);
             let t_span = if selected == n {
@@ -569,13 +571,22 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
             } else {
                 Span::raw(t_name).fg(TARGET_COLOR).bold()
             };
-            ctx.print(t.0, t.1, t_span);
+            ctx.print(fit(t.0, &t_span.content), t.1, t_span);
         });
     frame.render_widget(canvas, area);
     // The depth axis and the legend, over the bottom border.
     if inner.height > 2 {
         let legend = Line::from(vec![
-            Span::raw(format!(" depth {} ", names[depth])).dim(),
+            Span::raw(format!(
+                " {}{} out of screen ",
+                if app.projection.depth_sign() > 0.0 {
+                    "+"
+                } else {
+                    "−"
+                },
+                names[depth]
+            ))
+            .dim(),
             Span::raw("· before ").fg(Color::DarkGray),
             Span::raw("· after ").fg(Color::Gray),
             Span::raw("+ centroid ").fg(Color::White),
@@ -606,8 +617,8 @@ fn bounds(points: impl Iterator<Item = (f64, f64)>, inner: Rect) -> ([f64; 2], [
         f64::from(inner.width.max(1)) * 2.0,
         f64::from(inner.height.max(1)) * 4.0,
     );
-    // A margin so that labels (printed to the right of their point) stay inside.
-    let per_dot = (span.0 / dots.0).max(span.1 / dots.1) * 1.5;
+    // A margin around the points.
+    let per_dot = (span.0 / dots.0).max(span.1 / dots.1) * 1.25;
     let half = (per_dot * dots.0 / 2.0, per_dot * dots.1 / 2.0);
     (
         [center.0 - half.0, center.0 + half.0],
@@ -885,7 +896,10 @@ pub const KEYS: &[(&str, &str)] = &[
     ("g", "edit the attitude gains K_q (checked against eq 40)"),
     ("i", "edit the selected satellite's inertia"),
     ("u  U  Ctrl-R", "undo; redo"),
-    ("p", "switch the projection: x-y, x-z, y-z"),
+    (
+        "p",
+        "switch the projection: x-y, x-z, z-y (as in the report's geometry plot)",
+    ),
     (
         "r",
         "run the closed-loop simulation in the background (Esc cancels)",
