@@ -1,9 +1,11 @@
-//! The command line: `boresight plan MISSION [--json]` and
+//! The command line: `boresight [MISSION]` (the interactive workbench, [`crate::tui`]),
+//! `boresight plan MISSION [--json]` and
 //! `boresight --batch [MISSION] [--out DIR] [--duration S] [--seed N] [--monte-carlo N]
 //! [--quiet]`.
 //!
 //! Exit codes: 0 success; 2 unusable input (a missing or malformed mission file, degenerate
-//! geometry, an impossible setting, a run that diverges, a usage error); 130 a batch run
+//! geometry, an impossible setting, a run that diverges, a usage error, the workbench without
+//! a terminal); 130 a batch run
 //! stopped by Ctrl-C (its files are written and marked incomplete); 1 any other failure (for
 //! example, stdout closed or an output file that cannot be written).
 
@@ -30,6 +32,9 @@ metres. The instrument boresight is body +z. Quaternions are Shuster/JPL scalar-
 
 Mission files are RON; missions/README.md documents every field and its unit.
 
+  boresight [MISSION]                       the interactive workbench (a terminal of at least
+                                            100 x 30; without MISSION, the patent's worked
+                                            example; ? lists its keys)
   boresight plan MISSION [--json]           commanded attitudes and slews
   boresight --batch [MISSION] [--out DIR]   closed-loop run and its report: DIR/report.md,
                                             PNG plots, DIR/summary.json and
@@ -39,8 +44,9 @@ Mission files are RON; missions/README.md documents every field and its unit.
                                             N seeds in parallel, plus DIR/monte_carlo.csv
                                             and percentile-band plots
 
-Exit codes: 0 success, 2 unusable input (bad file, degenerate geometry, bad usage), 130 a batch
-run stopped by Ctrl-C (files written, marked incomplete), 1 any other failure.";
+Exit codes: 0 success, 2 unusable input (bad file, degenerate geometry, bad usage, the workbench
+without a terminal), 130 a batch run stopped by Ctrl-C (files written, marked incomplete), 1 any
+other failure.";
 
 /// Parsed command line.
 #[derive(Debug, Parser)]
@@ -55,7 +61,8 @@ pub struct Cli {
     /// --help for the columns). Without MISSION, the patent's worked example.
     #[arg(long, long_help = BATCH_HELP)]
     pub batch: bool,
-    /// Mission file (RON), e.g. missions/kr0865904.ron.
+    /// Mission file (RON), e.g. missions/kr0865904.ron. Without --batch it opens in the
+    /// interactive workbench.
     pub mission: Option<PathBuf>,
     /// Output directory for --batch [default: ./boresight-report]; created if absent, files
     /// in it are replaced.
