@@ -58,77 +58,137 @@ fn local_flags(fd: i32) -> libc::tcflag_t {
     }
 }
 
+/// The binary running on `mission` in a fresh 120 × 40 pseudo-terminal.
+struct Session {
+    screen: Screen,
+    writer: Box<dyn Write + Send>,
+    child: Box<dyn portable_pty::Child + Send + Sync>,
+    /// The master's descriptor, for the line discipline's flags.
+    fd: i32,
+    /// The flags before the app started.
+    cooked: libc::tcflag_t,
+    _master: Box<dyn portable_pty::MasterPty + Send>,
+}
+
+impl Session {
+    fn start(mission: &std::path::Path) -> Session {
+        let pair = native_pty_system()
+            .openpty(PtySize {
+                rows: 40,
+                cols: 120,
+                pixel_width: 0,
+                pixel_height: 0,
+            })
+            .unwrap();
+        let fd = pair.master.as_raw_fd().expect("the master's descriptor");
+        let cooked = local_flags(fd);
+        assert_ne!(
+            cooked & libc::ICANON,
+            0,
+            "a new pty starts in canonical mode"
+        );
+        let mut cmd = CommandBuilder::new(common::binary());
+        cmd.arg(mission);
+        cmd.cwd(common::root());
+        cmd.env("TERM", "xterm-256color");
+        let child = pair.slave.spawn_command(cmd).unwrap();
+        drop(pair.slave);
+        let mut reader = pair.master.try_clone_reader().unwrap();
+        let writer = pair.master.take_writer().unwrap();
+        let bytes = Arc::new(Mutex::new(Vec::new()));
+        let sink = Arc::clone(&bytes);
+        std::thread::spawn(move || {
+            let mut buf = [0u8; 8192];
+            while let Ok(n) = reader.read(&mut buf) {
+                if n == 0 {
+                    break;
+                }
+                sink.lock().unwrap().extend_from_slice(&buf[..n]);
+            }
+        });
+        Session {
+            screen: Screen { bytes },
+            writer,
+            child,
+            fd,
+            cooked,
+            _master: pair.master,
+        }
+    }
+
+    fn send(&mut self, keys: &str) {
+        self.writer.write_all(keys.as_bytes()).unwrap();
+        self.writer.flush().unwrap();
+    }
+
+    /// Waits (at most 30 s) for the app to exit; returns its exit code.
+    fn exit_code(&mut self) -> u32 {
+        let deadline = Instant::now() + Duration::from_secs(30);
+        loop {
+            if let Some(s) = self.child.try_wait().unwrap() {
+                return s.exit_code();
+            }
+            assert!(Instant::now() < deadline, "the app did not exit");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    /// The terminal is as it was: canonical mode and echo back, the alternate screen left.
+    fn assert_restored(&self) {
+        assert_eq!(
+            local_flags(self.fd),
+            self.cooked,
+            "the line discipline is restored"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+        assert!(!self.screen.alternate(), "the alternate screen was left");
+        let raw = self.screen.bytes.lock().unwrap().clone();
+        let text = String::from_utf8_lossy(&raw);
+        assert!(
+            text.contains("\x1b[?1049l"),
+            "leave-alternate-screen sequence"
+        );
+    }
+}
+
+/// Satellite A's commanded quaternion, DESIGN.md's q_d,A to nine digits.
+const Q_A: &str = "0.162528792 -0.281508125  0.888073834  0.325057584";
+
 #[test]
 fn the_workbench_in_a_pseudo_terminal() {
     let dir = tempfile::tempdir().unwrap();
     let mission = dir.path().join("patent.ron");
     std::fs::copy(common::root().join("missions/kr0865904.ron"), &mission).unwrap();
     let saved = dir.path().join("saved.ron");
+    let mut s = Session::start(&mission);
 
-    let pair = native_pty_system()
-        .openpty(PtySize {
-            rows: 40,
-            cols: 120,
-            pixel_width: 0,
-            pixel_height: 0,
-        })
-        .unwrap();
-    let fd = pair.master.as_raw_fd().expect("the master's descriptor");
-    let cooked = local_flags(fd);
-    assert_ne!(
-        cooked & libc::ICANON,
-        0,
-        "a new pty starts in canonical mode"
-    );
-
-    let mut cmd = CommandBuilder::new(common::binary());
-    cmd.arg(&mission);
-    cmd.cwd(common::root());
-    cmd.env("TERM", "xterm-256color");
-    let mut child = pair.slave.spawn_command(cmd).unwrap();
-    drop(pair.slave);
-    let mut reader = pair.master.try_clone_reader().unwrap();
-    let mut writer = pair.master.take_writer().unwrap();
-    let bytes = Arc::new(Mutex::new(Vec::new()));
-    let sink = Arc::clone(&bytes);
-    std::thread::spawn(move || {
-        let mut buf = [0u8; 8192];
-        while let Ok(n) = reader.read(&mut buf) {
-            if n == 0 {
-                break;
-            }
-            sink.lock().unwrap().extend_from_slice(&buf[..n]);
-        }
-    });
-    let screen = Screen { bytes };
-    let mut send = |keys: &str| {
-        writer.write_all(keys.as_bytes()).unwrap();
-        writer.flush().unwrap();
-    };
-
-    // Satellite A's commanded quaternion, DESIGN.md's q_d,A to nine digits.
-    let q_a = "0.162528792 -0.281508125  0.888073834  0.325057584";
-    screen.wait_for("q_d of A", |s| s.contains(q_a));
+    s.screen.wait_for("q_d of A", |t| t.contains(Q_A));
     assert!(
-        screen.alternate(),
+        s.screen.alternate(),
         "the workbench draws on the alternate screen"
     );
-    assert_eq!(local_flags(fd) & libc::ICANON, 0, "raw mode while running");
+    assert_eq!(
+        local_flags(s.fd) & libc::ICANON,
+        0,
+        "raw mode while running"
+    );
 
     // Nudge A by +1 m in x: the position and the command change at once.
-    send("x");
-    let text = screen.wait_for("the nudged preview", |s| {
-        s.contains("87.602540") && !s.contains(q_a)
+    s.send("x");
+    let text = s.screen.wait_for("the nudged preview", |t| {
+        t.contains("87.602540") && !t.contains(Q_A)
     });
     assert!(text.contains("[modified]"), "{text}");
 
     // Save as a new file: the prompt starts with the opened path.
-    send("S");
-    screen.wait_for("the save prompt", |s| s.contains("Save mission as"));
-    send(&"\x7f".repeat(mission.display().to_string().chars().count() + 5));
-    send(&saved.display().to_string());
-    send("\r");
-    screen.wait_for("the saved message", |s| s.contains("saved "));
+    s.send("S");
+    s.screen
+        .wait_for("the save prompt", |t| t.contains("Save mission as"));
+    s.send(&"\x7f".repeat(mission.display().to_string().chars().count() + 5));
+    s.send(&saved.display().to_string());
+    s.send("\r");
+    s.screen
+        .wait_for("the saved message", |t| t.contains("saved "));
     let m = Mission::load(&saved).expect("the saved file loads");
     let original = Mission::load(&mission).unwrap();
     assert_eq!(
@@ -143,25 +203,35 @@ fn the_workbench_in_a_pseudo_terminal() {
         "the opened file is untouched by a save-as"
     );
 
-    // Nothing unsaved: q quits at once, with exit code 0.
-    send("q");
-    let deadline = Instant::now() + Duration::from_secs(30);
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(Instant::now() < deadline, "the app did not quit");
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    assert!(status.success(), "{status:?}");
-    // The terminal is restored: canonical mode and echo back, the alternate screen left.
-    assert_eq!(local_flags(fd), cooked, "the line discipline is restored");
-    std::thread::sleep(Duration::from_millis(200));
-    assert!(!screen.alternate(), "the alternate screen was left");
-    let raw = screen.bytes.lock().unwrap().clone();
-    let text = String::from_utf8_lossy(&raw);
-    assert!(
-        text.contains("\x1b[?1049l"),
-        "leave-alternate-screen sequence"
+    // Nothing unsaved: q quits at once, with exit code 0, and the terminal is restored.
+    s.send("q");
+    assert_eq!(s.exit_code(), 0);
+    s.assert_restored();
+}
+
+#[test]
+fn sigterm_restores_the_terminal_and_keeps_unsaved_edits() {
+    let dir = tempfile::tempdir().unwrap();
+    let mission = dir.path().join("patent.ron");
+    std::fs::copy(common::root().join("missions/kr0865904.ron"), &mission).unwrap();
+    let mut s = Session::start(&mission);
+    s.screen.wait_for("q_d of A", |t| t.contains(Q_A));
+    s.send("z");
+    s.screen
+        .wait_for("the nudged preview", |t| t.contains("-49.000000"));
+    let pid = s.child.process_id().expect("pid") as libc::pid_t;
+    // SAFETY: signalling our own child process.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
+    assert_eq!(s.exit_code(), 128 + libc::SIGTERM as u32);
+    s.assert_restored();
+    let kept = Mission::load(&dir.path().join("patent.recovered.ron")).expect("recovery file");
+    assert_eq!(
+        kept.satellites[0].position_m.0,
+        [86.60254037844386, 0.0, -49.0]
+    );
+    assert_eq!(
+        std::fs::read_to_string(&mission).unwrap(),
+        std::fs::read_to_string(common::root().join("missions/kr0865904.ron")).unwrap(),
+        "the opened file is not overwritten"
     );
 }

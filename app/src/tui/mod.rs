@@ -18,7 +18,9 @@
 //! closed-loop simulation of [`boresight_core::sim`]; `e` writes the `--batch` report.
 //!
 //! **Terminal.** `ratatui::try_init` enters raw mode and the alternate screen and installs a
-//! panic hook that restores the terminal; every exit path calls `ratatui::restore`.
+//! panic hook that restores the terminal; every exit path calls `ratatui::restore`. SIGTERM and
+//! SIGHUP end the loop like `q` without the question: the terminal is restored, unsaved edits
+//! are written to [`recovery_path`], and the exit code is 128 + the signal.
 //!
 //! **Limits.** A terminal of at least [`view::MIN_WIDTH`] × [`view::MIN_HEIGHT`] cells; a
 //! smaller one shows a message instead of the screens. Saving writes the mission as RON from
@@ -59,8 +61,39 @@ pub trait Input {
     }
 }
 
-/// The real terminal's events.
-pub struct TerminalInput;
+/// The real terminal's events; closed once SIGTERM or SIGHUP arrives.
+pub struct TerminalInput {
+    /// The signal that arrived (0 for none); set by the signal handlers.
+    signal: Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl TerminalInput {
+    /// Reads the terminal and watches for SIGTERM and SIGHUP (on Unix).
+    pub fn new() -> TerminalInput {
+        let signal = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        #[cfg(unix)]
+        for s in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
+            // Without a handler the signal keeps its default action: the process ends, and
+            // the terminal is left as it is (the shell's `reset` repairs it).
+            let _ = signal_hook::flag::register_usize(s, Arc::clone(&signal), s as usize);
+        }
+        TerminalInput { signal }
+    }
+
+    /// The signal that closed the input, if one did.
+    pub fn signal(&self) -> Option<i32> {
+        match self.signal.load(Ordering::Relaxed) {
+            0 => None,
+            s => Some(s as i32),
+        }
+    }
+}
+
+impl Default for TerminalInput {
+    fn default() -> Self {
+        TerminalInput::new()
+    }
+}
 
 impl Input for TerminalInput {
     fn next(&mut self, timeout: Duration) -> std::io::Result<Option<Event>> {
@@ -69,6 +102,18 @@ impl Input for TerminalInput {
         } else {
             Ok(None)
         }
+    }
+    fn is_closed(&self) -> bool {
+        self.signal().is_some()
+    }
+}
+
+/// Where unsaved edits go when a signal ends the workbench: `NAME.recovered.ron` beside the
+/// opened file, or `boresight-recovered.ron` for the built-in example.
+pub fn recovery_path(path: Option<&Path>) -> PathBuf {
+    match path {
+        Some(p) => p.with_extension("recovered.ron"),
+        None => PathBuf::from("boresight-recovered.ron"),
     }
 }
 
@@ -254,12 +299,30 @@ pub fn run(path: Option<&Path>) -> Result<(), crate::cli::Failure> {
         ratatui::restore();
         Failure::other(format!("error: cannot start the terminal interface: {e}"))
     })?;
-    let result = run_loop(
-        &mut terminal,
-        &mut app,
-        &mut TerminalInput,
-        &mut Runtime::default(),
-    );
+    let mut input = TerminalInput::new();
+    let result = run_loop(&mut terminal, &mut app, &mut input, &mut Runtime::default());
     ratatui::restore();
-    result.map_err(|e| Failure::other(format!("error: {e}")))
+    result.map_err(|e| Failure::other(format!("error: {e}")))?;
+    match input.signal() {
+        None => Ok(()),
+        Some(signal) => {
+            // Ended from outside (kill, a dropped SSH session): keep the unsaved edits.
+            let kept = if app.is_modified() {
+                let p = recovery_path(app.path.as_deref());
+                match batch::write_atomic(&p, app.mission.to_ron().as_bytes()) {
+                    Ok(()) => format!("; the unsaved changes are in {}", p.display()),
+                    Err(e) => format!(
+                        "; the unsaved changes could not be kept in {}: {e}",
+                        p.display()
+                    ),
+                }
+            } else {
+                String::new()
+            };
+            Err(Failure {
+                code: (128 + signal).clamp(0, 255) as u8,
+                message: format!("boresight: ended by signal {signal}{kept}"),
+            })
+        }
+    }
 }
