@@ -312,12 +312,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
     let simulated_s = if nominal_complete {
         duration_s
     } else {
-        record
-            .series
-            .iter()
-            .filter_map(|s| s.last())
-            .map(|s| s.t_s)
-            .fold(0.0, f64::max)
+        record.last_sample_s()
     };
     // Why the files are incomplete, in one sentence; None for a whole run.
     let interruption = match &ensemble {

@@ -1013,6 +1013,17 @@ pub struct SimRecord {
     pub summaries: Vec<SatelliteSummary>,
 }
 
+impl SimRecord {
+    /// The time of the last recorded sample \[s\]: how far a (possibly cut short) run got.
+    pub fn last_sample_s(&self) -> f64 {
+        self.series
+            .iter()
+            .filter_map(|s| s.last())
+            .map(|s| s.t_s)
+            .fold(0.0, f64::max)
+    }
+}
+
 /// One satellite's thrusts at each sample: `thrusters` values per sample, in layout order.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ThrustSeries {

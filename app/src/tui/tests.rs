@@ -36,6 +36,17 @@ fn press_code(app: &mut App, rt: &mut Runtime, code: KeyCode) {
     }
 }
 
+/// Presses `open` (keys that open a prompt), clears the prompt, types `text` and presses
+/// Enter.
+fn answer(app: &mut App, rt: &mut Runtime, open: &str, text: &str) {
+    press(app, rt, open);
+    while matches!(&app.overlay, Overlay::Prompt(p) if !p.input.is_empty()) {
+        press_code(app, rt, KeyCode::Backspace);
+    }
+    press(app, rt, text);
+    press_code(app, rt, KeyCode::Enter);
+}
+
 fn screen(app: &App, w: u16, h: u16) -> String {
     let mut terminal = Terminal::new(TestBackend::new(w, h)).expect("test terminal");
     terminal
@@ -129,21 +140,13 @@ fn typed_coordinates_are_applied_exactly_and_bad_ones_refused() {
     assert_eq!(app.selected, 1);
     assert!(matches!(&app.overlay, Overlay::Prompt(p) if p.kind == PromptKind::Coordinates));
     // Clear the prefilled text and type a new position.
-    for _ in 0..60 {
-        press_code(&mut app, &mut rt, KeyCode::Backspace);
-    }
-    press(&mut app, &mut rt, "-80, 5.5, -45");
-    press_code(&mut app, &mut rt, KeyCode::Enter);
+    answer(&mut app, &mut rt, "", "-80, 5.5, -45");
     assert_eq!(app.overlay, Overlay::None);
     assert_eq!(app.mission.satellites[1].position_m.0, [-80.0, 5.5, -45.0]);
     // Two numbers, or a NaN, keep the prompt open with the reason and change nothing.
     for bad in ["1, 2", "1, nan, 2", "1, x, 2"] {
         press(&mut app, &mut rt, "c");
-        for _ in 0..60 {
-            press_code(&mut app, &mut rt, KeyCode::Backspace);
-        }
-        press(&mut app, &mut rt, bad);
-        press_code(&mut app, &mut rt, KeyCode::Enter);
+        answer(&mut app, &mut rt, "", bad);
         match &app.overlay {
             Overlay::Prompt(p) => assert!(p.error.is_some(), "{bad}"),
             other => panic!("{bad}: prompt closed: {other:?}"),
@@ -158,12 +161,7 @@ fn collinear_satellites_are_an_inline_error_and_the_app_keeps_going() {
     let mut app = patent();
     let mut rt = Runtime::default();
     // C onto the line through A and B.
-    press(&mut app, &mut rt, "jjc");
-    for _ in 0..60 {
-        press_code(&mut app, &mut rt, KeyCode::Backspace);
-    }
-    press(&mut app, &mut rt, "0, 0, -50");
-    press_code(&mut app, &mut rt, KeyCode::Enter);
+    answer(&mut app, &mut rt, "jjc", "0, 0, -50");
     let e = app.preview.plan.as_ref().expect_err("degenerate");
     assert!(e.contains("collinear"), "{e}");
     assert!(screen(&app, 120, 40).contains("degenerate geometry (collinear)"));
@@ -184,23 +182,13 @@ fn gains_that_break_eq40_warn() {
     let mut app = patent();
     let mut rt = Runtime::default();
     assert!(app.preview.warnings.is_empty());
-    press(&mut app, &mut rt, "g");
-    for _ in 0..40 {
-        press_code(&mut app, &mut rt, KeyCode::Backspace);
-    }
     // K_q ∝ J (the default inertia 10, 12, 8) breaks eq 40.
-    press(&mut app, &mut rt, "1, 1.2, 0.8");
-    press_code(&mut app, &mut rt, KeyCode::Enter);
+    answer(&mut app, &mut rt, "g", "1, 1.2, 0.8");
     assert_eq!(app.mission.control.kq.0, [1.0, 1.2, 0.8]);
     assert_eq!(app.preview.warnings.len(), 3);
     assert!(app.preview.warnings[0].contains("eq 40 fails for A"));
     // A zero gain is refused.
-    press(&mut app, &mut rt, "g");
-    for _ in 0..40 {
-        press_code(&mut app, &mut rt, KeyCode::Backspace);
-    }
-    press(&mut app, &mut rt, "0, 1, 1");
-    press_code(&mut app, &mut rt, KeyCode::Enter);
+    answer(&mut app, &mut rt, "g", "0, 1, 1");
     assert!(
         matches!(&app.overlay, Overlay::Prompt(p) if p.error.as_deref().is_some_and(|e| e.contains("not positive")))
     );
@@ -273,11 +261,7 @@ fn save_as_writes_atomically_and_reads_back_to_the_same_mission() {
     press(&mut app, &mut rt, "xs");
     // The built-in mission has no file: `s` asks for a name.
     assert!(matches!(&app.overlay, Overlay::Prompt(p) if p.kind == PromptKind::SaveAs));
-    for _ in 0..20 {
-        press_code(&mut app, &mut rt, KeyCode::Backspace);
-    }
-    press(&mut app, &mut rt, &path.display().to_string());
-    press_code(&mut app, &mut rt, KeyCode::Enter);
+    answer(&mut app, &mut rt, "", &path.display().to_string());
     assert!(!app.is_modified(), "{:?}", app.message);
     assert_eq!(app.path.as_deref(), Some(path.as_path()));
     let loaded = Mission::load(&path).expect("saved file loads");
@@ -292,12 +276,7 @@ fn save_as_writes_atomically_and_reads_back_to_the_same_mission() {
     // Save As onto another existing file asks before replacing it and keeps a .bak.
     let other = dir.path().join("other.ron");
     std::fs::write(&other, "// mine\n").expect("write");
-    press(&mut app, &mut rt, "S");
-    for _ in 0..200 {
-        press_code(&mut app, &mut rt, KeyCode::Backspace);
-    }
-    press(&mut app, &mut rt, &other.display().to_string());
-    press_code(&mut app, &mut rt, KeyCode::Enter);
+    answer(&mut app, &mut rt, "S", &other.display().to_string());
     assert_eq!(app.overlay, Overlay::Overwrite(other.clone()));
     press(&mut app, &mut rt, "y");
     assert_eq!(Mission::load(&other).expect("replaced"), app.mission);
@@ -323,12 +302,7 @@ fn opening_a_file_replaces_the_mission_and_a_bad_one_is_an_error() {
     assert_eq!(app.mission.satellites.len(), 6);
     assert!(!app.is_modified());
     // Through the prompt and the runtime: a missing file is an error message.
-    press(&mut app, &mut rt, "o");
-    for _ in 0..200 {
-        press_code(&mut app, &mut rt, KeyCode::Backspace);
-    }
-    press(&mut app, &mut rt, "no/such/file.ron");
-    press_code(&mut app, &mut rt, KeyCode::Enter);
+    answer(&mut app, &mut rt, "o", "no/such/file.ron");
     let (_, text) = app.message.clone().expect("message");
     assert!(
         text.contains("no/such/file.ron") && text.contains("cannot read"),
@@ -369,11 +343,7 @@ fn export_writes_the_batch_report() {
     finished_run(&mut app, 60.0);
     press(&mut app, &mut rt, "e");
     assert!(matches!(&app.overlay, Overlay::Prompt(p) if p.input == "boresight-report"));
-    for _ in 0..40 {
-        press_code(&mut app, &mut rt, KeyCode::Backspace);
-    }
-    press(&mut app, &mut rt, &out.display().to_string());
-    press_code(&mut app, &mut rt, KeyCode::Enter);
+    answer(&mut app, &mut rt, "", &out.display().to_string());
     assert!(app.exporting);
     assert!(rt.wait(&mut app, std::time::Duration::from_secs(120)));
     assert!(!app.exporting);
@@ -451,12 +421,7 @@ fn snapshot_editor_target_selected_xz_projection() {
 fn snapshot_editor_minimum_size_with_warning() {
     let mut app = patent();
     let mut rt = Runtime::default();
-    press(&mut app, &mut rt, "g");
-    for _ in 0..40 {
-        press_code(&mut app, &mut rt, KeyCode::Backspace);
-    }
-    press(&mut app, &mut rt, "0.1, 0.2, 0.3");
-    press_code(&mut app, &mut rt, KeyCode::Enter);
+    answer(&mut app, &mut rt, "g", "0.1, 0.2, 0.3");
     assert_eq!(app.preview.warnings.len(), 3);
     insta::assert_snapshot!(screen(&app, 100, 30));
 }
@@ -465,12 +430,7 @@ fn snapshot_editor_minimum_size_with_warning() {
 fn snapshot_degenerate_geometry() {
     let mut app = patent();
     let mut rt = Runtime::default();
-    press(&mut app, &mut rt, "jjc");
-    for _ in 0..60 {
-        press_code(&mut app, &mut rt, KeyCode::Backspace);
-    }
-    press(&mut app, &mut rt, "0, 0, -50");
-    press_code(&mut app, &mut rt, KeyCode::Enter);
+    answer(&mut app, &mut rt, "jjc", "0, 0, -50");
     insta::assert_snapshot!(screen(&app, 120, 40));
 }
 

@@ -638,46 +638,37 @@ fn results(app: &App, frame: &mut Frame, area: Rect) {
     let [charts, side] =
         Layout::horizontal([Constraint::Percentage(62), Constraint::Min(30)]).areas(area);
     let names: Vec<String> = r.rows.iter().map(|row| row.name.clone()).collect();
+    let duration_s = r.scenario.spec().sim.duration_s;
+    let lower = match r.estimation {
+        Some(_) => Constraint::Percentage(50),
+        None => Constraint::Length(4),
+    };
+    let [top, bottom] = Layout::vertical([Constraint::Min(8), lower]).areas(charts);
+    log_chart(
+        frame,
+        top,
+        " Pointing error [arcsec] vs t [s] ",
+        &r.pointing,
+        &names,
+        duration_s,
+    );
     match &r.estimation {
-        Some(est) => {
-            let [top, bottom] =
-                Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)])
-                    .areas(charts);
-            log_chart(
-                frame,
-                top,
-                " Pointing error [arcsec] vs t [s] ",
-                &r.pointing,
-                &names,
-                r.scenario.spec().sim.duration_s,
-            );
-            log_chart(
-                frame,
-                bottom,
-                " Attitude-estimation error |δθ| [arcsec] vs t [s] ",
-                est,
-                &names,
-                r.scenario.spec().sim.duration_s,
-            );
-        }
-        None => {
-            let [top, bottom] =
-                Layout::vertical([Constraint::Min(8), Constraint::Length(4)]).areas(charts);
-            log_chart(
-                frame,
-                top,
-                " Pointing error [arcsec] vs t [s] ",
-                &r.pointing,
-                &names,
-                r.scenario.spec().sim.duration_s,
-            );
-            frame.render_widget(
-                Paragraph::new("Ideal sensing: the controllers use the true attitude, so there is no estimation error to chart.")
-                    .wrap(Wrap { trim: true })
-                    .block(panel(" Estimation ", false)),
-                bottom,
-            );
-        }
+        Some(est) => log_chart(
+            frame,
+            bottom,
+            " Attitude-estimation error |δθ| [arcsec] vs t [s] ",
+            est,
+            &names,
+            duration_s,
+        ),
+        None => frame.render_widget(
+            Paragraph::new(
+                "Ideal sensing: the controllers use the true attitude, so there is no estimation error to chart.",
+            )
+            .wrap(Wrap { trim: true })
+            .block(panel(" Estimation ", false)),
+            bottom,
+        ),
     }
     summary_panel(app, r, frame, side);
 }
@@ -849,16 +840,22 @@ fn centered(area: Rect, width: u16, height: u16) -> Rect {
     )
 }
 
+/// A prompt or question: a yellow box of 84 columns over the screen.
 fn dialog(frame: &mut Frame, area: Rect, title: &str, lines: Vec<Line>) {
+    overlay_box(frame, area, title, lines, 84, Color::Yellow);
+}
+
+/// `lines` in a double-bordered box of `width` columns centred over `area`.
+fn overlay_box(frame: &mut Frame, area: Rect, title: &str, lines: Vec<Line>, width: u16, c: Color) {
     let height = lines.len() as u16 + 2;
-    let rect = centered(area, 84, height);
+    let rect = centered(area, width, height);
     frame.render_widget(Clear, rect);
     frame.render_widget(
         Paragraph::new(lines).wrap(Wrap { trim: false }).block(
             Block::bordered()
                 .border_type(BorderType::Double)
                 .title(title.to_string())
-                .border_style(Style::new().fg(Color::Yellow)),
+                .border_style(Style::new().fg(c)),
         ),
         rect,
     );
@@ -933,16 +930,5 @@ fn help(frame: &mut Frame, area: Rect) {
         Line::from(" Positions: LVLH metres (+y radial out, +z orbit normal, +x = y × z).").dim(),
     );
     lines.push(Line::from(" q_d: Shuster scalar-last (q1 q2 q3 q4), LVLH → body, q4 ≥ 0.").dim());
-    let height = lines.len() as u16 + 2;
-    let rect = centered(area, 96, height);
-    frame.render_widget(Clear, rect);
-    frame.render_widget(
-        Paragraph::new(lines).wrap(Wrap { trim: false }).block(
-            Block::bordered()
-                .border_type(BorderType::Double)
-                .title(" Keys ")
-                .border_style(Style::new().fg(Color::Cyan)),
-        ),
-        rect,
-    );
+    overlay_box(frame, area, " Keys ", lines, 96, Color::Cyan);
 }

@@ -57,7 +57,7 @@ fn simulate(
     let simulated_s = if complete {
         scenario.spec().sim.duration_s
     } else {
-        last_time(&record)
+        record.last_sample_s()
     };
     Ok(results(
         Arc::new(scenario),
@@ -67,15 +67,6 @@ fn simulate(
         simulated_s,
         started.elapsed().as_secs_f64(),
     ))
-}
-
-fn last_time(record: &SimRecord) -> f64 {
-    record
-        .series
-        .iter()
-        .filter_map(|s| s.last())
-        .map(|s| s.t_s)
-        .fold(0.0, f64::max)
 }
 
 /// The charts and figures of a run.
