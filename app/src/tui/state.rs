@@ -22,6 +22,10 @@ pub const STEPS_M: [f64; 7] = [0.001, 0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
 /// The step a session starts with (index into [`STEPS_M`]): 1 m.
 pub const DEFAULT_STEP: usize = 3;
 
+/// Beyond this many formation radii from the centroid the geometry view starts zoomed on the
+/// formation.
+pub const FAR_TARGET: f64 = 20.0;
+
 /// How many edits undo remembers.
 pub const UNDO_DEPTH: usize = 500;
 
@@ -336,6 +340,8 @@ pub enum Msg {
     StepDown,
     /// Next projection.
     NextProjection,
+    /// Zoom the geometry view on the formation, or take in the target too.
+    ToggleFit,
     /// Prompt for the selection's coordinates.
     EditCoordinates,
     /// Prompt for the selected satellite's name.
@@ -414,6 +420,10 @@ pub struct App {
     pub step: usize,
     /// The geometry view's projection.
     pub projection: Projection,
+    /// Whether the geometry view's bounds take in the target as well as the formation (off,
+    /// the lines of sight leave the view towards it). Starts off when the target is more than
+    /// [`FAR_TARGET`] formation radii away.
+    pub fit_target: bool,
     /// The screen shown.
     pub screen: Screen,
     /// What is drawn over it.
@@ -437,6 +447,20 @@ pub struct App {
 impl App {
     /// A workbench on `mission`, read from `path` (`None`: the built-in example).
     pub fn new(mission: Mission, path: Option<PathBuf>) -> App {
+        let mut app = App::blank(mission, path);
+        app.fit_target = !app.target_is_far();
+        app
+    }
+
+    /// Whether the target is more than [`FAR_TARGET`] formation radii from the centroid.
+    fn target_is_far(&self) -> bool {
+        self.preview.plan.as_ref().is_ok_and(|p| {
+            let d = (self.mission.target_h_m() - p.formation.centroid_h_m).norm();
+            d > FAR_TARGET * p.formation.radius_m
+        })
+    }
+
+    fn blank(mission: Mission, path: Option<PathBuf>) -> App {
         App {
             preview: Preview::of(&mission),
             saved: mission.clone(),
@@ -448,6 +472,7 @@ impl App {
             focus: Focus::Table,
             step: DEFAULT_STEP,
             projection: Projection::XY,
+            fit_target: true,
             screen: Screen::Editor,
             overlay: Overlay::None,
             run: RunStatus::Idle,
@@ -838,6 +863,7 @@ pub fn key_message(app: &App, key: KeyEvent) -> Option<Msg> {
         KeyCode::Char(']') | KeyCode::Char('+') => Some(Msg::StepUp),
         KeyCode::Char('[') | KeyCode::Char('-') => Some(Msg::StepDown),
         KeyCode::Char('p') => Some(Msg::NextProjection),
+        KeyCode::Char('f') => Some(Msg::ToggleFit),
         KeyCode::Char('t') => Some(Msg::SelectTarget),
         KeyCode::Char('c') | KeyCode::Enter => Some(Msg::EditCoordinates),
         KeyCode::Char('n') => Some(Msg::Rename),
@@ -912,6 +938,14 @@ pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
             app.info(format!("step {} m", STEPS_M[app.step]));
         }
         Msg::NextProjection => app.projection = app.projection.next(),
+        Msg::ToggleFit => {
+            app.fit_target = !app.fit_target;
+            app.info(if app.fit_target {
+                "geometry: the formation and the target"
+            } else {
+                "geometry: zoomed on the formation (the lines of sight lead to the target)"
+            });
+        }
         Msg::EditCoordinates => app.open_prompt(PromptKind::Coordinates),
         Msg::Rename => app.open_prompt(PromptKind::Rename),
         Msg::EditGains => app.open_prompt(PromptKind::Gains),
@@ -1064,6 +1098,7 @@ pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
             app.screen = Screen::Editor;
             app.results = None;
             app.refresh();
+            app.fit_target = !app.target_is_far();
             app.info(format!("opened {}", path.display()));
         }
         Msg::Opened(Err(e)) => app.error(e),

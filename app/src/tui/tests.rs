@@ -376,6 +376,22 @@ fn the_loop_runs_on_a_test_backend_until_quit() {
 }
 
 #[test]
+fn a_far_target_starts_the_view_zoomed_on_the_formation() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let m = Mission::load(&root.join("missions/hexagon6_nadir.ron")).expect("mission");
+    // The ground site is 822 km away, the formation 500 m across: zoomed on the formation,
+    // with the target labelled where its lines of sight leave the view.
+    let mut app = App::new(m, None);
+    assert!(!app.fit_target);
+    assert!(screen(&app, 120, 40).contains("(822.1 km away)"));
+    update(&mut app, Msg::ToggleFit);
+    assert!(app.fit_target);
+    assert!(!screen(&app, 120, 40).contains("km away"));
+    // The patent's target is 173 m from a 100 m formation: both in view.
+    assert!(patent().fit_target);
+}
+
+#[test]
 fn the_help_lists_every_key() {
     let app = patent();
     let help: Vec<&str> = view::KEYS

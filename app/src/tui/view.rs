@@ -473,7 +473,7 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
     let (across, up, depth) = app.projection.axes();
     let names = ["x", "y", "z"];
     let title = format!(
-        " Geometry · {} · {} → {} ↑ · p switches ",
+        " Geometry · {} · {} → {} ↑ · p, f ",
         app.projection.label(),
         names[across],
         names[up]
@@ -499,14 +499,12 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
         .unwrap_or_default();
     let centroid = plan.map(|p| project(p.formation.centroid_h_m.as_slice()));
     let t = project(&target);
-    let (xb, yb) = bounds(
-        before
-            .iter()
-            .chain(&after)
-            .chain(std::iter::once(&t))
-            .copied(),
-        inner,
-    );
+    let fitted = if app.fit_target { Some(&t) } else { None };
+    let (xb, yb) = bounds(before.iter().chain(&after).chain(fitted).copied(), inner);
+    // A target outside the view is labelled where its line of sight leaves it.
+    let from = centroid.unwrap_or(((xb[0] + xb[1]) / 2.0, (yb[0] + yb[1]) / 2.0));
+    let t_label_at = edge_point(from, t, xb, yb);
+    let t_distance = plan.map(|p| (app.mission.target_h_m() - p.formation.centroid_h_m).norm());
     let selected = app.selected;
     let n = before.len();
     // Labels are printed to the right of their point: move one left when it would run off.
@@ -562,7 +560,10 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
                 };
                 ctx.print(fit(p.0, &span.content), p.1, span);
             }
-            let t_name = format!("⊕ {}", app.mission.target.name);
+            let t_name = match (t_label_at == t, t_distance) {
+                (false, Some(d)) => format!("⊕ {} ({} away)", app.mission.target.name, distance(d)),
+                _ => format!("⊕ {}", app.mission.target.name),
+            };
             let t_span = if selected == n {
                 Span::raw(format!("[{t_name}]"))
                     .fg(TARGET_COLOR)
@@ -571,7 +572,7 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
             } else {
                 Span::raw(t_name).fg(TARGET_COLOR).bold()
             };
-            ctx.print(fit(t.0, &t_span.content), t.1, t_span);
+            ctx.print(fit(t_label_at.0, &t_span.content), t_label_at.1, t_span);
         });
     frame.render_widget(canvas, area);
     // The depth axis and the legend, over the bottom border.
@@ -594,6 +595,35 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
         ]);
         let y = area.y + area.height - 1;
         frame.render_widget(legend, Rect::new(area.x + 1, y, area.width - 2, 1));
+    }
+}
+
+/// `to` if it is inside the bounds, else the point where the segment from `from` leaves them
+/// (a little inside, so a label printed there shows).
+fn edge_point(from: (f64, f64), to: (f64, f64), xb: [f64; 2], yb: [f64; 2]) -> (f64, f64) {
+    let inside = |p: (f64, f64)| p.0 >= xb[0] && p.0 <= xb[1] && p.1 >= yb[0] && p.1 <= yb[1];
+    if inside(to) {
+        return to;
+    }
+    let d = (to.0 - from.0, to.1 - from.1);
+    let limit = |c: f64, dc: f64, b: [f64; 2]| match dc {
+        dc if dc > 0.0 => (b[1] - c) / dc,
+        dc if dc < 0.0 => (b[0] - c) / dc,
+        _ => f64::INFINITY,
+    };
+    let s = limit(from.0, d.0, xb)
+        .min(limit(from.1, d.1, yb))
+        .clamp(0.0, 1.0)
+        * 0.95;
+    (from.0 + s * d.0, from.1 + s * d.1)
+}
+
+/// A distance in m or km for a label.
+fn distance(m: f64) -> String {
+    if m >= 10_000.0 {
+        format!("{:.1} km", m / 1000.0)
+    } else {
+        format!("{m:.1} m")
     }
 }
 
@@ -897,6 +927,7 @@ pub const KEYS: &[(&str, &str)] = &[
         "p",
         "switch the projection: x-y, x-z, z-y (as in the report's geometry plot)",
     ),
+    ("f", "geometry: zoom on the formation, or take in the target too"),
     (
         "r",
         "run the closed-loop simulation in the background (Esc cancels)",
