@@ -299,8 +299,28 @@ pub fn run(path: Option<&Path>) -> Result<(), crate::cli::Failure> {
         ratatui::restore();
         Failure::other(format!("error: cannot start the terminal interface: {e}"))
     })?;
+    // ratatui's hook restores the terminal before the process's own hook reports a panic. Only
+    // a panic of this, the UI thread, may do that: a worker's is caught and shown as an error.
+    let ui_thread = std::thread::current().id();
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().id() == ui_thread {
+            hook(info);
+        }
+    }));
     let mut input = TerminalInput::new();
-    let result = run_loop(&mut terminal, &mut app, &mut input, &mut Runtime::default());
+    let mut runtime = Runtime::default();
+    let result = run_loop(&mut terminal, &mut app, &mut input, &mut runtime);
+    // An export being written is finished before the process ends, so no report is left half
+    // old, half new.
+    if result.is_ok() && app.exporting {
+        app.message = Some((state::Level::Info, "finishing the export …".into()));
+        let _ = terminal.draw(|frame| view::draw(&app, frame));
+        let deadline = std::time::Instant::now() + Duration::from_secs(600);
+        while app.exporting && std::time::Instant::now() < deadline {
+            runtime.wait(&mut app, Duration::from_millis(100));
+        }
+    }
     ratatui::restore();
     result.map_err(|e| Failure::other(format!("error: {e}")))?;
     match input.signal() {

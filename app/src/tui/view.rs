@@ -927,7 +927,10 @@ pub const KEYS: &[(&str, &str)] = &[
         "p",
         "switch the projection: x-y, x-z, z-y (as in the report's geometry plot)",
     ),
-    ("f", "geometry: zoom on the formation, or take in the target too"),
+    (
+        "f",
+        "geometry: zoom on the formation, or take in the target too",
+    ),
     (
         "r",
         "run the closed-loop simulation in the background (Esc cancels)",

@@ -24,7 +24,7 @@ const PROGRESS_EVERY: Duration = Duration::from_millis(50);
 /// then reports what it simulated so far, marked incomplete.
 pub fn spawn_run(spec: ScenarioSpec, label: String, tx: Sender<Msg>, cancel: Arc<AtomicBool>) {
     std::thread::spawn(move || {
-        let result = simulate(spec, label, &tx, &cancel);
+        let result = guarded(|| simulate(spec, label, &tx, &cancel));
         // The UI may be gone (quit during a run): nothing to tell then.
         let _ = tx.send(Msg::RunFinished(result.map(Box::new)));
     });
@@ -141,17 +141,32 @@ pub fn spawn_export(dir: PathBuf, results: &Results, tx: Sender<Msg>) {
     let label = results.label.clone();
     let (complete, simulated_s, wall_s) = (results.complete, results.simulated_s, results.wall_s);
     std::thread::spawn(move || {
-        let result = export(
-            &dir,
-            &scenario,
-            &record,
-            &label,
-            complete,
-            simulated_s,
-            wall_s,
-        );
+        let result = guarded(|| {
+            export(
+                &dir,
+                &scenario,
+                &record,
+                &label,
+                complete,
+                simulated_s,
+                wall_s,
+            )
+        });
         let _ = tx.send(Msg::Exported(result.map(|files| (dir, files))));
     });
+}
+
+/// Runs `work`, turning a panic (a bug) into an error the UI shows instead of a worker that
+/// never answers. The panic hook set by [`super::run`] leaves the terminal alone for it.
+fn guarded<T>(work: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)).unwrap_or_else(|payload| {
+        let what = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".to_string());
+        Err(format!("internal error (please report it): {what}"))
+    })
 }
 
 /// Writes the report and returns the number of files.
@@ -197,4 +212,17 @@ pub fn export(
         },
     )?;
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panicking_worker_answers_with_an_error() {
+        let r: Result<(), String> = guarded(|| panic!("boom at t = 3 s"));
+        let e = r.expect_err("caught");
+        assert!(e.contains("internal error") && e.contains("boom at t = 3 s"), "{e}");
+        assert_eq!(guarded(|| Ok(7)), Ok(7));
+    }
 }
