@@ -662,9 +662,18 @@ pub fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingEr
     Ok(out)
 }
 
-/// A figure title with the figure's subject and the mission name.
+/// A figure title with the figure's subject and the mission name: 28 px, smaller (down to
+/// 14 px) when a long mission name would not fit the width.
 fn heading<'b>(area: &Area<'b>, text: &str) -> Result<Area<'b>, String> {
-    area.titled(text, bold_style(28.0)).map_err(err)
+    let room = f64::from(area.dim_in_pixel().0) - 40.0;
+    let mut size = 28.0;
+    while size > 14.0 {
+        match area.estimate_text_size(text, &bold_style(size)) {
+            Ok((w, _)) if f64::from(w) > room => size -= 1.0,
+            _ => break,
+        }
+    }
+    area.titled(text, bold_style(size)).map_err(err)
 }
 
 fn series_of(s: &[Sample], f: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {

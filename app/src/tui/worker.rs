@@ -222,7 +222,10 @@ mod tests {
     fn a_panicking_worker_answers_with_an_error() {
         let r: Result<(), String> = guarded(|| panic!("boom at t = 3 s"));
         let e = r.expect_err("caught");
-        assert!(e.contains("internal error") && e.contains("boom at t = 3 s"), "{e}");
+        assert!(
+            e.contains("internal error") && e.contains("boom at t = 3 s"),
+            "{e}"
+        );
         assert_eq!(guarded(|| Ok(7)), Ok(7));
     }
 }
