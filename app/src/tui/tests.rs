@@ -392,6 +392,29 @@ fn a_far_target_starts_the_view_zoomed_on_the_formation() {
 }
 
 #[test]
+fn a_crowded_formation_names_only_the_selected_satellite() {
+    let mut text = String::from(
+        "Mission(name: \"ring\", orbit: (radius_m: 7e6), target: (position_m: (300.0, -900.0, 400.0)), satellites: [",
+    );
+    for k in 0..40 {
+        let a = f64::from(k) * std::f64::consts::TAU / 40.0;
+        text.push_str(&format!(
+            "(name: \"R{k}\", position_m: ({}, 0.0, {})),",
+            200.0 * a.cos(),
+            200.0 * a.sin()
+        ));
+    }
+    text.push_str("])");
+    let mut app = App::new(Mission::parse(&text, "ring").expect("mission"), None);
+    app.selected = 7;
+    let shown = screen(&app, 120, 40);
+    // The table lists R0 …; the view names R7 alone.
+    let view: String = shown.lines().map(|l| l.chars().skip(72).collect::<String>()).collect();
+    assert!(view.contains("[R7]"), "{shown}");
+    assert!(!view.contains("R8"), "{shown}");
+}
+
+#[test]
 fn the_help_lists_every_key() {
     let app = patent();
     let help: Vec<&str> = view::KEYS

@@ -42,6 +42,9 @@ const PALETTE: [Color; 8] = [
 
 const TARGET_COLOR: Color = Color::LightRed;
 
+/// Above this many satellites the geometry view names only the selected one.
+const CROWDED: usize = 12;
+
 /// The colour of satellite `i` in the geometry view and the charts.
 pub fn color(i: usize) -> Color {
     PALETTE[i % PALETTE.len()]
@@ -507,6 +510,8 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
     let t_distance = plan.map(|p| (app.mission.target_h_m() - p.formation.centroid_h_m).norm());
     let selected = app.selected;
     let n = before.len();
+    // Beyond this many satellites only the selected one is named and highlighted.
+    let crowded = n > CROWDED;
     // Labels are printed to the right of their point: move one left when it would run off.
     let cell_w = (xb[1] - xb[0]) / f64::from(inner.width.max(1));
     let fit = move |x: f64, text: &str| {
@@ -528,9 +533,19 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
                     }
                 }
             }
-            // Lines of sight from the rotated positions to the target.
+            // Lines of sight from the rotated positions to the target; in a crowded formation
+            // only the selected satellite's stands out.
             for (i, p) in after.iter().enumerate() {
-                ctx.draw(&CanvasLine::new(p.0, p.1, t.0, t.1, color(i)));
+                let c = if crowded && i != selected {
+                    Color::DarkGray
+                } else {
+                    color(i)
+                };
+                ctx.draw(&CanvasLine::new(p.0, p.1, t.0, t.1, c));
+            }
+            if let Some(p) = after.get(selected).filter(|_| crowded) {
+                ctx.layer();
+                ctx.draw(&CanvasLine::new(p.0, p.1, t.0, t.1, color(selected)));
             }
             ctx.layer();
             ctx.draw(&Points {
@@ -549,6 +564,9 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
             // The rotated positions carry the names; before a plan exists, the file's do.
             let labelled = if after.is_empty() { &before } else { &after };
             for (i, p) in labelled.iter().enumerate() {
+                if crowded && i != selected {
+                    continue;
+                }
                 let name = &app.mission.satellites[i].name.0;
                 let span = if i == selected {
                     Span::raw(format!("[{name}]"))
@@ -893,7 +911,7 @@ fn overlay_box(frame: &mut Frame, area: Rect, title: &str, lines: Vec<Line>, wid
 
 /// Every key, in the order the help overlay lists them.
 pub const KEYS: &[(&str, &str)] = &[
-    ("?  F1", "this help (any key closes it)"),
+    ("?  F1", "this help (any other key closes it; q still quits)"),
     (
         "q  Ctrl-C",
         "quit (asks first if there are unsaved changes)",
