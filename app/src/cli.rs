@@ -181,6 +181,12 @@ impl Failure {
     }
 }
 
+/// A line on stderr; a closed stderr is ignored (unlike `eprintln!`, which panics), since
+/// the exit code still tells.
+fn to_stderr(line: &str) {
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
 fn write_out(text: &str) -> Result<(), Failure> {
     let mut stdout = std::io::stdout().lock();
     match stdout
@@ -285,7 +291,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         )));
     }
     for w in scenario.warnings() {
-        eprintln!("warning: {w}");
+        to_stderr(&format!("warning: {w}"));
     }
     let runs = a.monte_carlo.unwrap_or(1) as u64;
     let progress = Progress::new(
@@ -463,7 +469,7 @@ where
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             if !f.message.is_empty() {
-                eprintln!("{}", f.message);
+                to_stderr(&f.message);
             }
             ExitCode::from(f.code)
         }

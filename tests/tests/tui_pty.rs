@@ -2,33 +2,67 @@
 //! vt100 parser: open the patent mission, see satellite A's commanded quaternion (truth:
 //! DESIGN.md's worked example), nudge A and see the preview change, save to a temporary file
 //! and check its content, quit, and check that the terminal is restored (raw mode off, the
-//! alternate screen left).
+//! alternate screen left). Then the ways out from outside: SIGTERM, and a terminal that hangs
+//! up; both keep the unsaved edits.
 #![cfg(unix)]
 
 mod common;
 
 use boresight::mission::Mission;
 use portable_pty::{CommandBuilder, PtySize, native_pty_system};
-use std::io::{Read, Write};
-use std::sync::{Arc, Mutex};
+use std::cell::RefCell;
+use std::io::Write;
 use std::time::{Duration, Instant};
 
-/// What the app has written so far, and the screen it draws.
+/// What the app has written so far, read from the pty's master without blocking (no reader
+/// thread holds a copy of the master, so dropping it hangs the terminal up), and the screen it
+/// draws.
 struct Screen {
-    bytes: Arc<Mutex<Vec<u8>>>,
+    fd: i32,
+    bytes: RefCell<Vec<u8>>,
 }
 
 impl Screen {
-    fn text(&self) -> String {
+    fn new(fd: i32) -> Screen {
+        // SAFETY: `fd` is the open master of the pty; F_SETFL only changes its status flags.
+        unsafe {
+            let flags = libc::fcntl(fd, libc::F_GETFL);
+            assert!(flags >= 0 && libc::fcntl(fd, libc::F_SETFL, flags | libc::O_NONBLOCK) == 0);
+        }
+        Screen {
+            fd,
+            bytes: RefCell::new(Vec::new()),
+        }
+    }
+
+    /// Takes in everything the app has written.
+    fn pump(&self) {
+        let mut buf = [0u8; 8192];
+        loop {
+            // SAFETY: reading into a buffer of the given length from the open master.
+            let n = unsafe { libc::read(self.fd, buf.as_mut_ptr().cast(), buf.len()) };
+            if n <= 0 {
+                break;
+            }
+            self.bytes
+                .borrow_mut()
+                .extend_from_slice(&buf[..n as usize]);
+        }
+    }
+
+    fn parsed(&self) -> vt100::Parser {
+        self.pump();
         let mut parser = vt100::Parser::new(40, 120, 0);
-        parser.process(&self.bytes.lock().unwrap());
-        parser.screen().contents()
+        parser.process(&self.bytes.borrow());
+        parser
+    }
+
+    fn text(&self) -> String {
+        self.parsed().screen().contents()
     }
 
     fn alternate(&self) -> bool {
-        let mut parser = vt100::Parser::new(40, 120, 0);
-        parser.process(&self.bytes.lock().unwrap());
-        parser.screen().alternate_screen()
+        self.parsed().screen().alternate_screen()
     }
 
     /// Waits (at most 30 s) until the screen satisfies `ok`; returns it.
@@ -61,13 +95,13 @@ fn local_flags(fd: i32) -> libc::tcflag_t {
 /// The binary running on `mission` in a fresh 120 × 40 pseudo-terminal.
 struct Session {
     screen: Screen,
-    writer: Box<dyn Write + Send>,
+    writer: Option<Box<dyn Write + Send>>,
     child: Box<dyn portable_pty::Child + Send + Sync>,
     /// The master's descriptor, for the line discipline's flags.
     fd: i32,
     /// The flags before the app started.
     cooked: libc::tcflag_t,
-    _master: Box<dyn portable_pty::MasterPty + Send>,
+    master: Option<Box<dyn portable_pty::MasterPty + Send>>,
 }
 
 impl Session {
@@ -93,32 +127,27 @@ impl Session {
         cmd.env("TERM", "xterm-256color");
         let child = pair.slave.spawn_command(cmd).unwrap();
         drop(pair.slave);
-        let mut reader = pair.master.try_clone_reader().unwrap();
         let writer = pair.master.take_writer().unwrap();
-        let bytes = Arc::new(Mutex::new(Vec::new()));
-        let sink = Arc::clone(&bytes);
-        std::thread::spawn(move || {
-            let mut buf = [0u8; 8192];
-            while let Ok(n) = reader.read(&mut buf) {
-                if n == 0 {
-                    break;
-                }
-                sink.lock().unwrap().extend_from_slice(&buf[..n]);
-            }
-        });
         Session {
-            screen: Screen { bytes },
-            writer,
+            screen: Screen::new(fd),
+            writer: Some(writer),
             child,
             fd,
             cooked,
-            _master: pair.master,
+            master: Some(pair.master),
         }
     }
 
     fn send(&mut self, keys: &str) {
-        self.writer.write_all(keys.as_bytes()).unwrap();
-        self.writer.flush().unwrap();
+        let w = self.writer.as_mut().expect("the terminal is open");
+        w.write_all(keys.as_bytes()).unwrap();
+        w.flush().unwrap();
+    }
+
+    /// Closes the terminal under the app, as a dropped SSH session does.
+    fn hang_up(&mut self) {
+        self.writer = None;
+        self.master = None;
     }
 
     /// Waits (at most 30 s) for the app to exit; returns its exit code.
@@ -142,7 +171,7 @@ impl Session {
         );
         std::thread::sleep(Duration::from_millis(200));
         assert!(!self.screen.alternate(), "the alternate screen was left");
-        let raw = self.screen.bytes.lock().unwrap().clone();
+        let raw = self.screen.bytes.borrow().clone();
         let text = String::from_utf8_lossy(&raw);
         assert!(
             text.contains("\x1b[?1049l"),
@@ -233,5 +262,25 @@ fn sigterm_restores_the_terminal_and_keeps_unsaved_edits() {
         std::fs::read_to_string(&mission).unwrap(),
         std::fs::read_to_string(common::root().join("missions/kr0865904.ron")).unwrap(),
         "the opened file is not overwritten"
+    );
+}
+
+#[test]
+fn a_terminal_that_hangs_up_ends_the_workbench_and_keeps_unsaved_edits() {
+    let dir = tempfile::tempdir().unwrap();
+    let mission = dir.path().join("patent.ron");
+    std::fs::copy(common::root().join("missions/kr0865904.ron"), &mission).unwrap();
+    let mut s = Session::start(&mission);
+    s.screen.wait_for("q_d of A", |t| t.contains(Q_A));
+    s.send("jY");
+    s.screen
+        .wait_for("the nudged preview", |t| t.contains("-1.000000"));
+    s.hang_up();
+    // It ends by itself (no busy loop on the dead terminal), as for SIGHUP.
+    assert_eq!(s.exit_code(), 128 + libc::SIGHUP as u32);
+    let kept = Mission::load(&dir.path().join("patent.recovered.ron")).expect("recovery file");
+    assert_eq!(
+        kept.satellites[1].position_m.0,
+        [-86.60254037844386, -1.0, -50.0]
     );
 }

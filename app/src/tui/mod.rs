@@ -18,9 +18,10 @@
 //! closed-loop simulation of [`boresight_core::sim`]; `e` writes the `--batch` report.
 //!
 //! **Terminal.** `ratatui::try_init` enters raw mode and the alternate screen and installs a
-//! panic hook that restores the terminal; every exit path calls `ratatui::restore`. SIGTERM and
-//! SIGHUP end the loop like `q` without the question: the terminal is restored, unsaved edits
-//! are written to [`recovery_path`], and the exit code is 128 + the signal.
+//! panic hook that restores the terminal; every exit path calls `ratatui::restore`. SIGTERM,
+//! SIGHUP and a terminal that hangs up end the loop like `q` without the question: the
+//! terminal is restored, unsaved edits are written to [`recovery_path`], and the exit code is
+//! 128 + the signal (129 for a hang-up). A terminal that fails otherwise keeps them there too.
 //!
 //! **Limits.** A terminal of at least [`view::MIN_WIDTH`] × [`view::MIN_HEIGHT`] cells; a
 //! smaller one shows a message instead of the screens. Saving writes the mission as RON from
@@ -61,9 +62,11 @@ pub trait Input {
     }
 }
 
-/// The real terminal's events; closed once SIGTERM or SIGHUP arrives.
+/// The real terminal's events; closed once SIGTERM or SIGHUP arrives or the terminal hangs
+/// up (an SSH session that drops, a terminal window closed).
 pub struct TerminalInput {
-    /// The signal that arrived (0 for none); set by the signal handlers.
+    /// The signal that arrived (0 for none); set by the signal handlers, and to SIGHUP when
+    /// the terminal is found hung up.
     signal: Arc<std::sync::atomic::AtomicUsize>,
 }
 
@@ -97,6 +100,16 @@ impl Default for TerminalInput {
 
 impl Input for TerminalInput {
     fn next(&mut self, timeout: Duration) -> std::io::Result<Option<Event>> {
+        // Wait on stdin here, not in crossterm: its reader loops forever on a hung-up terminal
+        // (end-of-file), where this wait reports the hang-up. crossterm then reads without
+        // waiting, which also picks up a resize (SIGWINCH interrupts this wait).
+        #[cfg(unix)]
+        if wait_for_stdin(timeout)? {
+            self.signal.store(SIGHUP as usize, Ordering::Relaxed);
+            return Ok(None);
+        }
+        // On Unix the wait is done above.
+        let timeout = if cfg!(unix) { Duration::ZERO } else { timeout };
         if event::poll(timeout)? {
             event::read().map(Some)
         } else {
@@ -106,6 +119,39 @@ impl Input for TerminalInput {
     fn is_closed(&self) -> bool {
         self.signal().is_some()
     }
+}
+
+/// Waits up to `timeout` for stdin to be readable; returns whether the terminal hung up.
+#[cfg(unix)]
+fn wait_for_stdin(timeout: Duration) -> std::io::Result<bool> {
+    use rustix::event::{PollFd, PollFlags, Timespec};
+    use std::os::fd::AsFd;
+    let stdin = std::io::stdin();
+    let fd = stdin.as_fd();
+    let mut fds = [PollFd::new(&fd, PollFlags::IN)];
+    let wait = Timespec {
+        tv_sec: timeout.as_secs() as _,
+        tv_nsec: timeout.subsec_nanos() as _,
+    };
+    match rustix::event::poll(&mut fds, Some(&wait)) {
+        // A signal (a resize, SIGTERM) ends the wait early; the caller looks again.
+        Ok(_) | Err(rustix::io::Errno::INTR) => {}
+        Err(e) => return Err(e.into()),
+    }
+    Ok(fds[0]
+        .revents()
+        .intersects(PollFlags::HUP | PollFlags::ERR | PollFlags::NVAL))
+}
+
+/// The hang-up signal's number, which a hung-up terminal is reported as.
+const SIGHUP: i32 = 1;
+
+/// Whether the terminal has hung up (always false off Unix).
+fn hung_up() -> bool {
+    #[cfg(unix)]
+    return wait_for_stdin(Duration::ZERO).unwrap_or(false);
+    #[cfg(not(unix))]
+    false
 }
 
 /// Where unsaved edits go when a signal ends the workbench: `NAME.recovered.ron` beside the
@@ -254,29 +300,34 @@ impl Runtime {
 }
 
 /// The event loop: draw, wait for a key or a worker, update; until the app quits or `input`
-/// closes.
+/// closes. A frame is drawn only after something happened (a key, a resize, a worker's
+/// message), so an idle workbench costs nothing.
 pub fn run_loop<B: Backend, I: Input>(
     terminal: &mut Terminal<B>,
     app: &mut App,
     input: &mut I,
     runtime: &mut Runtime,
 ) -> Result<(), String> {
+    let mut dirty = true;
     loop {
-        terminal
-            .draw(|frame| view::draw(app, frame))
-            .map_err(|e| format!("cannot draw: {e}"))?;
+        if dirty {
+            terminal
+                .draw(|frame| view::draw(app, frame))
+                .map_err(|e| format!("cannot draw: {e}"))?;
+        }
         if app.quit || input.is_closed() {
             return Ok(());
         }
         let event = input
             .next(POLL)
             .map_err(|e| format!("cannot read the terminal: {e}"))?;
+        dirty = event.is_some();
         if let Some(Event::Key(key)) = event
             && let Some(msg) = key_message(app, key)
         {
             runtime.dispatch(app, msg);
         }
-        runtime.drain(app);
+        dirty |= runtime.drain(app);
     }
 }
 
@@ -295,19 +346,33 @@ pub fn run(path: Option<&Path>) -> Result<(), crate::cli::Failure> {
         ));
     }
     let mut app = App::new(mission, path.map(Path::to_path_buf));
-    let mut terminal = ratatui::try_init().map_err(|e| {
-        ratatui::restore();
+    // The process's own hook (main's report of an internal error) is kept; ratatui's, which
+    // restores the terminal and then reports with eprintln! (a second panic, so an abort, on a
+    // terminal that is gone), is replaced by one that restores quietly, only for a panic of
+    // this, the UI thread, while the terminal is ours. A worker's panic is caught by the worker
+    // and shown as an error instead.
+    static TERMINAL_ACTIVE: AtomicBool = AtomicBool::new(false);
+    let report: Arc<dyn Fn(&std::panic::PanicHookInfo) + Send + Sync> =
+        Arc::from(std::panic::take_hook());
+    let terminal = ratatui::try_init().map_err(|e| {
+        let _ = ratatui::try_restore();
         Failure::other(format!("error: cannot start the terminal interface: {e}"))
-    })?;
-    // ratatui's hook restores the terminal before the process's own hook reports a panic. Only
-    // a panic of this, the UI thread, may do that: a worker's is caught and shown as an error.
+    });
+    drop(std::panic::take_hook());
     let ui_thread = std::thread::current().id();
-    let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
+        let active = TERMINAL_ACTIVE.load(Ordering::SeqCst);
         if std::thread::current().id() == ui_thread {
-            hook(info);
+            if active {
+                let _ = ratatui::try_restore();
+            }
+            report(info);
+        } else if !active {
+            report(info);
         }
     }));
+    let mut terminal = terminal?;
+    TERMINAL_ACTIVE.store(true, Ordering::SeqCst);
     let mut input = TerminalInput::new();
     let mut runtime = Runtime::default();
     let result = run_loop(&mut terminal, &mut app, &mut input, &mut runtime);
@@ -321,28 +386,36 @@ pub fn run(path: Option<&Path>) -> Result<(), crate::cli::Failure> {
             runtime.wait(&mut app, Duration::from_millis(100));
         }
     }
-    ratatui::restore();
-    result.map_err(|e| Failure::other(format!("error: {e}")))?;
-    match input.signal() {
-        None => Ok(()),
-        Some(signal) => {
-            // Ended from outside (kill, a dropped SSH session): keep the unsaved edits.
-            let kept = if app.is_modified() {
-                let p = recovery_path(app.path.as_deref());
-                match batch::write_atomic(&p, app.mission.to_ron().as_bytes()) {
-                    Ok(()) => format!("; the unsaved changes are in {}", p.display()),
-                    Err(e) => format!(
-                        "; the unsaved changes could not be kept in {}: {e}",
-                        p.display()
-                    ),
-                }
-            } else {
-                String::new()
-            };
-            Err(Failure {
-                code: (128 + signal).clamp(0, 255) as u8,
-                message: format!("boresight: ended by signal {signal}{kept}"),
-            })
+    // A terminal that is gone cannot be restored, and there is no one to tell. The Terminal is
+    // not dropped: its Drop reports a cursor it cannot show with eprintln!, which panics when
+    // stderr is that terminal.
+    let _ = terminal.show_cursor();
+    std::mem::forget(terminal);
+    let _ = ratatui::try_restore();
+    TERMINAL_ACTIVE.store(false, Ordering::SeqCst);
+    // Ended from outside (kill, a dropped SSH session) or by a terminal that failed: keep the
+    // unsaved edits.
+    // A write error of a terminal that hung up is the hang-up.
+    let ended_by = input.signal().or_else(|| hung_up().then_some(SIGHUP));
+    let kept = if (result.is_err() || ended_by.is_some()) && app.is_modified() {
+        let p = recovery_path(app.path.as_deref());
+        match batch::write_atomic(&p, app.mission.to_ron().as_bytes()) {
+            Ok(()) => format!("; the unsaved changes are in {}", p.display()),
+            Err(e) => format!(
+                "; the unsaved changes could not be kept in {}: {e}",
+                p.display()
+            ),
         }
+    } else {
+        String::new()
+    };
+    match (result, ended_by) {
+        // A signal explains a terminal error that came with it (a hang-up).
+        (_, Some(signal)) => Err(Failure {
+            code: (128 + signal).clamp(0, 255) as u8,
+            message: format!("boresight: ended by signal {signal}{kept}"),
+        }),
+        (Err(e), None) => Err(Failure::other(format!("error: {e}{kept}"))),
+        (Ok(()), None) => Ok(()),
     }
 }

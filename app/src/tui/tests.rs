@@ -409,7 +409,10 @@ fn a_crowded_formation_names_only_the_selected_satellite() {
     app.selected = 7;
     let shown = screen(&app, 120, 40);
     // The table lists R0 …; the view names R7 alone.
-    let view: String = shown.lines().map(|l| l.chars().skip(72).collect::<String>()).collect();
+    let view: String = shown
+        .lines()
+        .map(|l| l.chars().skip(72).collect::<String>())
+        .collect();
     assert!(view.contains("[R7]"), "{shown}");
     assert!(!view.contains("R8"), "{shown}");
 }

@@ -911,7 +911,10 @@ fn overlay_box(frame: &mut Frame, area: Rect, title: &str, lines: Vec<Line>, wid
 
 /// Every key, in the order the help overlay lists them.
 pub const KEYS: &[(&str, &str)] = &[
-    ("?  F1", "this help (any other key closes it; q still quits)"),
+    (
+        "?  F1",
+        "this help (any other key closes it; q still quits)",
+    ),
     (
         "q  Ctrl-C",
         "quit (asks first if there are unsaved changes)",
