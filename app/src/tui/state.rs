@@ -720,8 +720,9 @@ impl App {
 }
 
 /// Where a new satellite goes: between the selected one and the next, pushed out to the
-/// selected one's distance from the centroid (in the formation plane when it is flat). Falls
-/// back to one metre beyond the selected satellite along +x when that point is the centroid.
+/// selected one's distance from the centroid (in the formation plane when it is flat). When
+/// that midpoint is the centroid (or there is one satellite), it goes that distance (at least
+/// 1 m) beyond the selected satellite along +x.
 fn new_position(mission: &Mission, selected: usize) -> [f64; 3] {
     let r: Vec<nalgebra::Vector3<f64>> = mission
         .satellites
