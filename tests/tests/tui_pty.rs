@@ -183,15 +183,21 @@ impl Session {
 /// Satellite A's commanded quaternion, DESIGN.md's q_d,A to nine digits.
 const Q_A: &str = "0.162528792 -0.281508125  0.888073834  0.325057584";
 
-#[test]
-fn the_workbench_in_a_pseudo_terminal() {
+/// The app on a temporary copy of the patent mission, once it shows A's q_d: the directory,
+/// the copy and the session.
+fn on_patent_copy() -> (tempfile::TempDir, std::path::PathBuf, Session) {
     let dir = tempfile::tempdir().unwrap();
     let mission = dir.path().join("patent.ron");
     std::fs::copy(common::root().join("missions/kr0865904.ron"), &mission).unwrap();
-    let saved = dir.path().join("saved.ron");
-    let mut s = Session::start(&mission);
-
+    let s = Session::start(&mission);
     s.screen.wait_for("q_d of A", |t| t.contains(Q_A));
+    (dir, mission, s)
+}
+
+#[test]
+fn the_workbench_in_a_pseudo_terminal() {
+    let (dir, mission, mut s) = on_patent_copy();
+    let saved = dir.path().join("saved.ron");
     assert!(
         s.screen.alternate(),
         "the workbench draws on the alternate screen"
@@ -240,11 +246,7 @@ fn the_workbench_in_a_pseudo_terminal() {
 
 #[test]
 fn sigterm_restores_the_terminal_and_keeps_unsaved_edits() {
-    let dir = tempfile::tempdir().unwrap();
-    let mission = dir.path().join("patent.ron");
-    std::fs::copy(common::root().join("missions/kr0865904.ron"), &mission).unwrap();
-    let mut s = Session::start(&mission);
-    s.screen.wait_for("q_d of A", |t| t.contains(Q_A));
+    let (dir, mission, mut s) = on_patent_copy();
     s.send("z");
     s.screen
         .wait_for("the nudged preview", |t| t.contains("-49.000000"));
@@ -267,11 +269,7 @@ fn sigterm_restores_the_terminal_and_keeps_unsaved_edits() {
 
 #[test]
 fn a_terminal_that_hangs_up_ends_the_workbench_and_keeps_unsaved_edits() {
-    let dir = tempfile::tempdir().unwrap();
-    let mission = dir.path().join("patent.ron");
-    std::fs::copy(common::root().join("missions/kr0865904.ron"), &mission).unwrap();
-    let mut s = Session::start(&mission);
-    s.screen.wait_for("q_d of A", |t| t.contains(Q_A));
+    let (dir, _mission, mut s) = on_patent_copy();
     s.send("jY");
     s.screen
         .wait_for("the nudged preview", |t| t.contains("-1.000000"));
