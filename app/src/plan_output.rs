@@ -97,7 +97,7 @@ pub fn to_json(mission: &Mission, plan: &Plan) -> PlanJson {
 }
 
 /// A fixed-point number that does not show a sign on a value that rounds to zero.
-fn num(x: f64, width: usize, prec: usize) -> String {
+pub(crate) fn num(x: f64, width: usize, prec: usize) -> String {
     let text = format!("{x:.prec$}");
     let text = match text.strip_prefix('-') {
         Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),

@@ -566,7 +566,12 @@ impl App {
                 let p = self.selected_position();
                 format!("{}, {}, {}", p[0], p[1], p[2])
             }
-            PromptKind::Rename => self.selected_name(),
+            PromptKind::Rename => match self.mission.satellites.get(self.selected) {
+                Some(s) => s.name.0.clone(),
+                None => {
+                    return self.error("the target's name is kept: select a satellite to rename");
+                }
+            },
             PromptKind::Gains => triple_text(self.mission.control.kq.0),
             PromptKind::Inertia => match self.mission.satellites.get(self.selected) {
                 Some(s) => triple_text(s.inertia_kg_m2.0),
@@ -582,9 +587,6 @@ impl App {
                 .map_or("missions/".to_string(), |p| p.display().to_string()),
             PromptKind::ExportDir => self.export_dir.display().to_string(),
         };
-        if kind == PromptKind::Rename && self.target_selected() {
-            return self.error("the target's name is kept: select a satellite to rename");
-        }
         self.overlay = Overlay::Prompt(Prompt {
             kind,
             input,

@@ -257,19 +257,15 @@ fn editor(app: &App, frame: &mut Frame, area: Rect) {
     geometry(app, frame, right);
 }
 
-/// A fixed-point number without a sign on a value that rounds to zero; exponent form for
-/// values too wide for `width`.
+/// [`crate::plan_output::num`] (no sign on a value that rounds to zero), in exponent form when
+/// too wide for `width`.
 fn fixed(x: f64, width: usize, prec: usize) -> String {
-    let mut text = format!("{x:.prec$}");
-    if let Some(rest) = text.strip_prefix('-')
-        && rest.chars().all(|c| c == '0' || c == '.')
-    {
-        text = rest.to_string();
-    }
+    let text = crate::plan_output::num(x, 0, prec);
     if text.chars().count() > width {
-        text = format!("{x:.2e}");
+        format!("{:>width$}", format!("{x:.2e}"))
+    } else {
+        format!("{text:>width$}")
     }
-    format!("{text:>width$}")
 }
 
 fn vector(v: &[f64], width: usize, prec: usize) -> String {
