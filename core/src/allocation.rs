@@ -87,6 +87,7 @@ use clarabel::solver::{
     SupportedConeT::NonnegativeConeT,
 };
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 /// Most thrusters per satellite.
 pub const MAX_THRUSTERS: usize = 64;
@@ -170,7 +171,8 @@ pub fn default_layout() -> Vec<Thruster> {
 }
 
 /// The weights of the allocation objective (mission section `allocation`).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct AllocationWeights {
     /// `w_F` \[1/N²\], ≥ 0.
     pub force_weight: f64,
@@ -195,7 +197,7 @@ impl Default for AllocationWeights {
 }
 
 /// What delivers the attitude law's torque.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum AttitudeActuator {
     /// Reaction wheels deliver it; the thrusters are asked for zero torque.
     #[default]

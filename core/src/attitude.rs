@@ -251,6 +251,28 @@ pub fn angle_between(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
     a.cross(b).norm().atan2(a.dot(b))
 }
 
+/// The attitude error of `q_est` against `q_true` as a rotation vector in body axes \[rad\]:
+/// `δq = q_true ⊗ q_est⁻¹` (short way round), `δθ = 2 atan2(|δq_v|, δq4) δq_v/|δq_v|`.
+pub fn attitude_error(q_true: &Quat, q_est: &Quat) -> Vector3<f64> {
+    let dq = (*q_true * q_est.conjugate()).with_positive_scalar();
+    let n = dq.v.norm();
+    if n == 0.0 {
+        Vector3::zeros()
+    } else {
+        dq.v * (2.0 * n.atan2(dq.s) / n)
+    }
+}
+
+/// The quaternion of the small rotation `dtheta` (a rotation vector, body axes).
+pub fn rotation(dtheta: &Vector3<f64>) -> Quat {
+    let n = dtheta.norm();
+    if n == 0.0 {
+        Quat::IDENTITY
+    } else {
+        Quat::from_axis_angle(&(dtheta / n), n)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

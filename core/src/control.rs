@@ -42,7 +42,7 @@
 use crate::attitude::Quat;
 use crate::dynamics::{Inertia, RelativeOrbit};
 use crate::guidance::Desired;
-use nalgebra::Vector3;
+use nalgebra::{Matrix2, Vector3};
 
 /// Relative tolerance of the eq 40 check, as a fraction of `Σ J_i / k_qi`.
 pub const EQ40_TOLERANCE: f64 = 1e-9;
@@ -162,6 +162,26 @@ impl AttitudeLaw {
             saturated: clipped != tau,
             torque_b_nm: clipped,
         }
+    }
+}
+
+/// Spectral radius of the sampled loop `ë = −k1 ė − k2 e` under a zero-order hold of `t` seconds
+/// (double-integrator plant, the linearisation of both control laws).
+pub fn sampled_loop_radius(k1: f64, k2: f64, t: f64) -> f64 {
+    let m = Matrix2::new(
+        1.0 - k2 * t * t / 2.0,
+        t - k1 * t * t / 2.0,
+        -k2 * t,
+        1.0 - k1 * t,
+    );
+    // Eigenvalues of a 2×2 real matrix from its trace and determinant.
+    let (tr, det) = (m.trace(), m.determinant());
+    let disc = tr * tr / 4.0 - det;
+    if disc >= 0.0 {
+        let s = disc.sqrt();
+        (tr / 2.0 + s).abs().max((tr / 2.0 - s).abs())
+    } else {
+        det.abs().sqrt()
     }
 }
 

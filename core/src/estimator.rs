@@ -44,6 +44,7 @@
 //! for the linearisation to hold.
 
 use crate::attitude::Quat;
+pub use crate::attitude::{attitude_error, rotation};
 use crate::sensors::VectorMeasurement;
 use nalgebra::{Matrix3, Matrix3x6, Matrix6, Matrix6x3, Vector3, Vector6};
 
@@ -124,28 +125,6 @@ pub fn rotate(q: &Quat, omega: &Vector3<f64>, dt: f64) -> Quat {
         s: half.cos(),
     };
     (dq * *q).normalized()
-}
-
-/// The attitude error of `q_est` against `q_true` as a rotation vector in body axes \[rad\]:
-/// `δq = q_true ⊗ q_est⁻¹` (short way round), `δθ = 2 atan2(|δq_v|, δq4) δq_v/|δq_v|`.
-pub fn attitude_error(q_true: &Quat, q_est: &Quat) -> Vector3<f64> {
-    let dq = (*q_true * q_est.conjugate()).with_positive_scalar();
-    let n = dq.v.norm();
-    if n == 0.0 {
-        Vector3::zeros()
-    } else {
-        dq.v * (2.0 * n.atan2(dq.s) / n)
-    }
-}
-
-/// The quaternion of the small rotation `dtheta` (a rotation vector, body axes).
-pub fn rotation(dtheta: &Vector3<f64>) -> Quat {
-    let n = dtheta.norm();
-    if n == 0.0 {
-        Quat::IDENTITY
-    } else {
-        Quat::from_axis_angle(&(dtheta / n), n)
-    }
 }
 
 impl Mekf {

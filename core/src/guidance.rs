@@ -30,6 +30,7 @@
 //! about the rotated structure's x axis, as the planner does, with zero rate feed-forward there.
 
 use crate::attitude::Quat;
+use crate::chain::{Stage, Tick};
 use crate::jet::{self, JMat, JVec, Jet};
 use crate::planner::Plan;
 use nalgebra::{Matrix3, Vector3};
@@ -185,6 +186,14 @@ fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
         0.5 * (m[(0, 2)] - m[(2, 0)]),
         0.5 * (m[(1, 0)] - m[(0, 1)]),
     )
+}
+
+impl Stage for SatGuidance {
+    type Input = Quat;
+    type Output = Desired;
+    fn step(&mut self, tick: Tick, q_hn: &Quat) -> Desired {
+        self.desired(tick.t_s, q_hn)
+    }
 }
 
 #[cfg(test)]

@@ -12,20 +12,24 @@
 //! **Quaternions.** Shuster/JPL, scalar last, `A(q)` maps reference to body components, see
 //! [`attitude`].
 //!
-//! Modules, in the order of the GN&C chain they will form:
+//! Modules, in the order data flows through them:
+//! * [`units`]: the conversions between the mission file's units and SI.
 //! * [`attitude`]: quaternion and rotation conventions.
+//! * [`scenario`]: the mission schema (serde, the file's units, every default), its one
+//!   validation pass, its warnings, and the checked, planned, SI [`scenario::Scenario`].
 //! * [`planner`]: the virtual-structure pointing geometry of patent KR 10-0865904, claims 1–4.
 //! * [`orbit`]: the chief's circular orbit and the LVLH frame in inertial space.
+//! * [`chain`]: the stage interface of the GN&C chain and its ideal stages.
 //! * [`guidance`]: the virtual-structure manoeuvre and each satellite's desired motion.
 //! * [`control`]: the feedback-linearising position law (eq 36) and quaternion feedback
-//!   (eq 38–39), with the eq 40 check and the eq 41 Lyapunov function.
-//! * [`chain`]: the stage interface of the GN&C chain and its ideal sensors, estimator and
-//!   allocator.
+//!   (eq 38–39), with the eq 40 check, the eq 41 Lyapunov function and sampled-loop stability.
+//! * [`allocation`]: the thrust-allocation QP (Clarabel) and its KKT-certified fast path.
 //! * [`dynamics`]: relative orbit (eq 1–3) and rigid-body attitude (eq 4–6) truth, RK4.
 //! * [`rng`]: the deterministic random streams of the sensor models.
 //! * [`sensors`]: the gyro and star-tracker models of seed 2.
 //! * [`estimator`]: the multiplicative EKF of seed 2 (DESIGN.md §5).
-//! * [`sim`]: the validated scenario and the fixed-step scheduler with its recorded series.
+//! * [`navigation`]: the navigation stage: sensors + MEKF on the gyro's clock, with statistics.
+//! * [`sim`]: the fixed-step scheduler, each satellite's chain, and the recorded series.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
@@ -37,11 +41,14 @@ pub mod dynamics;
 pub mod estimator;
 pub mod guidance;
 mod jet;
+pub mod navigation;
 pub mod orbit;
 pub mod planner;
 pub mod rng;
+pub mod scenario;
 pub mod sensors;
 pub mod sim;
+pub mod units;
 
 pub use attitude::Quat;
 pub use planner::{FormationPlan, Plan, PlanError, SatellitePlan, SatelliteSpec, plan};

@@ -42,6 +42,9 @@ pub enum OrbitError {
     },
 }
 
+/// Earth's equatorial radius \[m\] (WGS-84), below which an orbit radius draws a warning.
+pub const EARTH_RADIUS_M: f64 = 6_378_137.0;
+
 /// A circular chief orbit, validated.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CircularOrbit {

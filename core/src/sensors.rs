@@ -99,7 +99,7 @@ impl Stage for Gyro {
 /// The mean body rate over `dt` that turns `q_from` into `q_to` (both inertial → body):
 /// the rotation vector of `q_to ⊗ q_from⁻¹` divided by `dt` \[rad/s\].
 pub fn mean_rate(q_from: &Quat, q_to: &Quat, dt: f64) -> Vector3<f64> {
-    crate::estimator::attitude_error(q_to, q_from) / dt
+    crate::attitude::attitude_error(q_to, q_from) / dt
 }
 
 /// Star-tracker parameters, SI units.

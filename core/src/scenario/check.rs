@@ -1,0 +1,495 @@
+//! The one validation pass over a [`Mission`]: every field the physics cannot use is an error
+//! that names the field ([`FieldPath`]) and its value in the unit the mission writes it in.
+//!
+//! **What is checked.** Finite numbers everywhere; positive or non-negative values where the
+//! physics needs them (radius, steps, gains, mass, inertia, noise); intervals that are whole
+//! numbers of `sim.dt_s` (and tracker intervals of `sensors.gyro.dt_s`), checked and not
+//! rounded; a rigid-body inertia; unit attitude quaternions (never normalised); non-zero tracker
+//! directions; thruster layouts and allocation weights ([`crate::allocation`]); unique,
+//! non-empty names; and text that is plain data: a control character (C0, C1 or DEL) in any name
+//! or text field is refused, so a mission file can never drive a terminal.
+//!
+//! **Limits.** Geometry (collinear satellites and so on) is the planner's business
+//! ([`crate::planner::plan_any`]); what is valid but unwise (eq 40, sampled-loop stability) is a
+//! warning ([`super::warnings`]).
+
+use super::schema::{Mission, Sensing, Sensors};
+use crate::allocation::{self, AllocatorError, Thruster};
+use crate::attitude::Quat;
+use crate::planner::PlanError;
+use std::fmt;
+
+/// Most samples a run may record per satellite.
+pub const MAX_SAMPLES: u64 = 10_000_000;
+
+/// Most ticks a run may take.
+pub const MAX_TICKS: u64 = 4_000_000_000;
+
+/// Relative slack when checking that an interval is a whole number of steps.
+const MULTIPLE_TOLERANCE: f64 = 1e-9;
+
+/// One step of a [`FieldPath`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Segment {
+    /// A named field.
+    Key(&'static str),
+    /// An element of a list.
+    Index(usize),
+}
+
+/// Where a field sits in the mission, as a mission file spells it:
+/// `satellites[1].inertia_kg_m2`.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct FieldPath(Vec<Segment>);
+
+impl FieldPath {
+    /// The whole mission.
+    pub fn root() -> FieldPath {
+        FieldPath(Vec::new())
+    }
+
+    /// A top-level field.
+    pub fn field(key: &'static str) -> FieldPath {
+        FieldPath(vec![Segment::Key(key)])
+    }
+
+    /// The field `key` inside this one.
+    pub fn key(&self, key: &'static str) -> FieldPath {
+        let mut p = self.clone();
+        p.0.push(Segment::Key(key));
+        p
+    }
+
+    /// Element `index` of this list.
+    pub fn index(&self, index: usize) -> FieldPath {
+        let mut p = self.clone();
+        p.0.push(Segment::Index(index));
+        p
+    }
+
+    /// The steps from the mission down to the field.
+    pub fn segments(&self) -> &[Segment] {
+        &self.0
+    }
+}
+
+impl fmt::Display for FieldPath {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.is_empty() {
+            return f.write_str("mission");
+        }
+        for (i, s) in self.0.iter().enumerate() {
+            match s {
+                Segment::Key(k) if i == 0 => f.write_str(k)?,
+                Segment::Key(k) => write!(f, ".{k}")?,
+                Segment::Index(j) => write!(f, "[{j}]")?,
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why a mission cannot run.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// A field has an unusable value.
+    #[error("{field}: {message}")]
+    Field {
+        /// Where the field is.
+        field: FieldPath,
+        /// What is wrong, with the value in the field's own unit, and what was expected.
+        message: String,
+    },
+    /// The formation geometry cannot be planned.
+    #[error("degenerate geometry ({case}): {0}", case = .0.case())]
+    Geometry(PlanError),
+}
+
+fn bad(field: &FieldPath, message: impl Into<String>) -> ScenarioError {
+    ScenarioError::Field {
+        field: field.clone(),
+        message: message.into(),
+    }
+}
+
+fn finite(field: &FieldPath, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(bad(field, format!("expected a finite number, got {v}")))
+    }
+}
+
+fn positive(field: &FieldPath, v: f64, unit: &str) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(bad(
+            field,
+            format!(
+                "expected a finite number greater than zero{}, got {v}",
+                bracket(unit)
+            ),
+        ))
+    }
+}
+
+fn non_negative(field: &FieldPath, v: f64, unit: &str) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(bad(
+            field,
+            format!(
+                "expected a finite number of at least zero{}, got {v}",
+                bracket(unit)
+            ),
+        ))
+    }
+}
+
+fn bracket(unit: &str) -> String {
+    if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" [{unit}]")
+    }
+}
+
+fn finite3(field: &FieldPath, v: &[f64; 3]) -> Result<(), ScenarioError> {
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(bad(
+            field,
+            format!(
+                "expected three finite numbers, got ({}, {}, {})",
+                v[0], v[1], v[2]
+            ),
+        ))
+    }
+}
+
+/// Every component positive, an error naming `field[i]` otherwise.
+fn positive_each(field: &FieldPath, values: &[f64], unit: &str) -> Result<(), ScenarioError> {
+    for (i, c) in values.iter().enumerate() {
+        positive(&field.index(i), *c, unit)?;
+    }
+    Ok(())
+}
+
+/// Plain text: no control character (C0, C1, DEL), which a terminal or a viewer would obey.
+fn plain_text(field: &FieldPath, text: &str) -> Result<(), ScenarioError> {
+    match text.chars().enumerate().find(|(_, c)| c.is_control()) {
+        None => Ok(()),
+        Some((i, c)) => Err(bad(
+            field,
+            format!(
+                "contains the control character U+{:04X} at character {}; names and texts must be plain text",
+                c as u32,
+                i + 1
+            ),
+        )),
+    }
+}
+
+/// A name: plain text that is not blank.
+fn name(field: &FieldPath, text: &str) -> Result<(), ScenarioError> {
+    plain_text(field, text)?;
+    if text.trim().is_empty() {
+        return Err(bad(
+            field,
+            format!("expected a non-empty name, got {text:?}"),
+        ));
+    }
+    Ok(())
+}
+
+/// `value / dt` as a whole number of ticks, or an error naming `field`.
+fn whole_ticks(field: &FieldPath, value: f64, dt: f64) -> Result<u64, ScenarioError> {
+    let ratio = value / dt;
+    let k = ratio.round();
+    if (ratio - k).abs() > MULTIPLE_TOLERANCE * ratio.max(1.0) {
+        return Err(bad(
+            field,
+            format!(
+                "{value} s is not a whole number of steps of sim.dt_s = {dt} s (it is {ratio} steps)"
+            ),
+        ));
+    }
+    if k > MAX_TICKS as f64 {
+        return Err(bad(
+            field,
+            format!("{value} s is {k} steps of {dt} s; at most {MAX_TICKS} are allowed"),
+        ));
+    }
+    Ok(k as u64)
+}
+
+/// `value / dt` as a whole number of at least one tick, or an error naming `field`.
+fn whole_steps(field: &FieldPath, value: f64, dt: f64) -> Result<u64, ScenarioError> {
+    match whole_ticks(field, value, dt)? {
+        0 => Err(bad(
+            field,
+            format!("must be at least one step of sim.dt_s = {dt} s"),
+        )),
+        k => Ok(k),
+    }
+}
+
+/// The run's clock, from the check: every interval as a whole number of ticks of `sim.dt_s`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Schedule {
+    /// Integration steps of the run.
+    pub total_ticks: u64,
+    /// Ticks per control period.
+    pub control_ticks: u64,
+    /// Ticks between recorded samples.
+    pub output_ticks: u64,
+    /// Ticks between gyro samples (filter epochs); 0 without sensors.
+    pub gyro_ticks: u64,
+    /// Ticks between each star tracker's readings, in `sensors.star_trackers` order.
+    pub tracker_ticks: Vec<u64>,
+}
+
+impl Mission {
+    /// Checks every field without planning the geometry: the first unusable field is an error
+    /// naming its path and its value in the file's unit.
+    pub fn check(&self) -> Result<(), ScenarioError> {
+        self.schedule().map(drop)
+    }
+
+    /// The check of [`Mission::check`], returning the run's clock.
+    pub fn schedule(&self) -> Result<Schedule, ScenarioError> {
+        let root = FieldPath::root();
+        plain_text(&root.key("name"), &self.name)?;
+        plain_text(&root.key("description"), &self.description)?;
+
+        let orbit = root.key("orbit");
+        positive(&orbit.key("radius_m"), self.orbit.radius_m, "m")?;
+        finite(&orbit.key("inclination_deg"), self.orbit.inclination_deg)?;
+        finite(&orbit.key("raan_deg"), self.orbit.raan_deg)?;
+        finite(&orbit.key("arg_latitude_deg"), self.orbit.arg_latitude_deg)?;
+
+        let target = root.key("target");
+        finite3(&target.key("position_m"), &self.target.position_m)?;
+        name(&target.key("name"), &self.target.name)?;
+
+        self.check_satellites()?;
+        non_negative(&root.key("maneuver_s"), self.maneuver_s, "s")?;
+
+        let sim = root.key("sim");
+        let s = &self.sim;
+        let dt = positive(&sim.key("dt_s"), s.dt_s, "s")?;
+        non_negative(&sim.key("duration_s"), s.duration_s, "s")?;
+        positive(&sim.key("control_dt_s"), s.control_dt_s, "s")?;
+        positive(&sim.key("output_interval_s"), s.output_interval_s, "s")?;
+        positive(
+            &sim.key("settle_pointing_arcsec"),
+            s.settle_pointing_arcsec,
+            "arcsec",
+        )?;
+        positive(&sim.key("settle_position_m"), s.settle_position_m, "m")?;
+        let total_ticks = whole_ticks(&sim.key("duration_s"), s.duration_s, dt)?;
+        let control_ticks = whole_steps(&sim.key("control_dt_s"), s.control_dt_s, dt)?;
+        let output_ticks = whole_steps(&sim.key("output_interval_s"), s.output_interval_s, dt)?;
+        let samples = total_ticks / output_ticks + 1;
+        if samples > MAX_SAMPLES {
+            return Err(bad(
+                &sim.key("output_interval_s"),
+                format!(
+                    "{} s over {} s records {samples} samples per satellite; at most {MAX_SAMPLES} are allowed",
+                    s.output_interval_s, s.duration_s
+                ),
+            ));
+        }
+
+        let control = root.key("control");
+        let c = &self.control;
+        positive(&control.key("k1"), c.k1, "1/s")?;
+        positive(&control.key("k2"), c.k2, "1/s²")?;
+        positive_each(&control.key("kq"), &c.kq, "N·m")?;
+        positive_each(&control.key("kw"), &c.kw, "N·m·s")?;
+        positive(&control.key("max_torque_nm"), c.max_torque_nm, "N·m")?;
+
+        allocation::validate_weights(&self.allocation).map_err(|e| match e {
+            AllocatorError::Weight { field, message } => {
+                bad(&root.key("allocation").key(field), message)
+            }
+            other => bad(&root.key("allocation"), other.to_string()),
+        })?;
+
+        non_negative(
+            &sim.key("estimation_window_start_s"),
+            s.estimation_window_start_s,
+            "s",
+        )?;
+        let (gyro_ticks, tracker_ticks) = match &self.sensors {
+            None => {
+                if self.estimator.is_some() {
+                    return Err(bad(
+                        &root.key("estimator"),
+                        "the filter needs a `sensors` section (a gyro and star trackers) to estimate from",
+                    ));
+                }
+                if self.sensing == Some(Sensing::Estimated) {
+                    return Err(bad(
+                        &root.key("sensing"),
+                        "Estimated needs a `sensors` section (a gyro and star trackers) to estimate from",
+                    ));
+                }
+                (0, Vec::new())
+            }
+            Some(sensors) => self.check_sensors(sensors, dt)?,
+        };
+        Ok(Schedule {
+            total_ticks,
+            control_ticks,
+            output_ticks,
+            gyro_ticks,
+            tracker_ticks,
+        })
+    }
+
+    fn check_satellites(&self) -> Result<(), ScenarioError> {
+        let list = FieldPath::field("satellites");
+        if self.satellites.is_empty() {
+            return Err(bad(&list, "expected at least one satellite, got none"));
+        }
+        for (i, s) in self.satellites.iter().enumerate() {
+            let at = list.index(i);
+            name(&at.key("name"), &s.name)?;
+            if let Some(first) = self.satellites[..i].iter().position(|o| o.name == s.name) {
+                return Err(bad(
+                    &at.key("name"),
+                    format!(
+                        "satellites[{i}] repeats the name \"{}\" of satellites[{first}]; expected unique names",
+                        s.name
+                    ),
+                ));
+            }
+            finite3(&at.key("position_m"), &s.position_m)?;
+            finite3(&at.key("velocity_m_s"), &s.velocity_m_s)?;
+            if let Err(norm) = Quat::try_unit(s.attitude_q) {
+                return Err(bad(
+                    &at.key("attitude_q"),
+                    format!(
+                        "expected a unit quaternion (q1, q2, q3, q4), norm 1 within {:e} (it is not normalised for you), got one of norm {norm}",
+                        crate::attitude::UNIT_NORM_TOLERANCE
+                    ),
+                ));
+            }
+            finite3(&at.key("angular_velocity_rad_s"), &s.angular_velocity_rad_s)?;
+            positive(&at.key("mass_kg"), s.mass_kg, "kg")?;
+            positive_each(&at.key("inertia_kg_m2"), &s.inertia_kg_m2, "kg·m²")?;
+            let [j1, j2, j3] = s.inertia_kg_m2;
+            let slack = 1e-12 * (j1 + j2 + j3);
+            if j1 > j2 + j3 + slack || j2 > j3 + j1 + slack || j3 > j1 + j2 + slack {
+                return Err(bad(
+                    &at.key("inertia_kg_m2"),
+                    format!(
+                        "({j1}, {j2}, {j3}) kg·m² is not a rigid body: each principal moment must be at most the sum of the other two"
+                    ),
+                ));
+            }
+            positive(&at.key("isp_s"), s.isp_s, "s")?;
+            let thrusters: Vec<Thruster> = s.core_thrusters();
+            allocation::validate_thrusters(&thrusters).map_err(|e| match e {
+                AllocatorError::Thruster {
+                    index,
+                    field,
+                    message,
+                } => bad(&at.key("thrusters").index(index).key(field), message),
+                other => bad(&at.key("thrusters"), other.to_string()),
+            })?;
+            if thrusters.iter().all(|t| t.max_thrust_n > 0.0)
+                && let Some(d) = allocation::unreachable_force_direction(&thrusters)
+            {
+                return Err(bad(
+                    &at.key("thrusters"),
+                    format!(
+                        "the thrusters cannot push along ({:.4}, {:.4}, {:.4}) (body axes) at all: a layout must produce force in every direction",
+                        d.x, d.y, d.z
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The sensors: the gyro interval in ticks of `dt`, and each tracker's interval in ticks
+    /// of `dt` (a whole number of gyro intervals, so every reading meets a filter epoch).
+    fn check_sensors(&self, sensors: &Sensors, dt: f64) -> Result<(u64, Vec<u64>), ScenarioError> {
+        let gyro = FieldPath::field("sensors").key("gyro");
+        let g = &sensors.gyro;
+        let gyro_dt = positive(&gyro.key("dt_s"), g.dt_s, "s")?;
+        let gyro_ticks = whole_steps(&gyro.key("dt_s"), gyro_dt, dt)?;
+        non_negative(
+            &gyro.key("arw_arcsec_per_sqrt_s"),
+            g.arw_arcsec_per_sqrt_s,
+            "arcsec/s^½",
+        )?;
+        non_negative(
+            &gyro.key("rrw_arcsec_per_s_sqrt_s"),
+            g.rrw_arcsec_per_s_sqrt_s,
+            "arcsec/s^3/2",
+        )?;
+        finite3(
+            &gyro.key("initial_bias_deg_per_h"),
+            &g.initial_bias_deg_per_h,
+        )?;
+        let trackers = FieldPath::field("sensors").key("star_trackers");
+        let mut tracker_ticks = Vec::with_capacity(sensors.star_trackers.len());
+        for (j, t) in sensors.star_trackers.iter().enumerate() {
+            let at = trackers.index(j);
+            let direction = at.key("reference_direction");
+            finite3(&direction, &t.reference_direction)?;
+            let [x, y, z] = t.reference_direction;
+            if x == 0.0 && y == 0.0 && z == 0.0 {
+                return Err(bad(
+                    &direction,
+                    "expected a direction: three finite numbers, not all zero, got (0, 0, 0)",
+                ));
+            }
+            positive(&at.key("noise_arcsec"), t.noise_arcsec, "arcsec")?;
+            let interval = positive(&at.key("interval_s"), t.interval_s, "s")?;
+            let k = whole_ticks(&at.key("interval_s"), interval, gyro_dt)
+                .map_err(|_| {
+                    bad(
+                        &at.key("interval_s"),
+                        format!(
+                            "{interval} s is not a whole number of gyro samples (sensors.gyro.dt_s = {gyro_dt} s)"
+                        ),
+                    )
+                })?
+                .max(1);
+            tracker_ticks.push(k * gyro_ticks);
+            for (w, &(a, b)) in t.outages_s.iter().enumerate() {
+                if !(a.is_finite() && b.is_finite() && a >= 0.0 && a < b) {
+                    return Err(bad(
+                        &at.key("outages_s").index(w),
+                        format!("expected (start, end) with 0 ≤ start < end [s], got ({a}, {b})"),
+                    ));
+                }
+            }
+        }
+        let e = self.estimator.clone().unwrap_or_default();
+        let est = FieldPath::field("estimator");
+        finite3(
+            &est.key("initial_attitude_error_deg"),
+            &e.initial_attitude_error_deg,
+        )?;
+        positive_each(
+            &est.key("initial_attitude_sigma_deg"),
+            &e.initial_attitude_sigma_deg,
+            "deg",
+        )?;
+        positive_each(
+            &est.key("initial_bias_sigma_deg_per_h"),
+            &e.initial_bias_sigma_deg_per_h,
+            "deg/h",
+        )?;
+        positive(&est.key("gate_chi2"), e.gate_chi2, "")?;
+        Ok((gyro_ticks, tracker_ticks))
+    }
+}

@@ -1,0 +1,378 @@
+//! The mission schema: the one description of a mission, as a mission file writes it.
+//!
+//! **Units and frames.** Every field carries its unit in its name, in the file's unit (metres,
+//! seconds, kilograms, degrees for the orbit and the filter's σ, arcsec and deg/h for the
+//! sensors). Positions and velocities are in the chief's LVLH frame (+y radial out, +z orbit
+//! normal, +x = y × z); attitudes are Shuster scalar-last quaternions `(q1, q2, q3, q4)`,
+//! LVLH → body. The file format is documented field by field in `missions/README.md`.
+//!
+//! **Defaults.** Each default is written once, here, in the file's unit (the attitude-filter
+//! gate reads [`estimator::DEFAULT_GATE_CHI2`], the thrusters [`allocation::default_layout`]).
+//! Every field outside the planner's minimal file is optional, nested ones too:
+//! `control: (position: false)` is a whole `control`.
+//!
+//! **Checks.** These types only describe; they accept any number. What is physically valid is
+//! decided by [`super::Mission::check`], which names the field and its value in the unit
+//! written here, and the conversion to SI happens once, in [`super::Scenario::new`].
+//!
+//! **Limits.** The schema is format-neutral serde: parsing text (and locating a field in it) is
+//! the application's job.
+
+use crate::allocation::{self, AllocationWeights, AttitudeActuator};
+use crate::estimator;
+use crate::navigation::InitialErrors;
+use serde::{Deserialize, Serialize};
+
+/// A mission: one formation (or a lone satellite), one target, and everything needed to
+/// simulate it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Mission", deny_unknown_fields)]
+pub struct Mission {
+    /// Human-readable mission name.
+    pub name: String,
+    /// Free text shown in reports. Default: empty.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    /// The chief's circular orbit.
+    pub orbit: Orbit,
+    /// The common target.
+    pub target: Target,
+    /// The formation: at least three satellites, or a lone one; names unique.
+    pub satellites: Vec<Satellite>,
+    /// Duration of the virtual-structure manoeuvre \[s\], ≥ 0. Default 1800.
+    #[serde(default = "default_maneuver_s")]
+    pub maneuver_s: f64,
+    /// Scheduler settings.
+    #[serde(default)]
+    pub sim: SimSettings,
+    /// Controller settings.
+    #[serde(default)]
+    pub control: ControlSettings,
+    /// What the controllers use. Default: `Estimated` when `sensors` is given, else `Ideal`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensing: Option<Sensing>,
+    /// Attitude sensors, the same on every satellite (each with its own noise). Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensors: Option<Sensors>,
+    /// The attitude filter's start; needs `sensors`. Default: see [`Estimator`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator: Option<Estimator>,
+    /// The weights of the thrust-allocation objective (DESIGN.md §4). Default:
+    /// [`AllocationWeights::default`].
+    #[serde(default)]
+    pub allocation: AllocationWeights,
+}
+
+/// The default manoeuvre duration \[s\].
+pub const DEFAULT_MANEUVER_S: f64 = 1800.0;
+/// The default mass \[kg\].
+pub const DEFAULT_MASS_KG: f64 = 100.0;
+/// The default principal moments [kg·m²].
+pub const DEFAULT_INERTIA_KG_M2: [f64; 3] = [10.0, 12.0, 8.0];
+/// The default target name.
+pub const DEFAULT_TARGET_NAME: &str = "target";
+
+fn default_maneuver_s() -> f64 {
+    DEFAULT_MANEUVER_S
+}
+
+/// The chief's circular reference orbit (mission field `orbit`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Orbit {
+    /// Orbit radius ℜ from the Earth's centre \[m\], > 0.
+    pub radius_m: f64,
+    /// Inclination \[deg\]. Default 0.
+    #[serde(default)]
+    pub inclination_deg: f64,
+    /// Right ascension of the ascending node \[deg\]. Default 0.
+    #[serde(default)]
+    pub raan_deg: f64,
+    /// Argument of latitude of the chief at t = 0 \[deg\]. Default 0.
+    #[serde(default)]
+    pub arg_latitude_deg: f64,
+}
+
+/// The point every boresight aims at (mission field `target`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    /// Target position in LVLH \[m\].
+    pub position_m: [f64; 3],
+    /// Name used in reports. Default: `"target"`.
+    #[serde(default = "default_target_name")]
+    pub name: String,
+}
+
+fn default_target_name() -> String {
+    DEFAULT_TARGET_NAME.to_string()
+}
+
+/// One satellite of the formation (an entry of mission field `satellites`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Satellite {
+    /// Unique, non-empty name.
+    pub name: String,
+    /// Position relative to the chief in LVLH \[m\].
+    pub position_m: [f64; 3],
+    /// Velocity relative to the chief in LVLH [m/s]. Default: zero.
+    #[serde(default)]
+    pub velocity_m_s: [f64; 3],
+    /// Current attitude, LVLH → body, scalar last; unit (never normalised for you). Default:
+    /// `(0, 0, 0, 1)` (body axes along LVLH).
+    #[serde(default = "identity_q")]
+    pub attitude_q: [f64; 4],
+    /// Initial body rate relative to LVLH, body axes [rad/s]. Default: zero.
+    #[serde(default)]
+    pub angular_velocity_rad_s: [f64; 3],
+    /// Mass \[kg\], > 0. Default 100.
+    #[serde(default = "default_mass")]
+    pub mass_kg: f64,
+    /// Principal moments of inertia (J1, J2, J3) [kg·m²], a rigid body. Default (10, 12, 8).
+    #[serde(default = "default_inertia")]
+    pub inertia_kg_m2: [f64; 3],
+    /// Body-fixed thrusters. Default: the 12-thruster layout of
+    /// [`allocation::default_layout`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thrusters: Option<Vec<Thruster>>,
+    /// Specific impulse of the thrusters \[s\], > 0. Default 220.
+    #[serde(default = "default_isp")]
+    pub isp_s: f64,
+}
+
+fn identity_q() -> [f64; 4] {
+    [0.0, 0.0, 0.0, 1.0]
+}
+
+fn default_mass() -> f64 {
+    DEFAULT_MASS_KG
+}
+
+fn default_inertia() -> [f64; 3] {
+    DEFAULT_INERTIA_KG_M2
+}
+
+fn default_isp() -> f64 {
+    allocation::DEFAULT_ISP_S
+}
+
+impl Satellite {
+    /// A satellite at `position_m` with every other field at its default.
+    pub fn at(name: &str, position_m: [f64; 3]) -> Satellite {
+        Satellite {
+            name: name.to_string(),
+            position_m,
+            velocity_m_s: [0.0; 3],
+            attitude_q: identity_q(),
+            angular_velocity_rad_s: [0.0; 3],
+            mass_kg: DEFAULT_MASS_KG,
+            inertia_kg_m2: DEFAULT_INERTIA_KG_M2,
+            thrusters: None,
+            isp_s: allocation::DEFAULT_ISP_S,
+        }
+    }
+}
+
+/// One entry of a satellite's `thrusters`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Thruster {
+    /// Unit direction of the force on the satellite, body axes (not normalised for you).
+    pub direction_body: [f64; 3],
+    /// Position relative to the centre of mass, body axes \[m\].
+    pub position_body_m: [f64; 3],
+    /// Thrust limit \[N\], ≥ 0; 0 marks a failed thruster.
+    pub max_thrust_n: f64,
+}
+
+/// Scheduler settings (mission field `sim`); every field optional.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimSettings {
+    /// Simulated time \[s\], ≥ 0, a whole number of `dt_s`. Default 9000.
+    pub duration_s: f64,
+    /// Integration step \[s\], > 0. Default 0.5.
+    pub dt_s: f64,
+    /// Control period \[s\], a whole multiple of `dt_s`. Default 0.5.
+    pub control_dt_s: f64,
+    /// Interval between recorded samples \[s\], a whole multiple of `dt_s`. Default 10.
+    pub output_interval_s: f64,
+    /// Seed from which every random source derives its own. Default 1.
+    pub seed: u64,
+    /// Pointing band of the settle time \[arcsec\], > 0. Default 1.
+    pub settle_pointing_arcsec: f64,
+    /// Position band of the settle time \[m\], > 0. Default 0.001.
+    pub settle_position_m: f64,
+    /// Start of the window of the estimation statistics \[s\], ≥ 0. Default 250 (seed 2).
+    pub estimation_window_start_s: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        SimSettings {
+            duration_s: 9000.0,
+            dt_s: 0.5,
+            control_dt_s: 0.5,
+            output_interval_s: 10.0,
+            seed: 1,
+            settle_pointing_arcsec: 1.0,
+            settle_position_m: 1e-3,
+            estimation_window_start_s: 250.0,
+        }
+    }
+}
+
+/// Controller settings (mission field `control`); every field optional.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControlSettings {
+    /// Position control (eq 36); off: free drift under eq 1–3, no thrust. Default on.
+    pub position: bool,
+    /// Attitude control (eq 38); off: no torque. Default on.
+    pub attitude: bool,
+    /// Attitude feed-forward of the desired rate and acceleration. Default on.
+    pub feedforward: bool,
+    /// Rate gain k1 [1/s], > 0. Default 0.1.
+    pub k1: f64,
+    /// Position gain k2 [1/s²], > 0. Default 0.0025.
+    pub k2: f64,
+    /// Quaternion gains (k_q1, k_q2, k_q3) [N·m], each > 0. Default (0.2, 0.2, 0.2).
+    pub kq: [f64; 3],
+    /// Rate gains (k_ω1, k_ω2, k_ω3) [N·m·s], each > 0. Default (2, 2, 2).
+    pub kw: [f64; 3],
+    /// Per-axis torque limit [N·m], > 0. Default 0.1.
+    pub max_torque_nm: f64,
+    /// What delivers the attitude torque: `Wheels` (default) or `Thrusters`.
+    pub attitude_actuator: AttitudeActuator,
+}
+
+impl Default for ControlSettings {
+    fn default() -> Self {
+        ControlSettings {
+            position: true,
+            attitude: true,
+            feedforward: true,
+            k1: 0.1,
+            k2: 0.0025,
+            kq: [0.2; 3],
+            kw: [2.0; 3],
+            max_torque_nm: 0.1,
+            attitude_actuator: AttitudeActuator::Wheels,
+        }
+    }
+}
+
+/// Which attitude and rate the attitude law and the force demand use (mission field
+/// `sensing`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Sensing {
+    /// The true attitude and rate.
+    #[default]
+    Ideal,
+    /// The filter's q̂ and ω̂ = u − b̂ (needs `sensors`).
+    Estimated,
+}
+
+/// Mission field `sensors`: the attitude sensors every satellite carries.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sensors {
+    /// The gyro. Default: seed 2's.
+    #[serde(default)]
+    pub gyro: Gyro,
+    /// The star trackers, any number. Default: none.
+    #[serde(default)]
+    pub star_trackers: Vec<StarTracker>,
+}
+
+/// Mission field `sensors.gyro`; every field optional, defaults from seed 2 (§7 of the paper).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Gyro {
+    /// Sample interval \[s\], a whole multiple of `sim.dt_s`. Default 0.5.
+    pub dt_s: f64,
+    /// Angle random walk σ_v [arcsec/s^½], ≥ 0. Default 0.006.
+    pub arw_arcsec_per_sqrt_s: f64,
+    /// Rate random walk σ_u [arcsec/s^{3/2}], ≥ 0. Default 0.000023.
+    pub rrw_arcsec_per_s_sqrt_s: f64,
+    /// True bias at t = 0, body axes \[deg/h\]. Default (0.1, 0.1, 0.1).
+    pub initial_bias_deg_per_h: [f64; 3],
+}
+
+impl Default for Gyro {
+    fn default() -> Self {
+        Gyro {
+            dt_s: 0.5,
+            arw_arcsec_per_sqrt_s: 0.006,
+            rrw_arcsec_per_s_sqrt_s: 0.000023,
+            initial_bias_deg_per_h: [0.1; 3],
+        }
+    }
+}
+
+/// One entry of `sensors.star_trackers`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StarTracker {
+    /// The reference direction it measures, inertial axes; any non-zero length (normalised).
+    pub reference_direction: [f64; 3],
+    /// Noise σ per axis \[arcsec\], > 0. Default 5.33 (seed 2).
+    #[serde(default = "default_tracker_noise")]
+    pub noise_arcsec: f64,
+    /// Interval between readings \[s\], a whole multiple of `sensors.gyro.dt_s`. Default 30.
+    #[serde(default = "default_tracker_interval")]
+    pub interval_s: f64,
+    /// Windows `(start, end)` \[s\] without readings, 0 ≤ start < end. Default: none.
+    #[serde(default)]
+    pub outages_s: Vec<(f64, f64)>,
+}
+
+fn default_tracker_noise() -> f64 {
+    5.33
+}
+
+fn default_tracker_interval() -> f64 {
+    30.0
+}
+
+impl StarTracker {
+    /// A tracker of `reference_direction` with seed 2's noise and interval.
+    pub fn seed2(reference_direction: [f64; 3]) -> StarTracker {
+        StarTracker {
+            reference_direction,
+            noise_arcsec: default_tracker_noise(),
+            interval_s: default_tracker_interval(),
+            outages_s: Vec::new(),
+        }
+    }
+}
+
+/// Mission field `estimator`: the filter's start; every field optional.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Estimator {
+    /// Initial attitude error δθ₀ per body axis \[deg\] (true = δq(δθ₀) ⊗ estimate), with
+    /// `Given`. Default (0.1, 0.1, 0.1).
+    pub initial_attitude_error_deg: [f64; 3],
+    /// Initial attitude σ per axis \[deg\], each > 0. Default (0.1, 0.1, 0.1).
+    pub initial_attitude_sigma_deg: [f64; 3],
+    /// Initial bias σ per axis \[deg/h\], each > 0. Default (0.2, 0.2, 0.2).
+    pub initial_bias_sigma_deg_per_h: [f64; 3],
+    /// `Given` or `Drawn`. Default `Given`.
+    pub initial_errors: InitialErrors,
+    /// Innovation χ² gate (3 degrees of freedom), > 0. Default 16.27 (99.9 %).
+    pub gate_chi2: f64,
+}
+
+impl Default for Estimator {
+    fn default() -> Self {
+        Estimator {
+            initial_attitude_error_deg: [0.1; 3],
+            initial_attitude_sigma_deg: [0.1; 3],
+            initial_bias_sigma_deg_per_h: [0.2; 3],
+            initial_errors: InitialErrors::Given,
+            gate_chi2: estimator::DEFAULT_GATE_CHI2,
+        }
+    }
+}

@@ -1,0 +1,95 @@
+//! What a valid mission does that a user should know about before flying it: gains that break
+//! the patent's stability condition (eq 40), control loops that are unstable once sampled
+//! every `control_dt_s` ([`crate::control::sampled_loop_radius`]), a run shorter than its
+//! manoeuvre, sensors that cannot bound the estimate, allocation weights that make the QP
+//! ill-conditioned, failed thrusters that leave a direction unreachable, an orbit inside the
+//! Earth. Each is one sentence in plain words; none stops the run.
+
+use super::schema::Mission;
+use crate::allocation::{self, Thruster};
+use crate::control::{self, sampled_loop_radius};
+use crate::orbit::EARTH_RADIUS_M;
+
+/// The warnings of a checked mission whose satellites carry `thrusters` (in satellite order).
+pub fn warnings(m: &Mission, thrusters: &[Vec<Thruster>]) -> Vec<String> {
+    let mut w = Vec::new();
+    let c = &m.control;
+    let t = m.sim.control_dt_s;
+    if c.attitude {
+        for s in &m.satellites {
+            if !control::eq40_holds(&s.inertia_kg_m2, &c.kq) {
+                w.push(format!(
+                    "satellite \"{}\": eq 40 does not hold: (J2−J3)/kq1 + (J3−J1)/kq2 + (J1−J2)/kq3 = {:.6e} s², not 0, so eq 41 is not a Lyapunov function for these gains (equal kq gains satisfy eq 40)",
+                    s.name,
+                    control::eq40_residual(&s.inertia_kg_m2, &c.kq)
+                ));
+            }
+            for axis in 0..3 {
+                let j = s.inertia_kg_m2[axis];
+                let rho = sampled_loop_radius(c.kw[axis] / j, c.kq[axis] / (2.0 * j), t);
+                if rho >= 1.0 {
+                    w.push(format!(
+                        "satellite \"{}\": the attitude loop about body axis {} is unstable when sampled every control_dt_s = {t} s (spectral radius {rho:.4}); lower kw/kq or control_dt_s",
+                        s.name,
+                        axis + 1
+                    ));
+                }
+            }
+        }
+    }
+    if c.position {
+        let rho = sampled_loop_radius(c.k1, c.k2, t);
+        if rho >= 1.0 {
+            w.push(format!(
+                "the position loop is unstable when sampled every control_dt_s = {t} s (spectral radius {rho:.4}); lower k1/k2 or control_dt_s"
+            ));
+        }
+    }
+    if m.maneuver_s > m.sim.duration_s {
+        w.push(format!(
+            "the run ({} s) ends before the manoeuvre (maneuver_s = {} s) does",
+            m.sim.duration_s, m.maneuver_s
+        ));
+    }
+    if let Some(sensors) = &m.sensors {
+        if sensors.star_trackers.is_empty() {
+            w.push(
+                "no star trackers: the attitude estimate is the gyro's integral and drifts without bound"
+                    .to_string(),
+            );
+        }
+        if m.sim.estimation_window_start_s > m.sim.duration_s {
+            w.push(format!(
+                "sim.estimation_window_start_s = {} s is after the end of the run ({} s): there are no estimation statistics",
+                m.sim.estimation_window_start_s, m.sim.duration_s
+            ));
+        }
+    }
+    w.extend(allocation::conditioning_warning(&m.allocation));
+    for (s, layout) in m.satellites.iter().zip(thrusters) {
+        let failed: Vec<String> = (0..layout.len())
+            .filter(|&j| layout[j].max_thrust_n == 0.0)
+            .map(|j| j.to_string())
+            .collect();
+        if failed.is_empty() {
+            continue;
+        }
+        if let Some(d) = allocation::unreachable_force_direction(layout) {
+            w.push(format!(
+                "satellite \"{}\": with thruster(s) {} failed it cannot push along ({:.4}, {:.4}, {:.4}) (body axes): demands with a component along it saturate",
+                s.name,
+                failed.join(", "),
+                d.x,
+                d.y,
+                d.z
+            ));
+        }
+    }
+    if m.orbit.radius_m < EARTH_RADIUS_M {
+        w.push(format!(
+            "orbit.radius_m = {} m is below the Earth's equatorial radius ({EARTH_RADIUS_M} m)",
+            m.orbit.radius_m
+        ));
+    }
+    w
+}

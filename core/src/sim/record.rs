@@ -1,0 +1,138 @@
+//! What a run records: one [`Sample`] per satellite every `sim.output_interval_s` (the first at
+//! t = 0), the held thrust of every thruster at each sample ([`ThrustSeries`]), and one
+//! [`SatelliteSummary`] per satellite at the end.
+//!
+//! **Frames and units.** As named in each field: LVLH positions \[m\] and velocities [m/s],
+//! attitudes LVLH → body with `q4 ≥ 0`, body rates relative to inertial in body axes [rad/s],
+//! forces \[N\], torques [N·m], angles \[rad\] or \[arcsec\] as the name says.
+//!
+//! **Limits.** Every sample is kept in memory until the end of the run.
+
+use crate::allocation::AllocationStats;
+use crate::attitude::Quat;
+use crate::navigation::EstimationSummary;
+use nalgebra::Vector3;
+
+/// One recorded sample of one satellite.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Time \[s\].
+    pub t_s: f64,
+    /// True position, LVLH \[m\].
+    pub r_h_m: Vector3<f64>,
+    /// True velocity, LVLH [m/s].
+    pub v_h_m_s: Vector3<f64>,
+    /// True attitude, LVLH → body, `q4 ≥ 0` (compare with the planner's `q_cmd`).
+    pub q_bh: Quat,
+    /// True body rate relative to inertial, body axes [rad/s].
+    pub omega_bn_b: Vector3<f64>,
+    /// Angle between the true boresight and the line of sight to the target \[arcsec\].
+    pub pointing_error_arcsec: f64,
+    /// Distance from guidance's desired position \[m\].
+    pub position_error_m: f64,
+    /// Force demand m·U, LVLH \[N\].
+    pub force_cmd_h_n: Vector3<f64>,
+    /// Applied torque (wheels and thrusters), body axes [N·m].
+    pub torque_b_nm: Vector3<f64>,
+    /// The force demand the allocator received, body axes (through the estimated attitude
+    /// when estimation is on) \[N\].
+    pub force_cmd_b_n: Vector3<f64>,
+    /// The torque demand the allocator received, body axes [N·m]: zero with wheels.
+    pub torque_cmd_b_nm: Vector3<f64>,
+    /// Attitude estimation error δθ (true = δq(δθ) ⊗ estimate), body axes \[rad\]; zero
+    /// without sensors.
+    pub est_err_b_rad: Vector3<f64>,
+    /// The filter's 1σ attitude uncertainty per body axis \[rad\]; zero without sensors.
+    pub sigma_b_rad: Vector3<f64>,
+    /// Gyro bias estimation error `b − b̂`, body axes \[rad/s\]; zero without sensors.
+    pub bias_err_b_rad_s: Vector3<f64>,
+    /// Guidance's commanded attitude, LVLH → body, `q4 ≥ 0` (in a regulation run it repeats the
+    /// inertial hold attitude, see [`crate::guidance::Desired::regulation`]).
+    pub q_cmd_bh: Quat,
+    /// The eq 41 function `Σ J_i ω_e,i²/(2k_qi) + |q_e,v|² + (q_e4 − 1)²` of the true state
+    /// against guidance (`q_e` of eq 39, `ω_e = ω − A(q_e) ω_d`); dimensionless. Eq 42 makes
+    /// it non-increasing only for regulation with eq 40 and unsaturated torque.
+    pub lyapunov: f64,
+    /// Δv spent from t = 0 to this instant [m/s] (the summary's `delta_v_m_s` at the end).
+    pub delta_v_m_s: f64,
+    /// Propellant burned from t = 0 to this instant \[kg\].
+    pub propellant_kg: f64,
+}
+
+/// End-of-run figures for one satellite.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SatelliteSummary {
+    /// Name.
+    pub name: String,
+    /// Pointing error at the last tick \[arcsec\].
+    pub final_pointing_error_arcsec: f64,
+    /// Position error at the last tick \[m\].
+    pub final_position_error_m: f64,
+    /// Δv spent [m/s].
+    pub delta_v_m_s: f64,
+    /// Settle time \[s\], see the module docs; `None` if it never settled.
+    pub settle_time_s: Option<f64>,
+    /// Time during which the torque was saturated \[s\].
+    pub torque_saturated_s: f64,
+    /// True attitude at the last tick, LVLH → body, `q4 ≥ 0`.
+    pub final_q_bh: Quat,
+    /// The estimator's figures, if the satellite carries sensors.
+    pub estimation: Option<EstimationSummary>,
+    /// The thrust allocator's counters.
+    pub allocation: AllocationStats,
+    /// Propellant used \[kg\].
+    pub propellant_kg: f64,
+}
+
+/// Why a run stopped early.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// The state stopped being finite.
+    #[error(
+        "satellite \"{satellite}\" diverged at t = {t_s} s (its state is no longer finite); check the gains against control_dt_s and the initial rates"
+    )]
+    Diverged {
+        /// The satellite.
+        satellite: String,
+        /// When.
+        t_s: f64,
+    },
+}
+
+/// The record of a finished run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimRecord {
+    /// One series per satellite, in mission order, one sample every `output_interval_s`.
+    pub series: Vec<Vec<Sample>>,
+    /// The held thrust of every thruster at each sample, per satellite.
+    pub thrusts: Vec<ThrustSeries>,
+    /// One summary per satellite, in mission order.
+    pub summaries: Vec<SatelliteSummary>,
+}
+
+impl SimRecord {
+    /// The time of the last recorded sample \[s\]: how far a (possibly cut short) run got.
+    pub fn last_sample_s(&self) -> f64 {
+        self.series
+            .iter()
+            .filter_map(|s| s.last())
+            .map(|s| s.t_s)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// One satellite's thrusts at each sample: `thrusters` values per sample, in layout order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ThrustSeries {
+    /// Thrusters on the satellite.
+    pub thrusters: usize,
+    /// Thrusts \[N\], sample after sample.
+    pub values_n: Vec<f64>,
+}
+
+impl ThrustSeries {
+    /// The thrusts at sample `k` \[N\].
+    pub fn sample(&self, k: usize) -> &[f64] {
+        &self.values_n[k * self.thrusters..(k + 1) * self.thrusters]
+    }
+}
