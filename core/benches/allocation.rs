@@ -9,13 +9,14 @@
 //!   demands taken from the same sequence every 97th period.
 
 use boresight_core::allocation::Allocator;
-use boresight_core::sim::{Scenario, ScenarioSpec, Simulation};
+use boresight_core::scenario::{Mission, Scenario};
+use boresight_core::sim::Simulation;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let mut spec = ScenarioSpec::patent_example();
+    let mut spec = Mission::patent_example();
     spec.sim.output_interval_s = spec.sim.control_dt_s;
     let scenario = Scenario::new(spec.clone()).expect("the patent scenario is valid");
     let record = Simulation::new(&scenario).run().expect("runs");
@@ -29,10 +30,8 @@ fn bench(c: &mut Criterion) {
         })
         .collect();
     let total: usize = demands.iter().map(Vec::len).sum();
-    let allocators: Vec<Allocator> = spec
-        .satellites
-        .iter()
-        .map(|s| Allocator::new(&s.thrusters, &spec.allocation).expect("valid"))
+    let allocators: Vec<Allocator> = (0..spec.satellites.len())
+        .map(|i| Allocator::new(scenario.thrusters(i), &spec.allocation).expect("valid"))
         .collect();
     println!("{total} allocations per iteration of allocation/closed_loop_sequence");
 

@@ -4,14 +4,24 @@
 
 use boresight_core::attitude::Quat;
 use boresight_core::estimator::{DEFAULT_GATE_CHI2, Mekf, MekfConfig};
+use boresight_core::navigation::NavigationConfig;
+use boresight_core::scenario::{Mission, Scenario};
 use boresight_core::sensors::StarTracker;
-use boresight_core::sim::SensorSettings;
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix6, Vector3, Vector6};
 use std::hint::black_box;
 
+/// Seed 2's sensors in SI, as the scenario converts them from the mission's units.
+fn seed2_sensors() -> NavigationConfig {
+    Scenario::new(Mission::seed2_example())
+        .expect("the seed 2 scenario is valid")
+        .navigation()
+        .expect("seed 2 carries sensors")
+        .clone()
+}
+
 fn filter() -> Mekf {
-    let g = SensorSettings::seed2().gyro;
+    let g = seed2_sensors().gyro;
     let a = (1.0f64 / 3600.0).to_radians(); // 1 arcsec
     let b = (0.01f64).to_radians() / 3600.0; // 0.01°/h
     Mekf::new(
@@ -32,7 +42,7 @@ fn bench(c: &mut Criterion) {
         let mut f = filter();
         bch.iter(|| f.propagate(black_box(&u), black_box(0.5)))
     });
-    let sensors = SensorSettings::seed2();
+    let sensors = seed2_sensors();
     let mut tracker = StarTracker::new(&sensors.star_trackers[1], 1);
     let f0 = filter();
     let m = tracker.measure(0.0, &f0.attitude()).expect("no outage");

@@ -7,14 +7,13 @@
 //!   star trackers read at 1 Hz (the comparison set-up), the attitude law on the MEKF's
 //!   estimate.
 
-use boresight_core::sim::{
-    Scenario, ScenarioSpec, Sensing, SensorSettings, SimSettings, Simulation,
-};
+use boresight_core::scenario::{Mission, Scenario, Sensing, SimSettings};
+use boresight_core::sim::Simulation;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
-fn patent() -> ScenarioSpec {
-    let mut spec = ScenarioSpec::patent_example();
+fn patent() -> Mission {
+    let mut spec = Mission::patent_example();
     spec.sim = SimSettings {
         duration_s: 9000.0,
         dt_s: 0.5,
@@ -31,12 +30,12 @@ fn bench(c: &mut Criterion) {
     });
 
     let mut spec = patent();
-    let mut sensors = SensorSettings::seed2();
+    let mut sensors = Mission::seed2_sensors();
     for t in &mut sensors.star_trackers {
         t.interval_s = 1.0;
     }
     spec.sensors = Some(sensors);
-    spec.sensing = Sensing::Estimated;
+    spec.sensing = Some(Sensing::Estimated);
     let estimated = Scenario::new(spec).expect("valid");
     c.bench_function("sim/patent_3sat_9000s_estimated_st1hz", |b| {
         b.iter(|| Simulation::new(black_box(&estimated)).run().expect("runs"))

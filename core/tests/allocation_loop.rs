@@ -12,13 +12,29 @@
 //!   impulse over `I_sp g0`, recomputed here from every control period.
 
 use boresight_core::allocation::{AttitudeActuator, G0_M_S2, default_layout};
-use boresight_core::sim::{Scenario, ScenarioSpec, SimRecord, Simulation};
+use boresight_core::scenario::{Mission, Satellite, Scenario, Thruster};
+use boresight_core::sim::{SimRecord, Simulation};
 use nalgebra::Vector3;
 
-fn run(spec: ScenarioSpec) -> (Scenario, SimRecord) {
+fn run(spec: Mission) -> (Scenario, SimRecord) {
     let scenario = Scenario::new(spec).unwrap();
     let record = Simulation::new(&scenario).run().unwrap();
     (scenario, record)
+}
+
+/// The satellite's thrusters written out in the mission (the default layout when it has
+/// none), to be edited.
+fn thrusters(s: &mut Satellite) -> &mut Vec<Thruster> {
+    s.thrusters.get_or_insert_with(|| {
+        default_layout()
+            .iter()
+            .map(|t| Thruster {
+                direction_body: t.direction_b.into(),
+                position_body_m: t.position_b_m.into(),
+                max_thrust_n: t.max_thrust_n,
+            })
+            .collect()
+    })
 }
 
 /// `Σ ρ_j × d_j f_j` of the default layout.
@@ -32,12 +48,12 @@ fn layout_torque(f: &[f64]) -> Vector3<f64> {
 
 #[test]
 fn the_patent_mission_closes_through_the_thrusters() {
-    let mut spec = ScenarioSpec::patent_example();
+    let mut spec = Mission::patent_example();
     // Every control period recorded, so every held thrust can be checked.
     spec.sim.output_interval_s = spec.sim.control_dt_s;
     let (scenario, record) = run(spec);
     assert!(scenario.warnings().is_empty(), "{:?}", scenario.warnings());
-    let isp = scenario.spec().satellites[0].isp_s;
+    let isp = scenario.mission().satellites[0].isp_s;
     for (i, s) in record.summaries.iter().enumerate() {
         assert!(s.final_pointing_error_arcsec < 1.0, "{s:?}");
         assert!(s.final_position_error_m < 1e-3, "{s:?}");
@@ -80,7 +96,7 @@ fn the_patent_mission_closes_through_the_thrusters() {
 
 #[test]
 fn thrusters_can_deliver_the_attitude_torque_too() {
-    let mut spec = ScenarioSpec::patent_example();
+    let mut spec = Mission::patent_example();
     spec.control.attitude_actuator = AttitudeActuator::Thrusters;
     spec.sim.duration_s = 4000.0;
     let (_, record) = run(spec);
@@ -104,9 +120,9 @@ fn thrusters_can_deliver_the_attitude_torque_too() {
 
 #[test]
 fn a_failed_thruster_stays_off_and_the_mission_still_closes() {
-    let mut spec = ScenarioSpec::patent_example();
+    let mut spec = Mission::patent_example();
     spec.sim.duration_s = 4000.0;
-    spec.satellites[1].thrusters[4].max_thrust_n = 0.0;
+    thrusters(&mut spec.satellites[1])[4].max_thrust_n = 0.0;
     let (scenario, record) = run(spec);
     // One failed thruster leaves every force reachable: no warning.
     assert!(scenario.warnings().is_empty(), "{:?}", scenario.warnings());
@@ -122,10 +138,10 @@ fn a_failed_thruster_stays_off_and_the_mission_still_closes() {
 
 #[test]
 fn weak_thrusters_saturate_and_the_run_goes_on() {
-    let mut spec = ScenarioSpec::patent_example();
+    let mut spec = Mission::patent_example();
     spec.sim.duration_s = 3000.0;
     for s in &mut spec.satellites {
-        for t in &mut s.thrusters {
+        for t in thrusters(s) {
             t.max_thrust_n = 0.002;
         }
     }
@@ -154,20 +170,18 @@ fn weak_thrusters_saturate_and_the_run_goes_on() {
 fn a_layout_that_cannot_push_somewhere_is_an_error_or_a_warning() {
     // No thruster with a +x component, none failed: an error naming the satellite's layout
     // and the direction.
-    let mut spec = ScenarioSpec::patent_example();
-    spec.satellites[2]
-        .thrusters
-        .retain(|t| t.direction_b.x <= 1e-12);
+    let mut spec = Mission::patent_example();
+    thrusters(&mut spec.satellites[2]).retain(|t| t.direction_body[0] <= 1e-12);
     let e = Scenario::new(spec).unwrap_err().to_string();
     assert!(
         e.starts_with("satellites[2].thrusters:") && e.contains("(1.0000, 0.0000, 0.0000)"),
         "{e}"
     );
     // The same thrusters failed (limit 0) instead: a degraded satellite, a warning.
-    let mut spec = ScenarioSpec::patent_example();
+    let mut spec = Mission::patent_example();
     spec.sim.duration_s = 10.0;
-    for t in &mut spec.satellites[2].thrusters {
-        if t.direction_b.x > 1e-12 {
+    for t in thrusters(&mut spec.satellites[2]) {
+        if t.direction_body[0] > 1e-12 {
             t.max_thrust_n = 0.0;
         }
     }
@@ -179,18 +193,18 @@ fn a_layout_that_cannot_push_somewhere_is_an_error_or_a_warning() {
     );
     Simulation::new(&scenario).run().unwrap();
     // Bad fields name themselves.
-    let mut spec = ScenarioSpec::patent_example();
-    spec.satellites[0].thrusters[7].direction_b = Vector3::new(0.0, 2.0, 0.0);
+    let mut spec = Mission::patent_example();
+    thrusters(&mut spec.satellites[0])[7].direction_body = [0.0, 2.0, 0.0];
     let e = Scenario::new(spec).unwrap_err().to_string();
     assert!(
         e.starts_with("satellites[0].thrusters[7].direction_body:"),
         "{e}"
     );
-    let mut spec = ScenarioSpec::patent_example();
+    let mut spec = Mission::patent_example();
     spec.satellites[0].isp_s = 0.0;
     let e = Scenario::new(spec).unwrap_err().to_string();
     assert!(e.starts_with("satellites[0].isp_s:"), "{e}");
-    let mut spec = ScenarioSpec::patent_example();
+    let mut spec = Mission::patent_example();
     spec.allocation.regularization = -1.0;
     let e = Scenario::new(spec).unwrap_err().to_string();
     assert!(e.starts_with("allocation.regularization:"), "{e}");

@@ -12,13 +12,14 @@
 
 use boresight_core::attitude::Quat;
 use boresight_core::estimator::{self, DEFAULT_GATE_CHI2, Mekf, MekfConfig, UpdateOutcome};
+use boresight_core::navigation::{InitialErrors, NavigationConfig};
 use boresight_core::rng::{Rng, derive_seed};
+use boresight_core::scenario::{Estimator, Mission, Scenario};
 use boresight_core::sensors::{
     Gyro, GyroConfig, StarTracker, StarTrackerConfig, VectorMeasurement,
 };
-use boresight_core::sim::{
-    ARCSEC_PER_RAD, InitialErrors, Scenario, ScenarioSpec, SensorSettings, SimRecord, Simulation,
-};
+use boresight_core::sim::{SimRecord, Simulation};
+use boresight_core::units::ARCSEC_PER_RAD;
 use nalgebra::{Matrix6, Vector3};
 
 const ARCSEC: f64 = 1.0 / ARCSEC_PER_RAD;
@@ -41,8 +42,17 @@ fn farrenkopf(sv: f64, su: f64, sn: f64, t: f64) -> (f64, f64) {
     (sn * (xi * d).sqrt(), sn * (d / xi).sqrt())
 }
 
+/// Seed 2's sensors in SI, as the scenario converts them from the mission's units.
+fn seed2_sensors() -> NavigationConfig {
+    Scenario::new(Mission::seed2_example())
+        .unwrap()
+        .navigation()
+        .expect("seed 2 carries sensors")
+        .clone()
+}
+
 fn seed2_gyro() -> GyroConfig {
-    SensorSettings::seed2().gyro
+    seed2_sensors().gyro
 }
 
 fn filter_config(g: &GyroConfig) -> MekfConfig {
@@ -119,17 +129,17 @@ fn filter_steady_state_matches_farrenkopf() {
 
 /// The seed-2 scenario with drawn initial errors (so the filter is consistent from t = 0),
 /// shortened to `duration_s`, for `seed`.
-fn drawn_seed2(duration_s: f64, seed: u64) -> ScenarioSpec {
-    let mut spec = ScenarioSpec::seed2_example();
+fn drawn_seed2(duration_s: f64, seed: u64) -> Mission {
+    let mut spec = Mission::seed2_example();
     spec.sim.duration_s = duration_s;
     spec.sim.seed = seed;
-    if let Some(s) = spec.sensors.as_mut() {
-        s.estimator.initial_errors = InitialErrors::Drawn;
-    }
+    spec.estimator
+        .get_or_insert_with(Estimator::default)
+        .initial_errors = InitialErrors::Drawn;
     spec
 }
 
-fn run(spec: ScenarioSpec) -> SimRecord {
+fn run(spec: Mission) -> SimRecord {
     Simulation::new(&Scenario::new(spec).unwrap())
         .run()
         .unwrap()
@@ -142,7 +152,7 @@ fn anees_at_one_instant_is_chi_square_consistent() {
     // runs is χ²(150).
     let g = seed2_gyro();
     let omega = Vector3::new(0.0, 0.0, 0.00106);
-    let sensors = SensorSettings::seed2();
+    let sensors = seed2_sensors();
     let p0 = initial_covariance(0.1f64.to_radians(), 0.2f64.to_radians() / 3600.0);
     let runs = 50;
     let mut sum = 0.0;
@@ -220,7 +230,7 @@ fn anees_through_the_simulation_is_consistent() {
 
 #[test]
 fn seed2_rms_error_matches_the_filter_sigma() {
-    let r = run(ScenarioSpec::seed2_example());
+    let r = run(Mission::seed2_example());
     let e = r.summaries[0].estimation.as_ref().unwrap();
     let w = e.window.as_ref().unwrap();
     for i in 0..3 {
@@ -281,7 +291,7 @@ fn sigma_grows_in_an_outage_and_the_filter_reconverges() {
 #[test]
 fn an_outlier_is_rejected_counted_and_not_applied() {
     let g = seed2_gyro();
-    let sensors = SensorSettings::seed2();
+    let sensors = seed2_sensors();
     let mut f = Mekf::new(
         Quat::IDENTITY,
         Vector3::zeros(),

@@ -6,15 +6,15 @@ use boresight_core::control::{self, AttitudeLaw};
 use boresight_core::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
 use boresight_core::guidance::Desired;
 use boresight_core::orbit::{CircularOrbit, MU_EARTH_M3_S2};
-use boresight_core::sim::{
-    ARCSEC_PER_RAD, Sample, Scenario, ScenarioError, ScenarioSpec, Simulation,
-};
+use boresight_core::scenario::{Mission, Scenario, ScenarioError};
+use boresight_core::sim::{Sample, Simulation};
+use boresight_core::units::ARCSEC_PER_RAD;
 use nalgebra::{Vector3, Vector6};
 
-fn patent_spec() -> ScenarioSpec {
-    let spec = ScenarioSpec::patent_example();
+fn patent_spec() -> Mission {
+    let spec = Mission::patent_example();
     // The example is what the issue describes: the patent's placement, 1800 s manoeuvre.
-    assert_eq!(spec.satellites[2].r_h_m, Vector3::new(0.0, 0.0, 100.0));
+    assert_eq!(spec.satellites[2].position_m, [0.0, 0.0, 100.0]);
     assert_eq!(spec.maneuver_s, 1800.0);
     spec
 }
@@ -328,7 +328,8 @@ fn the_patent_mission_closes() {
         assert!((last.r_h_m - plan.satellites[i].r_after_h_m).norm() < 1e-3);
         let bore = last.q_bh.transform_inverse(&Vector3::z());
         assert!(
-            angle_between(&bore, &(scenario.spec().target_h_m - last.r_h_m)) * ARCSEC_PER_RAD < 1.0
+            angle_between(&bore, &(scenario.mission().target_h_m() - last.r_h_m)) * ARCSEC_PER_RAD
+                < 1.0
         );
     }
     assert_eq!(record.series[0].len(), 901);
@@ -367,7 +368,7 @@ fn free_drift_follows_eq_1_to_3_with_no_thrust() {
     spec.control.position = false;
     spec.control.attitude = false;
     spec.sim.duration_s = 1000.0;
-    spec.satellites[0].v_h_m_s = Vector3::new(0.01, 0.0, 0.0);
+    spec.satellites[0].velocity_m_s = [0.01, 0.0, 0.0];
     let scenario = Scenario::new(spec).unwrap();
     let record = Simulation::new(&scenario).run().unwrap();
     for (series, summary) in record.series.iter().zip(&record.summaries) {
@@ -383,7 +384,7 @@ fn free_drift_follows_eq_1_to_3_with_no_thrust() {
 #[test]
 fn bad_settings_name_the_field() {
     let field = |e: ScenarioError| match e {
-        ScenarioError::Field { field, .. } => field,
+        ScenarioError::Field { field, .. } => field.to_string(),
         other => panic!("{other:?}"),
     };
     let mut s = patent_spec();
@@ -402,8 +403,8 @@ fn bad_settings_name_the_field() {
     s.sim.dt_s = f64::NAN;
     assert_eq!(field(Scenario::new(s).unwrap_err()), "sim.dt_s");
     let mut s = patent_spec();
-    s.satellites[1].r_h_m = Vector3::new(0.0, 0.0, 0.0);
-    s.satellites[0].r_h_m = Vector3::new(0.0, 0.0, -100.0);
+    s.satellites[1].position_m = [0.0, 0.0, 0.0];
+    s.satellites[0].position_m = [0.0, 0.0, -100.0];
     assert!(matches!(
         Scenario::new(s).unwrap_err(),
         ScenarioError::Geometry(_)
