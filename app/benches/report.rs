@@ -8,12 +8,13 @@
 
 use boresight::batch;
 use boresight::plots;
-use boresight_core::sim::{Scenario, ScenarioSpec, Simulation};
+use boresight_core::scenario::{Mission, Scenario};
+use boresight_core::sim::Simulation;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let scenario = Scenario::new(ScenarioSpec::patent_example()).expect("valid");
+    let scenario = Scenario::new(Mission::patent_example()).expect("valid");
     let record = Simulation::new(&scenario).run().expect("runs");
     let csv_files = batch::scenario_csv_names(&scenario).expect("distinct names");
     let run = batch::RunResult {
@@ -23,7 +24,7 @@ fn bench(c: &mut Criterion) {
         csv_files: &csv_files,
         monte_carlo: None,
         interruption: None,
-        simulated_s: scenario.spec().sim.duration_s,
+        simulated_s: scenario.mission().sim.duration_s,
     };
     let mut group = c.benchmark_group("report");
     group.sample_size(20);

@@ -7,7 +7,7 @@
 //! * `tui/draw_100`: the redraw alone.
 //! * `tui/keypress_100`: a nudge and the redraw, what a key costs.
 
-use boresight::mission::Mission;
+use boresight::mission::{self, Mission};
 use boresight::tui::{App, Msg, update, view};
 use criterion::{Criterion, criterion_group, criterion_main};
 use ratatui::Terminal;
@@ -27,7 +27,7 @@ fn ring_100() -> Mission {
         let _ = write!(text, "(name: \"S{k}\", position_m: ({x}, {y}, {z})),");
     }
     text.push_str("])");
-    Mission::parse(&text, "ring_100").expect("valid mission")
+    mission::parse(&text, "ring_100").expect("valid mission")
 }
 
 fn bench(c: &mut Criterion) {

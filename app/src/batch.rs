@@ -24,10 +24,10 @@
 //! Numbers are written in Rust's shortest round-trip form, so a reader gets back every bit.
 
 use boresight_core::allocation::{AllocationStats, AllocationWeights, Thruster};
-use boresight_core::sim::{
-    ARCSEC_PER_RAD, EstimationSummary, Sample, SatelliteSetup, SatelliteSummary, Scenario,
-    SimRecord, ThrustSeries,
-};
+use boresight_core::navigation::EstimationSummary;
+use boresight_core::scenario::{Satellite, Scenario};
+use boresight_core::sim::{Sample, SatelliteSummary, SimRecord, ThrustSeries};
+use boresight_core::units::ARCSEC_PER_RAD;
 use serde_json::{Value, json};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -82,7 +82,7 @@ pub fn csv_names(names: &[String]) -> Result<Vec<String>, String> {
 /// [`csv_names`] for a scenario's satellites.
 pub fn scenario_csv_names(scenario: &Scenario) -> Result<Vec<String>, String> {
     let names: Vec<String> = scenario
-        .spec()
+        .mission()
         .satellites
         .iter()
         .map(|s| s.name.clone())
@@ -155,7 +155,8 @@ pub fn csv(series: &[Sample], thrusts: &ThrustSeries) -> String {
 
 fn satellite_json(
     s: &SatelliteSummary,
-    setup: &SatelliteSetup,
+    setup: &Satellite,
+    thrusters: &[Thruster],
     q_cmd: [f64; 4],
     file: &str,
 ) -> Value {
@@ -171,7 +172,7 @@ fn satellite_json(
         "timeseries": file,
         "estimation": s.estimation.as_ref().map(estimation_json),
         "allocation": allocation_json(&s.allocation, s.propellant_kg),
-        "thrusters": setup.thrusters.iter().map(thruster_json).collect::<Vec<_>>(),
+        "thrusters": thrusters.iter().map(thruster_json).collect::<Vec<_>>(),
         "isp_s": setup.isp_s,
     })
 }
@@ -249,15 +250,16 @@ pub fn summary_json(
     record: &SimRecord,
     csv_files: &[String],
 ) -> Value {
-    let spec = scenario.spec();
+    let spec = scenario.mission();
     let satellites: Vec<Value> = record
         .summaries
         .iter()
         .zip(&spec.satellites)
         .zip(&scenario.plan().satellites)
         .zip(csv_files)
-        .map(|(((s, setup), p), f)| {
-            let mut v = satellite_json(s, setup, p.q_bh_cmd.to_array(), f);
+        .enumerate()
+        .map(|(i, (((s, setup), p), f))| {
+            let mut v = satellite_json(s, setup, scenario.thrusters(i), p.q_bh_cmd.to_array(), f);
             // The same weights on every satellite, repeated so each entry stands alone.
             v["allocation_weights"] = weights_json(&spec.allocation);
             v
@@ -275,7 +277,7 @@ pub fn summary_json(
         "quaternion_convention": crate::plan_output::QUATERNION_CONVENTION,
         "settle_pointing_arcsec": spec.sim.settle_pointing_arcsec,
         "settle_position_m": spec.sim.settle_position_m,
-        "sensing": format!("{:?}", spec.sensing),
+        "sensing": format!("{:?}", spec.sensing_mode()),
         "estimation_window_start_s": spec.sim.estimation_window_start_s,
         "attitude_actuator": format!("{:?}", spec.control.attitude_actuator),
         "satellites": satellites,
@@ -331,9 +333,9 @@ pub fn render(r: &RunResult) -> Result<Rendered, crate::plots::PlotError> {
                 crate::monte_carlo::csv(runs).into_bytes(),
             ));
             data_files.push("monte_carlo.csv".to_string());
-            summary["monte_carlo"] = crate::monte_carlo::summary_json(scenario.spec(), runs);
+            summary["monte_carlo"] = crate::monte_carlo::summary_json(scenario.mission(), runs);
             summary["monte_carlo"]["runs_requested"] = requested.into();
-            crate::monte_carlo::ensemble(scenario.spec(), record, runs)
+            crate::monte_carlo::ensemble(scenario.mission(), record, runs)
         }
         None => None,
     };
@@ -409,7 +411,7 @@ pub fn write_report(
 /// The table printed on stdout after a batch run on a terminal (`simulated_s`: how far the run
 /// got).
 pub fn report(scenario: &Scenario, record: &SimRecord, simulated_s: f64) -> String {
-    let spec = scenario.spec();
+    let spec = scenario.mission();
     let mut out = format!(
         "{}: {} s of {} s simulated in steps of {} s (control every {} s), seed {}\n\n",
         spec.name,

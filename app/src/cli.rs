@@ -10,12 +10,13 @@
 //! example, stdout closed or an output file that cannot be written).
 
 use crate::batch;
-use crate::mission::Mission;
+use crate::mission::{self, builtin};
 use crate::monte_carlo;
 use crate::plan_output;
-use crate::progress::{self, Interrupt, Progress};
+use crate::progress::{BatchWatch, Interrupt, Progress};
+use crate::run::{self, Stopwatch};
 use boresight_core::planner;
-use boresight_core::sim::{Scenario, ScenarioError};
+use boresight_core::scenario::{Scenario, ScenarioError};
 use clap::{Parser, Subcommand};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -203,7 +204,7 @@ fn write_out(text: &str) -> Result<(), Failure> {
 }
 
 fn plan_command(path: &std::path::Path, json: bool) -> Result<(), Failure> {
-    let mission = Mission::load(path).map_err(|e| Failure::input(format!("error: {e}")))?;
+    let mission = mission::load(path).map_err(|e| Failure::input(format!("error: {e}")))?;
     let plan =
         planner::plan_any(&mission.satellite_specs(), &mission.target_h_m()).map_err(|e| {
             Failure::input(format!(
@@ -226,13 +227,6 @@ fn plan_command(path: &std::path::Path, json: bool) -> Result<(), Failure> {
     }
 }
 
-/// The built-in mission of `boresight --batch` without a mission file: the patent's worked
-/// example, the same text as `missions/kr0865904.ron`.
-pub const BUILTIN_MISSION: &str = include_str!("../../missions/kr0865904.ron");
-
-/// How summary.json and report.md name the built-in mission.
-pub const BUILTIN_LABEL: &str = "(built-in) missions/kr0865904.ron";
-
 /// The default `--out`.
 pub const DEFAULT_OUT: &str = "boresight-report";
 
@@ -247,32 +241,28 @@ struct BatchArgs<'a> {
 }
 
 fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
-    let started = std::time::Instant::now();
-    let started_unix_s = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0.0, |d| d.as_secs_f64());
-    let (mission, label) = match a.mission {
+    let clock = Stopwatch::start();
+    let (mut mission, label) = match a.mission {
         Some(p) => (
-            Mission::load(p).map_err(|e| Failure::input(format!("error: {e}")))?,
+            mission::load(p).map_err(|e| Failure::input(format!("error: {e}")))?,
             p.display().to_string(),
         ),
         None => (
-            Mission::parse(BUILTIN_MISSION, BUILTIN_LABEL)
+            mission::parse(builtin::TEXT, builtin::LABEL)
                 .map_err(|e| Failure::other(format!("error: the built-in mission: {e}")))?,
-            BUILTIN_LABEL.to_string(),
+            builtin::LABEL.to_string(),
         ),
     };
-    let mut spec = mission.scenario_spec();
     if let Some(d) = a.duration {
-        spec.sim.duration_s = d;
+        mission.sim.duration_s = d;
     }
     if let Some(s) = a.seed {
-        spec.sim.seed = s;
+        mission.sim.seed = s;
     }
-    let scenario = Scenario::new(spec).map_err(|e| {
+    let scenario = Scenario::new(mission).map_err(|e| {
         Failure::input(match e {
             ScenarioError::Field { field, message }
-                if field == "sim.duration_s" && a.duration.is_some() =>
+                if field.to_string() == "sim.duration_s" && a.duration.is_some() =>
             {
                 format!("error: --duration: {message}")
             }
@@ -285,7 +275,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
     })?;
     let csv_files = batch::scenario_csv_names(&scenario)
         .map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
-    if a.monte_carlo.is_some() && scenario.spec().sensors.is_none() {
+    if a.monte_carlo.is_some() && scenario.navigation().is_none() {
         return Err(Failure::input(format!(
             "error: --monte-carlo: {label} has no sensors, so every run would be the same; add a `sensors` section"
         )));
@@ -298,28 +288,28 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         !a.quiet,
         runs,
         scenario.total_ticks() + 1,
-        scenario.spec().sim.dt_s,
+        scenario.mission().sim.dt_s,
     );
-    let interrupt = Interrupt::install();
-    let (record, nominal_complete, ensemble) = match a.monte_carlo {
+    let watch = BatchWatch {
+        progress: &progress,
+        interrupt: Interrupt::install(),
+    };
+    let (nominal, ensemble) = match a.monte_carlo {
         None => {
-            let o = progress::simulate(&scenario, &progress, interrupt)
+            let o = run::simulate(&scenario, &watch)
                 .map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
-            (o.record, o.complete, None)
+            (o, None)
         }
         Some(n) => {
-            let e = monte_carlo::run(scenario.spec(), n as usize, &progress, interrupt)
+            let e = monte_carlo::run(&scenario, n as usize, &watch)
                 .map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
-            (e.nominal, e.nominal_complete, Some((e.runs, e.requested)))
+            (e.nominal, Some((e.runs, e.requested)))
         }
     };
-    let simulation_s = started.elapsed().as_secs_f64();
-    let duration_s = scenario.spec().sim.duration_s;
-    let simulated_s = if nominal_complete {
-        duration_s
-    } else {
-        record.last_sample_s()
-    };
+    let simulation_s = clock.elapsed_s();
+    let duration_s = scenario.mission().sim.duration_s;
+    let (record, nominal_complete, simulated_s) =
+        (nominal.record, nominal.complete, nominal.simulated_s);
     // Why the files are incomplete, in one sentence; None for a whole run.
     let interruption = match &ensemble {
         Some((runs, requested)) if runs.len() < *requested || !nominal_complete => Some(format!(
@@ -349,15 +339,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
             interruption: interruption.as_deref(),
             simulated_s,
         },
-        || {
-            let total_s = started.elapsed().as_secs_f64();
-            serde_json::json!({
-                "started_unix_s": started_unix_s,
-                "simulation_s": simulation_s,
-                "report_s": total_s - simulation_s,
-                "total_s": total_s,
-            })
-        },
+        || serde_json::to_value(clock.wall_clock(simulation_s, simulation_s)).unwrap_or_default(),
     )
     .map_err(|e| Failure::other(format!("error: {e}")))?;
     let total_s = summary["wall_clock"]["total_s"]
@@ -374,7 +356,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
     let line = if complete {
         format!(
             "{}: {} s simulated, {} satellite(s), worst final pointing {:.3e} arcsec, {} warning(s); report {} ({files} files, {:.2} s)\n",
-            scenario.spec().name,
+            scenario.mission().name,
             simulated_s,
             record.summaries.len(),
             worst,
@@ -385,7 +367,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
     } else {
         format!(
             "{}: INTERRUPTED: {}; partial report {} ({files} files, marked incomplete)\n",
-            scenario.spec().name,
+            scenario.mission().name,
             interruption.as_deref().unwrap_or_default(),
             report_path.display()
         )

@@ -1,11 +1,13 @@
 //! The `boresight` application: mission files in, reports out. A thin shell over
 //! `boresight-core`; the binary's entry point is `main.rs`.
 //!
-//! * [`mission`]: the RON mission schema, validation with file:line:column errors.
+//! * [`mission`]: mission files: RON text to the core's schema and back, errors located at
+//!   file:line:column.
 //! * [`plan_output`]: the `boresight plan` table and JSON object.
 //! * [`batch`]: `boresight --batch`: the closed-loop run's CSV time series and JSON summary,
 //!   and [`batch::render`], every output file in memory.
 //! * [`plots`]: the PNG plots (plotters, fonts embedded); [`report`]: report.md.
+//! * [`run`]: the one run loop (`--batch`, the workbench, Monte Carlo) and the wall clock.
 //! * [`progress`]: the progress bar and Ctrl-C; [`monte_carlo`]: ensembles and their bands.
 //! * [`tui`]: the interactive workbench (`boresight [MISSION]`).
 //! * [`cli`]: the command line and its exit codes.
@@ -20,4 +22,5 @@ pub mod plan_output;
 pub mod plots;
 pub mod progress;
 pub mod report;
+pub mod run;
 pub mod tui;

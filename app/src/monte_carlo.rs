@@ -31,11 +31,11 @@
 
 use crate::batch::DEG_H_PER_RAD_S;
 use crate::plots::{Bands, Ensemble};
-use crate::progress::{self, Interrupt, Progress};
-use boresight_core::sim::{
-    ARCSEC_PER_RAD, EstimationSummary, Sample, Scenario, ScenarioError, ScenarioSpec, SimError,
-    SimRecord,
-};
+use crate::run::{self, Outcome, Watch};
+use boresight_core::navigation::EstimationSummary;
+use boresight_core::scenario::{Mission, Scenario};
+use boresight_core::sim::{Sample, SimError, SimRecord};
+use boresight_core::units::ARCSEC_PER_RAD;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 
@@ -86,16 +86,6 @@ pub struct Run {
 /// Why the ensemble could not be run.
 #[derive(Debug, thiserror::Error)]
 pub enum MonteCarloError {
-    /// A run's scenario is unusable (cannot happen once run 0's is valid, except by seed).
-    #[error("run {run} (seed {seed}): {source}")]
-    Scenario {
-        /// Run number.
-        run: usize,
-        /// Its seed.
-        seed: u64,
-        /// Why.
-        source: ScenarioError,
-    },
     /// A run diverged.
     #[error("run {run} (seed {seed}): {source}")]
     Diverged {
@@ -109,11 +99,11 @@ pub enum MonteCarloError {
 }
 
 /// The start of the statistics window of the pointing percentiles \[s\].
-pub fn pointing_window_start_s(spec: &ScenarioSpec) -> f64 {
+pub fn pointing_window_start_s(spec: &Mission) -> f64 {
     spec.sim.estimation_window_start_s.max(spec.maneuver_s)
 }
 
-fn reduce(run: usize, seed: u64, spec: &ScenarioSpec, record: &SimRecord) -> Run {
+fn reduce(run: usize, seed: u64, spec: &Mission, record: &SimRecord) -> Run {
     let start = pointing_window_start_s(spec);
     Run {
         run,
@@ -144,70 +134,61 @@ fn reduce(run: usize, seed: u64, spec: &ScenarioSpec, record: &SimRecord) -> Run
 
 /// The outcome of an ensemble.
 pub struct Ensembled {
-    /// Run 0's record (cut short if interrupted).
-    pub nominal: SimRecord,
-    /// Whether run 0 reached its end.
-    pub nominal_complete: bool,
+    /// Run 0's outcome (cut short if interrupted).
+    pub nominal: Outcome,
     /// Every run that reached its end, reduced, in run order.
     pub runs: Vec<Run>,
     /// How many runs were asked for.
     pub requested: usize,
 }
 
-/// Runs `runs ≥ 1` seeds of `spec` in parallel, advancing `progress` and stopping on
-/// `interrupt`. Returns run 0's record and every completed run reduced, in run order.
+/// Runs `runs ≥ 1` seeds of the checked, planned `nominal` scenario in parallel (each a clone
+/// with its own seed), telling `watch` how far they got and stopping when it says so. Returns
+/// run 0's outcome and every completed run reduced, in run order.
 pub fn run(
-    spec: &ScenarioSpec,
+    nominal: &Scenario,
     runs: usize,
-    progress: &Progress,
-    interrupt: Interrupt,
+    watch: &(impl Watch + Sync),
 ) -> Result<Ensembled, MonteCarloError> {
-    type One = Result<(Option<Run>, Option<(SimRecord, bool)>), MonteCarloError>;
+    type One = Result<(Option<Run>, Option<Outcome>), MonteCarloError>;
     let results: Vec<One> = (0..runs)
         .into_par_iter()
         .map(|i| {
-            let seed = spec.sim.seed.wrapping_add(i as u64);
-            let mut s = spec.clone();
-            s.sim.seed = seed;
-            let scenario = Scenario::new(s).map_err(|source| MonteCarloError::Scenario {
-                run: i,
-                seed,
-                source,
-            })?;
-            let out = progress::simulate(&scenario, progress, interrupt).map_err(|source| {
-                MonteCarloError::Diverged {
+            let seed = nominal.mission().sim.seed.wrapping_add(i as u64);
+            let scenario = nominal.with_seed(seed);
+            let out =
+                run::simulate(&scenario, watch).map_err(|source| MonteCarloError::Diverged {
                     run: i,
                     seed,
                     source,
-                }
-            })?;
+                })?;
             let reduced = out
                 .complete
-                .then(|| reduce(i, seed, scenario.spec(), &out.record));
-            Ok((reduced, (i == 0).then_some((out.record, out.complete))))
+                .then(|| reduce(i, seed, scenario.mission(), &out.record));
+            Ok((reduced, (i == 0).then_some(out)))
         })
         .collect();
     let mut nominal = None;
     let mut done = Vec::with_capacity(runs);
     for r in results {
-        let (reduced, record) = r?;
-        if record.is_some() {
-            nominal = record;
+        let (reduced, outcome) = r?;
+        if outcome.is_some() {
+            nominal = outcome;
         }
         done.extend(reduced);
     }
     // Run 0 always exists (runs ≥ 1) and keeps its record.
-    let (nominal, nominal_complete) = nominal.unwrap_or((
-        SimRecord {
+    let nominal = nominal.unwrap_or(Outcome {
+        record: SimRecord {
             series: Vec::new(),
             thrusts: Vec::new(),
             summaries: Vec::new(),
         },
-        false,
-    ));
+        complete: false,
+        simulated_s: 0.0,
+    });
     Ok(Ensembled {
         nominal,
-        nominal_complete,
         runs: done,
         requested: runs,
     })
@@ -215,7 +196,7 @@ pub fn run(
 
 /// The percentile bands of the completed runs (see the module docs); `None` with fewer than
 /// two runs. `t_s` are the nominal run's sample times.
-pub fn ensemble(spec: &ScenarioSpec, nominal: &SimRecord, runs: &[Run]) -> Option<Ensemble> {
+pub fn ensemble(spec: &Mission, nominal: &SimRecord, runs: &[Run]) -> Option<Ensemble> {
     if runs.len() < 2 {
         return None;
     }
@@ -321,7 +302,7 @@ fn nearest_rank(sorted: &[f64], p: f64) -> Option<f64> {
 
 /// The `monte_carlo` object of summary.json (see the module docs); statistics that have no
 /// data (no sensors, an empty window) are null.
-pub fn summary_json(spec: &ScenarioSpec, runs: &[Run]) -> Value {
+pub fn summary_json(spec: &Mission, runs: &[Run]) -> Value {
     let windows: Vec<_> = runs
         .iter()
         .flat_map(|r| &r.satellites)

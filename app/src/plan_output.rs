@@ -74,22 +74,22 @@ pub fn to_json(mission: &Mission, plan: &Plan) -> PlanJson {
         kappa_deg: f.kappa_rad.to_degrees(),
         rotation_axis: f.rotation_axis_h.into(),
         target_m: target.into(),
-        reference_satellite: mission.satellites[f.reference_index].name.0.clone(),
+        reference_satellite: mission.satellites[f.reference_index].name.clone(),
         formation_radius_m: f.radius_m,
         satellites: mission
             .satellites
             .iter()
             .zip(&plan.satellites)
             .map(|(m, s)| SatelliteJson {
-                name: m.name.0.clone(),
-                position_m: m.position_m.0,
+                name: m.name.clone(),
+                position_m: m.position_m,
                 position_after_m: s.r_after_h_m.into(),
                 gamma_deg: s.gamma_rad.to_degrees(),
                 q_cmd: s.q_bh_cmd.to_array(),
                 boresight_lvlh: s.boresight_h.into(),
                 slew_deg: s.slew_rad.to_degrees(),
                 slew_axis_body: s.slew_axis_b.into(),
-                attitude_q: m.attitude_q.0,
+                attitude_q: m.attitude_q,
                 range_to_target_m: (target - s.r_after_h_m).norm(),
             })
             .collect(),
@@ -128,7 +128,7 @@ pub fn to_table(mission: &Mission, source: &str, plan: &Plan) -> String {
         out,
         "  {source} · {} satellites · orbit radius {} m",
         j.satellites.len(),
-        mission.orbit.radius_m.0
+        mission.orbit.radius_m
     );
     let _ = writeln!(
         out,

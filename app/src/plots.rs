@@ -22,7 +22,9 @@
 //! recorded sample; the legend goes to the corner the data leave free.
 
 use boresight_core::allocation::AttitudeActuator;
-use boresight_core::sim::{ARCSEC_PER_RAD, Sample, Scenario, SimRecord};
+use boresight_core::scenario::Scenario;
+use boresight_core::sim::{Sample, SimRecord};
+use boresight_core::units::ARCSEC_PER_RAD;
 use nalgebra::Vector3;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
@@ -692,8 +694,8 @@ fn time_span(record: &SimRecord) -> (f64, f64) {
 
 /// Whether any satellite fires thrusters in this mission.
 fn thrust_used(sc: &Scenario) -> bool {
-    let spec = sc.spec();
-    spec.satellites.iter().any(|s| !s.thrusters.is_empty())
+    let spec = sc.mission();
+    (0..spec.satellites.len()).any(|i| !sc.thrusters(i).is_empty())
         && (spec.control.position || spec.control.attitude_actuator == AttitudeActuator::Thrusters)
 }
 
@@ -742,7 +744,7 @@ fn job<'a>(
 fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
     let sc = input.scenario;
     let rec = input.record;
-    let spec = sc.spec();
+    let spec = sc.mission();
     let c = &spec.control;
     let t = time_span(rec);
     let names: Vec<&'a str> = spec.satellites.iter().map(|s| s.name.as_str()).collect();
@@ -919,13 +921,14 @@ fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
     }
 
     if thrust_used(sc) {
-        for (i, (setup, thrusts)) in spec.satellites.iter().zip(&rec.thrusts).enumerate() {
-            if setup.thrusters.is_empty() {
+        for (i, thrusts) in rec.thrusts.iter().enumerate() {
+            let layout = sc.thrusters(i);
+            if layout.is_empty() {
                 continue;
             }
             let s = &rec.series[i];
             let mut p = Panel::new(
-                format!("Thrust of each of the {} thrusters", setup.thrusters.len()),
+                format!("Thrust of each of the {} thrusters", layout.len()),
                 "thrust [N]",
             );
             for j in 0..thrusts.thrusters {
@@ -936,18 +939,14 @@ fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
                     .collect();
                 p.line(format!("#{j}"), color(j), pts);
             }
-            let max = setup
-                .thrusters
-                .iter()
-                .map(|t| t.max_thrust_n)
-                .fold(0.0, f64::max);
+            let max = layout.iter().map(|t| t.max_thrust_n).fold(0.0, f64::max);
             let peak = thrusts.values_n.iter().copied().fold(0.0, f64::max);
             if peak >= 0.3 * max {
                 p.hlines.push((max, format!("largest limit {max} N")));
             } else {
                 p.title = format!(
                     "Thrust of each of the {} thrusters (peak {} N, limit {max} N)",
-                    setup.thrusters.len(),
+                    layout.len(),
                     short_number(peak)
                 );
             }
@@ -1180,10 +1179,14 @@ fn ensemble_jobs<'a>(e: &'a Ensemble, mission: &'a str, t: (f64, f64)) -> Vec<Jo
 /// after, and each satellite's line of sight to the target. A target farther than four
 /// formation sizes is drawn as an arrow at the view's edge with its range.
 fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResult {
-    let spec = sc.spec();
+    let spec = sc.mission();
     let plan = sc.plan();
-    let target = spec.target_h_m;
-    let start: Vec<Vector3<f64>> = spec.satellites.iter().map(|s| s.r_h_m).collect();
+    let target = spec.target_h_m();
+    let start: Vec<Vector3<f64>> = spec
+        .satellites
+        .iter()
+        .map(|s| Vector3::from(s.position_m))
+        .collect();
     let after: Vec<Vector3<f64>> = plan.satellites.iter().map(|p| p.r_after_h_m).collect();
     let finals: Vec<Vector3<f64>> = rec
         .series

@@ -7,12 +7,10 @@
 //!   so a run stops cleanly at a step boundary and the files are written from what was
 //!   simulated, marked incomplete. A second Ctrl-C exits at once with code 130.
 
+use crate::run::Watch;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};
-
-/// Ticks between two updates of the bar from one loop (an update costs far more than a tick).
-pub const TICKS_PER_UPDATE: u64 = 500;
 
 /// A progress bar over `runs × ticks` simulation ticks, or nothing.
 pub struct Progress {
@@ -125,37 +123,21 @@ impl Interrupt {
     }
 }
 
-/// A run that may have been cut short.
-pub struct Outcome {
-    /// What was recorded (the whole run when `complete`).
-    pub record: boresight_core::sim::SimRecord,
-    /// Whether the run reached its end.
-    pub complete: bool,
+/// What a batch run reports to and asks of the terminal: the bar, and the Ctrl-C flag.
+#[derive(Clone, Copy)]
+pub struct BatchWatch<'a> {
+    /// The bar.
+    pub progress: &'a Progress,
+    /// The Ctrl-C flag.
+    pub interrupt: Interrupt,
 }
 
-/// Runs `scenario` to its end or until Ctrl-C, advancing `progress` as it goes.
-pub fn simulate(
-    scenario: &boresight_core::sim::Scenario,
-    progress: &Progress,
-    interrupt: Interrupt,
-) -> Result<Outcome, boresight_core::sim::SimError> {
-    let mut sim = boresight_core::sim::Simulation::new(scenario);
-    let mut pending = 0;
-    while !sim.is_finished() {
-        if interrupt.is_set() {
-            break;
-        }
-        sim.step()?;
-        pending += 1;
-        if pending == TICKS_PER_UPDATE {
-            progress.advance(pending);
-            pending = 0;
-        }
+impl Watch for BatchWatch<'_> {
+    fn advance(&self, ticks: u64) {
+        self.progress.advance(ticks);
     }
-    progress.advance(pending);
-    let complete = sim.is_finished();
-    Ok(Outcome {
-        record: sim.into_record(),
-        complete,
-    })
+
+    fn should_stop(&self) -> bool {
+        self.interrupt.is_set()
+    }
 }

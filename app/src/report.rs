@@ -11,7 +11,9 @@
 //! file byte for byte.
 
 use crate::plots::{Figure, short_number as sci};
-use boresight_core::sim::{ARCSEC_PER_RAD, Scenario, SimRecord};
+use boresight_core::scenario::Scenario;
+use boresight_core::sim::SimRecord;
+use boresight_core::units::ARCSEC_PER_RAD;
 use serde_json::Value;
 use std::fmt::Write as _;
 
@@ -65,7 +67,7 @@ fn cell(text: &str) -> String {
 /// The report text.
 pub fn markdown(r: &ReportInput) -> String {
     let sc = r.scenario;
-    let spec = sc.spec();
+    let spec = sc.mission();
     let plan = sc.plan();
     let mut md = String::new();
     let _ = writeln!(md, "# {}\n", cell(&spec.name));
@@ -85,11 +87,11 @@ pub fn markdown(r: &ReportInput) -> String {
             "orbit",
             format!(
                 "circular, radius {} m, inclination {}°",
-                sci(spec.orbit_radius_m),
-                sci(spec.inclination_rad.to_degrees())
+                sci(spec.orbit.radius_m),
+                sci(spec.orbit.inclination_deg)
             ),
         ),
-        ("target (LVLH)", format!("{} m", vec3(&spec.target_h_m))),
+        ("target (LVLH)", format!("{} m", vec3(&spec.target_h_m()))),
         ("satellites", spec.satellites.len().to_string()),
         (
             "simulated",
@@ -125,7 +127,7 @@ pub fn markdown(r: &ReportInput) -> String {
                 None => "ideal (true state fed back)".to_string(),
                 Some(_) => format!(
                     "{:?}: gyro and star trackers with the multiplicative EKF",
-                    spec.sensing
+                    spec.sensing_mode()
                 ),
             },
         ),
@@ -160,7 +162,7 @@ pub fn markdown(r: &ReportInput) -> String {
             md,
             "| {} | {} | {} | {:.6} | {:.6} | ({}, {}, {}, {}) |",
             cell(&s.name),
-            vec3(&s.r_h_m),
+            vec3(&nalgebra::Vector3::from(s.position_m)),
             vec3(&p.r_after_h_m),
             p.gamma_rad.to_degrees(),
             p.slew_rad.to_degrees(),

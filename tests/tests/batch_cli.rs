@@ -47,11 +47,11 @@ fn every_mission_runs_headless_and_writes_its_files() {
         }
         let duration = summary["duration_s"].as_f64().unwrap();
         let interval = summary["output_interval_s"].as_f64().unwrap();
-        let loaded = boresight::mission::Mission::load(&mission).unwrap();
+        let loaded = boresight::mission::load(&mission).unwrap();
         let sats = summary["satellites"].as_array().unwrap();
         assert_eq!(sats.len(), loaded.satellites.len());
         for (s, sat) in sats.iter().zip(&loaded.satellites) {
-            assert_eq!(s["name"], sat.name.0.as_str());
+            assert_eq!(s["name"], sat.name.as_str());
             for key in [
                 "final_pointing_error_arcsec",
                 "final_position_error_m",
@@ -63,7 +63,7 @@ fn every_mission_runs_headless_and_writes_its_files() {
             let csv = out.join(s["timeseries"].as_str().unwrap());
             assert_eq!(
                 csv.file_name().unwrap().to_str().unwrap(),
-                format!("timeseries_{}.csv", sat.name.0)
+                format!("timeseries_{}.csv", sat.name)
             );
             let r = rows(&csv);
             assert_eq!(r.len(), (duration / interval).floor() as usize + 1, "{m}");
@@ -83,12 +83,8 @@ fn every_mission_runs_headless_and_writes_its_files() {
 
 #[test]
 fn the_patent_mission_file_is_the_library_example() {
-    let m =
-        boresight::mission::Mission::load(&common::root().join("missions/kr0865904.ron")).unwrap();
-    assert_eq!(
-        m.scenario_spec(),
-        boresight_core::sim::ScenarioSpec::patent_example()
-    );
+    let m = boresight::mission::load(&common::root().join("missions/kr0865904.ron")).unwrap();
+    assert_eq!(m, boresight_core::scenario::Mission::patent_example());
 }
 
 #[test]

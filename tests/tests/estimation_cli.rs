@@ -213,23 +213,36 @@ fn monte_carlo_needs_sensors_and_a_positive_count() {
 
 #[test]
 fn the_seed2_mission_file_is_the_library_example() {
-    let m = boresight::mission::Mission::load(
-        &common::root().join("missions/seed2_attitude_determination.ron"),
-    )
-    .unwrap();
-    let mut file = m.scenario_spec();
-    let mut lib = boresight_core::sim::ScenarioSpec::seed2_example();
+    let m =
+        boresight::mission::load(&common::root().join("missions/seed2_attitude_determination.ron"))
+            .unwrap();
+    let mut file = m;
+    let mut lib = boresight_core::scenario::Mission::seed2_example();
     // The file writes 0.00106 − n as a decimal; the library computes it. They agree to an ulp.
     let (a, b) = (
-        file.satellites[0].omega_bh_b.z,
-        lib.satellites[0].omega_bh_b.z,
+        file.satellites[0].angular_velocity_rad_s[2],
+        lib.satellites[0].angular_velocity_rad_s[2],
     );
     assert!((a - b).abs() <= 1e-19, "{a} vs {b}");
-    file.satellites[0].omega_bh_b.z = 0.0;
-    lib.satellites[0].omega_bh_b.z = 0.0;
-    // Units converted on load (arcsec, deg, deg/h → rad, rad/s) round differently from the
-    // library's; compare the sensors within 1e-15 relative and the rest exactly.
-    let (fs, ls) = (file.sensors.take().unwrap(), lib.sensors.take().unwrap());
+    file.satellites[0].angular_velocity_rad_s[2] = 0.0;
+    lib.satellites[0].angular_velocity_rad_s[2] = 0.0;
+    // The sensors and the filter's start as the scenario converts them to SI (the file writes
+    // the defaults out, the library leaves them to the schema); compare them within 1e-15
+    // relative and the rest of the mission exactly.
+    let si = |m: &boresight_core::scenario::Mission| {
+        boresight_core::scenario::Scenario::new(m.clone())
+            .unwrap()
+            .navigation()
+            .cloned()
+            .unwrap()
+    };
+    let (fs, ls) = (si(&file), si(&lib));
+    assert_eq!(file.sensing_mode(), lib.sensing_mode());
+    for m in [&mut file, &mut lib] {
+        m.sensors = None;
+        m.estimator = None;
+        m.sensing = None;
+    }
     assert_eq!(file, lib);
     let close = |x: f64, y: f64| (x - y).abs() <= 1e-15 * x.abs().max(y.abs());
     assert!(close(
@@ -246,19 +259,10 @@ fn the_seed2_mission_file_is_the_library_example() {
             fs.gyro.initial_bias_rad_s[i],
             ls.gyro.initial_bias_rad_s[i]
         ));
-        let (fe, le) = (&fs.estimator, &ls.estimator);
-        assert!(close(
-            fe.initial_attitude_error_rad[i],
-            le.initial_attitude_error_rad[i]
-        ));
-        assert!(close(
-            fe.initial_attitude_sigma_rad[i],
-            le.initial_attitude_sigma_rad[i]
-        ));
-        assert!(close(
-            fe.initial_bias_sigma_rad_s[i],
-            le.initial_bias_sigma_rad_s[i]
-        ));
+        let (fe, le) = (&fs.start, &ls.start);
+        assert!(close(fe.attitude_error_rad[i], le.attitude_error_rad[i]));
+        assert!(close(fe.attitude_sigma_rad[i], le.attitude_sigma_rad[i]));
+        assert!(close(fe.bias_sigma_rad_s[i], le.bias_sigma_rad_s[i]));
     }
     assert_eq!(fs.star_trackers.len(), ls.star_trackers.len());
     for (f, l) in fs.star_trackers.iter().zip(&ls.star_trackers) {

@@ -19,7 +19,7 @@ fn vec3(v: &Value) -> [f64; 3] {
 #[test]
 fn every_mission_loads_through_the_library() {
     for path in missions() {
-        let m = boresight::mission::Mission::load(&path)
+        let m = boresight::mission::load(&path)
             .unwrap_or_else(|e| panic!("{} does not load: {e}", path.display()));
         boresight_core::planner::plan_any(&m.satellite_specs(), &m.target_h_m())
             .unwrap_or_else(|e| panic!("{} does not plan: {e}", path.display()));

@@ -112,9 +112,7 @@ fn every_mission_writes_a_complete_report_of_what_it_has() {
         );
         assert_eq!(o.status.code(), Some(0), "{m}: {}", stderr(&o));
         let names = check_report(dir.path());
-        let spec = boresight::mission::Mission::load(&mission)
-            .unwrap()
-            .scenario_spec();
+        let spec = boresight::mission::load(&mission).unwrap();
         let has = |f: &str| names.iter().any(|n| n == f);
         let has_prefix = |f: &str| names.iter().filter(|n| n.starts_with(f)).count();
         assert!(has("geometry.png") && has("pointing_error.png") && has("body_rates.png"));
@@ -128,7 +126,10 @@ fn every_mission_writes_a_complete_report_of_what_it_has() {
             if sensors { spec.satellites.len() } else { 0 },
             "{m}: estimation plots only with sensors"
         );
-        let thrust = spec.satellites.iter().any(|s| !s.thrusters.is_empty())
+        let thrust = spec
+            .satellites
+            .iter()
+            .any(|s| !s.core_thrusters().is_empty())
             && (spec.control.position
                 || spec.control.attitude_actuator
                     == boresight_core::allocation::AttitudeActuator::Thrusters);
@@ -260,12 +261,12 @@ fn without_a_mission_or_out_the_patent_example_goes_to_boresight_report() {
     let out = cwd.path().join("boresight-report");
     let summary = read_json(&out.join("summary.json"));
     assert_eq!(summary["mission"], "KR 10-0865904 worked example");
-    assert_eq!(summary["mission_file"], boresight::cli::BUILTIN_LABEL);
+    assert_eq!(summary["mission_file"], boresight::mission::builtin::LABEL);
     assert_eq!(summary["complete"], true);
     check_report(&out);
     // The built-in mission is the shipped file.
     assert_eq!(
-        boresight::cli::BUILTIN_MISSION,
+        boresight::mission::builtin::TEXT,
         std::fs::read_to_string(root().join("missions/kr0865904.ron")).unwrap()
     );
     // Not a terminal: no progress, one line on stdout, nothing on stderr for a clean mission.

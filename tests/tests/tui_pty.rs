@@ -8,7 +8,7 @@
 
 mod common;
 
-use boresight::mission::Mission;
+use boresight::mission;
 use portable_pty::{CommandBuilder, PtySize, native_pty_system};
 use std::cell::RefCell;
 use std::io::Write;
@@ -224,12 +224,9 @@ fn the_workbench_in_a_pseudo_terminal() {
     s.send("\r");
     s.screen
         .wait_for("the saved message", |t| t.contains("saved "));
-    let m = Mission::load(&saved).expect("the saved file loads");
-    let original = Mission::load(&mission).unwrap();
-    assert_eq!(
-        m.satellites[0].position_m.0,
-        [87.60254037844386, 0.0, -50.0]
-    );
+    let m = mission::load(&saved).expect("the saved file loads");
+    let original = mission::load(&mission).unwrap();
+    assert_eq!(m.satellites[0].position_m, [87.60254037844386, 0.0, -50.0]);
     assert_eq!(m.satellites[1..], original.satellites[1..]);
     assert_eq!(m.target, original.target);
     assert_eq!(
@@ -255,9 +252,9 @@ fn sigterm_restores_the_terminal_and_keeps_unsaved_edits() {
     assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
     assert_eq!(s.exit_code(), 128 + libc::SIGTERM as u32);
     s.assert_restored();
-    let kept = Mission::load(&dir.path().join("patent.recovered.ron")).expect("recovery file");
+    let kept = mission::load(&dir.path().join("patent.recovered.ron")).expect("recovery file");
     assert_eq!(
-        kept.satellites[0].position_m.0,
+        kept.satellites[0].position_m,
         [86.60254037844386, 0.0, -49.0]
     );
     assert_eq!(
@@ -276,9 +273,9 @@ fn a_terminal_that_hangs_up_ends_the_workbench_and_keeps_unsaved_edits() {
     s.hang_up();
     // It ends by itself (no busy loop on the dead terminal), as for SIGHUP.
     assert_eq!(s.exit_code(), 128 + libc::SIGHUP as u32);
-    let kept = Mission::load(&dir.path().join("patent.recovered.ron")).expect("recovery file");
+    let kept = mission::load(&dir.path().join("patent.recovered.ron")).expect("recovery file");
     assert_eq!(
-        kept.satellites[1].position_m.0,
+        kept.satellites[1].position_m,
         [-86.60254037844386, -1.0, -50.0]
     );
 }

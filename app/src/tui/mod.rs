@@ -38,7 +38,7 @@ mod tests;
 pub use state::{App, Effect, Msg, key_message, update};
 
 use crate::batch;
-use crate::mission::Mission;
+use crate::mission;
 use ratatui::Terminal;
 use ratatui::backend::Backend;
 use ratatui::crossterm::event::{self, Event};
@@ -233,10 +233,10 @@ impl Runtime {
 
     fn execute(&mut self, app: &App, effect: Effect) -> Option<Msg> {
         match effect {
-            Effect::Run { spec, label } => {
+            Effect::Run { mission, label } => {
                 let cancel = Arc::new(AtomicBool::new(false));
                 self.cancel = Some(Arc::clone(&cancel));
-                worker::spawn_run(*spec, label, self.tx.clone(), cancel);
+                worker::spawn_run(*mission, label, self.tx.clone(), cancel);
                 None
             }
             Effect::CancelRun => {
@@ -256,7 +256,7 @@ impl Runtime {
                 Some(Msg::Saved(self.save(&path, &text, &app.mission)))
             }
             Effect::Open(path) => Some(Msg::Opened(
-                Mission::load(&path)
+                mission::load(&path)
                     .map(|m| (Box::new(m), path))
                     .map_err(|e| format!("not opened: {e}")),
             )),
@@ -272,8 +272,13 @@ impl Runtime {
 
     /// Writes `text` to `path` atomically after checking that it reads back to `mission`. The
     /// first save over an existing file with other content keeps that content as `FILE.bak`.
-    fn save(&mut self, path: &Path, text: &str, mission: &Mission) -> Result<PathBuf, String> {
-        match Mission::parse(text, &path.display().to_string()) {
+    fn save(
+        &mut self,
+        path: &Path,
+        text: &str,
+        mission: &mission::Mission,
+    ) -> Result<PathBuf, String> {
+        match mission::parse(text, &path.display().to_string()) {
             Ok(m) if m == *mission => {}
             Ok(_) => return Err("the mission text does not read back to the same mission (please report it); nothing was written".into()),
             Err(e) => return Err(format!("the mission is not valid, nothing was written: {e}")),
@@ -336,8 +341,8 @@ pub fn run(path: Option<&Path>) -> Result<(), crate::cli::Failure> {
     use crate::cli::Failure;
     use std::io::IsTerminal;
     let mission = match path {
-        Some(p) => Mission::load(p).map_err(|e| Failure::input(format!("error: {e}")))?,
-        None => Mission::parse(crate::cli::BUILTIN_MISSION, crate::cli::BUILTIN_LABEL)
+        Some(p) => mission::load(p).map_err(|e| Failure::input(format!("error: {e}")))?,
+        None => mission::parse(mission::builtin::TEXT, mission::builtin::LABEL)
             .map_err(|e| Failure::other(format!("error: the built-in mission: {e}")))?,
     };
     if !std::io::stdin().is_terminal() || !std::io::stdout().is_terminal() {
@@ -399,7 +404,7 @@ pub fn run(path: Option<&Path>) -> Result<(), crate::cli::Failure> {
     let ended_by = input.signal().or_else(|| hung_up().then_some(SIGHUP));
     let kept = if (result.is_err() || ended_by.is_some()) && app.is_modified() {
         let p = recovery_path(app.path.as_deref());
-        match batch::write_atomic(&p, app.mission.to_ron().as_bytes()) {
+        match batch::write_atomic(&p, mission::to_ron(&app.mission).as_bytes()) {
             Ok(()) => format!("; the unsaved changes are in {}", p.display()),
             Err(e) => format!(
                 "; the unsaved changes could not be kept in {}: {e}",

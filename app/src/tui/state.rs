@@ -8,10 +8,11 @@
 //! **Units.** Positions are LVLH metres (+y radial out, +z orbit normal, +x = y × z); the nudge
 //! step is in metres; gains as in the mission file (K_q in N·m, inertia in kg·m²).
 
-use crate::mission::{Mission, Name, Positive3, Satellite, Vec3};
+use crate::mission::{Mission, Satellite};
 use boresight_core::control;
 use boresight_core::planner::{self, Plan};
-use boresight_core::sim::{Scenario, ScenarioError, ScenarioSpec, SimRecord};
+use boresight_core::scenario::{Scenario, ScenarioError};
+use boresight_core::sim::SimRecord;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -244,21 +245,21 @@ impl Preview {
     pub fn of(mission: &Mission) -> Preview {
         let plan = planner::plan_any(&mission.satellite_specs(), &mission.target_h_m())
             .map_err(|e| format!("degenerate geometry ({}): {e}", e.case()));
-        let problem = match mission.scenario_spec().validate() {
+        let problem = match mission.check() {
             Err(ScenarioError::Field { field, message }) => Some(format!("{field}: {message}")),
             _ => None,
         };
-        let kq = mission.control.kq.0;
+        let kq = mission.control.kq;
         let warnings = if mission.control.attitude {
             mission
                 .satellites
                 .iter()
-                .filter(|s| !control::eq40_holds(&s.inertia_kg_m2.0, &kq))
+                .filter(|s| !control::eq40_holds(&s.inertia_kg_m2, &kq))
                 .map(|s| {
                     format!(
                         "eq 40 fails for {}: (J2−J3)/kq1 + (J3−J1)/kq2 + (J1−J2)/kq3 = {:.4e} s² ≠ 0 (equal kq satisfy it)",
                         s.name,
-                        control::eq40_residual(&s.inertia_kg_m2.0, &kq)
+                        control::eq40_residual(&s.inertia_kg_m2, &kq)
                     )
                 })
                 .collect()
@@ -276,10 +277,10 @@ impl Preview {
 /// Work with side effects for the runtime, answered by a message.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Effect {
-    /// Start the closed-loop run of this spec in the background.
+    /// Start the closed-loop run of this mission in the background.
     Run {
-        /// The mission as the core runs it.
-        spec: Box<ScenarioSpec>,
+        /// The mission as edited.
+        mission: Box<Mission>,
         /// How reports name the mission file.
         label: String,
     },
@@ -503,7 +504,7 @@ impl App {
     /// The selection's name.
     pub fn selected_name(&self) -> String {
         match self.mission.satellites.get(self.selected) {
-            Some(s) => s.name.0.clone(),
+            Some(s) => s.name.clone(),
             None => self.mission.target.name.clone(),
         }
     }
@@ -512,14 +513,14 @@ impl App {
     pub fn label(&self) -> String {
         match &self.path {
             Some(p) => p.display().to_string(),
-            None => crate::cli::BUILTIN_LABEL.to_string(),
+            None => crate::mission::builtin::LABEL.to_string(),
         }
     }
 
     fn selected_position(&self) -> [f64; 3] {
         match self.mission.satellites.get(self.selected) {
-            Some(s) => s.position_m.0,
-            None => self.mission.target.position_m.0,
+            Some(s) => s.position_m,
+            None => self.mission.target.position_m,
         }
     }
 
@@ -555,8 +556,8 @@ impl App {
     fn set_position(&mut self, p: [f64; 3]) {
         let i = self.selected;
         self.edit(|m| match m.satellites.get_mut(i) {
-            Some(s) => s.position_m = Vec3(p),
-            None => m.target.position_m = Vec3(p),
+            Some(s) => s.position_m = p,
+            None => m.target.position_m = p,
         });
     }
 
@@ -567,14 +568,14 @@ impl App {
                 format!("{}, {}, {}", p[0], p[1], p[2])
             }
             PromptKind::Rename => match self.mission.satellites.get(self.selected) {
-                Some(s) => s.name.0.clone(),
+                Some(s) => s.name.clone(),
                 None => {
                     return self.error("the target's name is kept: select a satellite to rename");
                 }
             },
-            PromptKind::Gains => triple_text(self.mission.control.kq.0),
+            PromptKind::Gains => triple_text(self.mission.control.kq),
             PromptKind::Inertia => match self.mission.satellites.get(self.selected) {
-                Some(s) => triple_text(s.inertia_kg_m2.0),
+                Some(s) => triple_text(s.inertia_kg_m2),
                 None => return self.error("the target has no inertia: select a satellite"),
             },
             PromptKind::SaveAs => self
@@ -613,24 +614,24 @@ impl App {
                     .satellites
                     .iter()
                     .enumerate()
-                    .any(|(k, s)| k != i && s.name.0 == text)
+                    .any(|(k, s)| k != i && s.name == text)
                 {
                     return Err(format!("another satellite is already named \"{text}\""));
                 }
                 let old = self.selected_name();
-                self.edit(|m| m.satellites[i].name = Name(text.to_string()));
+                self.edit(|m| m.satellites[i].name = text.to_string());
                 self.info(format!("renamed {old} to {text}"));
                 Ok(None)
             }
             PromptKind::Gains => {
                 let kq = parse_triple(text, "kq", |v| v > 0.0, "positive")?;
-                self.edit(|m| m.control.kq = Positive3(kq));
+                self.edit(|m| m.control.kq = kq);
                 Ok(None)
             }
             PromptKind::Inertia => {
                 let j = parse_triple(text, "inertia_kg_m2", |v| v > 0.0, "positive")?;
                 let i = self.selected;
-                self.edit(|m| m.satellites[i].inertia_kg_m2 = Positive3(j));
+                self.edit(|m| m.satellites[i].inertia_kg_m2 = j);
                 Ok(None)
             }
             PromptKind::SaveAs => {
@@ -662,7 +663,7 @@ impl App {
         let replace = replace || self.path.as_ref() == Some(&path);
         Effect::Save {
             path,
-            text: self.mission.to_ron(),
+            text: crate::mission::to_ron(&self.mission),
             replace,
         }
     }
@@ -703,12 +704,12 @@ impl App {
         };
         let name = (n + 1..)
             .map(|k| format!("S{k}"))
-            .find(|c| self.mission.satellites.iter().all(|s| &s.name.0 != c))
+            .find(|c| self.mission.satellites.iter().all(|s| &s.name != c))
             .unwrap_or_default();
         let position = new_position(&self.mission, self.selected.min(n - 1));
         let sat = Satellite {
-            name: Name(name.clone()),
-            position_m: Vec3(position),
+            name: name.clone(),
+            position_m: position,
             ..template
         };
         let at = self.selected.min(n - 1) + 1;
@@ -729,7 +730,7 @@ fn new_position(mission: &Mission, selected: usize) -> [f64; 3] {
     let r: Vec<nalgebra::Vector3<f64>> = mission
         .satellites
         .iter()
-        .map(|s| s.position_m.to_vector())
+        .map(|s| nalgebra::Vector3::from(s.position_m))
         .collect();
     let n = r.len();
     let x = r.iter().sum::<nalgebra::Vector3<f64>>() / n as f64;
@@ -995,10 +996,9 @@ pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
                 let p = p.clone();
                 app.error(format!("cannot run: {p}"));
             } else {
-                let spec = app.mission.scenario_spec();
                 app.run = RunStatus::Running {
                     t_s: 0.0,
-                    duration_s: spec.sim.duration_s,
+                    duration_s: app.mission.sim.duration_s,
                     cancelling: false,
                 };
                 app.info("simulating … (Esc cancels)");
@@ -1008,7 +1008,7 @@ pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
                     app.label()
                 };
                 return Some(Effect::Run {
-                    spec: Box::new(spec),
+                    mission: Box::new(app.mission.clone()),
                     label,
                 });
             }

@@ -7,13 +7,14 @@
 
 use super::state::{Focus, Overlay, Pending, PromptKind, Screen};
 use super::*;
-use crate::mission::Mission;
-use boresight_core::sim::{Scenario, Simulation};
+use crate::mission;
+use boresight_core::scenario::Scenario;
+use boresight_core::sim::Simulation;
 use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 
 fn patent() -> App {
-    let m = Mission::parse(crate::cli::BUILTIN_MISSION, "patent").expect("built-in mission");
+    let m = mission::parse(crate::mission::builtin::TEXT, "patent").expect("built-in mission");
     App::new(m, None)
 }
 
@@ -58,9 +59,9 @@ fn screen(app: &App, w: u16, h: u16) -> String {
 /// A finished run of `app`'s mission, shortened to `duration_s`, with the wall clock zeroed so
 /// that screens repeat exactly.
 fn finished_run(app: &mut App, duration_s: f64) {
-    let mut spec = app.mission.scenario_spec();
-    spec.sim.duration_s = duration_s;
-    let scenario = Scenario::new(spec).expect("scenario");
+    let mut mission = app.mission.clone();
+    mission.sim.duration_s = duration_s;
+    let scenario = Scenario::new(mission).expect("scenario");
     let record = Simulation::new(&scenario).run().expect("run");
     let results = worker::results(
         Arc::new(scenario),
@@ -101,7 +102,7 @@ fn nudging_moves_the_selection_by_the_step_and_replans() {
     let before = app.preview.plan.as_ref().expect("plan").satellites[0].q_bh_cmd;
     press(&mut app, &mut rt, "x");
     assert_eq!(
-        app.mission.satellites[0].position_m.0[0],
+        app.mission.satellites[0].position_m[0],
         86.60254037844386 + 1.0
     );
     assert!(app.is_modified());
@@ -110,16 +111,16 @@ fn nudging_moves_the_selection_by_the_step_and_replans() {
     // A larger step, then minus y: 10 m down.
     press(&mut app, &mut rt, "]Y");
     assert_eq!(app.step_m(), 10.0);
-    assert_eq!(app.mission.satellites[0].position_m.0[1], -10.0);
+    assert_eq!(app.mission.satellites[0].position_m[1], -10.0);
     // In the geometry view the arrows move in the projection's plane: x-z, up is +z.
     press_code(&mut app, &mut rt, KeyCode::Tab);
     assert_eq!(app.focus, Focus::Geometry);
     press(&mut app, &mut rt, "p");
     press_code(&mut app, &mut rt, KeyCode::Up);
-    assert_eq!(app.mission.satellites[0].position_m.0[2], -40.0);
+    assert_eq!(app.mission.satellites[0].position_m[2], -40.0);
     // PgUp moves towards the viewer: in x-z that is −y.
     press_code(&mut app, &mut rt, KeyCode::PageUp);
-    assert_eq!(app.mission.satellites[0].position_m.0[1], -20.0);
+    assert_eq!(app.mission.satellites[0].position_m[1], -20.0);
     press_code(&mut app, &mut rt, KeyCode::PageDown);
     // Undo three times (the PgUp/PgDn pair is two more) returns to the file's mission: no longer modified; redo comes back.
     press(&mut app, &mut rt, "uuuuu");
@@ -129,7 +130,7 @@ fn nudging_moves_the_selection_by_the_step_and_replans() {
         before
     );
     press(&mut app, &mut rt, "U");
-    assert_eq!(app.mission.satellites[0].position_m.0[0], 87.60254037844386);
+    assert_eq!(app.mission.satellites[0].position_m[0], 87.60254037844386);
 }
 
 #[test]
@@ -142,7 +143,7 @@ fn typed_coordinates_are_applied_exactly_and_bad_ones_refused() {
     // Clear the prefilled text and type a new position.
     answer(&mut app, &mut rt, "", "-80, 5.5, -45");
     assert_eq!(app.overlay, Overlay::None);
-    assert_eq!(app.mission.satellites[1].position_m.0, [-80.0, 5.5, -45.0]);
+    assert_eq!(app.mission.satellites[1].position_m, [-80.0, 5.5, -45.0]);
     // Two numbers, or a NaN, keep the prompt open with the reason and change nothing.
     for bad in ["1, 2", "1, nan, 2", "1, x, 2"] {
         press(&mut app, &mut rt, "c");
@@ -152,7 +153,7 @@ fn typed_coordinates_are_applied_exactly_and_bad_ones_refused() {
             other => panic!("{bad}: prompt closed: {other:?}"),
         }
         press_code(&mut app, &mut rt, KeyCode::Esc);
-        assert_eq!(app.mission.satellites[1].position_m.0, [-80.0, 5.5, -45.0]);
+        assert_eq!(app.mission.satellites[1].position_m, [-80.0, 5.5, -45.0]);
     }
 }
 
@@ -184,7 +185,7 @@ fn gains_that_break_eq40_warn() {
     assert!(app.preview.warnings.is_empty());
     // K_q ∝ J (the default inertia 10, 12, 8) breaks eq 40.
     answer(&mut app, &mut rt, "g", "1, 1.2, 0.8");
-    assert_eq!(app.mission.control.kq.0, [1.0, 1.2, 0.8]);
+    assert_eq!(app.mission.control.kq, [1.0, 1.2, 0.8]);
     assert_eq!(app.preview.warnings.len(), 3);
     assert!(app.preview.warnings[0].contains("eq 40 fails for A"));
     // A zero gain is refused.
@@ -200,10 +201,10 @@ fn adding_and_deleting_satellites() {
     let mut rt = Runtime::default();
     press(&mut app, &mut rt, "a");
     assert_eq!(app.mission.satellites.len(), 4);
-    assert_eq!(app.mission.satellites[1].name.0, "S4");
+    assert_eq!(app.mission.satellites[1].name, "S4");
     assert_eq!(app.selected, 1);
     // Between A and B, at A's distance (100 m) from the centroid: (0, 0, −100).
-    let p = app.mission.satellites[1].position_m.to_vector();
+    let p = nalgebra::Vector3::from(app.mission.satellites[1].position_m);
     assert!(
         (p - nalgebra::Vector3::new(0.0, 0.0, -100.0)).norm() < 1e-9,
         "{p}"
@@ -264,9 +265,9 @@ fn save_as_writes_atomically_and_reads_back_to_the_same_mission() {
     answer(&mut app, &mut rt, "", &path.display().to_string());
     assert!(!app.is_modified(), "{:?}", app.message);
     assert_eq!(app.path.as_deref(), Some(path.as_path()));
-    let loaded = Mission::load(&path).expect("saved file loads");
+    let loaded = mission::load(&path).expect("saved file loads");
     assert_eq!(loaded, app.mission);
-    assert_eq!(loaded.satellites[0].position_m.0[0], 87.60254037844386);
+    assert_eq!(loaded.satellites[0].position_m[0], 87.60254037844386);
     // No temporary file is left behind.
     let names: Vec<_> = std::fs::read_dir(dir.path())
         .expect("dir")
@@ -279,7 +280,7 @@ fn save_as_writes_atomically_and_reads_back_to_the_same_mission() {
     answer(&mut app, &mut rt, "S", &other.display().to_string());
     assert_eq!(app.overlay, Overlay::Overwrite(other.clone()));
     press(&mut app, &mut rt, "y");
-    assert_eq!(Mission::load(&other).expect("replaced"), app.mission);
+    assert_eq!(mission::load(&other).expect("replaced"), app.mission);
     let bak = dir.path().join("other.ron.bak");
     assert_eq!(std::fs::read_to_string(bak).expect("backup"), "// mine\n");
 }
@@ -294,7 +295,7 @@ fn opening_a_file_replaces_the_mission_and_a_bad_one_is_an_error() {
     rt.dispatch(
         &mut app,
         Msg::Opened(
-            Mission::load(&path)
+            mission::load(&path)
                 .map(|m| (Box::new(m), path.clone()))
                 .map_err(|e| e.to_string()),
         ),
@@ -372,13 +373,13 @@ fn the_loop_runs_on_a_test_backend_until_quit() {
     let mut input = Scripted(keys.iter().map(|c| Event::Key(key(*c))).collect());
     run_loop(&mut terminal, &mut app, &mut input, &mut Runtime::default()).expect("loop");
     assert!(app.quit);
-    assert_eq!(app.mission.satellites[0].position_m.0[0], 87.60254037844386);
+    assert_eq!(app.mission.satellites[0].position_m[0], 87.60254037844386);
 }
 
 #[test]
 fn a_far_target_starts_the_view_zoomed_on_the_formation() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let m = Mission::load(&root.join("missions/hexagon6_nadir.ron")).expect("mission");
+    let m = mission::load(&root.join("missions/hexagon6_nadir.ron")).expect("mission");
     // The ground site is 822 km away, the formation 500 m across: zoomed on the formation,
     // with the target labelled where its lines of sight leave the view.
     let mut app = App::new(m, None);
@@ -405,7 +406,7 @@ fn a_crowded_formation_names_only_the_selected_satellite() {
         ));
     }
     text.push_str("])");
-    let mut app = App::new(Mission::parse(&text, "ring").expect("mission"), None);
+    let mut app = App::new(mission::parse(&text, "ring").expect("mission"), None);
     app.selected = 7;
     let shown = screen(&app, 120, 40);
     // The table lists R0 …; the view names R7 alone.
@@ -521,7 +522,7 @@ fn snapshot_results() {
 fn snapshot_results_with_estimation() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let path = root.join("missions/kr0865904_estimated.ron");
-    let m = Mission::load(&path).expect("mission");
+    let m = mission::load(&path).expect("mission");
     let mut app = App::new(m, Some("missions/kr0865904_estimated.ron".into()));
     finished_run(&mut app, 300.0);
     insta::assert_snapshot!(screen(&app, 120, 40));

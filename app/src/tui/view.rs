@@ -282,8 +282,8 @@ fn satellite_table(app: &App, frame: &mut Frame, area: Rect) {
         .iter()
         .enumerate()
         .map(|(i, s)| {
-            let mut cells = vec![Cell::from(s.name.0.clone()).fg(color(i))];
-            cells.extend(s.position_m.0.iter().map(|v| num(*v)));
+            let mut cells = vec![Cell::from(s.name.clone()).fg(color(i))];
+            cells.extend(s.position_m.iter().map(|v| num(*v)));
             match plan.and_then(|p| p.satellites.get(i)) {
                 Some(sp) => cells.extend(sp.r_after_h_m.iter().map(|v| num(*v))),
                 None => cells.extend((0..3).map(|_| Cell::from("        —"))),
@@ -293,7 +293,7 @@ fn satellite_table(app: &App, frame: &mut Frame, area: Rect) {
         .collect();
     let t = &app.mission.target;
     let mut target = vec![Cell::from(format!("⊕ {}", t.name)).fg(TARGET_COLOR)];
-    target.extend(t.position_m.0.iter().map(|v| num(*v)));
+    target.extend(t.position_m.iter().map(|v| num(*v)));
     rows.push(Row::new(target));
     let header = Row::new([
         "name", "x [m]", "y [m]", "z [m]", "x' [m]", "y' [m]", "z' [m]",
@@ -385,13 +385,13 @@ fn satellite_lines<'a>(
     let i = app.selected;
     let sp = &plan.satellites[i];
     let q = sp.q_bh_cmd.to_array();
-    let displacement = sp.r_after_h_m - sat.position_m.to_vector();
-    let torque = app.mission.control.max_torque_nm.0;
+    let displacement = sp.r_after_h_m - nalgebra::Vector3::from(sat.position_m);
+    let torque = app.mission.control.max_torque_nm;
     let slew_s =
-        slew_time_at_torque_limit(sp.slew_rad, &sp.slew_axis_b, &sat.inertia_kg_m2.0, torque);
+        slew_time_at_torque_limit(sp.slew_rad, &sp.slew_axis_b, &sat.inertia_kg_m2, torque);
     lines.push(Line::from(vec![
         label("position"),
-        Span::raw(format!("{} m", vector(&sat.position_m.0, 12, 6))),
+        Span::raw(format!("{} m", vector(&sat.position_m, 12, 6))),
     ]));
     lines.push(Line::from(vec![
         label("rotated"),
@@ -480,12 +480,12 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
     let block = panel(title, app.focus == Focus::Geometry);
     let inner = block.inner(area);
     let project = |v: &[f64]| (v[across], v[up]);
-    let target = app.mission.target.position_m.0;
+    let target = app.mission.target.position_m;
     let before: Vec<(f64, f64)> = app
         .mission
         .satellites
         .iter()
-        .map(|s| project(&s.position_m.0))
+        .map(|s| project(&s.position_m))
         .collect();
     let plan = app.preview.plan.as_ref().ok();
     let after: Vec<(f64, f64)> = plan
@@ -563,7 +563,7 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
                 if crowded && i != selected {
                     continue;
                 }
-                let name = &app.mission.satellites[i].name.0;
+                let name = &app.mission.satellites[i].name;
                 let span = if i == selected {
                     Span::raw(format!("[{name}]"))
                         .fg(color(i))
@@ -682,7 +682,7 @@ fn results(app: &App, frame: &mut Frame, area: Rect) {
     let [charts, side] =
         Layout::horizontal([Constraint::Percentage(62), Constraint::Min(30)]).areas(area);
     let names: Vec<String> = r.rows.iter().map(|row| row.name.clone()).collect();
-    let duration_s = r.scenario.spec().sim.duration_s;
+    let duration_s = r.scenario.mission().sim.duration_s;
     let lower = match r.estimation {
         Some(_) => Constraint::Percentage(50),
         None => Constraint::Length(4),
@@ -718,7 +718,7 @@ fn results(app: &App, frame: &mut Frame, area: Rect) {
 }
 
 fn summary_panel(app: &App, r: &super::state::Results, frame: &mut Frame, area: Rect) {
-    let spec = r.scenario.spec();
+    let spec = r.scenario.mission();
     let mut lines = vec![
         Line::from(if r.complete {
             Span::raw(format!("complete: {} s simulated", r.simulated_s)).fg(Color::Green)

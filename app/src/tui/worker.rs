@@ -3,7 +3,11 @@
 
 use super::state::{Msg, ResultRow, Results};
 use crate::batch;
-use boresight_core::sim::{ARCSEC_PER_RAD, Sample, Scenario, ScenarioSpec, SimRecord, Simulation};
+use crate::run::{self, Stopwatch, Watch};
+use boresight_core::scenario::{Mission, Scenario};
+use boresight_core::sim::{Sample, SimRecord};
+use boresight_core::units::ARCSEC_PER_RAD;
+use std::cell::Cell;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -20,52 +24,65 @@ pub const LOG_FLOOR_ARCSEC: f64 = 1e-12;
 /// How often a run reports progress.
 const PROGRESS_EVERY: Duration = Duration::from_millis(50);
 
-/// Starts the run of `spec` on its own thread. Setting `cancel` stops it at the next step; it
-/// then reports what it simulated so far, marked incomplete.
-pub fn spawn_run(spec: ScenarioSpec, label: String, tx: Sender<Msg>, cancel: Arc<AtomicBool>) {
+/// Starts the run of `mission` on its own thread. Setting `cancel` stops it at the next step;
+/// it then reports what it simulated so far, marked incomplete.
+pub fn spawn_run(mission: Mission, label: String, tx: Sender<Msg>, cancel: Arc<AtomicBool>) {
     std::thread::spawn(move || {
-        let result = guarded(|| simulate(spec, label, &tx, &cancel));
+        let result = guarded(|| simulate(mission, label, &tx, &cancel));
         // The UI may be gone (quit during a run): nothing to tell then.
         let _ = tx.send(Msg::RunFinished(result.map(Box::new)));
     });
 }
 
+/// What the workbench's run reports to and asks of the UI: progress at most every
+/// [`PROGRESS_EVERY`], and whether `Esc` cancelled it.
+struct UiWatch<'a> {
+    tx: &'a Sender<Msg>,
+    cancel: &'a AtomicBool,
+    dt_s: f64,
+    ticks: Cell<u64>,
+    last: Cell<Instant>,
+}
+
+impl Watch for UiWatch<'_> {
+    fn advance(&self, ticks: u64) {
+        self.ticks.set(self.ticks.get() + ticks);
+        if self.last.get().elapsed() >= PROGRESS_EVERY {
+            self.last.set(Instant::now());
+            let _ = self.tx.send(Msg::RunProgress {
+                t_s: self.ticks.get() as f64 * self.dt_s,
+            });
+        }
+    }
+
+    fn should_stop(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}
+
 fn simulate(
-    spec: ScenarioSpec,
+    mission: Mission,
     label: String,
     tx: &Sender<Msg>,
     cancel: &AtomicBool,
 ) -> Result<Results, String> {
-    let started = Instant::now();
-    let scenario = Scenario::new(spec).map_err(|e| e.to_string())?;
-    let mut sim = Simulation::new(&scenario);
-    let dt = scenario.spec().sim.dt_s;
-    let mut last = Instant::now();
-    let mut ticks = 0u64;
-    while !sim.is_finished() && !cancel.load(Ordering::Relaxed) {
-        sim.step().map_err(|e| e.to_string())?;
-        ticks += 1;
-        if last.elapsed() >= PROGRESS_EVERY {
-            last = Instant::now();
-            let _ = tx.send(Msg::RunProgress {
-                t_s: ticks as f64 * dt,
-            });
-        }
-    }
-    let complete = sim.is_finished();
-    let record = sim.into_record();
-    let simulated_s = if complete {
-        scenario.spec().sim.duration_s
-    } else {
-        record.last_sample_s()
+    let clock = Stopwatch::start();
+    let scenario = Scenario::new(mission).map_err(|e| e.to_string())?;
+    let watch = UiWatch {
+        tx,
+        cancel,
+        dt_s: scenario.mission().sim.dt_s,
+        ticks: Cell::new(0),
+        last: Cell::new(Instant::now()),
     };
+    let out = run::simulate(&scenario, &watch).map_err(|e| e.to_string())?;
     Ok(results(
         Arc::new(scenario),
-        Arc::new(record),
+        Arc::new(out.record),
         label,
-        complete,
-        simulated_s,
-        started.elapsed().as_secs_f64(),
+        out.complete,
+        out.simulated_s,
+        clock.elapsed_s(),
     ))
 }
 
@@ -84,7 +101,7 @@ pub fn results(
         .iter()
         .map(|s| thin(s, |x| log(x.pointing_error_arcsec)))
         .collect();
-    let estimation = scenario.spec().sensors.as_ref().map(|_| {
+    let estimation = scenario.navigation().map(|_| {
         record
             .series
             .iter()
@@ -179,15 +196,12 @@ pub fn export(
     simulated_s: f64,
     wall_s: f64,
 ) -> Result<usize, String> {
-    let started = Instant::now();
-    let started_unix_s = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0.0, |d| d.as_secs_f64());
+    let clock = Stopwatch::start();
     let csv_files = batch::scenario_csv_names(scenario)?;
     let interruption = (!complete).then(|| {
         format!(
             "the run was cancelled in the workbench at t = {simulated_s} s of {} s",
-            scenario.spec().sim.duration_s
+            scenario.mission().sim.duration_s
         )
     });
     let (_, files) = batch::write_report(
@@ -201,15 +215,7 @@ pub fn export(
             interruption: interruption.as_deref(),
             simulated_s,
         },
-        || {
-            let report_s = started.elapsed().as_secs_f64();
-            serde_json::json!({
-                "started_unix_s": started_unix_s,
-                "simulation_s": wall_s,
-                "report_s": report_s,
-                "total_s": wall_s + report_s,
-            })
-        },
+        || serde_json::to_value(clock.wall_clock(wall_s, 0.0)).unwrap_or_default(),
     )?;
     Ok(files)
 }

@@ -32,7 +32,7 @@ use crate::chain::{
 use crate::control;
 use crate::dynamics::{self, Actuation, Inertia, SatState};
 use crate::guidance::{Desired, SatGuidance};
-use crate::navigation::{EpochErrors, Navigation};
+use crate::navigation::Navigation;
 use crate::scenario::Sensing;
 use crate::units::ARCSEC_PER_RAD;
 use nalgebra::Vector3;
@@ -250,7 +250,7 @@ impl SatChain {
             .navigation
             .as_ref()
             .map(|n| *n.errors())
-            .unwrap_or_else(EpochErrors::default);
+            .unwrap_or_default();
         let (q_e, _, w_e) =
             control::tracking_error(&self.state.q_bn, &self.state.omega_bn_b, desired);
         let into_hold = t_s - self.hold_start_s;
