@@ -9,7 +9,8 @@
 //! stopped by Ctrl-C (its files are written and marked incomplete); 1 any other failure (for
 //! example, stdout closed or an output file that cannot be written).
 
-use crate::batch;
+use crate::batch::{self, DEFAULT_OUT};
+use crate::failure::Failure;
 use crate::mission::{self, builtin};
 use crate::monte_carlo;
 use crate::plan_output;
@@ -164,24 +165,6 @@ needed). Errors go to stderr; exit code 2 for unusable input, 1 for any other fa
     },
 }
 
-/// A failure with its exit code.
-#[derive(Debug)]
-pub struct Failure {
-    /// Exit code: 2 for unusable input, 1 otherwise.
-    pub code: u8,
-    /// The message for stderr; empty for a silent failure.
-    pub message: String,
-}
-
-impl Failure {
-    pub(crate) fn input(message: String) -> Self {
-        Failure { code: 2, message }
-    }
-    pub(crate) fn other(message: String) -> Self {
-        Failure { code: 1, message }
-    }
-}
-
 /// A line on stderr; a closed stderr is ignored (unlike `eprintln!`, which panics), since
 /// the exit code still tells.
 fn to_stderr(line: &str) {
@@ -226,9 +209,6 @@ fn plan_command(path: &std::path::Path, json: bool) -> Result<(), Failure> {
         ))
     }
 }
-
-/// The default `--out`.
-pub const DEFAULT_OUT: &str = "boresight-report";
 
 /// The options of one batch run.
 struct BatchArgs<'a> {

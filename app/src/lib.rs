@@ -10,12 +10,13 @@
 //! * [`run`]: the one run loop (`--batch`, the workbench, Monte Carlo) and the wall clock.
 //! * [`progress`]: the progress bar and Ctrl-C; [`monte_carlo`]: ensembles and their bands.
 //! * [`tui`]: the interactive workbench (`boresight [MISSION]`).
-//! * [`cli`]: the command line and its exit codes.
+//! * [`cli`]: the command line; [`failure`]: the exit codes.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod batch;
 pub mod cli;
+pub mod failure;
 pub mod mission;
 pub mod monte_carlo;
 pub mod plan_output;

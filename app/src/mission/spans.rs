@@ -4,15 +4,16 @@
 //! **How.** One pass over the text tracks the nesting of `( … )`, `[ … ]` and `{ … }` and the
 //! key being read, skipping strings, raw strings, characters and comments, and records the
 //! position of every `key:` under its path in the form `boresight-core`'s `FieldPath` prints
-//! (`satellites[1].attitude_q`). Line and column are 1-based, columns in characters.
+//! (`satellites[1].attitude_q`), and of every list or tuple element (`control.kq[1]`). Line
+//! and column are 1-based, columns in characters.
 //!
 //! **Limits.** Map keys (`{ … }`) are not tracked. A field left to its default has no position:
 //! [`locate`] falls back to its nearest written ancestor, then to the start of the text.
 
 /// One container of the RON text being scanned by [`field_positions`].
 enum Frame {
-    /// `( … )`: a struct or tuple; the key being read, if any.
-    Paren(Option<String>),
+    /// `( … )`: a struct or tuple; the key being read, if any, and the element's index.
+    Paren(Option<String>, usize),
     /// `[ … ]`: a list; the index of the element being read.
     List(usize),
     /// `{ … }`: a map (keys are not tracked).
@@ -70,6 +71,7 @@ pub(crate) fn field_positions(text: &str) -> Vec<(String, ron::error::Position)>
     };
     let mut out = Vec::new();
     let mut stack: Vec<Frame> = Vec::new();
+    let mut element = false;
     let mut i = 0;
     while i < chars.len() {
         let next = skip_trivia(i);
@@ -78,6 +80,16 @@ pub(crate) fn field_positions(text: &str) -> Vec<(String, ron::error::Position)>
             continue;
         }
         let c = chars[i];
+        // The first character of a list or tuple element: where `path[index]` starts.
+        if std::mem::take(&mut element) && !matches!(c, ')' | ']' | '}') {
+            match stack.last() {
+                Some(Frame::List(_)) => out.push((path_of(&stack), at[i])),
+                Some(Frame::Paren(None, index)) => {
+                    out.push((format!("{}[{index}]", path_of(&stack)), at[i]))
+                }
+                _ => {}
+            }
+        }
         match c {
             '"' | '\'' => {
                 i += 1;
@@ -107,11 +119,13 @@ pub(crate) fn field_positions(text: &str) -> Vec<(String, ron::error::Position)>
                 i = j;
             }
             '(' => {
-                stack.push(Frame::Paren(None));
+                stack.push(Frame::Paren(None, 0));
+                element = true;
                 i += 1;
             }
             '[' => {
                 stack.push(Frame::List(0));
+                element = true;
                 i += 1;
             }
             '{' => {
@@ -123,9 +137,11 @@ pub(crate) fn field_positions(text: &str) -> Vec<(String, ron::error::Position)>
                 i += 1;
             }
             ',' => {
-                if let Some(Frame::List(index)) = stack.last_mut() {
-                    *index += 1;
+                match stack.last_mut() {
+                    Some(Frame::List(index)) | Some(Frame::Paren(None, index)) => *index += 1,
+                    _ => {}
                 }
+                element = true;
                 i += 1;
             }
             c if is_ident_start(c) => {
@@ -135,22 +151,9 @@ pub(crate) fn field_positions(text: &str) -> Vec<(String, ron::error::Position)>
                 }
                 let after = skip_trivia(i);
                 let is_key = chars.get(after) == Some(&':') && chars.get(after + 1) != Some(&':');
-                if let (true, Some(Frame::Paren(key))) = (is_key, stack.last_mut()) {
+                if let (true, Some(Frame::Paren(key, _))) = (is_key, stack.last_mut()) {
                     *key = Some(chars[start..i].iter().collect());
-                    let mut path = String::new();
-                    for frame in &stack {
-                        match frame {
-                            Frame::Paren(Some(k)) => {
-                                if !path.is_empty() {
-                                    path.push('.');
-                                }
-                                path.push_str(k);
-                            }
-                            Frame::List(index) => path.push_str(&format!("[{index}]")),
-                            Frame::Paren(None) | Frame::Map => {}
-                        }
-                    }
-                    out.push((path, at[start]));
+                    out.push((path_of(&stack), at[start]));
                     i = after + 1;
                 }
             }
@@ -158,6 +161,24 @@ pub(crate) fn field_positions(text: &str) -> Vec<(String, ron::error::Position)>
         }
     }
     out
+}
+
+/// The path of the innermost field or element being read, as `FieldPath` prints it.
+fn path_of(stack: &[Frame]) -> String {
+    let mut path = String::new();
+    for frame in stack {
+        match frame {
+            Frame::Paren(Some(k), _) => {
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+            }
+            Frame::List(index) => path.push_str(&format!("[{index}]")),
+            Frame::Paren(None, _) | Frame::Map => {}
+        }
+    }
+    path
 }
 
 /// The start of the field `path` in `text`, or of its nearest written ancestor
@@ -185,9 +206,15 @@ mod tests {
     #[test]
     fn field_positions_skip_strings_and_comments() {
         let text = "M(\n  a: \"b: (\", // c: 1\n  /* d: [ */ e: [ (f: 1), (f: r#\"g: \"#) ],\n)";
-        let found: Vec<_> = field_positions(text)
+        let all: Vec<_> = field_positions(text)
             .into_iter()
             .map(|(p, pos)| (p, pos.line, pos.col))
+            .collect();
+        // The fields (the elements are checked below).
+        let found: Vec<_> = all
+            .iter()
+            .filter(|(p, ..)| !p.ends_with(']'))
+            .cloned()
             .collect();
         assert_eq!(
             found,
@@ -197,6 +224,24 @@ mod tests {
                 ("e[0].f".to_string(), 3, 20),
                 ("e[1].f".to_string(), 3, 28),
             ]
+        );
+        let elements: Vec<_> = all.iter().filter(|(p, ..)| p.starts_with("e[")).collect();
+        assert!(elements.contains(&&("e[0]".to_string(), 3, 19)), "{all:?}");
+        assert!(elements.contains(&&("e[1]".to_string(), 3, 27)), "{all:?}");
+    }
+
+    #[test]
+    fn tuple_elements_are_located_at_their_value() {
+        let text = "M(
+    control: (kw: (2.0, 2.0, -2.0)),
+)";
+        assert_eq!(
+            locate(text, "control.kw[2]"),
+            ron::error::Position { line: 2, col: 30 }
+        );
+        assert_eq!(
+            locate(text, "control.kw"),
+            ron::error::Position { line: 2, col: 15 }
         );
     }
 }

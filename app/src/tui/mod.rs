@@ -337,8 +337,8 @@ pub fn run_loop<B: Backend, I: Input>(
 }
 
 /// Opens the workbench on `path` (`None`: the built-in patent example) in this terminal.
-pub fn run(path: Option<&Path>) -> Result<(), crate::cli::Failure> {
-    use crate::cli::Failure;
+pub fn run(path: Option<&Path>) -> Result<(), crate::failure::Failure> {
+    use crate::failure::Failure;
     use std::io::IsTerminal;
     let mission = match path {
         Some(p) => mission::load(p).map_err(|e| Failure::input(format!("error: {e}")))?,

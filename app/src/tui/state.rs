@@ -478,7 +478,7 @@ impl App {
             overlay: Overlay::None,
             run: RunStatus::Idle,
             results: None,
-            export_dir: PathBuf::from(crate::cli::DEFAULT_OUT),
+            export_dir: PathBuf::from(crate::batch::DEFAULT_OUT),
             exporting: false,
             message: None,
             after_save: None,

@@ -37,22 +37,9 @@ use crate::control::AttitudeLaw;
 use crate::dynamics::{RelativeOrbit, SatState};
 use crate::guidance::SatGuidance;
 use crate::navigation::Navigation;
-use crate::scenario::{ControlSettings, Scenario, Sensing};
+use crate::scenario::Scenario;
 use nalgebra::Vector3;
-use satellite::SatChain;
-
-/// What every satellite's chain reads and none changes during a run.
-#[derive(Clone, Debug)]
-struct Shared {
-    relative: RelativeOrbit,
-    attitude_law: AttitudeLaw,
-    control: ControlSettings,
-    sensing: Sensing,
-    dt_s: f64,
-    settle_pointing_arcsec: f64,
-    settle_position_m: f64,
-    target_h_m: Vector3<f64>,
-}
+use satellite::{SatChain, Shared};
 
 /// A run in progress. Step it ([`Simulation::step`]) or run it to the end
 /// ([`Simulation::run`]); it owns its data, so it can move to a worker thread.

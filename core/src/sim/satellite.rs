@@ -21,7 +21,6 @@
 //! `|r − X_d(t)|` \[m\]; Δv `Σ |a| · hold` [m/s]; settle time, the first evaluation after which
 //! every later one is within the bands of the loops that are on.
 
-use super::Shared;
 use super::record::Sample;
 use crate::allocation::{Allocator, AttitudeActuator, G0_M_S2};
 use crate::attitude::{Quat, angle_between};
@@ -29,13 +28,26 @@ use crate::chain::{
     ActuatorInput, Actuators, Allocation, Demand, IdealEstimator, IdealSensors, NavState, Stage,
     Tick,
 };
-use crate::control;
-use crate::dynamics::{self, Actuation, Inertia, SatState};
+use crate::control::{self, AttitudeLaw};
+use crate::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
 use crate::guidance::{Desired, SatGuidance};
 use crate::navigation::Navigation;
-use crate::scenario::Sensing;
+use crate::scenario::{ControlSettings, Sensing};
 use crate::units::ARCSEC_PER_RAD;
 use nalgebra::Vector3;
+
+/// What every satellite's chain reads and none changes during a run.
+#[derive(Clone, Debug)]
+pub(super) struct Shared {
+    pub(super) relative: RelativeOrbit,
+    pub(super) attitude_law: AttitudeLaw,
+    pub(super) control: ControlSettings,
+    pub(super) sensing: Sensing,
+    pub(super) dt_s: f64,
+    pub(super) settle_pointing_arcsec: f64,
+    pub(super) settle_position_m: f64,
+    pub(super) target_h_m: Vector3<f64>,
+}
 
 /// The running chain of one satellite.
 #[derive(Clone, Debug)]
