@@ -4,7 +4,7 @@
 //! **How.** One pass over the text tracks the nesting of `( … )`, `[ … ]` and `{ … }` and the
 //! key being read, skipping strings, raw strings, characters and comments, and records the
 //! position of every `key:` under its path in the form `boresight-core`'s `FieldPath` prints
-//! (`satellites[1].attitude_q`), and of every list or tuple element (`control.kq[1]`). Line
+//! (`satellites[1].attitude_q`), and of every tuple element (`control.kq[1]`). Line
 //! and column are 1-based, columns in characters.
 //!
 //! **Limits.** Map keys (`{ … }`) are not tracked. A field left to its default has no position:
@@ -80,15 +80,13 @@ pub(crate) fn field_positions(text: &str) -> Vec<(String, ron::error::Position)>
             continue;
         }
         let c = chars[i];
-        // The first character of a list or tuple element: where `path[index]` starts.
-        if std::mem::take(&mut element) && !matches!(c, ')' | ']' | '}') {
-            match stack.last() {
-                Some(Frame::List(_)) => out.push((path_of(&stack), at[i])),
-                Some(Frame::Paren(None, index)) => {
-                    out.push((format!("{}[{index}]", path_of(&stack)), at[i]))
-                }
-                _ => {}
-            }
+        // The first character of a tuple element: where `path[index]` starts. (A list
+        // element's error points at the list's field, which names the list.)
+        if std::mem::take(&mut element)
+            && !matches!(c, ')' | ']' | '}')
+            && let Some(Frame::Paren(None, index)) = stack.last()
+        {
+            out.push((format!("{}[{index}]", path_of(&stack)), at[i]));
         }
         match c {
             '"' | '\'' => {
@@ -225,9 +223,6 @@ mod tests {
                 ("e[1].f".to_string(), 3, 28),
             ]
         );
-        let elements: Vec<_> = all.iter().filter(|(p, ..)| p.starts_with("e[")).collect();
-        assert!(elements.contains(&&("e[0]".to_string(), 3, 19)), "{all:?}");
-        assert!(elements.contains(&&("e[1]".to_string(), 3, 27)), "{all:?}");
     }
 
     #[test]
