@@ -2,12 +2,12 @@
 //! in-memory part of `boresight --batch` after the simulation, without the disk writes.
 //!
 //! * `report/patent_all`: CSV files, summary object, the 14 PNG plots and report.md
-//!   ([`boresight::batch::render`]); the plots are drawn in parallel on every core.
+//!   ([`boresight::report::render`]); the plots are drawn in parallel on every core.
 //! * `report/patent_figures`: the plots alone.
 //! * `report/patent_csv`: the three CSV files alone.
 
-use boresight::batch;
 use boresight::plots;
+use boresight::report;
 use boresight_core::sim::{Scenario, ScenarioSpec, Simulation};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -15,8 +15,8 @@ use std::hint::black_box;
 fn bench(c: &mut Criterion) {
     let scenario = Scenario::new(ScenarioSpec::patent_example()).expect("valid");
     let record = Simulation::new(&scenario).run().expect("runs");
-    let csv_files = batch::scenario_csv_names(&scenario).expect("distinct names");
-    let run = batch::RunResult {
+    let csv_files = report::scenario_csv_names(&scenario).expect("distinct names");
+    let run = report::RunResult {
         mission_file: "missions/kr0865904.ron",
         scenario: &scenario,
         record: &record,
@@ -28,7 +28,7 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("report");
     group.sample_size(20);
     group.bench_function("patent_all", |b| {
-        b.iter(|| batch::render(black_box(&run)).expect("renders"))
+        b.iter(|| report::render(black_box(&run)).expect("renders"))
     });
     group.bench_function("patent_figures", |b| {
         b.iter(|| {
@@ -43,7 +43,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("patent_csv", |b| {
         b.iter(|| {
             for (s, t) in record.series.iter().zip(&record.thrusts) {
-                black_box(batch::csv(s, t));
+                black_box(report::timeseries::csv(s, t));
             }
         })
     });

@@ -59,7 +59,7 @@ pub struct Cli {
     /// Run MISSION's closed-loop simulation headless and write the report into DIR:
     /// report.md, PNG plots, summary.json and one timeseries_SATELLITE.csv per satellite (see
     /// --help for the columns). Without MISSION, the patent's worked example.
-    #[arg(long, long_help = BATCH_HELP)]
+    #[arg(long, long_help = batch_help())]
     pub batch: bool,
     /// Mission file (RON), e.g. missions/kr0865904.ron. Without --batch it opens in the
     /// interactive workbench.
@@ -89,6 +89,12 @@ pub struct Cli {
     pub monte_carlo: Option<u32>,
 }
 
+/// The `--batch` long help: [`BATCH_HELP`], with the time-series columns listed from
+/// [`crate::report::columns`].
+fn batch_help() -> String {
+    BATCH_HELP.replace("{columns}", &crate::report::columns::help(4))
+}
+
 const BATCH_HELP: &str = "\
 Run MISSION's closed-loop simulation headless (guidance, the patent's position and attitude laws,
 the gyro, star trackers and multiplicative EKF if the mission has sensors, the thrust allocator,
@@ -108,15 +114,9 @@ patent's worked example, missions/kr0865904.ron, built in):
     estimation (null without sensors): {rms_attitude_error_arcsec, mean_3sigma_arcsec,
     nees_mean, rms_bias_error_deg_per_h, rejected_measurements, accepted_measurements,
     window_epochs}}], warnings, monte_carlo (with --monte-carlo)}
-  timeseries_<satellite>.csv: one row every sim.output_interval_s from t = 0, columns
-    t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,
-    pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,
-    est_err_x_arcsec,est_err_y_arcsec,est_err_z_arcsec,sigma_x_arcsec,sigma_y_arcsec,
-    sigma_z_arcsec,bias_err_x_deg_h,bias_err_y_deg_h,bias_err_z_deg_h
-    (true state in LVLH; q LVLH -> body, scalar last; w body rate relative to inertial, body
-    axes; force demand in LVLH; applied torque in body axes; attitude estimation error and
-    the filter's 1 sigma in body axes, gyro bias error; zero without sensors)
-With --monte-carlo N, runs sim.seed .. sim.seed + N - 1 in parallel; run 0 writes the files
+  timeseries_<satellite>.csv: one row every sim.output_interval_s from t = 0, numbers at full
+    round-trip precision; its columns, in order:
+{columns}With --monte-carlo N, runs sim.seed .. sim.seed + N - 1 in parallel; run 0 writes the files
 above, and summary.json gains monte_carlo: {runs (completed), runs_requested, seeds,
 anees_attitude, anees_95_interval, rms_attitude_error_arcsec,
 pointing_error_arcsec_p50_p95_max, pointing_window_start_s, runs_file}; DIR/monte_carlo.csv has one row per run and satellite. Any run repeats alone
@@ -351,18 +351,16 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         },
         || {
             let total_s = started.elapsed().as_secs_f64();
-            serde_json::json!({
-                "started_unix_s": started_unix_s,
-                "simulation_s": simulation_s,
-                "report_s": total_s - simulation_s,
-                "total_s": total_s,
-            })
+            crate::report::WallClock {
+                started_unix_s,
+                simulation_s,
+                report_s: total_s - simulation_s,
+                total_s,
+            }
         },
     )
     .map_err(|e| Failure::other(format!("error: {e}")))?;
-    let total_s = summary["wall_clock"]["total_s"]
-        .as_f64()
-        .unwrap_or_default();
+    let total_s = summary.wall_clock.map_or(0.0, |w| w.total_s);
     progress.finish();
 
     let report_path = out.join("report.md");
@@ -392,7 +390,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
     };
     if progress.is_shown() {
         let mut text = batch::report(&scenario, &record, simulated_s);
-        if let Some(mc) = summary.get("monte_carlo") {
+        if let Some(mc) = &summary.monte_carlo {
             text.push_str(&monte_carlo_report(mc));
         }
         text.push('\n');
@@ -415,27 +413,40 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
     }
 }
 
-fn monte_carlo_report(mc: &serde_json::Value) -> String {
-    let f = |v: &serde_json::Value| v.as_f64().map_or("n/a".to_string(), |x| format!("{x:.3}"));
-    let triple = |v: &serde_json::Value| match v.as_array() {
-        Some(a) => a.iter().map(f).collect::<Vec<_>>().join(" / "),
+fn monte_carlo_report(mc: &crate::report::MonteCarloSummary) -> String {
+    use crate::report::summary::json_text;
+    // As summary.json has them: a non-finite figure is null there, n/a here.
+    let f = |v: Option<f64>| {
+        v.filter(|x| x.is_finite())
+            .map_or("n/a".to_string(), |x| format!("{x:.3}"))
+    };
+    let triple = |v: Option<&[f64]>| match v {
+        Some(a) => a
+            .iter()
+            .map(|x| f(Some(*x)))
+            .collect::<Vec<_>>()
+            .join(" / "),
         None => "n/a".to_string(),
     };
-    let requested = mc["runs_requested"].as_u64().unwrap_or(0);
-    let runs = if mc["runs"].as_u64() == Some(requested) {
-        format!("{} runs", mc["runs"])
+    let requested = mc.runs_requested;
+    let runs = if mc.runs == requested {
+        format!("{} runs", mc.runs)
     } else {
-        format!("{} of {requested} runs completed", mc["runs"])
+        format!("{} of {requested} runs completed", mc.runs)
     };
     format!(
         "\nMonte Carlo: {runs}, seeds {} to {}\n  ANEES (attitude) {}, 95 % interval {}\n  RMS attitude error x / y / z [arcsec] {}\n  pointing from t = {} s, p50 / p95 / max [arcsec] {}\n",
-        mc["seeds"][0],
-        mc["seeds"][1],
-        f(&mc["anees_attitude"]),
-        triple(&mc["anees_95_interval"]),
-        triple(&mc["rms_attitude_error_arcsec"]),
-        mc["pointing_window_start_s"],
-        triple(&mc["pointing_error_arcsec_p50_p95_max"]),
+        json_text(&mc.seeds[0]),
+        json_text(&mc.seeds[1]),
+        f(mc.anees_attitude),
+        triple(mc.anees_95_interval.as_ref().map(|a| a.as_slice())),
+        triple(mc.rms_attitude_error_arcsec.as_ref().map(|a| a.as_slice())),
+        json_text(&mc.pointing_window_start_s),
+        triple(
+            mc.pointing_error_arcsec_p50_p95_max
+                .as_ref()
+                .map(|a| a.as_slice())
+        ),
     )
 }
 

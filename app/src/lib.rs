@@ -3,9 +3,10 @@
 //!
 //! * [`mission`]: the RON mission schema, validation with file:line:column errors.
 //! * [`plan_output`]: the `boresight plan` table and JSON object.
-//! * [`batch`]: `boresight --batch`: the closed-loop run's CSV time series and JSON summary,
-//!   and [`batch::render`], every output file in memory.
-//! * [`plots`]: the PNG plots (plotters, fonts embedded); [`report`]: report.md.
+//! * [`report`]: the `boresight --batch` report: the CSV time series (one column table), the
+//!   typed summary.json, monte_carlo.csv, report.md, and [`report::render`], every output file
+//!   in memory; [`batch`]: the entry points the command line and the workbench call it by.
+//! * [`plots`]: the PNG plots (plotters, fonts embedded).
 //! * [`progress`]: the progress bar and Ctrl-C; [`monte_carlo`]: ensembles and their bands.
 //! * [`tui`]: the interactive workbench (`boresight [MISSION]`).
 //! * [`cli`]: the command line and its exit codes.

@@ -23,21 +23,52 @@
 //! axis, with the filter's RMS σ over the same set times 1.645 as the reference a consistent
 //! filter's band edges follow.
 //!
+//! The statistics go to summary.json's `monte_carlo` object
+//! ([`crate::report::MonteCarloSummary`]) and the per-run rows to `monte_carlo.csv`
+//! ([`crate::report::runs_csv`]); the bands to the plots ([`crate::plots`]).
+//!
 //! **Interruption.** Every run polls the Ctrl-C flag between steps. Runs cut short are left out
 //! of the statistics and of `monte_carlo.csv`; run 0's record is kept as far as it got.
 //!
 //! **Limits.** Every run holds its series only until it is reduced (to the window's pointing
 //! errors and the band traces); the nominal run's record is kept whole.
 
-use crate::batch::DEG_H_PER_RAD_S;
-use crate::plots::{Bands, Ensemble};
 use crate::progress::{self, Interrupt, Progress};
+use crate::report::units::ARCSEC_PER_RAD;
 use boresight_core::sim::{
-    ARCSEC_PER_RAD, EstimationSummary, Sample, Scenario, ScenarioError, ScenarioSpec, SimError,
-    SimRecord,
+    EstimationSummary, Sample, Scenario, ScenarioError, ScenarioSpec, SimError, SimRecord,
 };
 use rayon::prelude::*;
-use serde_json::{Value, json};
+
+/// Percentile bands of one quantity over the Monte Carlo runs, at common times.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Bands {
+    /// Label, e.g. a satellite name or an axis.
+    pub label: String,
+    /// The 5th, 50th and 95th percentiles (nearest rank) at each time.
+    pub p05: Vec<f64>,
+    /// Median.
+    pub p50: Vec<f64>,
+    /// 95th percentile.
+    pub p95: Vec<f64>,
+    /// A reference curve drawn over the band as ± itself (the filter's mean 1.645σ for the
+    /// estimation error: a consistent filter's 5–95 % band lies on it); empty for none.
+    pub reference: Vec<f64>,
+}
+
+/// The Monte Carlo percentile bands: pointing error per satellite, and attitude estimation
+/// error per body axis over every satellite.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Ensemble {
+    /// Runs that completed.
+    pub runs: usize,
+    /// Times of the band points \[s\].
+    pub t_s: Vec<f64>,
+    /// Pointing error \[arcsec\], one entry per satellite.
+    pub pointing_arcsec: Vec<Bands>,
+    /// Estimation error \[arcsec\] about body x, y and z; empty without sensors.
+    pub estimation_arcsec: Vec<Bands>,
+}
 
 /// One satellite of one run, reduced.
 #[derive(Clone, Debug, PartialEq)]
@@ -319,9 +350,23 @@ fn nearest_rank(sorted: &[f64], p: f64) -> Option<f64> {
     sorted.get(rank - 1).copied()
 }
 
-/// The `monte_carlo` object of summary.json (see the module docs); statistics that have no
-/// data (no sensors, an empty window) are null.
-pub fn summary_json(spec: &ScenarioSpec, runs: &[Run]) -> Value {
+/// The ensemble statistics of the completed runs (see the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Statistics {
+    /// Mean of the runs' window NEES means; `None` without a window.
+    pub anees_attitude: Option<f64>,
+    /// A consistent filter's central 95 % interval of [`Statistics::anees_attitude`].
+    pub anees_95_interval: Option<[f64; 2]>,
+    /// RMS attitude error per body axis over the runs \[arcsec\].
+    pub rms_attitude_error_arcsec: Option<[f64; 3]>,
+    /// Pointing error p50, p95 and maximum in the pointing window \[arcsec\]; `None` if the
+    /// window holds no sample.
+    pub pointing_error_arcsec_p50_p95_max: Option<[f64; 3]>,
+}
+
+/// The [`Statistics`] of the completed `runs`: statistics that have no data (no sensors, an
+/// empty window) are `None`.
+pub fn statistics(runs: &[Run]) -> Statistics {
     let windows: Vec<_> = runs
         .iter()
         .flat_map(|r| &r.satellites)
@@ -359,78 +404,11 @@ pub fn summary_json(spec: &ScenarioSpec, runs: &[Run]) -> Value {
         (Some(a), Some(b), Some(c)) => Some([a, b, *c]),
         _ => None,
     };
-    json!({
-        "runs": runs.len(),
-        "seeds": [runs.first().map(|r| r.seed), runs.last().map(|r| r.seed)],
-        "anees_attitude": anees,
-        "anees_95_interval": interval,
-        "rms_attitude_error_arcsec": rms,
-        "pointing_error_arcsec_p50_p95_max": percentiles,
-        "pointing_window_start_s": pointing_window_start_s(spec),
-        "runs_file": "monte_carlo.csv",
-    })
-}
-
-/// The header of `monte_carlo.csv`: one row per run and satellite.
-pub const CSV_HEADER: &str = "run,seed,satellite,nees_mean,rms_att_err_x_arcsec,rms_att_err_y_arcsec,rms_att_err_z_arcsec,mean_3sigma_x_arcsec,mean_3sigma_y_arcsec,mean_3sigma_z_arcsec,rms_bias_err_x_deg_h,rms_bias_err_y_deg_h,rms_bias_err_z_deg_h,rejected_measurements,final_pointing_error_arcsec,max_pointing_error_arcsec,final_position_error_m";
-
-/// `monte_carlo.csv`. Estimation columns are empty for a satellite without sensors or an
-/// empty window; `max_pointing_error_arcsec` is over the pointing window (empty if it holds no
-/// sample).
-pub fn csv(runs: &[Run]) -> String {
-    use std::fmt::Write as _;
-    let mut out = String::from(CSV_HEADER);
-    out.push('\n');
-    for r in runs {
-        for s in &r.satellites {
-            let _ = write!(out, "{},{},{}", r.run, r.seed, csv_field(&s.name));
-            let window = s.estimation.as_ref().and_then(|e| e.window.as_ref());
-            let mut cells: Vec<String> = Vec::with_capacity(14);
-            match window {
-                Some(w) => {
-                    cells.push(format!("{:?}", w.nees_mean));
-                    for v in w.rms_attitude_error_rad.iter() {
-                        cells.push(format!("{:?}", v * ARCSEC_PER_RAD));
-                    }
-                    for v in w.mean_3sigma_rad.iter() {
-                        cells.push(format!("{:?}", v * ARCSEC_PER_RAD));
-                    }
-                    for v in w.rms_bias_error_rad_s.iter() {
-                        cells.push(format!("{:?}", v * DEG_H_PER_RAD_S));
-                    }
-                }
-                None => cells.extend(std::iter::repeat_n(String::new(), 10)),
-            }
-            cells.push(
-                s.estimation
-                    .as_ref()
-                    .map_or_else(String::new, |e| e.rejected_measurements.to_string()),
-            );
-            cells.push(format!("{:?}", s.final_pointing_error_arcsec));
-            cells.push(
-                s.pointing_in_window_arcsec
-                    .iter()
-                    .copied()
-                    .reduce(f64::max)
-                    .map_or_else(String::new, |m| format!("{m:?}")),
-            );
-            cells.push(format!("{:?}", s.final_position_error_m));
-            for c in cells {
-                out.push(',');
-                out.push_str(&c);
-            }
-            out.push('\n');
-        }
-    }
-    out
-}
-
-/// A satellite name as one CSV field (quoted if it holds a comma, quote or line break).
-fn csv_field(name: &str) -> String {
-    if name.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", name.replace('"', "\"\""))
-    } else {
-        name.to_string()
+    Statistics {
+        anees_attitude: anees,
+        anees_95_interval: interval,
+        rms_attitude_error_arcsec: rms,
+        pointing_error_arcsec_p50_p95_max: percentiles,
     }
 }
 
@@ -452,12 +430,5 @@ mod tests {
         assert_eq!(nearest_rank(&v, 0.95), Some(95.0));
         assert_eq!(nearest_rank(&[7.0], 0.95), Some(7.0));
         assert_eq!(nearest_rank(&[], 0.5), None);
-    }
-
-    #[test]
-    fn names_are_quoted_only_when_needed() {
-        assert_eq!(csv_field("A"), "A");
-        assert_eq!(csv_field("a,b"), "\"a,b\"");
-        assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
     }
 }

@@ -203,12 +203,12 @@ pub fn export(
         },
         || {
             let report_s = started.elapsed().as_secs_f64();
-            serde_json::json!({
-                "started_unix_s": started_unix_s,
-                "simulation_s": wall_s,
-                "report_s": report_s,
-                "total_s": wall_s + report_s,
-            })
+            crate::report::WallClock {
+                started_unix_s,
+                simulation_s: wall_s,
+                report_s,
+                total_s: wall_s + report_s,
+            }
         },
     )?;
     Ok(files)

@@ -7,12 +7,24 @@
 //! Monte Carlo statistics with `--monte-carlo`, the warnings, the plots (each linked and
 //! embedded) and the data files. A run cut short by Ctrl-C is marked INCOMPLETE at the top.
 //!
-//! The text holds no wall-clock time, so two runs of the same mission and seed give the same
-//! file byte for byte.
+//! **Units.** As each heading or column says: metres, seconds, arcseconds, degrees, m/s, kg,
+//! deg/h (conversions from [`super::units`]); numbers are short (six significant digits)
+//! except quaternions (nine decimals) and the Monte Carlo seeds, run counts and window
+//! start, quoted as summary.json has them.
+//!
+//! **Quoted text.** Everything taken from the mission (its name, satellite names, the warnings
+//! and the figure captions that name satellites) goes through [`escape`], so a name cannot
+//! add markup, links, images or raw HTML; the mission file's path is a code span. Ordinary
+//! names (letters, digits, spaces, `-`, `.`, `,`, `:`, parentheses) come out unchanged.
+//!
+//! **Limits.** The text holds no wall-clock time, so two runs of the same mission and seed
+//! give the same file byte for byte. Data file names are quoted as written: they are already
+//! reduced to ASCII letters, digits, `-`, `_` and `.` ([`super::timeseries::file_stem`]).
 
+use super::summary::{MonteCarloSummary, json_text};
+use super::units::{ARCSEC_PER_RAD, DEG_H_PER_RAD_S};
 use crate::plots::{Figure, short_number as sci};
-use boresight_core::sim::{ARCSEC_PER_RAD, Scenario, SimRecord};
-use serde_json::Value;
+use boresight_core::sim::{Scenario, SimRecord};
 use std::fmt::Write as _;
 
 /// What report.md describes.
@@ -32,7 +44,7 @@ pub struct ReportInput<'a> {
     /// The data files written beside it (CSV and JSON).
     pub data_files: &'a [String],
     /// summary.json's `monte_carlo` object, with `--monte-carlo`.
-    pub monte_carlo: Option<&'a Value>,
+    pub monte_carlo: Option<&'a MonteCarloSummary>,
 }
 
 /// A quaternion component to 9 decimals, with rounding noise at zero shown as 0.
@@ -57,9 +69,67 @@ pub fn link(file: &str) -> String {
         .replace(')', "%29")
 }
 
-/// Escapes text for a table cell.
+/// Escapes generated text for a table cell.
 fn cell(text: &str) -> String {
     text.replace('|', "\\|").replace('\n', " ")
+}
+
+/// Escapes text quoted from the mission for Markdown, in a paragraph, heading, list item, table
+/// cell or link text: `&`, `<` and `>` become entities (no raw HTML, no character reference),
+/// the other punctuation Markdown acts on (`\\`, `` ` ``, `*`, `_` other than inside a word,
+/// `[`, `]`, `!`, `#`, `|`, `~`, `{`, `}`, `$`, `^`) gets a backslash, a line break becomes a space, and a leading `-`,
+/// `+`, `=` or list number's `.` / `)` is escaped so the text cannot start a list or heading.
+pub fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let chars: Vec<char> = text.chars().collect();
+    let digits = chars.iter().take_while(|c| c.is_ascii_digit()).count();
+    let alnum = |i: Option<usize>| {
+        i.and_then(|i| chars.get(i))
+            .is_some_and(|c| c.is_alphanumeric())
+    };
+    for (i, &ch) in chars.iter().enumerate() {
+        match ch {
+            // Inside a word (`maneuver_s`) an underscore cannot start or end emphasis.
+            '_' if alnum(i.checked_sub(1)) && alnum(Some(i + 1)) => out.push(ch),
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '\n' | '\r' => out.push(' '),
+            '\\' | '`' | '*' | '_' | '[' | ']' | '!' | '#' | '|' | '~' | '{' | '}' | '$' | '^' => {
+                out.push('\\');
+                out.push(ch);
+            }
+            '-' | '+' | '=' if i == 0 => {
+                out.push('\\');
+                out.push(ch);
+            }
+            '.' | ')' if i == digits && digits > 0 => {
+                out.push('\\');
+                out.push(ch);
+            }
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// `text` as an inline code span: fenced by one more backtick than its longest run of
+/// backticks, padded with spaces when it starts or ends with one; a line break becomes a space.
+fn code_span(text: &str) -> String {
+    let text = text.replace(['\n', '\r'], " ");
+    let mut longest = 0;
+    let mut run = 0;
+    for ch in text.chars() {
+        run = if ch == '`' { run + 1 } else { 0 };
+        longest = longest.max(run);
+    }
+    let fence = "`".repeat(longest + 1);
+    let pad = if text.starts_with('`') || text.ends_with('`') {
+        " "
+    } else {
+        ""
+    };
+    format!("{fence}{pad}{text}{pad}{fence}")
 }
 
 /// The report text.
@@ -68,7 +138,7 @@ pub fn markdown(r: &ReportInput) -> String {
     let spec = sc.spec();
     let plan = sc.plan();
     let mut md = String::new();
-    let _ = writeln!(md, "# {}\n", cell(&spec.name));
+    let _ = writeln!(md, "# {}\n", escape(&spec.name));
     if let Some(why) = r.interruption {
         let _ = writeln!(
             md,
@@ -80,7 +150,7 @@ pub fn markdown(r: &ReportInput) -> String {
     let _ = writeln!(md, "## Mission\n");
     let _ = writeln!(md, "| | |\n|---|---|");
     let rows: Vec<(&str, String)> = vec![
-        ("mission file", format!("`{}`", r.mission_file)),
+        ("mission file", code_span(r.mission_file)),
         (
             "orbit",
             format!(
@@ -159,7 +229,7 @@ pub fn markdown(r: &ReportInput) -> String {
         let _ = writeln!(
             md,
             "| {} | {} | {} | {:.6} | {:.6} | ({}, {}, {}, {}) |",
-            cell(&s.name),
+            escape(&s.name),
             vec3(&s.r_h_m),
             vec3(&p.r_after_h_m),
             p.gamma_rad.to_degrees(),
@@ -180,7 +250,7 @@ pub fn markdown(r: &ReportInput) -> String {
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} | {} | {} | {} | {} / {} |",
-            cell(&s.name),
+            escape(&s.name),
             sci(s.final_pointing_error_arcsec),
             sci(s.final_position_error_m),
             s.settle_time_s
@@ -216,46 +286,54 @@ pub fn markdown(r: &ReportInput) -> String {
                     triple(w.rms_attitude_error_rad * ARCSEC_PER_RAD),
                     triple(w.mean_3sigma_rad * ARCSEC_PER_RAD),
                     format!("{:.3}", w.nees_mean),
-                    triple(w.rms_bias_error_rad_s * crate::batch::DEG_H_PER_RAD_S),
+                    triple(w.rms_bias_error_rad_s * DEG_H_PER_RAD_S),
                 ),
                 None => ("n/a".into(), "n/a".into(), "n/a".into(), "n/a".into()),
             };
             let _ = writeln!(
                 md,
                 "| {} | {rms} | {sig} | {nees} | {bias} | {} / {} |",
-                cell(&s.name),
+                escape(&s.name),
                 e.accepted_measurements,
                 e.rejected_measurements
             );
         }
     }
     if let Some(mc) = r.monte_carlo {
-        let num = |v: &Value| v.as_f64().map_or("n/a".to_string(), sci);
-        let list = |v: &Value| {
-            v.as_array().map_or("n/a".to_string(), |a| {
-                a.iter().map(num).collect::<Vec<_>>().join(" / ")
+        // As summary.json has them: a non-finite figure is null there, n/a here.
+        let num = |v: Option<f64>| v.filter(|x| x.is_finite()).map_or("n/a".to_string(), sci);
+        let list = |v: Option<&[f64]>| {
+            v.map_or("n/a".to_string(), |a| {
+                a.iter()
+                    .map(|x| num(Some(*x)))
+                    .collect::<Vec<_>>()
+                    .join(" / ")
             })
         };
         let _ = writeln!(md, "\n### Monte Carlo\n");
         let _ = writeln!(
             md,
             "| | |\n|---|---|\n| runs completed | {} of {} (seeds {} to {}) |\n| ANEES, attitude (95 % interval) | {} ({}) |\n| RMS attitude error x / y / z [arcsec] | {} |\n| pointing error p50 / p95 / max from t = {} s [arcsec] | {} |",
-            mc["runs"],
-            mc["runs_requested"],
-            mc["seeds"][0],
-            mc["seeds"][1],
-            num(&mc["anees_attitude"]),
-            list(&mc["anees_95_interval"]),
-            list(&mc["rms_attitude_error_arcsec"]),
-            mc["pointing_window_start_s"],
-            list(&mc["pointing_error_arcsec_p50_p95_max"])
+            mc.runs,
+            mc.runs_requested,
+            json_text(&mc.seeds[0]),
+            json_text(&mc.seeds[1]),
+            num(mc.anees_attitude),
+            list(mc.anees_95_interval.as_ref().map(|a| a.as_slice())),
+            list(mc.rms_attitude_error_arcsec.as_ref().map(|a| a.as_slice())),
+            json_text(&mc.pointing_window_start_s),
+            list(
+                mc.pointing_error_arcsec_p50_p95_max
+                    .as_ref()
+                    .map(|a| a.as_slice())
+            )
         );
     }
 
     let _ = writeln!(md, "\n## Warnings\n");
     let mut any = false;
     for w in sc.warnings() {
-        let _ = writeln!(md, "- {w}");
+        let _ = writeln!(md, "- {}", escape(w));
         any = true;
     }
     for s in &r.record.summaries {
@@ -263,7 +341,8 @@ pub fn markdown(r: &ReportInput) -> String {
             let _ = writeln!(
                 md,
                 "- satellite \"{}\": the allocator gave up {} time(s); those periods had no thrust",
-                s.name, s.allocation.failures
+                escape(&s.name),
+                s.allocation.failures
             );
             any = true;
         }
@@ -274,14 +353,14 @@ pub fn markdown(r: &ReportInput) -> String {
 
     let _ = writeln!(md, "\n## Plots\n");
     for fig in r.figures {
-        let _ = writeln!(md, "- [{}]({})", fig.title, link(&fig.file));
+        let _ = writeln!(md, "- [{}]({})", escape(&fig.title), link(&fig.file));
     }
     for fig in r.figures {
         let _ = writeln!(
             md,
             "\n### {}\n\n![{}]({})",
-            fig.title,
-            fig.title,
+            escape(&fig.title),
+            escape(&fig.title),
             link(&fig.file)
         );
     }
@@ -336,5 +415,88 @@ mod tests {
     fn links_round_trip() {
         let md = format!("[a]({}) and ![b]({})", link("x (1).png"), link("50%.csv"));
         assert_eq!(link_targets(&md), ["x (1).png", "50%.csv"]);
+    }
+
+    #[test]
+    fn ordinary_mission_text_is_unchanged() {
+        for t in [
+            "KR 10-0865904 worked example",
+            "Seed 2: gyro and two star trackers, MEKF",
+            "Hexagon of six, near-nadir ground target",
+            "H1",
+            "satellite \"B\": with thruster(s) 0, 1, 4, 7 failed it cannot push along (1.0000, 0.0000, 0.0000) (body axes): demands with a component along it saturate",
+        ] {
+            assert_eq!(escape(t), t);
+        }
+        assert_eq!(
+            code_span("missions/kr0865904_degraded.ron"),
+            "`missions/kr0865904_degraded.ron`"
+        );
+        assert_eq!(code_span("a`b"), "``a`b``");
+        assert_eq!(escape("- 1. x"), "\\- 1. x");
+        assert_eq!(escape("1. x"), "1\\. x");
+        assert_eq!(escape("maneuver_s = 1"), "maneuver_s = 1");
+        assert_eq!(escape("_a_ b_ *c*"), "\\_a\\_ b\\_ \\*c\\*");
+    }
+
+    /// A short run of the patent mission with hostile names, rendered.
+    fn hostile_report(mission: &str, satellite: &str) -> String {
+        use boresight_core::sim::{ScenarioSpec, Simulation};
+        let mut spec = ScenarioSpec::patent_example();
+        spec.name = mission.to_string();
+        spec.satellites[0].name = satellite.to_string();
+        spec.sim.duration_s = spec.sim.output_interval_s;
+        let scenario = Scenario::new(spec).expect("valid");
+        let record = Simulation::new(&scenario).run().expect("runs");
+        let figures = [Figure {
+            file: "attitude_x.png".to_string(),
+            title: format!("Satellite {satellite}: attitude"),
+            png: Vec::new(),
+        }];
+        markdown(&ReportInput {
+            mission_file: "m.ron",
+            scenario: &scenario,
+            record: &record,
+            interruption: None,
+            simulated_s: scenario.spec().sim.duration_s,
+            figures: &figures,
+            data_files: &[],
+            monte_carlo: None,
+        })
+    }
+
+    #[test]
+    fn a_satellite_name_cannot_embed_a_remote_image() {
+        let md = hostile_report("M", "A ![i](http://example.invalid/i.png)");
+        assert!(!md.contains("![i]"), "{md}");
+        // Every `](` before the URL is escaped: no link or image opens or closes there.
+        assert_eq!(
+            md.matches("](http").count(),
+            md.matches("\\](http").count(),
+            "{md}"
+        );
+        assert!(md.matches("](http").count() >= 4, "{md}");
+        // Quoted as text in the plan and results tables and in the caption.
+        assert!(
+            md.contains("| A \\!\\[i\\](http://example.invalid/i.png) |"),
+            "{md}"
+        );
+        assert!(
+            md.contains(
+                "- [Satellite A \\!\\[i\\](http://example.invalid/i.png): attitude](attitude_x.png)"
+            ),
+            "{md}"
+        );
+    }
+
+    #[test]
+    fn mission_text_cannot_pass_raw_html() {
+        let md = hostile_report("<script>alert(1)</script>", "S <b>&amp;</b>");
+        assert!(!md.contains("<script>") && !md.contains("<b>"), "{md}");
+        assert!(
+            md.starts_with("# &lt;script&gt;alert(1)&lt;/script&gt;\n"),
+            "{md}"
+        );
+        assert!(md.contains("| S &lt;b&gt;&amp;amp;&lt;/b&gt; |"), "{md}");
     }
 }

@@ -1,0 +1,380 @@
+//! The figure catalogue: which figures a report has, in report order, each with its file name,
+//! caption, size and what it draws (only what the mission has: position plots with position
+//! control, torque and Lyapunov plots with attitude control, thruster, Δv and propellant plots
+//! when thrusters fire, estimation plots with sensors, the Monte Carlo bands with an ensemble).
+//!
+//! **Frames and units.** Positions are LVLH metres; attitudes are LVLH → body quaternions,
+//! scalar last, `q4 ≥ 0`; rates [deg/s], torques [N·m] and estimation errors \[arcsec\] are in
+//! body axes; thrust \[N\], Δv [m/s], propellant \[kg\]. A panel that shows a time-series
+//! column takes its y label and values from [`crate::report::columns`].
+//!
+//! **Limits.** File names use the satellites' file stems
+//! ([`crate::report::timeseries::file_stem`]); names are unique per mission, so figure files
+//! are too.
+
+use super::bands::ensemble_jobs;
+use super::engine::{
+    Band, HEIGHT, Job, Line, Panel, TALL_HEIGHT, color, draw_time_panels, draw_zoomed_panels,
+    heading, job, series_of, short_number, time_span, zoom_end,
+};
+use super::geometry::geometry;
+use crate::monte_carlo::Ensemble;
+use crate::report::columns::{axis_label, column};
+use crate::report::timeseries::file_stem;
+use crate::report::units::ARCSEC_PER_RAD;
+use boresight_core::allocation::AttitudeActuator;
+use boresight_core::sim::{Sample, Scenario, SimRecord};
+use nalgebra::Vector3;
+
+/// A plotted time-series column by name: its y-axis label and its accessor, from the column
+/// table. Panics for a name the table does not plot (a literal of this file: a bug).
+fn plotted(name: &str) -> (&'static str, fn(&Sample) -> f64) {
+    match column(name) {
+        Some(c) => (axis_label(name), c.value),
+        None => panic!("{name} is not a time-series column"),
+    }
+}
+
+/// Whether any satellite fires thrusters in this mission.
+pub(super) fn thrust_used(sc: &Scenario) -> bool {
+    let spec = sc.spec();
+    spec.satellites.iter().any(|s| !s.thrusters.is_empty())
+        && (spec.control.position || spec.control.attitude_actuator == AttitudeActuator::Thrusters)
+}
+
+pub(super) fn plan_figures<'a>(
+    sc: &'a Scenario,
+    rec: &'a SimRecord,
+    ensemble: Option<&'a Ensemble>,
+) -> Vec<Job<'a>> {
+    let spec = sc.spec();
+    let c = &spec.control;
+    let t = time_span(rec);
+    let names: Vec<&'a str> = spec.satellites.iter().map(|s| s.name.as_str()).collect();
+    let stems: Vec<String> = names.iter().map(|n| file_stem(n)).collect();
+    let mission = spec.name.as_str();
+    let maneuver = (
+        spec.maneuver_s,
+        format!("end of manoeuvre ({} s)", spec.maneuver_s),
+    );
+    let zoom = zoom_end(rec, t);
+    let mut jobs = vec![job(
+        "geometry.png",
+        "Formation geometry: start, planned and final positions, centroid, target and lines of sight",
+        HEIGHT,
+        move |a| geometry(a, sc, rec),
+    )];
+
+    let names_ref = &names;
+    let per_sat = move |f: fn(&Sample) -> f64| -> Vec<Line> {
+        let names = names_ref;
+        rec.series
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Line {
+                label: names[i].to_string(),
+                color: color(i),
+                points: series_of(s, f),
+                dashed: false,
+            })
+            .collect()
+    };
+
+    let pointing = plotted("pointing_error_arcsec");
+    let mut p = Panel::new("", pointing.0).log();
+    p.lines = per_sat(pointing.1);
+    p.hlines.push((
+        spec.sim.settle_pointing_arcsec,
+        format!(
+            "settle threshold {} arcsec",
+            spec.sim.settle_pointing_arcsec
+        ),
+    ));
+    p.vlines.push(maneuver.clone());
+    jobs.push(job(
+        "pointing_error.png",
+        "Pointing error per satellite (log scale)",
+        HEIGHT,
+        move |a| {
+            draw_time_panels(
+                &heading(a, &format!("{mission}: pointing error"))?,
+                t,
+                std::slice::from_ref(&p),
+            )
+        },
+    ));
+
+    if c.position {
+        let position = plotted("position_error_m");
+        let mut p = Panel::new("", position.0).log();
+        p.lines = per_sat(position.1);
+        p.hlines.push((
+            spec.sim.settle_position_m,
+            format!("settle threshold {} m", spec.sim.settle_position_m),
+        ));
+        p.vlines.push(maneuver.clone());
+        jobs.push(job(
+            "position_error.png",
+            "Position tracking error against guidance (log scale)",
+            HEIGHT,
+            move |a| {
+                draw_time_panels(
+                    &heading(a, &format!("{mission}: position tracking error"))?,
+                    t,
+                    std::slice::from_ref(&p),
+                )
+            },
+        ));
+    }
+
+    for (i, s) in rec.series.iter().enumerate() {
+        let panels: Vec<Panel> = (0..4)
+            .map(|k| {
+                let (y_desc, q) = plotted(["q1", "q2", "q3", "q4"][k]);
+                let mut p = Panel::new(format!("q{}", k + 1), y_desc);
+                p.line("true", color(0), series_of(s, q));
+                p.dashed(
+                    "commanded (guidance)",
+                    color(3),
+                    series_of(s, |x| x.q_cmd_bh.to_array()[k]),
+                );
+                p
+            })
+            .collect();
+        let name = names[i];
+        jobs.push(job(
+            format!("attitude_{}.png", stems[i]),
+            format!(
+                "Satellite {name}: attitude quaternion (LVLH → body) against the commanded one"
+            ),
+            TALL_HEIGHT,
+            move |a| {
+                draw_zoomed_panels(
+                    &heading(
+                        a,
+                        &format!("{mission}: satellite {name}, attitude LVLH → body (scalar last)"),
+                    )?,
+                    t,
+                    zoom,
+                    &panels,
+                )
+            },
+        ));
+    }
+
+    let axes = ["x", "y", "z"];
+    // One panel per body axis, one line per satellite: "<title> about body x", y_desc[k].
+    let per_sat_axis =
+        move |f: fn(&Sample) -> Vector3<f64>, scale: f64, title: &str, y_desc: [&str; 3]| {
+            let names = names_ref;
+            (0..3)
+                .map(|k| {
+                    let mut p = Panel::new(format!("{title} about body {}", axes[k]), y_desc[k]);
+                    for (i, s) in rec.series.iter().enumerate() {
+                        p.line(names[i], color(i), series_of(s, |x| f(x)[k] * scale));
+                    }
+                    p
+                })
+                .collect::<Vec<Panel>>()
+        };
+    let rates = per_sat_axis(
+        |s| s.omega_bn_b,
+        180.0 / std::f64::consts::PI,
+        "Body rate relative to inertial,",
+        ["ωx [deg/s]", "ωy [deg/s]", "ωz [deg/s]"],
+    );
+    jobs.push(job(
+        "body_rates.png",
+        "Body rates relative to inertial space, body axes",
+        HEIGHT,
+        move |a| {
+            draw_zoomed_panels(
+                &heading(a, &format!("{mission}: body rates"))?,
+                t,
+                zoom,
+                &rates,
+            )
+        },
+    ));
+
+    if c.attitude {
+        let mut torques = per_sat_axis(
+            |s| s.torque_b_nm,
+            1.0,
+            "Applied control torque",
+            ["tx_nm", "ty_nm", "tz_nm"].map(|n| plotted(n).0),
+        );
+        if c.max_torque_nm.is_finite() && c.attitude_actuator == AttitudeActuator::Wheels {
+            for p in &mut torques {
+                p.hlines
+                    .push((c.max_torque_nm, format!("limit ±{} N·m", c.max_torque_nm)));
+                p.hlines.push((-c.max_torque_nm, String::new()));
+            }
+        }
+        jobs.push(job(
+            "torques.png",
+            "Applied control torques (wheels and thrusters), body axes",
+            HEIGHT,
+            move |a| {
+                draw_zoomed_panels(
+                    &heading(a, &format!("{mission}: control torques"))?,
+                    t,
+                    zoom,
+                    &torques,
+                )
+            },
+        ));
+    }
+
+    if thrust_used(sc) {
+        for (i, (setup, thrusts)) in spec.satellites.iter().zip(&rec.thrusts).enumerate() {
+            if setup.thrusters.is_empty() {
+                continue;
+            }
+            let s = &rec.series[i];
+            let mut p = Panel::new(
+                format!("Thrust of each of the {} thrusters", setup.thrusters.len()),
+                "thrust [N]",
+            );
+            for j in 0..thrusts.thrusters {
+                let pts = s
+                    .iter()
+                    .enumerate()
+                    .map(|(k, x)| (x.t_s, thrusts.sample(k)[j]))
+                    .collect();
+                p.line(format!("#{j}"), color(j), pts);
+            }
+            let max = setup
+                .thrusters
+                .iter()
+                .map(|t| t.max_thrust_n)
+                .fold(0.0, f64::max);
+            let peak = thrusts.values_n.iter().copied().fold(0.0, f64::max);
+            if peak >= 0.3 * max {
+                p.hlines.push((max, format!("largest limit {max} N")));
+            } else {
+                p.title = format!(
+                    "Thrust of each of the {} thrusters (peak {} N, limit {max} N)",
+                    setup.thrusters.len(),
+                    short_number(peak)
+                );
+            }
+            let name = names[i];
+            jobs.push(job(
+                format!("thrusters_{}.png", stems[i]),
+                format!("Satellite {name}: thruster forces"),
+                HEIGHT,
+                move |a| {
+                    draw_time_panels(
+                        &heading(a, &format!("{mission}: satellite {name}, thruster forces"))?,
+                        t,
+                        std::slice::from_ref(&p),
+                    )
+                },
+            ));
+        }
+        let mut dv = Panel::new("Cumulative Δv", "Δv [m/s]");
+        dv.lines = per_sat(|s| s.delta_v_m_s);
+        let mut prop = Panel::new("Cumulative propellant burned", "propellant [kg]");
+        prop.lines = per_sat(|s| s.propellant_kg);
+        let panels = [dv, prop];
+        jobs.push(job(
+            "delta_v.png",
+            "Cumulative Δv and propellant",
+            HEIGHT,
+            move |a| {
+                draw_time_panels(
+                    &heading(a, &format!("{mission}: Δv and propellant"))?,
+                    t,
+                    &panels,
+                )
+            },
+        ));
+    }
+
+    if spec.sensors.is_some() {
+        let window = spec.sim.estimation_window_start_s;
+        for (i, s) in rec.series.iter().enumerate() {
+            // The first seconds of convergence can be orders larger than the steady state:
+            // the y range covers the samples from the statistics window on.
+            let steady: Vec<&Sample> = s.iter().filter(|x| x.t_s >= window).collect();
+            let steady = if steady.is_empty() {
+                s.iter().collect()
+            } else {
+                steady
+            };
+            let panels: Vec<Panel> = (0..3)
+                .map(|k| {
+                    let (y_desc, err) =
+                        plotted(["est_err_x_arcsec", "est_err_y_arcsec", "est_err_z_arcsec"][k]);
+                    let sig = |x: &Sample| 3.0 * x.sigma_b_rad[k] * ARCSEC_PER_RAD;
+                    let mut p = Panel::new(
+                        format!("Attitude estimation error about body {}", axes[k]),
+                        y_desc,
+                    );
+                    let band = Band {
+                        label: "±3σ (filter)".to_string(),
+                        color: color(0),
+                        x: s.iter().map(|x| x.t_s).collect(),
+                        lower: s.iter().map(|x| -sig(x)).collect(),
+                        upper: s.iter().map(sig).collect(),
+                    };
+                    p.bands.push(band);
+                    p.line("error (true − estimate)", color(3), series_of(s, err));
+                    let m = steady
+                        .iter()
+                        .map(|x| err(x).abs().max(sig(x)))
+                        .fold(0.0, f64::max);
+                    let m = if m > 0.0 { 1.15 * m } else { 1.0 };
+                    p.y_range = Some((-m, m));
+                    p
+                })
+                .collect();
+            let name = names[i];
+            jobs.push(job(
+                format!("estimation_{}.png", stems[i]),
+                format!(
+                    "Satellite {name}: attitude estimation error per axis with the filter's ±3σ"
+                ),
+                HEIGHT,
+                move |a| {
+                    draw_time_panels(
+                        &heading(
+                            a,
+                            &format!("{mission}: satellite {name}, attitude estimation error"),
+                        )?,
+                        t,
+                        &panels,
+                    )
+                },
+            ));
+        }
+    }
+
+    if c.attitude {
+        let mut p = Panel::new(
+            "L = Σ J_i ω_e,i² / (2 k_q,i) + |q_e,v|² + (q_e,4 − 1)²   (eq 41, true state against guidance)",
+            "L [-]",
+        )
+        .log();
+        p.lines = per_sat(|s| s.lyapunov);
+        p.vlines.push(maneuver.clone());
+        jobs.push(job(
+            "lyapunov.png",
+            "The eq 41 Lyapunov function against guidance (log scale)",
+            HEIGHT,
+            move |a| {
+                draw_time_panels(
+                    &heading(a, &format!("{mission}: Lyapunov function (eq 41)"))?,
+                    t,
+                    std::slice::from_ref(&p),
+                )
+            },
+        ));
+    }
+
+    if let Some(e) = ensemble {
+        jobs.extend(ensemble_jobs(e, mission, t));
+    }
+    jobs
+}

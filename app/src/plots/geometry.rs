@@ -1,0 +1,304 @@
+//! The formation geometry figure: three orthogonal views (x–y, x–z, z–y) and a legend panel.
+//!
+//! **Frames and units.** LVLH metres (x along-track, y radial out, z orbit normal), each view
+//! with equal scales on its two axes.
+//!
+//! **Limits.** A target farther than four formation sizes is drawn as an arrow at the view's
+//! edge with its range; non-finite positions are left out of the view bounds.
+
+use super::engine::{
+    Area, DrawResult, GREY, axis_label, bold_style, clip_polyline, color, err, heading,
+    short_number, text_style,
+};
+use boresight_core::sim::{Scenario, SimRecord};
+use nalgebra::Vector3;
+use plotters::prelude::*;
+
+/// The formation in three orthogonal views (x–y, x–z, z–y) with a legend panel: start
+/// positions, planned positions after the rotation, the flown paths, the centroid before and
+/// after, and each satellite's line of sight to the target. A target farther than four
+/// formation sizes is drawn as an arrow at the view's edge with its range.
+pub(super) fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResult {
+    let spec = sc.spec();
+    let plan = sc.plan();
+    let target = spec.target_h_m;
+    let start: Vec<Vector3<f64>> = spec.satellites.iter().map(|s| s.r_h_m).collect();
+    let after: Vec<Vector3<f64>> = plan.satellites.iter().map(|p| p.r_after_h_m).collect();
+    let finals: Vec<Vector3<f64>> = rec
+        .series
+        .iter()
+        .zip(&start)
+        .map(|(s, r0)| s.last().map_or(*r0, |x| x.r_h_m))
+        .collect();
+    let centroid = plan.formation.centroid_h_m;
+    // The view: every position and path, and the target if it is near.
+    let mut pts: Vec<Vector3<f64>> = start.iter().chain(&after).copied().collect();
+    pts.extend(rec.series.iter().flatten().map(|x| x.r_h_m));
+    pts.push(centroid);
+    let (mut lo, mut hi) = bounds(&pts);
+    let extent = (hi - lo).max();
+    // A formation smaller than a metre (a lone satellite) is drawn to the target's scale.
+    let near = extent < 1.0 || (target - centroid).norm() <= 4.0 * extent;
+    if near {
+        lo = lo.inf(&target);
+        hi = hi.sup(&target);
+    }
+    let center = (lo + hi) / 2.0;
+    let half = 0.5 * (hi - lo).max().max(1.0) * 1.15;
+
+    let root = heading(
+        area,
+        &format!(
+            "{}: formation geometry (LVLH: x along-track, y radial out, z orbit normal)",
+            spec.name
+        ),
+    )?;
+    let cells = root.split_evenly((2, 2));
+    let views = [
+        (0usize, 1usize, "x–y view (orbit plane)"),
+        (0, 2, "x–z view (local horizontal)"),
+        (2, 1, "z–y view (along-track)"),
+    ];
+    let axis = ["x [m]", "y [m]", "z [m]"];
+    for (cell, (u, v, title)) in cells.iter().zip(views) {
+        let mut chart = ChartBuilder::on(cell)
+            .caption(title, bold_style(24.0))
+            .margin(10)
+            .x_label_area_size(50)
+            .y_label_area_size(90)
+            .build_cartesian_2d(
+                center[u] - half..center[u] + half,
+                center[v] - half..center[v] + half,
+            )
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(axis[u])
+            .y_desc(axis[v])
+            .label_style(text_style(17.0))
+            .axis_desc_style(text_style(19.0))
+            .x_label_formatter(&|x| axis_label(*x, 2.0 * half))
+            .y_label_formatter(&|x| axis_label(*x, 2.0 * half))
+            .light_line_style(RGBColor(246, 246, 246))
+            .bold_line_style(RGBColor(210, 210, 210))
+            .draw()
+            .map_err(err)?;
+        let p2 = |r: &Vector3<f64>| (r[u], r[v]);
+        // Lines of sight from the planned positions, to the target or out of the view.
+        for (i, r) in after.iter().enumerate() {
+            let d = target - r;
+            let end = if near {
+                target
+            } else {
+                r + d.normalize() * 3.0 * half
+            };
+            let view = [
+                center[u] - half,
+                center[u] + half,
+                center[v] - half,
+                center[v] + half,
+            ];
+            for piece in clip_polyline(&[p2(r), p2(&end)], view) {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        piece,
+                        8,
+                        6,
+                        ShapeStyle::from(&color(i).mix(0.8)).stroke_width(2),
+                    ))
+                    .map_err(err)?;
+            }
+        }
+        for (i, s) in rec.series.iter().enumerate() {
+            chart
+                .draw_series(LineSeries::new(
+                    s.iter().map(|x| p2(&x.r_h_m)),
+                    ShapeStyle::from(&color(i).mix(0.6)).stroke_width(2),
+                ))
+                .map_err(err)?;
+        }
+        for (i, ((r0, r1), rf)) in start.iter().zip(&after).zip(&finals).enumerate() {
+            let c = color(i);
+            chart
+                .draw_series([
+                    Circle::new(p2(r0), 9, ShapeStyle::from(&c).stroke_width(3)),
+                    Circle::new(p2(r1), 9, c.filled()),
+                ])
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(Cross::new(
+                    p2(rf),
+                    7,
+                    ShapeStyle::from(&BLACK).stroke_width(2),
+                )))
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at(p2(r1))
+                        + Text::new(
+                            spec.satellites[i].name.clone(),
+                            (12, -30),
+                            bold_style(22.0).color(&c),
+                        ),
+                ))
+                .map_err(err)?;
+        }
+        chart
+            .draw_series([TriangleMarker::new(
+                p2(&centroid),
+                10,
+                ShapeStyle::from(&BLACK).stroke_width(2),
+            )])
+            .map_err(err)?;
+        if near {
+            chart
+                .draw_series([
+                    Circle::new(
+                        p2(&target),
+                        12,
+                        ShapeStyle::from(&RGBColor(200, 0, 0)).stroke_width(3),
+                    ),
+                    Circle::new(p2(&target), 4, RGBColor(200, 0, 0).filled()),
+                ])
+                .map_err(err)?;
+        } else {
+            // An arrow from the centroid towards the far target, to the view's edge.
+            let d = target - centroid;
+            let d2 = (d[u], d[v]);
+            let n2 = (d2.0 * d2.0 + d2.1 * d2.1).sqrt();
+            if n2 > 1e-12 * d.norm() {
+                let s = 0.85 * half / d2.0.abs().max(d2.1.abs());
+                let tip = (centroid[u] + d2.0 * s, centroid[v] + d2.1 * s);
+                chart
+                    .draw_series(LineSeries::new(
+                        [p2(&centroid), tip],
+                        ShapeStyle::from(&RGBColor(200, 0, 0)).stroke_width(3),
+                    ))
+                    .map_err(err)?;
+                chart
+                    .draw_series([Circle::new(tip, 6, RGBColor(200, 0, 0).filled())])
+                    .map_err(err)?;
+            }
+        }
+    }
+    // The legend and key figures.
+    let info = &cells[3];
+    let red = RGBColor(200, 0, 0);
+    let f = &plan.formation;
+    let mut lines: Vec<(String, Option<(&str, RGBColor)>)> = vec![
+        (
+            "start position (mission file)".into(),
+            Some(("ring", BLACK)),
+        ),
+        (
+            "planned position after the κ rotation".into(),
+            Some(("dot", BLACK)),
+        ),
+        ("final position of the run".into(), Some(("cross", BLACK))),
+        ("flown path".into(), Some(("line", GREY))),
+        (
+            "line of sight from the planned position".into(),
+            Some(("dash", GREY)),
+        ),
+        ("centroid X".into(), Some(("triangle", BLACK))),
+        (
+            if near {
+                "target".to_string()
+            } else {
+                "direction of the target (beyond the view)".to_string()
+            },
+            Some((if near { "target" } else { "arrow" }, red)),
+        ),
+        (String::new(), None),
+        (
+            format!(
+                "target ({}, {}, {}) m, {} m from the centroid",
+                short_number(target.x),
+                short_number(target.y),
+                short_number(target.z),
+                short_number((target - centroid).norm())
+            ),
+            None,
+        ),
+        (
+            format!(
+                "centroid ({}, {}, {}) m, formation radius {} m",
+                short_number(centroid.x),
+                short_number(centroid.y),
+                short_number(centroid.z),
+                short_number(f.radius_m)
+            ),
+            None,
+        ),
+    ];
+    if spec.satellites.len() > 1 {
+        lines.push((
+            format!(
+                "structure rotation κ = {:.4}° about l = ({:.4}, {:.4}, {:.4})",
+                f.kappa_rad.to_degrees(),
+                f.rotation_axis_h.x,
+                f.rotation_axis_h.y,
+                f.rotation_axis_h.z
+            ),
+            None,
+        ));
+    }
+    for (i, s) in spec.satellites.iter().enumerate() {
+        lines.push((
+            format!(
+                "{}: γ = {:.4}°, slew {:.4}°",
+                s.name,
+                plan.satellites[i].gamma_rad.to_degrees(),
+                plan.satellites[i].slew_rad.to_degrees()
+            ),
+            Some(("dot", color(i))),
+        ));
+    }
+    let (_, h) = info.dim_in_pixel();
+    let row = (h as i32 - 40) / (lines.len() as i32 + 1);
+    let row = row.clamp(14, 34);
+    for (k, (text, mark)) in lines.iter().enumerate() {
+        let y = 30 + k as i32 * row;
+        let x0 = 40;
+        if let Some((kind, c)) = mark {
+            let c = *c;
+            let style = ShapeStyle::from(&c).stroke_width(3);
+            let m = (x0 + 15, y);
+            match *kind {
+                "ring" => info.draw(&Circle::new(m, 9, style)),
+                "dot" => info.draw(&Circle::new(m, 9, c.filled())),
+                "cross" => info.draw(&Cross::new(m, 7, ShapeStyle::from(&c).stroke_width(2))),
+                "line" => info.draw(&PathElement::new([(x0, y), (x0 + 30, y)], style)),
+                "dash" => info
+                    .draw(&PathElement::new([(x0, y), (x0 + 10, y)], style))
+                    .and_then(|_| {
+                        info.draw(&PathElement::new([(x0 + 20, y), (x0 + 30, y)], style))
+                    }),
+                "triangle" => info.draw(&TriangleMarker::new(m, 10, style)),
+                "target" => info.draw(&Circle::new(m, 11, style)),
+                _ => info.draw(&PathElement::new([(x0, y), (x0 + 30, y)], style)),
+            }
+            .map_err(err)?;
+        }
+        info.draw(&Text::new(
+            text.clone(),
+            (x0 + 45, y - 10),
+            text_style(if mark.is_some() { 20.0 } else { 19.0 }),
+        ))
+        .map_err(err)?;
+    }
+    Ok(())
+}
+
+pub(super) fn bounds(pts: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>) {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for p in pts.iter().filter(|p| p.iter().all(|v| v.is_finite())) {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    if !lo.x.is_finite() {
+        return (Vector3::repeat(-1.0), Vector3::repeat(1.0));
+    }
+    (lo, hi)
+}

@@ -1,0 +1,74 @@
+//! The PNG plots of a batch report, drawn with plotters into memory and encoded with the `png`
+//! crate (so the caller writes each file atomically).
+//!
+//! * `engine`: panels, axes, legends, clipping, fonts and PNG encoding;
+//! * `catalogue`: which figures a mission gets, and what each draws;
+//! * `geometry`: the formation geometry figure;
+//! * `bands`: the Monte Carlo percentile bands.
+//!
+//! **Frames and units.** Positions are LVLH metres (x along-track, y radial out, z orbit
+//! normal); attitudes are LVLH → body quaternions, scalar last, `q4 ≥ 0`; rates, torques and
+//! estimation errors are in body axes. Time is simulated seconds from t = 0. Every axis names
+//! its unit.
+//!
+//! **What is drawn** (each only when the mission has it, see [`figures`]): the formation
+//! geometry in three orthogonal views, the pointing error (log scale), the position tracking
+//! error (log scale), each satellite's attitude quaternion against guidance's commanded one, the
+//! body rates, the applied torques, each satellite's thruster forces, the cumulative Δv and
+//! propellant, each satellite's attitude estimation error with the filter's ±3σ envelope, the
+//! eq 41 Lyapunov function (log scale), and with `--monte-carlo` percentile bands over the runs.
+//!
+//! **Limits.** Log-scale plots show values at or below zero at the plot's floor (the largest of
+//! the smallest positive value and 1e-16 of the largest). Lines are drawn through every
+//! recorded sample; the legend goes to the corner the data leave free.
+
+mod bands;
+mod catalogue;
+mod engine;
+mod geometry;
+
+pub use engine::{HEIGHT, PlotError, TALL_HEIGHT, WIDTH, encode_png, register_fonts, short_number};
+
+use crate::monte_carlo::Ensemble;
+use boresight_core::sim::{Scenario, SimRecord};
+use engine::render;
+
+/// One rendered figure.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    /// File name, e.g. `pointing_error.png`.
+    pub file: String,
+    /// One-line caption for report.md.
+    pub title: String,
+    /// The PNG bytes.
+    pub png: Vec<u8>,
+}
+
+/// What a report plots.
+pub struct PlotInput<'a> {
+    /// The scenario run.
+    pub scenario: &'a Scenario,
+    /// Its record (possibly cut short).
+    pub record: &'a SimRecord,
+    /// Monte Carlo bands, with `--monte-carlo`.
+    pub ensemble: Option<&'a Ensemble>,
+}
+
+/// Every figure of the report, in report order: only what the mission has (position plots
+/// with position control, torque and Lyapunov plots with attitude control, thruster, Δv and
+/// propellant plots when thrusters fire, estimation plots with sensors, bands with an
+/// ensemble). Figures are rendered in parallel.
+pub fn figures(input: &PlotInput) -> Result<Vec<Figure>, PlotError> {
+    use rayon::prelude::*;
+    let jobs = catalogue::plan_figures(input.scenario, input.record, input.ensemble);
+    jobs.into_par_iter()
+        .map(|job| {
+            let png = render(&job.file, WIDTH, job.height, |a| (job.draw)(a))?;
+            Ok(Figure {
+                file: job.file,
+                title: job.title,
+                png,
+            })
+        })
+        .collect()
+}

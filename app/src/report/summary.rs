@@ -1,0 +1,362 @@
+//! `DIR/summary.json`: the run's figures as typed structs, serialised by serde in field order
+//! (serde_json's `preserve_order`), pretty-printed, with a trailing newline.
+//!
+//! **Shape.** [`Summary`]: `{"mission", "mission_file", "duration_s", "seed", "dt_s",
+//! "control_dt_s", "output_interval_s", "maneuver_s", "quaternion_convention",
+//! "settle_pointing_arcsec", "settle_position_m", "sensing", "estimation_window_start_s",
+//! "attitude_actuator", "satellites": [`SatelliteJson`], "warnings", "complete",
+//! "simulated_s"}`; `--monte-carlo` adds `"monte_carlo"` ([`MonteCarloSummary`]), and the
+//! writer adds `"wall_clock"` ([`WallClock`]) last: the only fields that change between two
+//! runs of one mission and seed.
+//!
+//! **Units.** As the key names say: seconds, arcseconds, metres, m/s, kg, deg/h; `final_q` and
+//! `q_cmd` are LVLH → body quaternions, scalar last, `q4 ≥ 0`; thruster directions and positions
+//! are in body axes. The conversions come from [`super::units`].
+//!
+//! **Limits.** Floats are written in serde_json's shortest round-trip form; a non-finite value
+//! is written as `null`, like a statistic without data (no sensors, an empty window, a
+//! satellite that never settled).
+
+use super::units::{ARCSEC_PER_RAD, DEG_H_PER_RAD_S};
+use crate::monte_carlo::{self, Run};
+use boresight_core::allocation::{AllocationStats, AllocationWeights, Thruster};
+use boresight_core::sim::{
+    EstimationSummary, SatelliteSetup, SatelliteSummary, Scenario, ScenarioSpec, SimRecord,
+};
+use serde::Serialize;
+
+/// The summary.json object (see the module docs).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// Mission name.
+    pub mission: String,
+    /// The mission file as given, or the built-in mission's label.
+    pub mission_file: String,
+    /// Simulated duration asked for \[s\].
+    pub duration_s: f64,
+    /// Random seed.
+    pub seed: u64,
+    /// Integration step \[s\].
+    pub dt_s: f64,
+    /// Control period \[s\].
+    pub control_dt_s: f64,
+    /// Output (CSV row) interval \[s\].
+    pub output_interval_s: f64,
+    /// Manoeuvre time \[s\].
+    pub maneuver_s: f64,
+    /// The quaternion convention, in words.
+    pub quaternion_convention: String,
+    /// Settle band of the pointing error \[arcsec\].
+    pub settle_pointing_arcsec: f64,
+    /// Settle band of the position error \[m\].
+    pub settle_position_m: f64,
+    /// Sensing mode (`Ideal`, `Estimated`, ...).
+    pub sensing: String,
+    /// Start of the estimation statistics window \[s\].
+    pub estimation_window_start_s: f64,
+    /// Attitude actuator (`Wheels` or `Thrusters`).
+    pub attitude_actuator: String,
+    /// One entry per satellite, in mission order.
+    pub satellites: Vec<SatelliteJson>,
+    /// The scenario's warnings.
+    pub warnings: Vec<String>,
+    /// False for a run stopped early.
+    pub complete: bool,
+    /// Simulated time reached \[s\].
+    pub simulated_s: f64,
+    /// The ensemble's statistics, with `--monte-carlo`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub monte_carlo: Option<MonteCarloSummary>,
+    /// How long the run took; set by the writer, last.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_clock: Option<WallClock>,
+}
+
+/// One satellite's entry.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SatelliteJson {
+    /// Satellite name.
+    pub name: String,
+    /// Pointing error at the end \[arcsec\].
+    pub final_pointing_error_arcsec: f64,
+    /// Position error at the end \[m\].
+    pub final_position_error_m: f64,
+    /// Δv spent [m/s].
+    pub delta_v_m_s: f64,
+    /// When it settled for good \[s\]; `None` (null) if it never did.
+    pub settle_time_s: Option<f64>,
+    /// Time with the torque saturated \[s\].
+    pub torque_saturated_s: f64,
+    /// Final true attitude, LVLH → body, scalar last.
+    pub final_q: [f64; 4],
+    /// The planner's commanded attitude, LVLH → body, scalar last.
+    pub q_cmd: [f64; 4],
+    /// Its time-series file name.
+    pub timeseries: String,
+    /// The estimator's figures; `None` (null) without sensors.
+    pub estimation: Option<EstimationJson>,
+    /// The thrust allocator's figures.
+    pub allocation: AllocationJson,
+    /// The thruster layout.
+    pub thrusters: Vec<ThrusterJson>,
+    /// Specific impulse \[s\].
+    pub isp_s: f64,
+    /// The allocator's weights (the same on every satellite, repeated so each entry stands
+    /// alone).
+    pub allocation_weights: WeightsJson,
+}
+
+/// A satellite's `estimation` object (arcsec and deg/h; the window statistics are null when
+/// the window holds no filter epoch).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EstimationJson {
+    /// RMS attitude estimation error per body axis \[arcsec\].
+    pub rms_attitude_error_arcsec: Option<[f64; 3]>,
+    /// Mean 3σ per body axis \[arcsec\].
+    pub mean_3sigma_arcsec: Option<[f64; 3]>,
+    /// Mean NEES of the attitude block.
+    pub nees_mean: Option<f64>,
+    /// RMS gyro bias error per body axis \[deg/h\].
+    pub rms_bias_error_deg_per_h: Option<[f64; 3]>,
+    /// Star-tracker readings rejected.
+    pub rejected_measurements: u64,
+    /// Star-tracker readings accepted.
+    pub accepted_measurements: u64,
+    /// Filter epochs in the window.
+    pub window_epochs: u64,
+}
+
+/// A satellite's `allocation` object.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AllocationJson {
+    /// Allocations solved.
+    pub solves: u64,
+    /// Of which by Clarabel.
+    pub clarabel_solves: u64,
+    /// Allocations that saturated.
+    pub saturated: u64,
+    /// Allocations that failed (no thrust).
+    pub failures: u64,
+    /// Largest force residual of an attainable demand \[N\].
+    pub max_force_residual_n_when_attainable: f64,
+    /// Propellant burned \[kg\].
+    pub propellant_kg: f64,
+    /// Allocations solved by the fast path.
+    pub fast_path_solves: u64,
+    /// Clarabel solves that were polished.
+    pub polished_clarabel_solves: u64,
+    /// Clarabel problem rebuilds.
+    pub clarabel_rebuilds: u64,
+}
+
+/// One thruster of the layout (body axes).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ThrusterJson {
+    /// Thrust direction, unit vector.
+    pub direction_body: [f64; 3],
+    /// Mounting position \[m\].
+    pub position_body_m: [f64; 3],
+    /// Largest thrust \[N\].
+    pub max_thrust_n: f64,
+}
+
+/// The allocator's weights.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WeightsJson {
+    /// Force residual weight.
+    pub force: f64,
+    /// Torque residual weight.
+    pub torque: f64,
+    /// Fuel weight.
+    pub fuel: f64,
+    /// Regularisation.
+    pub regularization: f64,
+}
+
+/// The `monte_carlo` object (statistics in [`crate::monte_carlo`]); statistics without data
+/// (no sensors, an empty window) are null.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MonteCarloSummary {
+    /// Runs completed.
+    pub runs: usize,
+    /// The first and last completed run's seed.
+    pub seeds: [Option<u64>; 2],
+    /// Mean of the runs' window NEES means.
+    pub anees_attitude: Option<f64>,
+    /// A consistent filter's central 95 % interval of the ANEES.
+    pub anees_95_interval: Option<[f64; 2]>,
+    /// RMS attitude error per body axis over the runs \[arcsec\].
+    pub rms_attitude_error_arcsec: Option<[f64; 3]>,
+    /// Pointing error p50, p95 and maximum in the pointing window \[arcsec\].
+    pub pointing_error_arcsec_p50_p95_max: Option<[f64; 3]>,
+    /// Start of the pointing window \[s\].
+    pub pointing_window_start_s: f64,
+    /// The per-run table's file name.
+    pub runs_file: String,
+    /// Runs asked for.
+    pub runs_requested: usize,
+}
+
+/// The `wall_clock` object.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct WallClock {
+    /// When the run started, Unix time \[s\].
+    pub started_unix_s: f64,
+    /// Time spent simulating \[s\].
+    pub simulation_s: f64,
+    /// Time spent writing the report \[s\].
+    pub report_s: f64,
+    /// Total \[s\].
+    pub total_s: f64,
+}
+
+/// The file name of the per-run table.
+pub const RUNS_FILE: &str = "monte_carlo.csv";
+
+impl MonteCarloSummary {
+    /// The statistics of the completed `runs` of `spec`, of `requested` asked for.
+    pub fn new(spec: &ScenarioSpec, runs: &[Run], requested: usize) -> MonteCarloSummary {
+        let s = monte_carlo::statistics(runs);
+        MonteCarloSummary {
+            runs: runs.len(),
+            seeds: [runs.first().map(|r| r.seed), runs.last().map(|r| r.seed)],
+            anees_attitude: s.anees_attitude,
+            anees_95_interval: s.anees_95_interval,
+            rms_attitude_error_arcsec: s.rms_attitude_error_arcsec,
+            pointing_error_arcsec_p50_p95_max: s.pointing_error_arcsec_p50_p95_max,
+            pointing_window_start_s: monte_carlo::pointing_window_start_s(spec),
+            runs_file: RUNS_FILE.to_string(),
+            runs_requested: requested,
+        }
+    }
+}
+
+fn satellite_json(
+    s: &SatelliteSummary,
+    setup: &SatelliteSetup,
+    q_cmd: [f64; 4],
+    file: &str,
+    weights: &AllocationWeights,
+) -> SatelliteJson {
+    SatelliteJson {
+        name: s.name.clone(),
+        final_pointing_error_arcsec: s.final_pointing_error_arcsec,
+        final_position_error_m: s.final_position_error_m,
+        delta_v_m_s: s.delta_v_m_s,
+        settle_time_s: s.settle_time_s,
+        torque_saturated_s: s.torque_saturated_s,
+        final_q: s.final_q_bh.to_array(),
+        q_cmd,
+        timeseries: file.to_string(),
+        estimation: s.estimation.as_ref().map(estimation_json),
+        allocation: allocation_json(&s.allocation, s.propellant_kg),
+        thrusters: setup.thrusters.iter().map(thruster_json).collect(),
+        isp_s: setup.isp_s,
+        allocation_weights: weights_json(weights),
+    }
+}
+
+fn allocation_json(a: &AllocationStats, propellant_kg: f64) -> AllocationJson {
+    AllocationJson {
+        solves: a.solves,
+        clarabel_solves: a.clarabel_solves,
+        saturated: a.saturated,
+        failures: a.failures,
+        max_force_residual_n_when_attainable: a.max_force_residual_n_when_attainable,
+        propellant_kg,
+        fast_path_solves: a.fast_path_solves,
+        polished_clarabel_solves: a.polished,
+        clarabel_rebuilds: a.clarabel_rebuilds,
+    }
+}
+
+fn thruster_json(t: &Thruster) -> ThrusterJson {
+    ThrusterJson {
+        direction_body: t.direction_b.into(),
+        position_body_m: t.position_b_m.into(),
+        max_thrust_n: t.max_thrust_n,
+    }
+}
+
+fn weights_json(w: &AllocationWeights) -> WeightsJson {
+    WeightsJson {
+        force: w.force_weight,
+        torque: w.torque_weight,
+        fuel: w.fuel_weight,
+        regularization: w.regularization,
+    }
+}
+
+fn estimation_json(e: &EstimationSummary) -> EstimationJson {
+    let w = e.window.as_ref();
+    let arcsec = |v: nalgebra::Vector3<f64>| <[f64; 3]>::from(v * ARCSEC_PER_RAD);
+    EstimationJson {
+        rms_attitude_error_arcsec: w.map(|w| arcsec(w.rms_attitude_error_rad)),
+        mean_3sigma_arcsec: w.map(|w| arcsec(w.mean_3sigma_rad)),
+        nees_mean: w.map(|w| w.nees_mean),
+        rms_bias_error_deg_per_h: w
+            .map(|w| <[f64; 3]>::from(w.rms_bias_error_rad_s * DEG_H_PER_RAD_S)),
+        rejected_measurements: e.rejected_measurements,
+        accepted_measurements: e.accepted_measurements,
+        window_epochs: w.map_or(0, |w| w.epochs),
+    }
+}
+
+impl Summary {
+    /// The summary of `record`, a run of `scenario` read from `mission_file`, whose time series
+    /// went to `csv_files`; `complete` and `simulated_s` as the run ended, without
+    /// `monte_carlo` and `wall_clock`.
+    pub fn new(
+        mission_file: &str,
+        scenario: &Scenario,
+        record: &SimRecord,
+        csv_files: &[String],
+        complete: bool,
+        simulated_s: f64,
+    ) -> Summary {
+        let spec = scenario.spec();
+        let satellites = record
+            .summaries
+            .iter()
+            .zip(&spec.satellites)
+            .zip(&scenario.plan().satellites)
+            .zip(csv_files)
+            .map(|(((s, setup), p), f)| {
+                satellite_json(s, setup, p.q_bh_cmd.to_array(), f, &spec.allocation)
+            })
+            .collect();
+        Summary {
+            mission: spec.name.clone(),
+            mission_file: mission_file.to_string(),
+            duration_s: spec.sim.duration_s,
+            seed: spec.sim.seed,
+            dt_s: spec.sim.dt_s,
+            control_dt_s: spec.sim.control_dt_s,
+            output_interval_s: spec.sim.output_interval_s,
+            maneuver_s: spec.maneuver_s,
+            quaternion_convention: crate::plan_output::QUATERNION_CONVENTION.to_string(),
+            settle_pointing_arcsec: spec.sim.settle_pointing_arcsec,
+            settle_position_m: spec.sim.settle_position_m,
+            sensing: format!("{:?}", spec.sensing),
+            estimation_window_start_s: spec.sim.estimation_window_start_s,
+            attitude_actuator: format!("{:?}", spec.control.attitude_actuator),
+            satellites,
+            warnings: scenario.warnings().to_vec(),
+            complete,
+            simulated_s,
+            monte_carlo: None,
+            wall_clock: None,
+        }
+    }
+
+    /// summary.json's text: pretty-printed, with a trailing newline.
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
+        serde_json::to_string_pretty(self).map(|t| t + "\n")
+    }
+}
+
+/// A value as JSON text (`250.0`, `null`): how report.md and the terminal table quote a
+/// summary figure.
+pub fn json_text<T: Serialize>(v: &T) -> String {
+    serde_json::to_string(v).unwrap_or_default()
+}
