@@ -306,3 +306,23 @@ fn two_runs_write_identical_files() {
     };
     assert_eq!(strip(&a), strip(&b));
 }
+
+#[test]
+fn batch_help_lists_every_csv_column() {
+    // Truth: the header above, verbatim; each column with its unit in brackets, then
+    // the per-thruster column.
+    let o = boresight(&["--help"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let help = String::from_utf8(o.stdout).unwrap();
+    let listed: Vec<&str> = help
+        .lines()
+        .map(str::trim_start)
+        .filter_map(|l| l.split_once(" [").map(|(name, _)| name))
+        .collect();
+    for name in HEADER.split(',').chain(["thr_<j>_n"]) {
+        assert!(
+            listed.contains(&name),
+            "{name} missing from --help:\n{help}"
+        );
+    }
+}
