@@ -92,7 +92,7 @@ pub struct Cli {
 /// The `--batch` long help: [`BATCH_HELP`], with the time-series columns listed from
 /// [`crate::report::columns`].
 fn batch_help() -> String {
-    BATCH_HELP.replace("{columns}", &crate::report::columns::help(4))
+    BATCH_HELP.replace("{columns}\n", &crate::report::columns::help(4))
 }
 
 const BATCH_HELP: &str = "\
@@ -116,7 +116,8 @@ patent's worked example, missions/kr0865904.ron, built in):
     window_epochs}}], warnings, monte_carlo (with --monte-carlo)}
   timeseries_<satellite>.csv: one row every sim.output_interval_s from t = 0, numbers at full
     round-trip precision; its columns, in order:
-{columns}With --monte-carlo N, runs sim.seed .. sim.seed + N - 1 in parallel; run 0 writes the files
+{columns}
+With --monte-carlo N, runs sim.seed .. sim.seed + N - 1 in parallel; run 0 writes the files
 above, and summary.json gains monte_carlo: {runs (completed), runs_requested, seeds,
 anees_attitude, anees_95_interval, rms_attitude_error_arcsec,
 pointing_error_arcsec_p50_p95_max, pointing_window_start_s, runs_file}; DIR/monte_carlo.csv has one row per run and satellite. Any run repeats alone

@@ -72,7 +72,7 @@ pub const COLUMNS: [Column; 37] = [
         col(
             "q1",
             "-",
-            "true attitude LVLH -> body, scalar last, q4 >= 0: q1",
+            "true attitude LVLH → body, scalar last, q4 ≥ 0: q1",
             |s| s.q_bh.to_array()[0],
         ),
         "q1 [-]",
@@ -158,7 +158,7 @@ pub const COLUMNS: [Column; 37] = [
         col(
             "est_err_x_arcsec",
             "arcsec",
-            "attitude estimation error (true = dq(dtheta) * estimate), body x; 0 without sensors",
+            "attitude estimation error δθ (true = δq(δθ) ⊗ estimate), body x; 0 without sensors",
             |s| (s.est_err_b_rad * ARCSEC_PER_RAD).x,
         ),
         "δθx [arcsec]",
@@ -184,25 +184,25 @@ pub const COLUMNS: [Column; 37] = [
     col(
         "sigma_x_arcsec",
         "arcsec",
-        "the filter's 1 sigma, body x; 0 without sensors",
+        "the filter's 1σ, body x; 0 without sensors",
         |s| (s.sigma_b_rad * ARCSEC_PER_RAD).x,
     ),
     col(
         "sigma_y_arcsec",
         "arcsec",
-        "the filter's 1 sigma, body y",
+        "the filter's 1σ, body y",
         |s| (s.sigma_b_rad * ARCSEC_PER_RAD).y,
     ),
     col(
         "sigma_z_arcsec",
         "arcsec",
-        "the filter's 1 sigma, body z",
+        "the filter's 1σ, body z",
         |s| (s.sigma_b_rad * ARCSEC_PER_RAD).z,
     ),
     col(
         "bias_err_x_deg_h",
         "deg/h",
-        "gyro bias error b - b_est, body x; 0 without sensors",
+        "gyro bias error b − b̂, body x; 0 without sensors",
         |s| (s.bias_err_b_rad_s * DEG_H_PER_RAD_S).x,
     ),
     col(
