@@ -4,9 +4,10 @@
 //! * [`mission`]: mission files: RON text to the core's schema and back, errors located at
 //!   file:line:column.
 //! * [`plan_output`]: the `boresight plan` table and JSON object.
-//! * [`batch`]: `boresight --batch`: the closed-loop run's CSV time series and JSON summary,
-//!   and [`batch::render`], every output file in memory.
-//! * [`plots`]: the PNG plots (plotters, fonts embedded); [`report`]: report.md.
+//! * [`report`]: the `boresight --batch` report: the CSV time series (one column table), the
+//!   typed summary.json, monte_carlo.csv, report.md, and [`report::render`], every output file
+//!   in memory.
+//! * [`plots`]: the PNG plots (plotters, fonts embedded).
 //! * [`run`]: the one run loop (`--batch`, the workbench, Monte Carlo) and the wall clock.
 //! * [`progress`]: the progress bar and Ctrl-C; [`monte_carlo`]: ensembles and their bands.
 //! * [`tui`]: the interactive workbench (`boresight [MISSION]`).
@@ -14,7 +15,6 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
-pub mod batch;
 pub mod cli;
 pub mod failure;
 pub mod mission;

@@ -37,8 +37,8 @@ mod tests;
 
 pub use state::{App, Effect, Msg, key_message, update};
 
-use crate::batch;
 use crate::mission;
+use crate::report;
 use ratatui::Terminal;
 use ratatui::backend::Backend;
 use ratatui::crossterm::event::{self, Event};
@@ -289,7 +289,7 @@ impl Runtime {
             {
                 let mut bak = path.as_os_str().to_owned();
                 bak.push(".bak");
-                batch::write_atomic(Path::new(&bak), &old).map_err(|e| {
+                report::write_atomic(Path::new(&bak), &old).map_err(|e| {
                     format!(
                         "cannot keep the previous version as {}: {e}; nothing was written",
                         Path::new(&bak).display()
@@ -298,7 +298,7 @@ impl Runtime {
             }
             self.backed_up.insert(path.to_path_buf());
         }
-        batch::write_atomic(path, text.as_bytes())
+        report::write_atomic(path, text.as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         Ok(path.to_path_buf())
     }
@@ -404,7 +404,7 @@ pub fn run(path: Option<&Path>) -> Result<(), crate::failure::Failure> {
     let ended_by = input.signal().or_else(|| hung_up().then_some(SIGHUP));
     let kept = if (result.is_err() || ended_by.is_some()) && app.is_modified() {
         let p = recovery_path(app.path.as_deref());
-        match batch::write_atomic(&p, mission::to_ron(&app.mission).as_bytes()) {
+        match report::write_atomic(&p, mission::to_ron(&app.mission).as_bytes()) {
             Ok(()) => format!("; the unsaved changes are in {}", p.display()),
             Err(e) => format!(
                 "; the unsaved changes could not be kept in {}: {e}",

@@ -2,7 +2,7 @@
 //! (and the run its progress) to the UI as a [`Msg`] on a channel; the UI never waits on them.
 
 use super::state::{Msg, ResultRow, Results};
-use crate::batch;
+use crate::report;
 use crate::run::{self, Stopwatch, Watch};
 use boresight_core::scenario::{Mission, Scenario};
 use boresight_core::sim::{Sample, SimRecord};
@@ -197,16 +197,16 @@ pub fn export(
     wall_s: f64,
 ) -> Result<usize, String> {
     let clock = Stopwatch::start();
-    let csv_files = batch::scenario_csv_names(scenario)?;
+    let csv_files = report::scenario_csv_names(scenario)?;
     let interruption = (!complete).then(|| {
         format!(
             "the run was cancelled in the workbench at t = {simulated_s} s of {} s",
             scenario.mission().sim.duration_s
         )
     });
-    let (_, files) = batch::write_report(
+    let (_, files) = report::write_report(
         dir,
-        &batch::RunResult {
+        &report::RunResult {
             mission_file: label,
             scenario,
             record,
@@ -215,7 +215,7 @@ pub fn export(
             interruption: interruption.as_deref(),
             simulated_s,
         },
-        || serde_json::to_value(clock.wall_clock(wall_s, 0.0)).unwrap_or_default(),
+        || clock.wall_clock(wall_s, 0.0),
     )?;
     Ok(files)
 }
