@@ -15,6 +15,72 @@ use boresight_core::sim::SimRecord;
 use nalgebra::Vector3;
 use plotters::prelude::*;
 
+/// An orthogonal projection of LVLH: the three views of the geometry figure, which the
+/// workbench's geometry view cycles through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Projection {
+    /// x across, y (radial) up: the orbit plane, +z out of the screen.
+    XY,
+    /// x across, z (orbit normal) up: the local horizontal, −y out of the screen.
+    XZ,
+    /// z across, y up: along-track, −x out of the screen.
+    ZY,
+}
+
+impl Projection {
+    /// The three, in the figure's order.
+    pub const ALL: [Projection; 3] = [Projection::XY, Projection::XZ, Projection::ZY];
+
+    /// The LVLH axes `(across, up, depth)`.
+    pub fn axes(self) -> (usize, usize, usize) {
+        match self {
+            Projection::XY => (0, 1, 2),
+            Projection::XZ => (0, 2, 1),
+            Projection::ZY => (2, 1, 0),
+        }
+    }
+
+    /// +1 if the depth axis points out of the screen (towards the viewer), −1 if into it:
+    /// `(e_across × e_up) · e_depth`.
+    pub fn depth_sign(self) -> f64 {
+        match self {
+            Projection::XY => 1.0,
+            Projection::XZ | Projection::ZY => -1.0,
+        }
+    }
+
+    /// What the view looks at.
+    pub fn plane(self) -> &'static str {
+        match self {
+            Projection::XY => "orbit plane",
+            Projection::XZ => "local horizontal",
+            Projection::ZY => "along-track",
+        }
+    }
+
+    /// Its name: the axes across and up joined by `dash`, then `suffix` and the plane, as in
+    /// `x–y view (orbit plane)`.
+    pub fn name(self, dash: &str, suffix: &str) -> String {
+        let (u, v, _) = self.axes();
+        let letter = ["x", "y", "z"];
+        format!(
+            "{}{dash}{}{suffix} ({})",
+            letter[u],
+            letter[v],
+            self.plane()
+        )
+    }
+
+    /// The next one, cycling.
+    pub fn next(self) -> Projection {
+        match self {
+            Projection::XY => Projection::XZ,
+            Projection::XZ => Projection::ZY,
+            Projection::ZY => Projection::XY,
+        }
+    }
+}
+
 /// The formation in three orthogonal views (x–y, x–z, z–y) with a legend panel: start
 /// positions, planned positions after the rotation, the flown paths, the centroid before and
 /// after, and each satellite's line of sight to the target. A target farther than four
@@ -59,13 +125,10 @@ pub(super) fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResul
         ),
     )?;
     let cells = root.split_evenly((2, 2));
-    let views = [
-        (0usize, 1usize, "x–y view (orbit plane)"),
-        (0, 2, "x–z view (local horizontal)"),
-        (2, 1, "z–y view (along-track)"),
-    ];
     let axis = ["x [m]", "y [m]", "z [m]"];
-    for (cell, (u, v, title)) in cells.iter().zip(views) {
+    for (cell, view) in cells.iter().zip(Projection::ALL) {
+        let (u, v, _) = view.axes();
+        let title = view.name("–", " view");
         let mut chart = ChartBuilder::on(cell)
             .caption(title, bold_style(24.0))
             .margin(10)

@@ -27,6 +27,8 @@ mod catalogue;
 mod engine;
 mod geometry;
 
+pub use geometry::Projection;
+
 pub use engine::{HEIGHT, PlotError, TALL_HEIGHT, WIDTH, encode_png, register_fonts, short_number};
 
 use crate::monte_carlo::Ensemble;

@@ -9,6 +9,7 @@
 //! step is in metres; gains as in the mission file (K_q in N·m, inertia in kg·m²).
 
 use crate::mission::{Mission, Satellite};
+pub use crate::plots::Projection;
 use boresight_core::control;
 use boresight_core::planner::{self, Plan};
 use boresight_core::scenario::{Scenario, ScenarioError};
@@ -51,52 +52,6 @@ impl Focus {
     }
     fn prev(self) -> Focus {
         self.next().next()
-    }
-}
-
-/// An orthogonal projection of LVLH, the same three as the report's geometry plot: the axes
-/// drawn across and up, and the depth axis.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Projection {
-    /// x across, y (radial) up: the orbit plane, +z out of the screen.
-    XY,
-    /// x across, z (orbit normal) up: the local horizontal, −y out of the screen.
-    XZ,
-    /// z across, y up: along-track, −x out of the screen.
-    ZY,
-}
-
-impl Projection {
-    /// The LVLH axes `(across, up, depth)`.
-    pub fn axes(self) -> (usize, usize, usize) {
-        match self {
-            Projection::XY => (0, 1, 2),
-            Projection::XZ => (0, 2, 1),
-            Projection::ZY => (2, 1, 0),
-        }
-    }
-    /// +1 if the depth axis points out of the screen (towards the viewer), −1 if into it:
-    /// `(e_across × e_up) · e_depth`.
-    pub fn depth_sign(self) -> f64 {
-        match self {
-            Projection::XY => 1.0,
-            Projection::XZ | Projection::ZY => -1.0,
-        }
-    }
-    /// The name shown in the geometry view's title.
-    pub fn label(self) -> &'static str {
-        match self {
-            Projection::XY => "x-y (orbit plane)",
-            Projection::XZ => "x-z (local horizontal)",
-            Projection::ZY => "z-y (along-track)",
-        }
-    }
-    fn next(self) -> Projection {
-        match self {
-            Projection::XY => Projection::XZ,
-            Projection::XZ => Projection::ZY,
-            Projection::ZY => Projection::XY,
-        }
     }
 }
 

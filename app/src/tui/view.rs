@@ -473,7 +473,7 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
     let names = ["x", "y", "z"];
     let title = format!(
         " Geometry · {} · {} → {} ↑ · p, f ",
-        app.projection.label(),
+        app.projection.name("-", ""),
         names[across],
         names[up]
     );
