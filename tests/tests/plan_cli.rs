@@ -199,3 +199,49 @@ fn closed_stdout_is_a_failure_without_a_panic() {
     assert!(!stderr(&out).contains("panicked"), "{}", stderr(&out));
     assert_ne!(out.status.code(), Some(101));
 }
+
+/// Text from a mission file is data: a name that would drive the terminal of whoever runs
+/// `boresight plan` (clear the screen, retitle the window) is refused where it is written, and
+/// nothing of it reaches stdout or stderr.
+#[test]
+fn names_that_would_drive_a_terminal_are_refused_at_load() {
+    let text = std::fs::read_to_string(root().join("missions/kr0865904.ron")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for (from, to, field) in [
+        ("name: \"A\"", "name: \"A\\u{1b}[2J\"", "satellites[0].name"),
+        (
+            "name: \"KR 10-0865904 worked example\"",
+            "name: \"x \\u{1b}]2;owned\\u{7}\"",
+            "name",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let path = dir.path().join("m.ron");
+        std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+        for args in [
+            &["plan"][..],
+            &["plan", "--json"][..],
+            &["--batch", "--quiet"][..],
+        ] {
+            let mut all: Vec<&str> = args.to_vec();
+            all.insert(1.min(all.len()), path.to_str().unwrap());
+            let out_dir = dir.path().join("out");
+            if args[0] == "--batch" {
+                all.extend(["--out", out_dir.to_str().unwrap()]);
+            }
+            let o = boresight(&all);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{all:?}: {err}");
+            assert!(
+                err.contains("m.ron:")
+                    && err.contains(&format!(": {field}: contains the control character U+001B")),
+                "{all:?}: {err}"
+            );
+            assert!(
+                !o.stdout.contains(&0x1b) && !o.stderr.contains(&0x1b) && !o.stderr.contains(&0x07),
+                "{all:?}: control characters were printed"
+            );
+            assert!(!out_dir.exists(), "{all:?}: nothing written");
+        }
+    }
+}
