@@ -8,7 +8,7 @@
 //! embedded) and the data files. A run cut short by Ctrl-C is marked INCOMPLETE at the top.
 //!
 //! **Units.** As each heading or column says: metres, seconds, arcseconds, degrees, m/s, kg,
-//! deg/h (conversions from [`super::units`]); numbers are short (six significant digits)
+//! deg/h (conversions from `boresight_core::units`); numbers are short (six significant digits)
 //! except quaternions (nine decimals) and the Monte Carlo seeds, run counts and window
 //! start, quoted as summary.json has them.
 //!

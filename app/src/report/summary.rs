@@ -11,7 +11,7 @@
 //!
 //! **Units.** As the key names say: seconds, arcseconds, metres, m/s, kg, deg/h; `final_q` and
 //! `q_cmd` are LVLH → body quaternions, scalar last, `q4 ≥ 0`; thruster directions and positions
-//! are in body axes. The conversions come from [`super::units`].
+//! are in body axes. The conversions come from `boresight_core::units`.
 //!
 //! **Limits.** Floats are written in serde_json's shortest round-trip form; a non-finite value
 //! is written as `null`, like a statistic without data (no sensors, an empty window, a

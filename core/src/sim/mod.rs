@@ -13,7 +13,7 @@
 //! taken. All intervals are whole multiples of `dt` (checked by [`crate::scenario::check`]).
 //!
 //! **Order within a tick.** Filter epoch ([`crate::navigation`], at gyro ticks) → guide →
-//! control → allocate → actuate (at control ticks, [`satellite`]), evaluate, record (at output
+//! control → allocate → actuate (at control ticks, `satellite.rs`), evaluate, record (at output
 //! ticks), then integrate to the next tick. A sample at time t therefore shows the state at t,
 //! the command computed from it, and the filter's last epoch at or before t. With
 //! `sensing: Estimated` the controllers use the filter's `q̂` carried forward to the control
