@@ -17,7 +17,7 @@ use crate::progress::{BatchWatch, Interrupt, Progress};
 use crate::report::{self, DEFAULT_OUT};
 use crate::run::{self, Stopwatch};
 use boresight_core::planner;
-use boresight_core::scenario::{Scenario, ScenarioError};
+use boresight_core::scenario::{FieldPath, Scenario, ScenarioError};
 use clap::{Parser, Subcommand};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -243,7 +243,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
     let scenario = Scenario::new(mission).map_err(|e| {
         Failure::input(match e {
             ScenarioError::Field { field, message }
-                if field.to_string() == "sim.duration_s" && a.duration.is_some() =>
+                if field == FieldPath::field("sim").key("duration_s") && a.duration.is_some() =>
             {
                 format!("error: --duration: {message}")
             }

@@ -17,6 +17,7 @@ use super::schema::{Mission, Sensing, Sensors};
 use crate::allocation::{self, AllocatorError, Thruster};
 use crate::attitude::Quat;
 use crate::planner::PlanError;
+use std::collections::HashMap;
 use std::fmt;
 
 /// Most samples a run may record per satellite.
@@ -356,10 +357,12 @@ impl Mission {
         if self.satellites.is_empty() {
             return Err(bad(&list, "expected at least one satellite, got none"));
         }
+        // Where each name was first seen: one pass, not a scan of the earlier ones per satellite.
+        let mut seen: HashMap<&str, usize> = HashMap::with_capacity(self.satellites.len());
         for (i, s) in self.satellites.iter().enumerate() {
             let at = list.index(i);
             name(&at.key("name"), &s.name)?;
-            if let Some(first) = self.satellites[..i].iter().position(|o| o.name == s.name) {
+            if let Some(&first) = seen.get(s.name.as_str()) {
                 return Err(bad(
                     &at.key("name"),
                     format!(
@@ -368,6 +371,7 @@ impl Mission {
                     ),
                 ));
             }
+            seen.insert(&s.name, i);
             finite3(&at.key("position_m"), &s.position_m)?;
             finite3(&at.key("velocity_m_s"), &s.velocity_m_s)?;
             if let Err(norm) = Quat::try_unit(s.attitude_q) {

@@ -93,7 +93,6 @@ pub struct Scenario {
     orbit: CircularOrbit,
     plan: Plan,
     schedule: Schedule,
-    sensing: Sensing,
     thrusters: Vec<Vec<ThrusterConfig>>,
     navigation: Option<NavigationConfig>,
     warnings: Vec<String>,
@@ -128,7 +127,6 @@ impl Scenario {
             .map(|sensors| navigation_config(&mission, sensors, &schedule));
         let warnings = warnings::warnings(&mission, &thrusters);
         Ok(Scenario {
-            sensing: mission.sensing_mode(),
             mission,
             orbit,
             plan,
@@ -166,9 +164,9 @@ impl Scenario {
         &self.schedule
     }
 
-    /// What the controllers use.
+    /// What the controllers use ([`Mission::sensing_mode`]).
     pub fn sensing(&self) -> Sensing {
-        self.sensing
+        self.mission.sensing_mode()
     }
 
     /// Satellite `i`'s thrusters.
