@@ -138,12 +138,7 @@ impl Panel {
         color: RGBColor,
         points: Vec<(f64, f64)>,
     ) {
-        self.lines.push(Line {
-            label: label.into(),
-            color,
-            points,
-            dashed: false,
-        });
+        self.push_line(label.into(), color, points, false);
     }
 
     pub(super) fn dashed(
@@ -152,11 +147,15 @@ impl Panel {
         color: RGBColor,
         points: Vec<(f64, f64)>,
     ) {
+        self.push_line(label.into(), color, points, true);
+    }
+
+    fn push_line(&mut self, label: String, color: RGBColor, points: Vec<(f64, f64)>, dashed: bool) {
         self.lines.push(Line {
-            label: label.into(),
+            label,
             color,
             points,
-            dashed: true,
+            dashed,
         });
     }
 

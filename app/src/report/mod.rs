@@ -169,6 +169,7 @@ pub fn write_report(
     write("summary.json", text.as_bytes())?;
     Ok((summary, rendered.files.len() + 1))
 }
+
 /// The table printed on stdout after a batch run on a terminal (`simulated_s`: how far the run
 /// got).
 pub fn report(scenario: &Scenario, record: &SimRecord, simulated_s: f64) -> String {
