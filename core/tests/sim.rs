@@ -483,3 +483,88 @@ fn recorded_totals_lyapunov_and_command_are_consistent() {
         assert!(last.lyapunov < 1e-12);
     }
 }
+
+/// A formation of `n` satellites on a ring of radius 100 m about the chief (LVLH x–z plane),
+/// carrying seed 2's sensors and closing the loop on the estimate.
+fn estimated_ring(n: usize, duration_s: f64) -> Scenario {
+    let mut spec = patent_spec();
+    spec.satellites = (0..n)
+        .map(|i| {
+            let a = i as f64 * std::f64::consts::TAU / n as f64;
+            boresight_core::scenario::Satellite::at(
+                &format!("S{i}"),
+                [100.0 * a.cos(), 0.0, 100.0 * a.sin()],
+            )
+        })
+        .collect();
+    spec.sensors = Some(Mission::seed2_sensors());
+    spec.sensing = Some(boresight_core::scenario::Sensing::Estimated);
+    spec.sim.duration_s = duration_s;
+    spec.sim.output_interval_s = 5.0;
+    Scenario::new(spec).unwrap()
+}
+
+fn run_on(threads: usize, scenario: &Scenario) -> boresight_core::sim::SimRecord {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| Simulation::new(scenario).run().unwrap())
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    // The truth: the same run on one thread. Equality of f64 by PartialEq on every field of
+    // every sample and summary (no tolerance), and of every bit of a few fields.
+    let scenario = estimated_ring(9, 600.0);
+    let one = run_on(1, &scenario);
+    for threads in [2, 3, 8] {
+        let many = run_on(threads, &scenario);
+        assert_eq!(one, many, "{threads} threads");
+        let bits = |r: &boresight_core::sim::SimRecord| -> Vec<u64> {
+            r.series
+                .iter()
+                .flatten()
+                .flat_map(|s| [s.q_bh.s.to_bits(), s.est_err_b_rad.x.to_bits()])
+                .collect()
+        };
+        assert_eq!(bits(&one), bits(&many));
+    }
+}
+
+#[test]
+fn a_run_of_some_satellites_repeats_their_samples() {
+    // The truth: the whole formation's run. A run of satellites 1 and 4 alone gives their
+    // samples and summaries bit for bit (each chain depends only on shared guidance and its
+    // own random streams), and the recorder sees them in mission order.
+    let scenario = estimated_ring(6, 400.0);
+    let all = Simulation::new(&scenario).run().unwrap();
+    let some = Simulation::of_satellites(&scenario, &[4, 1, 4])
+        .run()
+        .unwrap();
+    assert_eq!(some.series.len(), 2);
+    assert_eq!(some.series[0], all.series[1]);
+    assert_eq!(some.series[1], all.series[4]);
+    assert_eq!(some.thrusts[1], all.thrusts[4]);
+    assert_eq!(some.summaries[0], all.summaries[1]);
+    assert_eq!(some.summaries[1], all.summaries[4]);
+}
+
+#[test]
+fn advancing_in_any_steps_gives_the_same_samples() {
+    // The truth: one uninterrupted run. Advancing by 1, 7 and 333 ticks at a time hands the
+    // recorder the same samples, and the tick count adds up to the run's.
+    let scenario = estimated_ring(3, 300.0);
+    let whole = Simulation::new(&scenario).run().unwrap();
+    for steps in [1, 7, 333] {
+        let mut sim = Simulation::new(&scenario);
+        let mut rec = boresight_core::sim::SimRecord::with_satellites(&scenario, &[0, 1, 2]);
+        let mut total = 0;
+        while !sim.is_finished() {
+            total += sim.advance(steps, &mut rec).unwrap();
+        }
+        assert_eq!(total, scenario.total_ticks() + 1, "{steps}");
+        assert_eq!(rec.series, whole.series, "{steps}");
+        assert_eq!(sim.summaries(), whole.summaries);
+    }
+}

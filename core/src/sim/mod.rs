@@ -1,5 +1,5 @@
 //! The fixed-step scheduler: a [`Simulation`] of a [`Scenario`] runs the GN&C chain of every
-//! satellite (DESIGN.md §6) and keeps its record ([`record`]).
+//! satellite (DESIGN.md §6) and hands its samples to a [`Recorder`] as it goes ([`record`]).
 //!
 //! ```text
 //! navigation (gyro ticks) → guidance → control → allocation → actuators (control ticks)
@@ -19,54 +19,84 @@
 //! `sensing: Estimated` the controllers use the filter's `q̂` carried forward to the control
 //! instant and `ω̂`; positions and velocities stay true.
 //!
-//! **Determinism.** No clocks, no threads, no hashing: a scenario and a seed give bit-for-bit the
-//! same record. Each satellite's random sources have their own streams derived from `sim.seed`.
+//! **Parallelism and determinism.** Guidance is planned once and read by every satellite; each
+//! satellite's chain (control, allocation, dynamics, sensors, estimator) depends on nothing
+//! else, so [`Simulation::advance`] steps the satellites on rayon's pool, each through a short
+//! block of ticks, and then hands the block's samples to the recorder in time order and, at one
+//! instant, in mission order. No clocks, no hashing, no shared mutable state: a scenario and a
+//! seed give bit-for-bit the same samples whatever the number of threads. Each satellite's
+//! random sources have their own streams derived from `sim.seed` and its index in the mission,
+//! so a run of some of the satellites ([`Simulation::of_satellites`]) repeats their samples
+//! bit for bit.
+//!
+//! **Memory.** A run holds its satellites' chains and at most [`BLOCK_SAMPLES`] samples per
+//! satellite; what is kept of the samples is the recorder's choice. [`SimRecord`] keeps every
+//! one (for tests and short runs).
 //!
 //! **Limits.** One circular chief orbit, continuous thrust and ideal wheels (torque up to
 //! `max_torque_nm`, no momentum limit), no disturbances, ideal position and velocity knowledge,
-//! no propellant budget (the mass only decreases). Every sample is kept until the end.
+//! no propellant budget (the mass only decreases).
 
 pub mod record;
 mod satellite;
 
-pub use record::{Sample, SatelliteSummary, SimError, SimRecord, ThrustSeries};
+pub use record::{Recorded, Recorder, Sample, SatelliteSummary, SimError, SimRecord, ThrustSeries};
 
 use crate::allocation::Allocator;
-use crate::chain::{Stage, Tick};
+use crate::attitude::Quat;
 use crate::control::AttitudeLaw;
 use crate::dynamics::{RelativeOrbit, SatState};
 use crate::guidance::SatGuidance;
 use crate::navigation::Navigation;
 use crate::scenario::Scenario;
 use nalgebra::Vector3;
-use satellite::{SatChain, Shared};
+use rayon::prelude::*;
+use satellite::{Clock, SatChain, Shared};
 
-/// A run in progress. Step it ([`Simulation::step`]) or run it to the end
+/// The most samples a satellite buffers between two hand-overs to the recorder.
+pub const BLOCK_SAMPLES: u64 = 32;
+
+/// A run in progress. Advance it ([`Simulation::advance`]) or run it to the end
 /// ([`Simulation::run`]); it owns its data, so it can move to a worker thread.
 #[derive(Clone, Debug)]
 pub struct Simulation {
     scenario: Scenario,
     shared: Shared,
+    /// The simulated satellites' indices in the mission, ascending.
+    satellites: Vec<usize>,
     chains: Vec<SatChain>,
-    series: Vec<Vec<Sample>>,
-    thrusts: Vec<ThrustSeries>,
+    /// The LVLH attitude `q_hn` at each tick of the current block that needs it.
+    q_hn: Vec<Option<Quat>>,
     tick: u64,
     finished: bool,
 }
 
 impl Simulation {
-    /// A run of `scenario` from its initial state.
+    /// A run of every satellite of `scenario` from its initial state.
     pub fn new(scenario: &Scenario) -> Self {
+        let all: Vec<usize> = (0..scenario.mission().satellites.len()).collect();
+        Self::of_satellites(scenario, &all)
+    }
+
+    /// A run of some of the satellites of `scenario` (indices in the mission, ascending and
+    /// distinct; others are ignored): their samples are bit for bit those of the whole run.
+    pub fn of_satellites(scenario: &Scenario, satellites: &[usize]) -> Self {
         let m = scenario.mission();
+        let mut satellites: Vec<usize> = satellites
+            .iter()
+            .copied()
+            .filter(|&i| i < m.satellites.len())
+            .collect();
+        satellites.sort_unstable();
+        satellites.dedup();
         let orbit = scenario.orbit();
         let n = orbit.mean_motion_rad_s();
         let q_hn0 = orbit.q_hn(0.0);
         let target_h_m = m.target_h_m();
-        let chains = m
-            .satellites
+        let chains = satellites
             .iter()
-            .enumerate()
-            .map(|(i, s)| {
+            .map(|&i| {
+                let s = &m.satellites[i];
                 let r_h_m = Vector3::from(s.position_m);
                 let q_bh = s.attitude().normalized();
                 let state = SatState {
@@ -92,7 +122,6 @@ impl Simulation {
             })
             .collect();
         let c = &m.control;
-        let samples = scenario.samples_per_satellite();
         Simulation {
             shared: Shared {
                 relative: RelativeOrbit::new(orbit.radius_m(), n),
@@ -104,28 +133,24 @@ impl Simulation {
                 },
                 control: c.clone(),
                 sensing: scenario.sensing(),
+                clock: Clock::of(scenario.schedule()),
                 dt_s: m.sim.dt_s,
                 settle_pointing_arcsec: m.sim.settle_pointing_arcsec,
                 settle_position_m: m.sim.settle_position_m,
                 target_h_m,
             },
-            series: (0..m.satellites.len())
-                .map(|_| Vec::with_capacity(samples))
-                .collect(),
-            thrusts: (0..m.satellites.len())
-                .map(|i| {
-                    let count = scenario.thrusters(i).len();
-                    ThrustSeries {
-                        thrusters: count,
-                        values_n: Vec::with_capacity(samples * count),
-                    }
-                })
-                .collect(),
+            satellites,
             chains,
+            q_hn: Vec::new(),
             tick: 0,
             finished: false,
             scenario: scenario.clone(),
         }
+    }
+
+    /// The simulated satellites' indices in the mission, ascending.
+    pub fn satellites(&self) -> &[usize] {
+        &self.satellites
     }
 
     /// Fraction of the run done, in [0, 1].
@@ -138,112 +163,112 @@ impl Simulation {
         }
     }
 
+    /// Ticks processed so far.
+    pub fn ticks_done(&self) -> u64 {
+        self.tick
+    }
+
     /// Whether the last tick has been processed.
     pub fn is_finished(&self) -> bool {
         self.finished
     }
 
-    /// The samples recorded so far, per satellite.
-    pub fn series(&self) -> &[Vec<Sample>] {
-        &self.series
-    }
-
-    /// Process the current tick and advance to the next; does nothing once finished.
-    pub fn step(&mut self) -> Result<(), SimError> {
-        if self.finished {
-            return Ok(());
-        }
-        let clock = self.scenario.schedule();
-        let shared = &self.shared;
-        let k = self.tick;
-        let tick = Tick {
-            index: k,
-            t_s: k as f64 * shared.dt_s,
-        };
-        let last = k == clock.total_ticks;
-        let control_tick = k.is_multiple_of(clock.control_ticks);
-        let output_tick = k.is_multiple_of(clock.output_ticks);
-        if clock.gyro_ticks > 0 && k.is_multiple_of(clock.gyro_ticks) {
-            for chain in self.chains.iter_mut() {
-                chain.navigate(tick);
-            }
-        }
-        if control_tick || output_tick || last {
-            let q_hn = self.scenario.orbit().q_hn(tick.t_s);
-            let held_ticks = clock.control_ticks.min(clock.total_ticks - k);
-            for ((chain, series), thrusts) in self
+    /// Processes up to `steps` ticks (each: the tick's chain, then the dynamics to the next
+    /// tick; the last tick only its chain), the satellites in parallel, handing every sample to
+    /// `recorder` in time order. Returns the number of steps taken (fewer at the end of the
+    /// run). On divergence the earliest diverging satellite (the first in mission order at one
+    /// instant) is named and the run cannot continue.
+    pub fn advance(&mut self, steps: u64, recorder: &mut dyn Recorder) -> Result<u64, SimError> {
+        let clock = self.shared.clock;
+        let block = BLOCK_SAMPLES * clock.output_ticks;
+        let mut done = 0;
+        while done < steps && !self.finished {
+            let k0 = self.tick;
+            // Ticks k0..=k1 are processed; k1 is the block's last or the run's last.
+            let k1 = (k0 + (steps - done).min(block) - 1).min(clock.total_ticks);
+            self.prepare_block(k0, k1);
+            let (shared, q_hn) = (&self.shared, &self.q_hn);
+            let diverged = self
                 .chains
-                .iter_mut()
-                .zip(self.series.iter_mut())
-                .zip(self.thrusts.iter_mut())
-            {
-                let desired = chain.guidance.step(tick, &q_hn);
-                let q_bh_true = chain.state.q_bn * q_hn.conjugate();
-                if control_tick {
-                    chain.control(shared, tick, &desired, &q_hn, q_bh_true, held_ticks);
-                }
-                let errors = chain.errors(&q_bh_true, &desired, &shared.target_h_m);
-                if control_tick || last {
-                    chain.evaluate(shared, k, errors.0, errors.1);
-                }
-                if output_tick {
-                    series.push(chain.sample(shared, tick.t_s, &q_bh_true, &desired, errors));
-                    thrusts
-                        .values_n
-                        .extend_from_slice(chain.allocator.thrusts());
-                }
-            }
-        }
-        if last {
-            self.finished = true;
-            return Ok(());
-        }
-        for (i, chain) in self.chains.iter_mut().enumerate() {
-            if !chain.integrate(shared) {
+                .par_iter_mut()
+                .enumerate()
+                .map(|(j, chain)| chain.run_block(shared, q_hn, k0, k1).err().map(|k| (k, j)))
+                .min_by_key(|d| d.unwrap_or((u64::MAX, usize::MAX)))
+                .flatten();
+            if let Some((k, j)) = diverged {
+                self.finished = true;
                 return Err(SimError::Diverged {
-                    satellite: self.scenario.mission().satellites[i].name.clone(),
-                    t_s: (k + 1) as f64 * shared.dt_s,
+                    satellite: self.scenario.mission().satellites[self.satellites[j]]
+                        .name
+                        .clone(),
+                    t_s: k as f64 * self.shared.dt_s,
                 });
             }
+            self.hand_over(recorder);
+            done += k1 - k0 + 1;
+            if k1 == clock.total_ticks {
+                self.finished = true;
+                self.tick = k1;
+            } else {
+                self.tick = k1 + 1;
+            }
         }
-        self.tick += 1;
-        Ok(())
+        Ok(done)
     }
 
-    /// Run to the end and return the record.
-    pub fn run(mut self) -> Result<SimRecord, SimError> {
-        while !self.finished {
-            self.step()?;
-        }
-        Ok(self.into_record())
+    /// `q_hn` at the ticks of `k0..=k1` where a chain runs or a sample is taken, computed once
+    /// for every satellite.
+    fn prepare_block(&mut self, k0: u64, k1: u64) {
+        let clock = self.shared.clock;
+        let orbit = self.scenario.orbit();
+        let dt = self.shared.dt_s;
+        self.q_hn.clear();
+        self.q_hn.extend((k0..=k1).map(|k| {
+            let needed = k.is_multiple_of(clock.control_ticks)
+                || k.is_multiple_of(clock.output_ticks)
+                || k == clock.total_ticks;
+            needed.then(|| orbit.q_hn(k as f64 * dt))
+        }));
     }
 
-    /// The record so far (the whole run once finished).
-    pub fn into_record(self) -> SimRecord {
+    /// Hands the buffered samples to `recorder`, instant by instant, in mission order.
+    fn hand_over(&mut self, recorder: &mut dyn Recorder) {
+        let instants = self.chains.first().map_or(0, |c| c.buffered());
+        let mut at = Vec::with_capacity(self.chains.len());
+        for s in 0..instants {
+            at.clear();
+            at.extend(
+                self.chains
+                    .iter()
+                    .zip(&self.satellites)
+                    .map(|(c, &i)| c.recorded(i, s)),
+            );
+            recorder.instant(&at);
+        }
+        for c in &mut self.chains {
+            c.clear_buffer();
+        }
+    }
+
+    /// Every satellite's end-of-run figures (so far, for a run cut short), in mission order.
+    pub fn summaries(&self) -> Vec<SatelliteSummary> {
         let sc = &self.scenario;
         let dt = self.shared.dt_s;
         let q_hn_now = sc.orbit().q_hn(self.tick as f64 * dt);
-        let summaries = self
-            .chains
+        self.chains
             .iter()
-            .zip(&sc.mission().satellites)
-            .map(|(chain, s)| SatelliteSummary {
-                name: s.name.clone(),
-                final_pointing_error_arcsec: chain.last_pointing_arcsec,
-                final_position_error_m: chain.last_position_m,
-                delta_v_m_s: chain.delta_v_m_s,
-                settle_time_s: chain.settled_since.map(|k| k as f64 * dt),
-                torque_saturated_s: chain.saturated_ticks as f64 * dt,
-                final_q_bh: (chain.state.q_bn * q_hn_now.conjugate()).with_positive_scalar(),
-                estimation: chain.navigation.as_ref().map(|n| n.summary()),
-                allocation: *chain.allocator.stats(),
-                propellant_kg: chain.propellant_kg,
-            })
-            .collect();
-        SimRecord {
-            series: self.series,
-            thrusts: self.thrusts,
-            summaries,
+            .zip(&self.satellites)
+            .map(|(chain, &i)| chain.summary(&sc.mission().satellites[i].name, dt, &q_hn_now))
+            .collect()
+    }
+
+    /// Run to the end and keep every sample ([`SimRecord`]: memory grows with the run).
+    pub fn run(mut self) -> Result<SimRecord, SimError> {
+        let mut record = SimRecord::with_satellites(&self.scenario, &self.satellites);
+        while !self.finished {
+            self.advance(u64::MAX, &mut record)?;
         }
+        record.summaries = self.summaries();
+        Ok(record)
     }
 }

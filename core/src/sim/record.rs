@@ -6,12 +6,38 @@
 //! attitudes LVLH → body with `q4 ≥ 0`, body rates relative to inertial in body axes [rad/s],
 //! forces \[N\], torques [N·m], angles \[rad\] or \[arcsec\] as the name says.
 //!
-//! **Limits.** Every sample is kept in memory until the end of the run.
+//! **Recorders.** A run hands each output instant's samples to a [`Recorder`], which keeps
+//! what it needs: a report streams them to files, a Monte Carlo run reduces them, and
+//! [`SimRecord`] keeps every one (its memory grows with the run: for tests and short runs).
 
 use crate::allocation::AllocationStats;
 use crate::attitude::Quat;
 use crate::navigation::EstimationSummary;
+use crate::scenario::Scenario;
 use nalgebra::Vector3;
+
+/// One satellite's sample at an output instant, as handed to a [`Recorder`].
+#[derive(Clone, Copy, Debug)]
+pub struct Recorded<'a> {
+    /// The satellite's index in the mission.
+    pub satellite: usize,
+    /// Its sample.
+    pub sample: &'a Sample,
+    /// The held thrust of each of its thrusters \[N\], in layout order.
+    pub thrusts_n: &'a [f64],
+}
+
+/// Whoever keeps a run's samples.
+pub trait Recorder {
+    /// The samples of every simulated satellite at one output instant, in mission order.
+    /// Instants come in time order, the first at t = 0.
+    fn instant(&mut self, samples: &[Recorded<'_>]);
+}
+
+/// A recorder that keeps nothing.
+impl Recorder for () {
+    fn instant(&mut self, _: &[Recorded<'_>]) {}
+}
 
 /// One recorded sample of one satellite.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -82,6 +108,8 @@ pub struct SatelliteSummary {
     pub allocation: AllocationStats,
     /// Propellant used \[kg\].
     pub propellant_kg: f64,
+    /// True position at the last tick, LVLH \[m\].
+    pub final_r_h_m: Vector3<f64>,
 }
 
 /// Why a run stopped early.
@@ -99,10 +127,11 @@ pub enum SimError {
     },
 }
 
-/// The record of a finished run.
+/// The record of a finished run: every sample kept.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimRecord {
-    /// One series per satellite, in mission order, one sample every `output_interval_s`.
+    /// One series per simulated satellite, in mission order, one sample every
+    /// `output_interval_s`.
     pub series: Vec<Vec<Sample>>,
     /// The held thrust of every thruster at each sample, per satellite.
     pub thrusts: Vec<ThrustSeries>,
@@ -111,6 +140,29 @@ pub struct SimRecord {
 }
 
 impl SimRecord {
+    /// An empty record of the given satellites (indices in the mission, ascending) of
+    /// `scenario`, sized for the whole run.
+    pub fn with_satellites(scenario: &Scenario, satellites: &[usize]) -> SimRecord {
+        let samples = scenario.samples_per_satellite();
+        SimRecord {
+            series: satellites
+                .iter()
+                .map(|_| Vec::with_capacity(samples))
+                .collect(),
+            thrusts: satellites
+                .iter()
+                .map(|&i| {
+                    let count = scenario.thrusters(i).len();
+                    ThrustSeries {
+                        thrusters: count,
+                        values_n: Vec::with_capacity(samples * count),
+                    }
+                })
+                .collect(),
+            summaries: Vec::new(),
+        }
+    }
+
     /// The time of the last recorded sample \[s\]: how far a (possibly cut short) run got.
     pub fn last_sample_s(&self) -> f64 {
         self.series
@@ -118,6 +170,15 @@ impl SimRecord {
             .filter_map(|s| s.last())
             .map(|s| s.t_s)
             .fold(0.0, f64::max)
+    }
+}
+
+impl Recorder for SimRecord {
+    fn instant(&mut self, samples: &[Recorded<'_>]) {
+        for ((r, series), thrusts) in samples.iter().zip(&mut self.series).zip(&mut self.thrusts) {
+            series.push(*r.sample);
+            thrusts.values_n.extend_from_slice(r.thrusts_n);
+        }
     }
 }
 

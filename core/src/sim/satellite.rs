@@ -21,7 +21,7 @@
 //! `|r − X_d(t)|` \[m\]; Δv `Σ |a| · hold` [m/s]; settle time, the first evaluation after which
 //! every later one is within the bands of the loops that are on.
 
-use super::record::Sample;
+use super::record::{Recorded, Sample, SatelliteSummary};
 use crate::allocation::{Allocator, AttitudeActuator, G0_M_S2};
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{
@@ -32,13 +32,34 @@ use crate::control::{self, AttitudeLaw};
 use crate::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
 use crate::guidance::{Desired, SatGuidance};
 use crate::navigation::Navigation;
-use crate::scenario::{ControlSettings, Sensing};
+use crate::scenario::{ControlSettings, Schedule, Sensing};
 use crate::units::ARCSEC_PER_RAD;
 use nalgebra::Vector3;
+
+/// The run's clock in ticks (see [`Schedule`]).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Clock {
+    pub(super) total_ticks: u64,
+    pub(super) control_ticks: u64,
+    pub(super) output_ticks: u64,
+    pub(super) gyro_ticks: u64,
+}
+
+impl Clock {
+    pub(super) fn of(s: &Schedule) -> Clock {
+        Clock {
+            total_ticks: s.total_ticks,
+            control_ticks: s.control_ticks,
+            output_ticks: s.output_ticks,
+            gyro_ticks: s.gyro_ticks,
+        }
+    }
+}
 
 /// What every satellite's chain reads and none changes during a run.
 #[derive(Clone, Debug)]
 pub(super) struct Shared {
+    pub(super) clock: Clock,
     pub(super) relative: RelativeOrbit,
     pub(super) attitude_law: AttitudeLaw,
     pub(super) control: ControlSettings,
@@ -76,6 +97,9 @@ pub(super) struct SatChain {
     pub(super) settled_since: Option<u64>,
     pub(super) last_pointing_arcsec: f64,
     pub(super) last_position_m: f64,
+    /// The samples of the current block, and their thrusts (the thruster count per sample).
+    samples: Vec<Sample>,
+    sample_thrusts_n: Vec<f64>,
 }
 
 impl SatChain {
@@ -112,6 +136,97 @@ impl SatChain {
             settled_since: None,
             last_pointing_arcsec: 0.0,
             last_position_m: 0.0,
+            samples: Vec::new(),
+            sample_thrusts_n: Vec::new(),
+        }
+    }
+
+    /// Processes ticks `k0..=k1` (see the scheduler's order within a tick), buffering the
+    /// samples; `q_hn[k − k0]` is the LVLH attitude at every tick that runs the chain or takes
+    /// a sample. Integrates to the next tick after each but the run's last. Returns the tick at
+    /// which the state stopped being finite, if it did.
+    pub(super) fn run_block(
+        &mut self,
+        shared: &Shared,
+        q_hn: &[Option<Quat>],
+        k0: u64,
+        k1: u64,
+    ) -> Result<(), u64> {
+        let clock = shared.clock;
+        for k in k0..=k1 {
+            let tick = Tick {
+                index: k,
+                t_s: k as f64 * shared.dt_s,
+            };
+            let last = k == clock.total_ticks;
+            if clock.gyro_ticks > 0 && k.is_multiple_of(clock.gyro_ticks) {
+                self.navigate(tick);
+            }
+            if let Some(q_hn) = &q_hn[(k - k0) as usize] {
+                let control_tick = k.is_multiple_of(clock.control_ticks);
+                let output_tick = k.is_multiple_of(clock.output_ticks);
+                let held_ticks = clock.control_ticks.min(clock.total_ticks - k);
+                let desired = self.guidance.step(tick, q_hn);
+                let q_bh_true = self.state.q_bn * q_hn.conjugate();
+                if control_tick {
+                    self.control(shared, tick, &desired, q_hn, q_bh_true, held_ticks);
+                }
+                let errors = self.errors(&q_bh_true, &desired, &shared.target_h_m);
+                if control_tick || last {
+                    self.evaluate(shared, k, errors.0, errors.1);
+                }
+                if output_tick {
+                    let sample = self.sample(shared, tick.t_s, &q_bh_true, &desired, errors);
+                    self.samples.push(sample);
+                    self.sample_thrusts_n
+                        .extend_from_slice(self.allocator.thrusts());
+                }
+            }
+            if last {
+                break;
+            }
+            if !self.integrate(shared) {
+                return Err(k + 1);
+            }
+        }
+        Ok(())
+    }
+
+    /// Samples buffered in the current block.
+    pub(super) fn buffered(&self) -> usize {
+        self.samples.len()
+    }
+
+    /// Buffered sample `s` of this chain, the satellite with index `satellite` in the mission.
+    pub(super) fn recorded(&self, satellite: usize, s: usize) -> Recorded<'_> {
+        let n = self.sample_thrusts_n.len() / self.samples.len().max(1);
+        Recorded {
+            satellite,
+            sample: &self.samples[s],
+            thrusts_n: &self.sample_thrusts_n[s * n..(s + 1) * n],
+        }
+    }
+
+    /// Empties the block's buffer (its memory is kept for the next block).
+    pub(super) fn clear_buffer(&mut self) {
+        self.samples.clear();
+        self.sample_thrusts_n.clear();
+    }
+
+    /// The end-of-run figures (so far) of satellite `name`; `q_hn_now` is the LVLH attitude now.
+    pub(super) fn summary(&self, name: &str, dt_s: f64, q_hn_now: &Quat) -> SatelliteSummary {
+        SatelliteSummary {
+            name: name.to_string(),
+            final_pointing_error_arcsec: self.last_pointing_arcsec,
+            final_position_error_m: self.last_position_m,
+            delta_v_m_s: self.delta_v_m_s,
+            settle_time_s: self.settled_since.map(|k| k as f64 * dt_s),
+            torque_saturated_s: self.saturated_ticks as f64 * dt_s,
+            final_q_bh: (self.state.q_bn * q_hn_now.conjugate()).with_positive_scalar(),
+            estimation: self.navigation.as_ref().map(|n| n.summary()),
+            allocation: *self.allocator.stats(),
+            propellant_kg: self.propellant_kg,
+            final_r_h_m: self.state.r_h_m,
         }
     }
 
