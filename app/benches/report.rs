@@ -1,51 +1,77 @@
-//! Report generation for the patent mission (3 satellites, 9000 s, 901 samples each): the
-//! in-memory part of `boresight --batch` after the simulation, without the disk writes.
+//! The report of `missions/kr0865904_estimated.ron` (3 satellites with seed 2's sensors and the
+//! MEKF, 9000 s, 901 samples each), as `boresight --batch` writes it.
 //!
-//! * `report/patent_all`: CSV files, summary object, the 14 PNG plots and report.md
-//!   ([`boresight::report::render`]); the plots are drawn in parallel on every core.
-//! * `report/patent_figures`: the plots alone.
-//! * `report/patent_csv`: the three CSV files alone.
+//! * `report/estimated_batch`: the whole batch run into a temporary directory
+//!   ([`boresight::report::write_report`]): the simulation with its CSV files streamed, the 17
+//!   PNG plots drawn in parallel, report.md and summary.json.
+//! * `report/estimated_simulation`: the simulation alone, keeping nothing. The report's own
+//!   cost is the difference of the two medians.
+//! * `report/estimated_figures`: the plots alone, from every sample.
 
+use boresight::mission;
 use boresight::plots;
 use boresight::report;
-use boresight_core::scenario::{Mission, Scenario};
+use boresight::run::{self, Stopwatch, Unwatched};
+use boresight_core::scenario::Scenario;
 use boresight_core::sim::Simulation;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
+use std::path::Path;
+
+const MISSION: &str = "missions/kr0865904_estimated.ron";
 
 fn bench(c: &mut Criterion) {
-    let scenario = Scenario::new(Mission::patent_example()).expect("valid");
-    let record = Simulation::new(&scenario).run().expect("runs");
-    let csv_files = report::scenario_csv_names(&scenario).expect("distinct names");
-    let run = report::RunResult {
-        mission_file: "missions/kr0865904.ron",
-        scenario: &scenario,
-        record: &record,
-        csv_files: &csv_files,
-        monte_carlo: None,
-        interruption: None,
-        simulated_s: scenario.mission().sim.duration_s,
-    };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(MISSION);
+    let scenario = Scenario::new(mission::load(&path).expect("loads")).expect("valid");
+    let out = tempfile::tempdir().expect("a temporary directory");
     let mut group = c.benchmark_group("report");
     group.sample_size(20);
-    group.bench_function("patent_all", |b| {
-        b.iter(|| report::render(black_box(&run)).expect("renders"))
+    group.bench_function("estimated_batch", |b| {
+        b.iter(|| {
+            let clock = Stopwatch::start();
+            report::write_report(
+                &report::Job {
+                    mission_file: MISSION,
+                    scenario: black_box(&scenario),
+                    out: out.path(),
+                    monte_carlo: None,
+                    steps: u64::MAX,
+                    context: report::Context::Batch,
+                    clock: &clock,
+                },
+                &Unwatched,
+                &|_| {},
+            )
+            .expect("writes")
+        })
     });
-    group.bench_function("patent_figures", |b| {
+    group.bench_function("estimated_simulation", |b| {
+        b.iter(|| {
+            run::simulate(
+                Simulation::new(black_box(&scenario)),
+                &mut (),
+                &Unwatched,
+                u64::MAX,
+            )
+            .expect("runs")
+        })
+    });
+    let record = Simulation::new(&scenario).run().expect("runs");
+    let all = [0, 1, 2];
+    group.bench_function("estimated_figures", |b| {
         b.iter(|| {
             plots::figures(black_box(&plots::PlotInput {
                 scenario: &scenario,
+                summaries: &record.summaries,
+                plotted: &all,
                 record: &record,
+                own: &all,
+                formation: None,
                 ensemble: None,
             }))
             .expect("renders")
-        })
-    });
-    group.bench_function("patent_csv", |b| {
-        b.iter(|| {
-            for (s, t) in record.series.iter().zip(&record.thrusts) {
-                black_box(report::timeseries::csv(s, t));
-            }
         })
     });
     group.finish();

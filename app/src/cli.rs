@@ -11,11 +11,10 @@
 
 use crate::failure::Failure;
 use crate::mission::{self, builtin};
-use crate::monte_carlo;
 use crate::plan_output;
 use crate::progress::{BatchWatch, Interrupt, Progress};
 use crate::report::{self, DEFAULT_OUT};
-use crate::run::{self, Stopwatch};
+use crate::run::Stopwatch;
 use boresight_core::planner;
 use boresight_core::scenario::{FieldPath, Scenario, ScenarioError};
 use clap::{Parser, Subcommand};
@@ -254,7 +253,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
             other => format!("error: {label}: {other}"),
         })
     })?;
-    let csv_files = report::scenario_csv_names(&scenario)
+    report::scenario_csv_names(&scenario)
         .map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
     if a.monte_carlo.is_some() && scenario.navigation().is_none() {
         return Err(Failure::input(format!(
@@ -275,59 +274,28 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         progress: &progress,
         interrupt: Interrupt::install(),
     };
-    let (nominal, ensemble) = match a.monte_carlo {
-        None => {
-            let o = run::simulate(&scenario, &watch)
-                .map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
-            (o, None)
-        }
-        Some(n) => {
-            let e = monte_carlo::run(&scenario, n as usize, &watch)
-                .map_err(|e| Failure::input(format!("error: {label}: {e}")))?;
-            (e.nominal, Some((e.runs, e.requested)))
-        }
-    };
-    let simulation_s = clock.elapsed_s();
-    let duration_s = scenario.mission().sim.duration_s;
-    let (record, nominal_complete, simulated_s) =
-        (nominal.record, nominal.complete, nominal.simulated_s);
-    // Why the files are incomplete, in one sentence; None for a whole run.
-    let interruption = match &ensemble {
-        Some((runs, requested)) if runs.len() < *requested || !nominal_complete => Some(format!(
-            "the Monte Carlo run was interrupted with {} of {requested} runs complete (the statistics and bands cover those only); run 0 reached t = {simulated_s} s of {duration_s} s",
-            runs.len()
-        )),
-        None if !nominal_complete => Some(format!(
-            "the run was interrupted at t = {simulated_s} s of {duration_s} s"
-        )),
-        _ => None,
-    };
-    let complete = interruption.is_none();
-    progress.phase(&format!(
-        "{}; writing the report into {}",
-        if complete { "simulated" } else { "interrupted" },
-        a.out.display()
-    ));
     let out = a.out;
-    let (summary, files) = report::write_report(
-        out,
-        &report::RunResult {
+    let written = report::write_report(
+        &report::Job {
             mission_file: &label,
             scenario: &scenario,
-            record: &record,
-            csv_files: &csv_files,
-            monte_carlo: ensemble.as_ref().map(|(r, n)| (r.as_slice(), *n)),
-            interruption: interruption.as_deref(),
-            simulated_s,
+            out,
+            monte_carlo: a.monte_carlo.map(|n| n as usize),
+            steps: u64::MAX,
+            context: report::Context::Batch,
+            clock: &clock,
         },
-        || clock.wall_clock(simulation_s, simulation_s),
-    )
-    .map_err(|e| Failure::other(format!("error: {e}")))?;
-    let total_s = summary.wall_clock.map_or(0.0, |w| w.total_s);
+        &watch,
+        &|text| progress.phase(text),
+    )?;
+    let total_s = written.summary.wall_clock.map_or(0.0, |w| w.total_s);
     progress.finish();
+    let (files, simulated_s) = (written.files, written.simulated_s);
+    let interruption = written.interruption.clone();
+    let complete = interruption.is_none();
 
     let report_path = out.join("report.md");
-    let worst = record
+    let worst = written
         .summaries
         .iter()
         .map(|s| s.final_pointing_error_arcsec)
@@ -337,7 +305,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
             "{}: {} s simulated, {} satellite(s), worst final pointing {:.3e} arcsec, {} warning(s); report {} ({files} files, {:.2} s)\n",
             scenario.mission().name,
             simulated_s,
-            record.summaries.len(),
+            written.summaries.len(),
             worst,
             scenario.warnings().len(),
             report_path.display(),
@@ -352,8 +320,8 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         )
     };
     if progress.is_shown() {
-        let mut text = report::report(&scenario, &record, simulated_s);
-        if let Some(mc) = &summary.monte_carlo {
+        let mut text = report::report(&scenario, &written.summaries, simulated_s);
+        if let Some(mc) = &written.summary.monte_carlo {
             text.push_str(&monte_carlo_report(mc));
         }
         text.push('\n');

@@ -5,9 +5,9 @@
 //!   file:line:column.
 //! * [`plan_output`]: the `boresight plan` table and JSON object.
 //! * [`report`]: the `boresight --batch` report: the CSV time series (one column table), the
-//!   typed summary.json, monte_carlo.csv, report.md, and [`report::render`], every output file
-//!   in memory.
-//! * [`plots`]: the PNG plots (plotters, fonts embedded).
+//!   typed summary.json, monte_carlo.csv, report.md, and [`report::write_report`], the run and
+//!   every file it writes.
+//! * [`plots`]: the PNG plots (plotters, fonts embedded), drawn from the bounded [`store`]s.
 //! * [`run`]: the one run loop (`--batch`, the workbench, Monte Carlo) and the wall clock.
 //! * [`progress`]: the progress bar and Ctrl-C; [`monte_carlo`]: ensembles and their bands.
 //! * [`tui`]: the interactive workbench (`boresight [MISSION]`).
@@ -24,4 +24,5 @@ pub mod plots;
 pub mod progress;
 pub mod report;
 pub mod run;
+pub mod store;
 pub mod tui;

@@ -36,7 +36,7 @@
 use crate::run::{self, Outcome, Watch};
 use boresight_core::navigation::EstimationSummary;
 use boresight_core::scenario::{Mission, Scenario};
-use boresight_core::sim::{Sample, SimError, SimRecord};
+use boresight_core::sim::{Recorded, Recorder, Sample, SatelliteSummary, SimError, Simulation};
 use boresight_core::units::ARCSEC_PER_RAD;
 use rayon::prelude::*;
 
@@ -134,32 +134,70 @@ pub fn pointing_window_start_s(spec: &Mission) -> f64 {
     spec.sim.estimation_window_start_s.max(spec.maneuver_s)
 }
 
-fn reduce(run: usize, seed: u64, spec: &Mission, record: &SimRecord) -> Run {
-    let start = pointing_window_start_s(spec);
-    Run {
-        run,
-        seed,
-        satellites: record
-            .summaries
-            .iter()
-            .zip(&record.series)
-            .map(|(s, series)| RunSatellite {
-                name: s.name.clone(),
-                estimation: s.estimation.clone(),
-                final_pointing_error_arcsec: s.final_pointing_error_arcsec,
-                final_position_error_m: s.final_position_error_m,
-                pointing_in_window_arcsec: series
-                    .iter()
-                    .filter(|x| x.t_s >= start)
-                    .map(|x| x.pointing_error_arcsec)
-                    .collect(),
-                trace: series
-                    .iter()
-                    .step_by(trace_stride(series.len()))
-                    .map(trace_point)
-                    .collect(),
-            })
-            .collect(),
+/// What a run keeps of its samples for the ensemble: per satellite, the pointing errors in the
+/// statistics window and the trace points (see [`RunSatellite`]).
+struct Reducer {
+    window_start_s: f64,
+    stride: usize,
+    instants: usize,
+    satellites: Vec<(Vec<f64>, Vec<[f32; 7]>)>,
+}
+
+impl Reducer {
+    fn new(scenario: &Scenario) -> Reducer {
+        let spec = scenario.mission();
+        Reducer {
+            window_start_s: pointing_window_start_s(spec),
+            stride: trace_stride(scenario.samples_per_satellite()),
+            instants: 0,
+            satellites: vec![(Vec::new(), Vec::new()); spec.satellites.len()],
+        }
+    }
+
+    /// The reduced run, with the run's end-of-run figures.
+    fn finish(self, run: usize, seed: u64, summaries: &[SatelliteSummary]) -> Run {
+        Run {
+            run,
+            seed,
+            satellites: summaries
+                .iter()
+                .zip(self.satellites)
+                .map(|(s, (window, trace))| RunSatellite {
+                    name: s.name.clone(),
+                    estimation: s.estimation.clone(),
+                    final_pointing_error_arcsec: s.final_pointing_error_arcsec,
+                    final_position_error_m: s.final_position_error_m,
+                    pointing_in_window_arcsec: window,
+                    trace,
+                })
+                .collect(),
+        }
+    }
+}
+
+impl Recorder for Reducer {
+    fn instant(&mut self, samples: &[Recorded<'_>]) {
+        let traced = self.instants.is_multiple_of(self.stride);
+        for (r, (window, trace)) in samples.iter().zip(&mut self.satellites) {
+            let x = r.sample;
+            if x.t_s >= self.window_start_s {
+                window.push(x.pointing_error_arcsec);
+            }
+            if traced {
+                trace.push(trace_point(x));
+            }
+        }
+        self.instants += 1;
+    }
+}
+
+/// Two recorders fed the same samples.
+struct Both<'a>(&'a mut dyn Recorder, &'a mut dyn Recorder);
+
+impl Recorder for Both<'_> {
+    fn instant(&mut self, samples: &[Recorded<'_>]) {
+        self.0.instant(samples);
+        self.1.instant(samples);
     }
 }
 
@@ -173,34 +211,48 @@ pub struct Ensembled {
     pub requested: usize,
 }
 
-/// Runs `runs ≥ 1` seeds of the checked, planned `nominal` scenario in parallel (each a clone
-/// with its own seed), telling `watch` how far they got and stopping when it says so. Returns
-/// run 0's outcome and every completed run reduced, in run order.
-pub fn run(
+/// Runs the runs `runs` (0-based numbers, each with seed `sim.seed + i`) of the checked,
+/// planned `nominal` scenario in parallel (each a clone with its own seed), telling `watch`
+/// how far they got and stopping when it says so; run 0, if among them, also feeds `recorder`.
+/// Returns run 0's outcome (if run) and every completed run reduced, in run order.
+pub fn run_some(
     nominal: &Scenario,
-    runs: usize,
+    runs: &[usize],
     watch: &(impl Watch + Sync),
-) -> Result<Ensembled, MonteCarloError> {
+    recorder: &mut (dyn Recorder + Send),
+) -> Result<(Option<Outcome>, Vec<Run>), MonteCarloError> {
     type One = Result<(Option<Run>, Option<Outcome>), MonteCarloError>;
-    let results: Vec<One> = (0..runs)
-        .into_par_iter()
-        .map(|i| {
+    let recorder = std::sync::Mutex::new(Some(recorder));
+    let results: Vec<One> = runs
+        .par_iter()
+        .map(|&i| {
             let seed = nominal.mission().sim.seed.wrapping_add(i as u64);
             let scenario = nominal.with_seed(seed);
-            let out =
-                run::simulate(&scenario, watch).map_err(|source| MonteCarloError::Diverged {
-                    run: i,
-                    seed,
-                    source,
-                })?;
+            let mut reducer = Reducer::new(&scenario);
+            let sim = Simulation::new(&scenario);
+            let diverged = |source| MonteCarloError::Diverged {
+                run: i,
+                seed,
+                source,
+            };
+            let out = if i == 0 {
+                let nominal_recorder = recorder.lock().unwrap_or_else(|p| p.into_inner()).take();
+                match nominal_recorder {
+                    Some(r) => run::simulate(sim, &mut Both(&mut reducer, r), watch, u64::MAX),
+                    None => run::simulate(sim, &mut reducer, watch, u64::MAX),
+                }
+            } else {
+                run::simulate(sim, &mut reducer, watch, u64::MAX)
+            }
+            .map_err(diverged)?;
             let reduced = out
                 .complete
-                .then(|| reduce(i, seed, scenario.mission(), &out.record));
+                .then(|| reducer.finish(i, seed, &out.summaries));
             Ok((reduced, (i == 0).then_some(out)))
         })
         .collect();
     let mut nominal = None;
-    let mut done = Vec::with_capacity(runs);
+    let mut done = Vec::with_capacity(runs.len());
     for r in results {
         let (reduced, outcome) = r?;
         if outcome.is_some() {
@@ -208,15 +260,25 @@ pub fn run(
         }
         done.extend(reduced);
     }
-    // Run 0 always exists (runs ≥ 1) and keeps its record.
-    let nominal = nominal.unwrap_or(Outcome {
-        record: SimRecord {
-            series: Vec::new(),
-            thrusts: Vec::new(),
-            summaries: Vec::new(),
-        },
+    Ok((nominal, done))
+}
+
+/// Runs `runs ≥ 1` seeds of `nominal` ([`run_some`] of runs `0..runs`), run 0 feeding
+/// `recorder`.
+pub fn run(
+    nominal: &Scenario,
+    runs: usize,
+    watch: &(impl Watch + Sync),
+    recorder: &mut (dyn Recorder + Send),
+) -> Result<Ensembled, MonteCarloError> {
+    let all: Vec<usize> = (0..runs).collect();
+    let (outcome, done) = run_some(nominal, &all, watch, recorder)?;
+    // Run 0 always exists (runs ≥ 1).
+    let nominal = outcome.unwrap_or(Outcome {
+        summaries: Vec::new(),
         complete: false,
         simulated_s: 0.0,
+        steps: 0,
     });
     Ok(Ensembled {
         nominal,
@@ -225,17 +287,18 @@ pub fn run(
     })
 }
 
-/// The percentile bands of the completed runs (see the module docs); `None` with fewer than
-/// two runs. `t_s` are the nominal run's sample times.
-pub fn ensemble(spec: &Mission, nominal: &SimRecord, runs: &[Run]) -> Option<Ensemble> {
+/// The percentile bands of the completed runs (see the module docs) for the satellites
+/// `shown` (indices in the mission); `None` with fewer than two runs.
+pub fn ensemble(scenario: &Scenario, runs: &[Run], shown: &[usize]) -> Option<Ensemble> {
     if runs.len() < 2 {
         return None;
     }
-    let series = nominal.series.first()?;
-    let t_s: Vec<f64> = series
-        .iter()
-        .step_by(trace_stride(series.len()))
-        .map(|x| x.t_s)
+    let spec = scenario.mission();
+    let schedule = scenario.schedule();
+    let stride = trace_stride(scenario.samples_per_satellite()) as u64;
+    let t_s: Vec<f64> = (0..scenario.samples_per_satellite() as u64)
+        .step_by(stride as usize)
+        .map(|k| (k * schedule.output_ticks) as f64 * spec.sim.dt_s)
         .collect();
     let n = runs
         .iter()
@@ -264,13 +327,11 @@ pub fn ensemble(spec: &Mission, nominal: &SimRecord, runs: &[Run]) -> Option<Ens
         }
         b
     };
-    let pointing = spec
-        .satellites
+    let pointing = shown
         .iter()
-        .enumerate()
-        .map(|(i, sat)| {
+        .map(|&i| {
             bands(
-                sat.name.clone(),
+                spec.satellites[i].name.clone(),
                 &|k| {
                     runs.iter()
                         .map(|r| f64::from(r.satellites[i].trace[k][0]))
@@ -323,7 +384,8 @@ fn chi2_quantile(k: f64, z: f64) -> f64 {
 /// The 97.5 % point of the standard normal distribution.
 const Z_975: f64 = 1.959_963_984_540_054;
 
-fn nearest_rank(sorted: &[f64], p: f64) -> Option<f64> {
+/// The nearest-rank `p`-quantile (0 < p ≤ 1) of `sorted` (ascending); `None` if empty.
+pub fn nearest_rank(sorted: &[f64], p: f64) -> Option<f64> {
     if sorted.is_empty() {
         return None;
     }

@@ -2,15 +2,15 @@
 //! step a [`Simulation`] to its end or until asked to stop, telling a [`Watch`] how far it got,
 //! and time it ([`WallClock`]).
 //!
-//! **Stopping.** The watch is asked before every step, so Ctrl-C in `--batch`, `Esc` in the
-//! workbench and an interrupted Monte Carlo all stop at a step boundary; what was simulated is
-//! kept, marked incomplete, and how far it got is the time of its last recorded sample.
+//! **Stopping.** The watch is asked every [`TICKS_PER_UPDATE`] steps, so Ctrl-C in `--batch`,
+//! `Esc` in the workbench and an interrupted Monte Carlo all stop at a step boundary; what was
+//! simulated is kept, marked incomplete, and how far it got is the time of its last recorded
+//! sample.
 //!
-//! **Progress** is reported every [`TICKS_PER_UPDATE`] steps and at the end (an update costs
-//! far more than a step).
+//! **Progress** is reported every [`TICKS_PER_UPDATE`] steps (an update costs far more than a
+//! step; the satellites of those steps run in parallel).
 
-use boresight_core::scenario::Scenario;
-use boresight_core::sim::{SimError, SimRecord, Simulation};
+use boresight_core::sim::{Recorder, SatelliteSummary, SimError, Simulation};
 use serde::Serialize;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
@@ -28,41 +28,53 @@ pub trait Watch {
 /// A run that may have been cut short.
 #[derive(Debug)]
 pub struct Outcome {
-    /// What was recorded (the whole run when `complete`).
-    pub record: SimRecord,
+    /// Every simulated satellite's end-of-run figures (so far), in mission order.
+    pub summaries: Vec<SatelliteSummary>,
     /// Whether the run reached its end.
     pub complete: bool,
     /// How far it got \[s\]: the duration if complete, else the last recorded sample's time.
     pub simulated_s: f64,
+    /// Steps taken (ticks processed).
+    pub steps: u64,
 }
 
-/// Runs `scenario` to its end or until `watch` says stop.
-pub fn simulate<W: Watch + ?Sized>(scenario: &Scenario, watch: &W) -> Result<Outcome, SimError> {
-    let mut sim = Simulation::new(scenario);
-    let mut pending = 0;
-    while !sim.is_finished() {
+/// A watch that never stops a run and is told nothing (a replay of a run already watched).
+pub struct Unwatched;
+
+impl Watch for Unwatched {
+    fn advance(&self, _: u64) {}
+    fn should_stop(&self) -> bool {
+        false
+    }
+}
+
+/// Runs `sim` for at most `steps` steps (`u64::MAX`: to its end), or until `watch` says stop,
+/// handing its samples to `recorder`.
+pub fn simulate<W: Watch + ?Sized>(
+    mut sim: Simulation,
+    recorder: &mut dyn Recorder,
+    watch: &W,
+    steps: u64,
+) -> Result<Outcome, SimError> {
+    let mut done = 0;
+    while !sim.is_finished() && done < steps {
         if watch.should_stop() {
             break;
         }
-        sim.step()?;
-        pending += 1;
-        if pending == TICKS_PER_UPDATE {
-            watch.advance(pending);
-            pending = 0;
-        }
+        let n = sim.advance(TICKS_PER_UPDATE.min(steps - done), recorder)?;
+        done += n;
+        watch.advance(n);
     }
-    watch.advance(pending);
     let complete = sim.is_finished();
-    let record = sim.into_record();
-    let simulated_s = if complete {
-        scenario.mission().sim.duration_s
-    } else {
-        record.last_sample_s()
-    };
     Ok(Outcome {
-        record,
+        summaries: sim.summaries(),
         complete,
-        simulated_s,
+        simulated_s: if complete {
+            sim.scenario().mission().sim.duration_s
+        } else {
+            sim.last_sample_s()
+        },
+        steps: done,
     })
 }
 

@@ -12,18 +12,19 @@
 //! ([`crate::report::timeseries::file_stem`]); names are unique per mission, so figure files
 //! are too.
 
+use super::PlotInput;
 use super::bands::ensemble_jobs;
 use super::engine::{
     Band, HEIGHT, Job, Line, Panel, TALL_HEIGHT, color, draw_time_panels, draw_zoomed_panels,
     heading, job, series_of, short_number, time_span, zoom_end,
 };
+use super::formation::formation_jobs;
 use super::geometry::geometry;
-use crate::monte_carlo::Ensemble;
 use crate::report::columns::{axis_label, column};
 use crate::report::timeseries::file_stem;
 use boresight_core::allocation::AttitudeActuator;
 use boresight_core::scenario::Scenario;
-use boresight_core::sim::{Sample, SimRecord};
+use boresight_core::sim::Sample;
 use boresight_core::units::ARCSEC_PER_RAD;
 use nalgebra::Vector3;
 
@@ -43,28 +44,38 @@ pub(super) fn thrust_used(sc: &Scenario) -> bool {
         && (spec.control.position || spec.control.attitude_actuator == AttitudeActuator::Thrusters)
 }
 
-pub(super) fn plan_figures<'a>(
-    sc: &'a Scenario,
-    rec: &'a SimRecord,
-    ensemble: Option<&'a Ensemble>,
-) -> Vec<Job<'a>> {
+pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
+    let (sc, rec, ensemble) = (input.scenario, input.record, input.ensemble);
     let spec = sc.mission();
     let c = &spec.control;
     let t = time_span(rec);
-    let names: Vec<&'a str> = spec.satellites.iter().map(|s| s.name.as_str()).collect();
+    let sats = input.plotted;
+    // Per plotted satellite: its name, file stem, thrusters and whether it has its own figures.
+    let names: Vec<&'a str> = sats
+        .iter()
+        .map(|&i| spec.satellites[i].name.as_str())
+        .collect();
     let stems: Vec<String> = names.iter().map(|n| file_stem(n)).collect();
+    let own: Vec<bool> = sats
+        .iter()
+        .map(|i| input.own.binary_search(i).is_ok())
+        .collect();
     let mission = spec.name.as_str();
     let maneuver = (
         spec.maneuver_s,
         format!("end of manoeuvre ({} s)", spec.maneuver_s),
     );
     let zoom = zoom_end(rec, t);
+    let input_summaries = input.summaries;
     let mut jobs = vec![job(
         "geometry.png",
         "Formation geometry: start, planned and final positions, centroid, target and lines of sight",
         HEIGHT,
-        move |a| geometry(a, sc, rec),
+        move |a| geometry(a, sc, input_summaries, sats, rec),
     )];
+    if let Some(rows) = input.formation {
+        jobs.extend(formation_jobs(sc, input_summaries, rows, t));
+    }
 
     let names_ref = &names;
     let per_sat = move |f: fn(&Sample) -> f64| -> Vec<Line> {
@@ -128,7 +139,7 @@ pub(super) fn plan_figures<'a>(
         ));
     }
 
-    for (i, s) in rec.series.iter().enumerate() {
+    for (i, s) in rec.series.iter().enumerate().filter(|(i, _)| own[*i]) {
         let panels: Vec<Panel> = (0..4)
             .map(|k| {
                 let (y_desc, q) = plotted(["q1", "q2", "q3", "q4"][k]);
@@ -228,8 +239,8 @@ pub(super) fn plan_figures<'a>(
     }
 
     if thrust_used(sc) {
-        for (i, thrusts) in rec.thrusts.iter().enumerate() {
-            let layout = sc.thrusters(i);
+        for (i, thrusts) in rec.thrusts.iter().enumerate().filter(|(i, _)| own[*i]) {
+            let layout = sc.thrusters(sats[i]);
             if layout.is_empty() {
                 continue;
             }
@@ -292,7 +303,7 @@ pub(super) fn plan_figures<'a>(
 
     if spec.sensors.is_some() {
         let window = spec.sim.estimation_window_start_s;
-        for (i, s) in rec.series.iter().enumerate() {
+        for (i, s) in rec.series.iter().enumerate().filter(|(i, _)| own[*i]) {
             // The first seconds of convergence can be orders larger than the steady state:
             // the y range covers the samples from the statistics window on.
             let steady: Vec<&Sample> = s.iter().filter(|x| x.t_s >= window).collect();

@@ -11,7 +11,7 @@ use super::engine::{
     short_number, text_style,
 };
 use boresight_core::scenario::Scenario;
-use boresight_core::sim::SimRecord;
+use boresight_core::sim::{SatelliteSummary, SimRecord};
 use nalgebra::Vector3;
 use plotters::prelude::*;
 
@@ -85,7 +85,17 @@ impl Projection {
 /// positions, planned positions after the rotation, the flown paths, the centroid before and
 /// after, and each satellite's line of sight to the target. A target farther than four
 /// formation sizes is drawn as an arrow at the view's edge with its range.
-pub(super) fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResult {
+///
+/// `rec` holds the paths of the satellites `plotted` (indices in the mission); the others'
+/// final positions come from `summaries`. A formation of more than 12 satellites names, and
+/// draws lines of sight for, only the plotted ones, with smaller markers.
+pub(super) fn geometry(
+    area: &Area,
+    sc: &Scenario,
+    summaries: &[SatelliteSummary],
+    plotted: &[usize],
+    rec: &SimRecord,
+) -> DrawResult {
     let spec = sc.mission();
     let plan = sc.plan();
     let target = spec.target_h_m();
@@ -95,16 +105,23 @@ pub(super) fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResul
         .map(|s| Vector3::from(s.position_m))
         .collect();
     let after: Vec<Vector3<f64>> = plan.satellites.iter().map(|p| p.r_after_h_m).collect();
-    let finals: Vec<Vector3<f64>> = rec
-        .series
+    let finals: Vec<Vector3<f64>> = start
         .iter()
-        .zip(&start)
-        .map(|(s, r0)| s.last().map_or(*r0, |x| x.r_h_m))
+        .enumerate()
+        .map(|(i, r0)| match plotted.binary_search(&i) {
+            Ok(j) => rec.series[j].last().map_or(*r0, |x| x.r_h_m),
+            Err(_) => summaries.get(i).map_or(*r0, |s| s.final_r_h_m),
+        })
         .collect();
+    let large = crate::report::formation_level(start.len());
+    // Whether satellite i is named and has its line of sight drawn.
+    let named = |i: usize| !large || plotted.binary_search(&i).is_ok();
+    let marker = if large { 4 } else { 9 };
     let centroid = plan.formation.centroid_h_m;
     // The view: every position and path, and the target if it is near.
     let mut pts: Vec<Vector3<f64>> = start.iter().chain(&after).copied().collect();
     pts.extend(rec.series.iter().flatten().map(|x| x.r_h_m));
+    pts.extend(&finals);
     pts.push(centroid);
     let (mut lo, mut hi) = bounds(&pts);
     let extent = (hi - lo).max();
@@ -153,7 +170,7 @@ pub(super) fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResul
             .map_err(err)?;
         let p2 = |r: &Vector3<f64>| (r[u], r[v]);
         // Lines of sight from the planned positions, to the target or out of the view.
-        for (i, r) in after.iter().enumerate() {
+        for (i, r) in after.iter().enumerate().filter(|(i, _)| named(*i)) {
             let d = target - r;
             let end = if near {
                 target
@@ -177,11 +194,11 @@ pub(super) fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResul
                     .map_err(err)?;
             }
         }
-        for (i, s) in rec.series.iter().enumerate() {
+        for (j, s) in rec.series.iter().enumerate() {
             chart
                 .draw_series(LineSeries::new(
                     s.iter().map(|x| p2(&x.r_h_m)),
-                    ShapeStyle::from(&color(i).mix(0.6)).stroke_width(2),
+                    ShapeStyle::from(&color(plotted[j]).mix(0.6)).stroke_width(2),
                 ))
                 .map_err(err)?;
         }
@@ -189,17 +206,20 @@ pub(super) fn geometry(area: &Area, sc: &Scenario, rec: &SimRecord) -> DrawResul
             let c = color(i);
             chart
                 .draw_series([
-                    Circle::new(p2(r0), 9, ShapeStyle::from(&c).stroke_width(3)),
-                    Circle::new(p2(r1), 9, c.filled()),
+                    Circle::new(p2(r0), marker, ShapeStyle::from(&c).stroke_width(3)),
+                    Circle::new(p2(r1), marker, c.filled()),
                 ])
                 .map_err(err)?;
             chart
                 .draw_series(std::iter::once(Cross::new(
                     p2(rf),
-                    7,
+                    marker * 7 / 9,
                     ShapeStyle::from(&BLACK).stroke_width(2),
                 )))
                 .map_err(err)?;
+            if !named(i) {
+                continue;
+            }
             chart
                 .draw_series(std::iter::once(
                     EmptyElement::at(p2(r1))

@@ -12,19 +12,27 @@
 //! its unit.
 //!
 //! **What is drawn** (each only when the mission has it, see [`figures`]): the formation
-//! geometry in three orthogonal views, the pointing error (log scale), the position tracking
+//! geometry in three orthogonal views, for a formation of more than 12 satellites the
+//! formation's pointing and position errors (median, 95th percentile and maximum over the
+//! satellites against time) and histograms of the final pointing error and Δv, the pointing error (log scale), the position tracking
 //! error (log scale), each satellite's attitude quaternion against guidance's commanded one, the
 //! body rates, the applied torques, each satellite's thruster forces, the cumulative Δv and
 //! propellant, each satellite's attitude estimation error with the filter's ±3σ envelope, the
 //! eq 41 Lyapunov function (log scale), and with `--monte-carlo` percentile bands over the runs.
 //!
+//! The per-satellite figures are drawn for the satellites `report.per_satellite` chooses; the
+//! multi-satellite ones (pointing error, body rates, …) for every satellite of a formation of up
+//! to 12 and for the chosen satellites of a larger one.
+//!
 //! **Limits.** Log-scale plots show values at or below zero at the plot's floor (the largest of
-//! the smallest positive value and 1e-16 of the largest). Lines are drawn through every
-//! recorded sample; the legend goes to the corner the data leave free.
+//! the smallest positive value and 1e-16 of the largest). Lines are drawn through every stored
+//! sample: every recorded one for up to [`crate::store::RAW_ROWS`] samples, else each pixel
+//! column's extremes; the legend goes to the corner the data leave free.
 
 mod bands;
 mod catalogue;
 mod engine;
+mod formation;
 mod geometry;
 
 pub use geometry::Projection;
@@ -33,7 +41,7 @@ pub use engine::{HEIGHT, PlotError, TALL_HEIGHT, WIDTH, encode_png, register_fon
 
 use crate::monte_carlo::Ensemble;
 use boresight_core::scenario::Scenario;
-use boresight_core::sim::SimRecord;
+use boresight_core::sim::{SatelliteSummary, SimRecord};
 use engine::render;
 
 /// One rendered figure.
@@ -51,8 +59,20 @@ pub struct Figure {
 pub struct PlotInput<'a> {
     /// The scenario run.
     pub scenario: &'a Scenario,
-    /// Its record (possibly cut short).
+    /// Every satellite's end-of-run figures, in mission order.
+    pub summaries: &'a [SatelliteSummary],
+    /// The satellites whose series the multi-satellite figures draw (indices in the mission,
+    /// ascending): every one of a small formation, the chosen of a large one.
+    pub plotted: &'a [usize],
+    /// The plotted satellites' stored series and thrusts and their summaries, in `plotted`
+    /// order (possibly cut short; see [`crate::store`]).
     pub record: &'a SimRecord,
+    /// The satellites with their own figures (indices in the mission, ascending; a subset of
+    /// `plotted`).
+    pub own: &'a [usize],
+    /// The formation's stored rows ([`crate::report::formation::COLUMNS`]) for a large
+    /// formation.
+    pub formation: Option<&'a [[f64; 8]]>,
     /// Monte Carlo bands, with `--monte-carlo`.
     pub ensemble: Option<&'a Ensemble>,
 }
@@ -63,7 +83,7 @@ pub struct PlotInput<'a> {
 /// ensemble). Figures are rendered in parallel.
 pub fn figures(input: &PlotInput) -> Result<Vec<Figure>, PlotError> {
     use rayon::prelude::*;
-    let jobs = catalogue::plan_figures(input.scenario, input.record, input.ensemble);
+    let jobs = catalogue::plan_figures(input);
     jobs.into_par_iter()
         .map(|job| {
             let png = render(&job.file, WIDTH, job.height, |a| (job.draw)(a))?;

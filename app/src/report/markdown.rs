@@ -24,7 +24,7 @@
 use super::summary::{MonteCarloSummary, json_text};
 use crate::plots::{Figure, short_number as sci};
 use boresight_core::scenario::Scenario;
-use boresight_core::sim::SimRecord;
+use boresight_core::sim::SatelliteSummary;
 use boresight_core::units::{ARCSEC_PER_RAD, DEG_H_PER_RAD_S};
 use std::fmt::Write as _;
 
@@ -34,8 +34,11 @@ pub struct ReportInput<'a> {
     pub mission_file: &'a str,
     /// The scenario run.
     pub scenario: &'a Scenario,
-    /// Its record.
-    pub record: &'a SimRecord,
+    /// Every satellite's end-of-run figures, in mission order.
+    pub summaries: &'a [SatelliteSummary],
+    /// The satellites (indices in the mission, ascending) with their own figures and time
+    /// series: the plan and results tables of a large formation list only these.
+    pub shown: &'a [usize],
     /// Why the files are incomplete (Ctrl-C), in one sentence; `None` for a whole run.
     pub interruption: Option<&'a str>,
     /// Simulated time reached \[s\].
@@ -225,7 +228,21 @@ pub fn markdown(r: &ReportInput) -> String {
         md,
         "| satellite | start [m] | planned [m] | γ [deg] | slew [deg] | q_cmd (q1, q2, q3, q4) |\n|---|---|---|---:|---:|---|"
     );
-    for (s, p) in spec.satellites.iter().zip(&plan.satellites) {
+    let large = super::formation_level(spec.satellites.len());
+    let listed: Vec<usize> = if large {
+        r.shown.to_vec()
+    } else {
+        (0..spec.satellites.len()).collect()
+    };
+    if large && listed.len() < spec.satellites.len() {
+        let _ = writeln!(
+            md,
+            "The {} satellites with their own figures and time series; summary.json has every one.\n",
+            listed.len()
+        );
+    }
+    for &i in &listed {
+        let (s, p) = (&spec.satellites[i], &plan.satellites[i]);
         let q = p.q_bh_cmd.to_array();
         let _ = writeln!(
             md,
@@ -243,11 +260,21 @@ pub fn markdown(r: &ReportInput) -> String {
     }
 
     let _ = writeln!(md, "\n## Results\n");
+    if large {
+        formation_table(&mut md, r.summaries);
+        if listed.len() < r.summaries.len() {
+            let _ = writeln!(
+                md,
+                "The {} satellites with the largest final pointing error, which have their own figures and time series:\n",
+                listed.len()
+            );
+        }
+    }
     let _ = writeln!(
         md,
         "| satellite | final pointing [arcsec] | final position [m] | settle [s] | Δv [m/s] | propellant [kg] | torque saturated [s] | allocator saturated / failed |\n|---|---:|---:|---:|---:|---:|---:|---:|"
     );
-    for s in &r.record.summaries {
+    for s in listed.iter().map(|&i| &r.summaries[i]) {
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} | {} | {} | {} | {} / {} |",
@@ -278,7 +305,7 @@ pub fn markdown(r: &ReportInput) -> String {
             md,
             "| satellite | RMS error x / y / z [arcsec] | mean 3σ x / y / z [arcsec] | NEES (≈ 3) | RMS bias error x / y / z [deg/h] | readings accepted / rejected |\n|---|---|---|---:|---|---:|"
         );
-        for s in &r.record.summaries {
+        for s in listed.iter().map(|&i| &r.summaries[i]) {
             let Some(e) = &s.estimation else { continue };
             let triple =
                 |v: nalgebra::Vector3<f64>| format!("{} / {} / {}", sci(v.x), sci(v.y), sci(v.z));
@@ -337,7 +364,7 @@ pub fn markdown(r: &ReportInput) -> String {
         let _ = writeln!(md, "- {}", escape(w));
         any = true;
     }
-    for s in &r.record.summaries {
+    for s in r.summaries {
         if s.allocation.failures > 0 {
             let _ = writeln!(
                 md,
@@ -371,6 +398,31 @@ pub fn markdown(r: &ReportInput) -> String {
         let _ = writeln!(md, "- [{f}]({})", link(f));
     }
     md
+}
+
+/// The formation's end-of-run figures over every satellite: median, 95th percentile and
+/// maximum of the final errors and the Δv, the total Δv, and how many settled.
+fn formation_table(md: &mut String, summaries: &[SatelliteSummary]) {
+    use super::formation::p50_p95_max;
+    let triple = |f: fn(&SatelliteSummary) -> f64| {
+        let mut v: Vec<f64> = summaries.iter().map(f).collect();
+        let [a, b, c] = p50_p95_max(&mut v);
+        format!("{} / {} / {}", sci(a), sci(b), sci(c))
+    };
+    let settled = summaries
+        .iter()
+        .filter(|s| s.settle_time_s.is_some())
+        .count();
+    let _ = writeln!(
+        md,
+        "| formation of {} | p50 / p95 / max |\n|---|---|\n| final pointing [arcsec] | {} |\n| final position [m] | {} |\n| Δv [m/s] | {} |\n| total Δv [m/s] | {} |\n| settled | {settled} of {} |\n",
+        summaries.len(),
+        triple(|s| s.final_pointing_error_arcsec),
+        triple(|s| s.final_position_error_m),
+        triple(|s| s.delta_v_m_s),
+        sci(summaries.iter().map(|s| s.delta_v_m_s).sum::<f64>()),
+        summaries.len()
+    );
 }
 
 /// Every link target of a Markdown text (`[..](target)` and `![..](target)`), unescaped.
@@ -458,7 +510,8 @@ mod tests {
         markdown(&ReportInput {
             mission_file: "m.ron",
             scenario: &scenario,
-            record: &record,
+            summaries: &record.summaries,
+            shown: &[0, 1, 2],
             interruption: None,
             simulated_s: scenario.mission().sim.duration_s,
             figures: &figures,

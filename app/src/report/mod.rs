@@ -1,178 +1,340 @@
-//! The batch report: every file `boresight --batch MISSION --out DIR` (and the workbench's
-//! export) writes, rendered in memory ([`render`]) and written atomically ([`write_report`]),
-//! and the table printed on a terminal afterwards ([`report`]).
+//! The batch report: the run behind `boresight --batch MISSION --out DIR` (and the
+//! workbench's export) and every file it writes ([`write_report`]), and the table printed on a
+//! terminal afterwards ([`report`]).
 //!
 //! **Files**, one module each:
-//! * `DIR/timeseries_<name>.csv` per satellite ([`timeseries`]), its columns in one table
-//!   ([`columns`]);
+//! * `DIR/timeseries_<name>.csv` per chosen satellite ([`timeseries`]), its columns in one
+//!   table ([`columns`]), streamed as the run goes ([`collect`]);
+//! * `DIR/formation_timeseries.csv` for a formation of more than
+//!   [`PerSatellite::AUTO_ALL_UP_TO`] satellites ([`formation`]);
 //! * `DIR/monte_carlo.csv` with `--monte-carlo` ([`runs_csv`]);
-//! * `DIR/summary.json` ([`summary`]), written last;
+//! * `DIR/summary.json` ([`summary`]), written last, with every satellite's entry;
 //! * the PNG plots ([`crate::plots`]) and `DIR/report.md` ([`markdown`]).
 //!
 //! **Units.** Every file converts with `boresight_core::units`; each file's module names its units.
 //!
 //! **Writing.** Each file goes to a temporary file in DIR, synced, then renamed over the
-//! target ([`write_atomic`]), so a reader never sees half a file.
+//! target ([`atomic`]), so a reader never sees half a file.
 //!
-//! **Limits.** Rendering is deterministic for a given run: only summary.json's `wall_clock`
+//! **Memory** is bounded by the formation, not the run: rows stream to their files, summaries
+//! are figures the chains keep, and the plots are drawn from bounded stores
+//! ([`crate::store`]).
+//!
+//! **Limits.** A report is deterministic for a given run: only summary.json's `wall_clock`
 //! differs between two runs of one mission and seed. A run cut short (Ctrl-C, a cancelled
-//! workbench run) is rendered from what was simulated and marked incomplete.
+//! workbench run) is written from what was simulated and marked incomplete.
 
 /// The default output directory of a report (`--out`, and the workbench's export).
 pub const DEFAULT_OUT: &str = "boresight-report";
 
+pub mod atomic;
+pub mod collect;
 pub mod columns;
+pub mod formation;
 pub mod markdown;
 pub mod runs_csv;
 pub mod summary;
 pub mod timeseries;
 
+pub use atomic::write_atomic;
 pub use markdown::link_targets;
 pub use summary::{MonteCarloSummary, Summary, WallClock};
 pub use timeseries::{csv_names, file_stem, scenario_csv_names};
 
-use boresight_core::scenario::Scenario;
-use boresight_core::sim::SimRecord;
-use std::io::Write;
+use crate::failure::Failure;
+use crate::monte_carlo::{self, Run};
+use crate::run::{self, Stopwatch, Unwatched, Watch};
+use boresight_core::scenario::{PerSatellite, Scenario};
+use boresight_core::sim::{SatelliteSummary, SimRecord, Simulation};
+use collect::{Collected, Collector};
 use std::path::Path;
 
-/// What a batch run produced, for [`render`].
-pub struct RunResult<'a> {
+/// Who ran the report, for the sentence that says why its files are incomplete.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Context {
+    /// `--batch` (stopped by Ctrl-C).
+    Batch,
+    /// The workbench's export of a run cancelled with `Esc`.
+    Workbench,
+}
+
+/// One report to run and write.
+pub struct Job<'a> {
     /// The mission file as given, or the built-in mission's label.
     pub mission_file: &'a str,
-    /// The scenario run.
+    /// The checked, planned scenario.
     pub scenario: &'a Scenario,
-    /// Run 0's record (cut short if interrupted).
-    pub record: &'a SimRecord,
-    /// One CSV file name per satellite ([`csv_names`]).
-    pub csv_files: &'a [String],
-    /// With `--monte-carlo`: the completed runs and how many were asked for.
-    pub monte_carlo: Option<(&'a [crate::monte_carlo::Run], usize)>,
+    /// The output directory (created if absent).
+    pub out: &'a Path,
+    /// With `--monte-carlo N`: N.
+    pub monte_carlo: Option<usize>,
+    /// The most steps to simulate: `u64::MAX` for the whole run (the workbench exports a
+    /// cancelled run as far as it got).
+    pub steps: u64,
+    /// Who runs it.
+    pub context: Context,
+    /// Started when the work started (the wall clock's start).
+    pub clock: &'a Stopwatch,
+}
+
+/// What a written report holds.
+pub struct Written {
+    /// summary.json, as written.
+    pub summary: Summary,
+    /// Files written.
+    pub files: usize,
+    /// Every satellite's end-of-run figures, in mission order.
+    pub summaries: Vec<SatelliteSummary>,
     /// Why the files are incomplete, in one sentence; `None` for a whole run.
-    pub interruption: Option<&'a str>,
-    /// Simulated time that run 0 reached \[s\].
+    pub interruption: Option<String>,
+    /// Simulated time run 0 reached \[s\].
     pub simulated_s: f64,
 }
 
-/// Every output file but summary.json, in memory and in writing order, and the summary
-/// (written last, once the caller adds its `wall_clock`).
-pub struct Rendered {
-    /// (file name, bytes): the CSV files, monte_carlo.csv, the PNG plots, report.md.
-    pub files: Vec<(String, Vec<u8>)>,
-    /// summary.json's object without `wall_clock`.
-    pub summary: Summary,
+/// The satellites (indices in the mission) that get their own figures and time series: every
+/// one, or the `k` with the largest final pointing error, worst first broken by mission order
+/// and returned in mission order.
+pub fn chosen(summaries: &[SatelliteSummary], worst: Option<usize>) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..summaries.len()).collect();
+    if let Some(k) = worst {
+        order.sort_by(|&a, &b| {
+            summaries[b]
+                .final_pointing_error_arcsec
+                .total_cmp(&summaries[a].final_pointing_error_arcsec)
+                .then(a.cmp(&b))
+        });
+        order.truncate(k);
+        order.sort_unstable();
+    }
+    order
 }
 
-/// Renders a run's report: the CSV time series, the summary, the Monte Carlo table and bands,
-/// the plots ([`crate::plots::figures`]) and report.md. No I/O; deterministic for a given run.
-pub fn render(r: &RunResult) -> Result<Rendered, crate::plots::PlotError> {
-    let (scenario, record) = (r.scenario, r.record);
-    let mut files = Vec::new();
-    let mut data_files = Vec::new();
-    for ((series, thrusts), file) in record.series.iter().zip(&record.thrusts).zip(r.csv_files) {
-        files.push((file.clone(), timeseries::csv(series, thrusts).into_bytes()));
-        data_files.push(file.clone());
+/// Whether a formation of `n` satellites gets the formation-level figures and
+/// `formation_timeseries.csv`.
+pub fn formation_level(n: usize) -> bool {
+    n > PerSatellite::AUTO_ALL_UP_TO
+}
+
+/// Runs `job` (one run, or a Monte Carlo ensemble whose run 0 is reported), streaming its time
+/// series into `job.out` as it goes, and writes the report: the CSV files, the PNG plots,
+/// report.md, and summary.json last with its `wall_clock`. `phase` hears when the simulation
+/// ends. A divergence is an input failure (exit 2), an unwritable file any other (exit 1).
+///
+/// **Which satellites** get their own figures and `timeseries_<name>.csv` is
+/// `report.per_satellite`. Up to [`PerSatellite::AUTO_ALL_UP_TO`] satellites, every satellite
+/// is recorded in one pass (the files of those not chosen are dropped). Above, the first pass
+/// keeps only the formation's rows and every summary; the chosen satellites are then run again
+/// alone ([`Simulation::of_satellites`]: the same samples bit for bit) to as far as the first
+/// pass got, and only they are recorded.
+pub fn write_report(
+    job: &Job,
+    watch: &(impl Watch + Sync),
+    phase: &dyn Fn(&str),
+) -> Result<Written, Failure> {
+    let (sc, out) = (job.scenario, job.out);
+    let spec = sc.mission();
+    let n = spec.satellites.len();
+    let io = |e: String| Failure::other(format!("error: {e}"));
+    std::fs::create_dir_all(out).map_err(|e| {
+        io(format!(
+            "cannot create the output directory {}: {e}",
+            out.display()
+        ))
+    })?;
+    let csv_files = scenario_csv_names(sc).map_err(|e| Failure::input(format!("error: {e}")))?;
+    let worst = spec.report.per_satellite.worst(n);
+    let large = formation_level(n);
+    let replay = large && worst.is_some();
+    let all: Vec<usize> = (0..n).collect();
+    let (csv_now, stored_now): (Vec<(usize, &str)>, &[usize]) = if replay {
+        (Vec::new(), &[])
+    } else {
+        (
+            all.iter().map(|&i| (i, csv_files[i].as_str())).collect(),
+            &all,
+        )
+    };
+    let mut first = Collector::new(out, sc, &csv_now, stored_now, large).map_err(io)?;
+    let diverged = |e: String| Failure::input(format!("error: {}: {e}", job.mission_file));
+    let (nominal, runs) = match job.monte_carlo {
+        None => {
+            let o = run::simulate(Simulation::new(sc), &mut first, watch, job.steps)
+                .map_err(|e| diverged(e.to_string()))?;
+            (o, None)
+        }
+        Some(count) => {
+            let e = monte_carlo::run(sc, count, watch, &mut first)
+                .map_err(|e| diverged(e.to_string()))?;
+            (e.nominal, Some((e.runs, e.requested)))
+        }
+    };
+    let simulation_s = job.clock.elapsed_s();
+    let interruption = interruption(job, &nominal, runs.as_ref());
+    phase(&format!(
+        "{}; writing the report into {}",
+        if interruption.is_none() {
+            "simulated"
+        } else {
+            "interrupted"
+        },
+        out.display()
+    ));
+    let chosen = chosen(&nominal.summaries, worst);
+    let (mut stores, formation) = if replay {
+        let csv: Vec<(usize, &str)> = chosen.iter().map(|&i| (i, csv_files[i].as_str())).collect();
+        let mut again = Collector::new(out, sc, &csv, &chosen, false).map_err(io)?;
+        run::simulate(
+            Simulation::of_satellites(sc, &chosen),
+            &mut again,
+            &Unwatched,
+            nominal.steps,
+        )
+        .map_err(|e| diverged(e.to_string()))?;
+        let stores = again.finish(|_| true).map_err(io)?.stores;
+        (stores, first.finish(|_| true).map_err(io)?.formation)
+    } else {
+        let Collected { stores, formation } = first
+            .finish(|i| chosen.binary_search(&i).is_ok())
+            .map_err(io)?;
+        (stores, formation)
+    };
+    // The satellites the multi-satellite figures draw: all of a small formation, the chosen of
+    // a large one.
+    if large {
+        stores.retain(|(i, _)| chosen.binary_search(i).is_ok());
     }
+    let plotted: Vec<usize> = stores.iter().map(|(i, _)| *i).collect();
+    let mut record = SimRecord {
+        series: Vec::with_capacity(stores.len()),
+        thrusts: Vec::with_capacity(stores.len()),
+        summaries: plotted
+            .iter()
+            .map(|&i| nominal.summaries[i].clone())
+            .collect(),
+    };
+    for (_, store) in &stores {
+        let (series, thrusts) = store.series();
+        record.series.push(series);
+        record.thrusts.push(thrusts);
+    }
+    drop(stores);
+
+    let mut data_files: Vec<String> = chosen.iter().map(|&i| csv_files[i].clone()).collect();
+    let timeseries: Vec<Option<String>> = (0..n)
+        .map(|i| {
+            chosen
+                .binary_search(&i)
+                .is_ok()
+                .then(|| csv_files[i].clone())
+        })
+        .collect();
+    if formation.is_some() {
+        data_files.push(formation::FILE.to_string());
+    }
+    let complete = interruption.is_none();
     let mut summary = Summary::new(
-        r.mission_file,
-        scenario,
-        record,
-        r.csv_files,
-        r.interruption.is_none(),
-        r.simulated_s,
+        job.mission_file,
+        sc,
+        &nominal.summaries,
+        &timeseries,
+        complete,
+        nominal.simulated_s,
     );
-    let bands = match r.monte_carlo {
+    let mut written = 0;
+    let write = |name: &str, bytes: &[u8]| {
+        let p = out.join(name);
+        write_atomic(&p, bytes).map_err(|e| io(format!("cannot write {}: {e}", p.display())))
+    };
+    let bands = match &runs {
         Some((runs, requested)) => {
-            files.push((
-                summary::RUNS_FILE.to_string(),
-                runs_csv::csv(runs).into_bytes(),
-            ));
+            write(summary::RUNS_FILE, runs_csv::csv(runs).as_bytes())?;
+            written += 1;
             data_files.push(summary::RUNS_FILE.to_string());
-            summary.monte_carlo = Some(MonteCarloSummary::new(scenario.mission(), runs, requested));
-            crate::monte_carlo::ensemble(scenario.mission(), record, runs)
+            summary.monte_carlo = Some(MonteCarloSummary::new(spec, runs, *requested));
+            monte_carlo::ensemble(sc, runs, &plotted)
         }
         None => None,
     };
     data_files.push("summary.json".to_string());
+    let formation_rows = formation.as_ref().map(|f| {
+        f.rows()
+            .iter()
+            .map(|r| <[f64; 8]>::try_from(*r).unwrap_or_default())
+            .collect::<Vec<[f64; 8]>>()
+    });
     let figures = crate::plots::figures(&crate::plots::PlotInput {
-        scenario,
-        record,
+        scenario: sc,
+        summaries: &nominal.summaries,
+        plotted: &plotted,
+        record: &record,
+        own: &chosen,
+        formation: formation_rows.as_deref(),
         ensemble: bands.as_ref(),
-    })?;
+    })
+    .map_err(|e| io(e.to_string()))?;
     let md = markdown::markdown(&markdown::ReportInput {
-        mission_file: r.mission_file,
-        scenario,
-        record,
-        interruption: r.interruption,
-        simulated_s: r.simulated_s,
+        mission_file: job.mission_file,
+        scenario: sc,
+        summaries: &nominal.summaries,
+        shown: &chosen,
+        interruption: interruption.as_deref(),
+        simulated_s: nominal.simulated_s,
         figures: &figures,
         data_files: &data_files,
         monte_carlo: summary.monte_carlo.as_ref(),
     });
-    files.extend(figures.into_iter().map(|f| (f.file, f.png)));
-    files.push(("report.md".to_string(), md.into_bytes()));
-    Ok(Rendered { files, summary })
-}
-
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, synced, then
-/// renamed over `path`. On failure the temporary file is removed and `path` is untouched.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let prefix = format!(".{name}.tmp-");
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix);
-    // The permissions of a file created plainly (0o666 less the umask), not a temporary file's
-    // owner-only 0o600: a report or a saved mission stays readable as before.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    for f in &figures {
+        write(&f.file, &f.png)?;
     }
-    // The temporary file is removed when it is dropped without being persisted.
-    let mut tmp = builder.tempfile_in(dir)?;
-    tmp.write_all(bytes)?;
-    tmp.as_file().sync_all()?;
-    tmp.persist(path).map(|_| ()).map_err(|e| e.error)
-}
-
-/// Renders `r` and writes every file into `out` (created if absent), each atomically, and
-/// summary.json last, with the `wall_clock` object that `wall_clock` gives once the other files
-/// are written. Returns the summary and the number of files written; an error names the path.
-pub fn write_report(
-    out: &Path,
-    r: &RunResult,
-    wall_clock: impl FnOnce() -> WallClock,
-) -> Result<(Summary, usize), String> {
-    std::fs::create_dir_all(out)
-        .map_err(|e| format!("cannot create the output directory {}: {e}", out.display()))?;
-    let rendered = render(r).map_err(|e| e.to_string())?;
-    let write = |name: &str, bytes: &[u8]| {
-        let p = out.join(name);
-        write_atomic(&p, bytes).map_err(|e| format!("cannot write {}: {e}", p.display()))
-    };
-    for (name, bytes) in &rendered.files {
-        write(name, bytes)?;
-    }
-    let mut summary = rendered.summary;
+    write("report.md", md.as_bytes())?;
     // The only fields that differ between two identical runs, in one place, last.
-    summary.wall_clock = Some(wall_clock());
+    summary.wall_clock = Some(job.clock.wall_clock(simulation_s, simulation_s));
     let text = summary
         .to_json()
-        .map_err(|e| format!("cannot encode JSON: {e}"))?;
+        .map_err(|e| io(format!("cannot encode JSON: {e}")))?;
     write("summary.json", text.as_bytes())?;
-    Ok((summary, rendered.files.len() + 1))
+    written += chosen.len() + usize::from(formation.is_some()) + figures.len() + 2;
+    Ok(Written {
+        summary,
+        files: written,
+        summaries: nominal.summaries,
+        interruption,
+        simulated_s: nominal.simulated_s,
+    })
 }
 
+/// Why a report's files are incomplete, in one sentence; `None` for a whole run.
+fn interruption(
+    job: &Job,
+    nominal: &run::Outcome,
+    runs: Option<&(Vec<Run>, usize)>,
+) -> Option<String> {
+    let duration_s = job.scenario.mission().sim.duration_s;
+    let simulated_s = nominal.simulated_s;
+    match (runs, job.context) {
+        (Some((runs, requested)), _) if runs.len() < *requested || !nominal.complete => {
+            Some(format!(
+                "the Monte Carlo run was interrupted with {} of {requested} runs complete (the statistics and bands cover those only); run 0 reached t = {simulated_s} s of {duration_s} s",
+                runs.len()
+            ))
+        }
+        (None, Context::Batch) if !nominal.complete => Some(format!(
+            "the run was interrupted at t = {simulated_s} s of {duration_s} s"
+        )),
+        (None, Context::Workbench) if !nominal.complete => Some(format!(
+            "the run was cancelled in the workbench at t = {simulated_s} s of {duration_s} s"
+        )),
+        _ => None,
+    }
+}
+
+/// The most satellites the terminal table lists; a larger formation lists its worst.
+pub const TABLE_ROWS: usize = PerSatellite::AUTO_ALL_UP_TO;
+
 /// The table printed on stdout after a batch run on a terminal (`simulated_s`: how far the run
-/// got).
-pub fn report(scenario: &Scenario, record: &SimRecord, simulated_s: f64) -> String {
+/// got): every satellite of a formation of up to [`TABLE_ROWS`], else the formation's
+/// percentiles and its [`TABLE_ROWS`] worst satellites by final pointing error, worst first.
+pub fn report(scenario: &Scenario, summaries: &[SatelliteSummary], simulated_s: f64) -> String {
     let spec = scenario.mission();
     let mut out = format!(
         "{}: {} s of {} s simulated in steps of {} s (control every {} s), seed {}\n\n",
@@ -183,8 +345,29 @@ pub fn report(scenario: &Scenario, record: &SimRecord, simulated_s: f64) -> Stri
         spec.sim.control_dt_s,
         spec.sim.seed
     );
-    let width = record
-        .summaries
+    let listed: Vec<&SatelliteSummary> = if summaries.len() > TABLE_ROWS {
+        let mut worst = chosen(summaries, Some(TABLE_ROWS));
+        worst.sort_by(|&a, &b| {
+            summaries[b]
+                .final_pointing_error_arcsec
+                .total_cmp(&summaries[a].final_pointing_error_arcsec)
+                .then(a.cmp(&b))
+        });
+        let mut p: Vec<f64> = summaries
+            .iter()
+            .map(|s| s.final_pointing_error_arcsec)
+            .collect();
+        let [p50, p95, max] = formation::p50_p95_max(&mut p);
+        out.push_str(&format!(
+            "formation of {}: final pointing p50 {p50:.3e}, p95 {p95:.3e}, max {max:.3e} arcsec; total Δv {:.4} m/s\nits {TABLE_ROWS} worst satellites by final pointing error:\n\n",
+            summaries.len(),
+            summaries.iter().map(|s| s.delta_v_m_s).sum::<f64>()
+        ));
+        worst.iter().map(|&i| &summaries[i]).collect()
+    } else {
+        summaries.iter().collect()
+    };
+    let width = listed
         .iter()
         .map(|s| s.name.chars().count())
         .max()
@@ -200,8 +383,7 @@ pub fn report(scenario: &Scenario, record: &SimRecord, simulated_s: f64) -> Stri
         "propellant [kg]",
         "saturated"
     ));
-    let mut failed = Vec::new();
-    for s in &record.summaries {
+    for s in &listed {
         let settle = s
             .settle_time_s
             .map_or_else(|| "never".to_string(), |t| format!("{t:.1}"));
@@ -215,6 +397,9 @@ pub fn report(scenario: &Scenario, record: &SimRecord, simulated_s: f64) -> Stri
             s.propellant_kg,
             s.allocation.saturated
         ));
+    }
+    let mut failed = Vec::new();
+    for s in summaries {
         if s.allocation.failures > 0 {
             failed.push(format!(
                 "satellite \"{}\": the allocator gave up {} time(s); those periods had no thrust",
@@ -234,37 +419,4 @@ pub fn report(scenario: &Scenario, record: &SimRecord, simulated_s: f64) -> Stri
         }
     }
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn atomic_write_replaces_whole_files() {
-        let dir = std::env::temp_dir().join(format!("boresight-atomic-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let p = dir.join("x.csv");
-        write_atomic(&p, b"one").unwrap();
-        write_atomic(&p, b"two").unwrap();
-        assert_eq!(std::fs::read(&p).unwrap(), b"two");
-        assert_eq!(
-            std::fs::read_dir(&dir).unwrap().count(),
-            1,
-            "no temporary left"
-        );
-        // Readable as a plainly created file is (the umask applies to both).
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            let plain = dir.join("plain");
-            std::fs::write(&plain, b"p").unwrap();
-            let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
-            assert_eq!(mode(&p), mode(&plain));
-            std::fs::remove_file(&plain).unwrap();
-        }
-        // A directory in the way: an error, nothing left behind.
-        assert!(write_atomic(&dir, b"x").is_err());
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
 }

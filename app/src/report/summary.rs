@@ -21,7 +21,7 @@ use crate::monte_carlo::{self, Run};
 use boresight_core::allocation::{AllocationStats, AllocationWeights, Thruster};
 use boresight_core::navigation::EstimationSummary;
 use boresight_core::scenario::{Mission, Satellite, Scenario};
-use boresight_core::sim::{SatelliteSummary, SimRecord};
+use boresight_core::sim::SatelliteSummary;
 use boresight_core::units::{ARCSEC_PER_RAD, DEG_H_PER_RAD_S};
 use serde::Serialize;
 
@@ -91,8 +91,9 @@ pub struct SatelliteJson {
     pub final_q: [f64; 4],
     /// The planner's commanded attitude, LVLH → body, scalar last.
     pub q_cmd: [f64; 4],
-    /// Its time-series file name.
-    pub timeseries: String,
+    /// Its time-series file name; `None` (null) for a satellite without one
+    /// (`report.per_satellite`).
+    pub timeseries: Option<String>,
     /// The estimator's figures; `None` (null) without sensors.
     pub estimation: Option<EstimationJson>,
     /// The thrust allocator's figures.
@@ -225,7 +226,7 @@ fn satellite_json(
     setup: &Satellite,
     thrusters: &[Thruster],
     q_cmd: [f64; 4],
-    file: &str,
+    file: Option<&String>,
     weights: &AllocationWeights,
 ) -> SatelliteJson {
     SatelliteJson {
@@ -237,7 +238,7 @@ fn satellite_json(
         torque_saturated_s: s.torque_saturated_s,
         final_q: s.final_q_bh.to_array(),
         q_cmd,
-        timeseries: file.to_string(),
+        timeseries: file.cloned(),
         estimation: s.estimation.as_ref().map(estimation_json),
         allocation: allocation_json(&s.allocation, s.propellant_kg),
         thrusters: thrusters.iter().map(thruster_json).collect(),
@@ -293,20 +294,20 @@ fn estimation_json(e: &EstimationSummary) -> EstimationJson {
 }
 
 impl Summary {
-    /// The summary of `record`, a run of `scenario` read from `mission_file`, whose time series
-    /// went to `csv_files`; `complete` and `simulated_s` as the run ended, without
+    /// The summary of a run of `scenario` read from `mission_file` that ended with
+    /// `summaries` (every satellite's), whose time series went to `csv_files` (`None` for a
+    /// satellite without); `complete` and `simulated_s` as the run ended, without
     /// `monte_carlo` and `wall_clock`.
     pub fn new(
         mission_file: &str,
         scenario: &Scenario,
-        record: &SimRecord,
-        csv_files: &[String],
+        summaries: &[SatelliteSummary],
+        csv_files: &[Option<String>],
         complete: bool,
         simulated_s: f64,
     ) -> Summary {
         let spec = scenario.mission();
-        let satellites = record
-            .summaries
+        let satellites = summaries
             .iter()
             .zip(&spec.satellites)
             .zip(&scenario.plan().satellites)
@@ -318,7 +319,7 @@ impl Summary {
                     setup,
                     scenario.thrusters(i),
                     p.q_bh_cmd.to_array(),
-                    f,
+                    f.as_ref(),
                     &spec.allocation,
                 )
             })

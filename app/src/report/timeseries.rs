@@ -4,17 +4,18 @@
 //! letters, digits, `-`, `_` and `.` replaced by `_` ([`file_stem`]); two satellites whose
 //! names map to one file are refused ([`csv_names`]).
 //!
-//! **Text.** The header ([`csv_header`]), then one row every `sim.output_interval_s`, the first
-//! at t = 0: the [`COLUMNS`] in order, then each thruster's thrust. The columns' frames and
+//! **Text.** The header ([`super::columns::csv_header`]), then one row every `sim.output_interval_s`, the first
+//! at t = 0, written as the run goes ([`write_row`]): the [`COLUMNS`] in order, then each
+//! thruster's thrust. The columns' frames and
 //! units are documented in [`super::columns`].
 //!
 //! **Limits.** Numbers are written in Rust's shortest round-trip form (`{:?}` of `f64`), so a
 //! reader gets back every bit; a non-finite value is written as `NaN`, `inf` or `-inf`. Every
 //! field is a number, so nothing is quoted.
 
-use super::columns::{COLUMNS, csv_header};
+use super::columns::COLUMNS;
 use boresight_core::scenario::Scenario;
-use boresight_core::sim::{Sample, ThrustSeries};
+use boresight_core::sim::Sample;
 
 /// The file-name stem for a satellite name (see the module docs).
 pub fn file_stem(name: &str) -> String {
@@ -58,31 +59,28 @@ pub fn scenario_csv_names(scenario: &Scenario) -> Result<Vec<String>, String> {
     csv_names(&names)
 }
 
-/// The CSV text of one satellite's series and thrusts.
-pub fn csv(series: &[Sample], thrusts: &ThrustSeries) -> String {
+/// Appends one row (without its newline): the [`COLUMNS`] of `sample`, then `thrusts_n`.
+pub fn write_row(line: &mut String, sample: &Sample, thrusts_n: &[f64]) {
+    let values = COLUMNS.iter().map(|c| (c.value)(sample));
+    write_values(line, values.chain(thrusts_n.iter().copied()));
+}
+
+/// Appends `values`, comma-separated, each in its shortest round-trip form.
+pub fn write_values(line: &mut String, values: impl Iterator<Item = f64>) {
     use std::fmt::Write as _;
-    let header = csv_header(thrusts.thrusters);
-    let columns = COLUMNS.len() + thrusts.thrusters;
-    let mut out = String::with_capacity(header.len() + 1 + series.len() * columns * 24);
-    out.push_str(&header);
-    out.push('\n');
-    for (k, s) in series.iter().enumerate() {
-        let values = COLUMNS.iter().map(|c| (c.value)(s));
-        for (i, v) in values.chain(thrusts.sample(k).iter().copied()).enumerate() {
-            if i > 0 {
-                out.push(',');
-            }
-            // Writing to a String cannot fail.
-            let _ = write!(out, "{v:?}");
+    for (i, v) in values.enumerate() {
+        if i > 0 {
+            line.push(',');
         }
-        out.push('\n');
+        // Writing to a String cannot fail.
+        let _ = write!(line, "{v:?}");
     }
-    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::report::columns::csv_header;
 
     #[test]
     fn names_map_to_safe_unique_files() {
@@ -112,13 +110,8 @@ mod tests {
             csv_header(3),
             format!("{csv_header_fixed},thr_0_n,thr_1_n,thr_2_n")
         );
-        let empty = ThrustSeries {
-            thrusters: 2,
-            values_n: Vec::new(),
-        };
-        assert_eq!(
-            csv(&[], &empty),
-            format!("{csv_header_fixed},thr_0_n,thr_1_n\n")
-        );
+        let mut line = String::new();
+        write_values(&mut line, [1.5, -0.0, f64::NAN, 1e-300].into_iter());
+        assert_eq!(line, "1.5,-0.0,NaN,1e-300");
     }
 }

@@ -13,7 +13,6 @@ pub use crate::plots::Projection;
 use boresight_core::control;
 use boresight_core::planner::{self, Plan};
 use boresight_core::scenario::{Scenario, ScenarioError};
-use boresight_core::sim::SimRecord;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -165,8 +164,8 @@ pub struct ResultRow {
 pub struct Results {
     /// The scenario that ran.
     pub scenario: Arc<Scenario>,
-    /// What it recorded.
-    pub record: Arc<SimRecord>,
+    /// Steps it took (a cancelled run's export simulates as many again).
+    pub steps: u64,
     /// How reports name the mission file.
     pub label: String,
     /// Whether the run reached its end (false after Esc).

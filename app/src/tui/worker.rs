@@ -5,7 +5,7 @@ use super::state::{Msg, ResultRow, Results};
 use crate::report;
 use crate::run::{self, Stopwatch, Watch};
 use boresight_core::scenario::{Mission, Scenario};
-use boresight_core::sim::{Sample, SimRecord};
+use boresight_core::sim::{Recorded, Recorder, SimRecord, Simulation};
 use boresight_core::units::ARCSEC_PER_RAD;
 use std::cell::Cell;
 use std::path::PathBuf;
@@ -75,18 +75,110 @@ fn simulate(
         ticks: Cell::new(0),
         last: Cell::new(Instant::now()),
     };
-    let out = run::simulate(&scenario, &watch).map_err(|e| e.to_string())?;
-    Ok(results(
-        Arc::new(scenario),
-        Arc::new(out.record),
-        label,
-        out.complete,
-        out.simulated_s,
-        clock.elapsed_s(),
-    ))
+    let mut charts = Charts::new(&scenario);
+    let out = run::simulate(Simulation::new(&scenario), &mut charts, &watch, u64::MAX)
+        .map_err(|e| e.to_string())?;
+    Ok(charts.results(Arc::new(scenario), &out, label, clock.elapsed_s()))
 }
 
-/// The charts and figures of a run.
+/// The charts of a run as it goes: per satellite the pointing error and the norm of the
+/// attitude estimation error, at most [`CHART_POINTS`] points each: the largest value of each
+/// bucket of consecutive samples, at the bucket's first time.
+pub struct Charts {
+    bucket: usize,
+    instants: usize,
+    estimated: bool,
+    pointing: Vec<Vec<(f64, f64)>>,
+    estimation: Vec<Vec<(f64, f64)>>,
+}
+
+/// `log10` of a charted value \[arcsec\], floored at [`LOG_FLOOR_ARCSEC`].
+fn log(v: f64) -> f64 {
+    v.max(LOG_FLOOR_ARCSEC).log10()
+}
+
+impl Charts {
+    /// Empty charts for a run of `scenario`.
+    pub fn new(scenario: &Scenario) -> Charts {
+        let n = scenario.mission().satellites.len();
+        Charts {
+            bucket: scenario
+                .samples_per_satellite()
+                .div_ceil(CHART_POINTS)
+                .max(1),
+            instants: 0,
+            estimated: scenario.navigation().is_some(),
+            pointing: vec![Vec::new(); n],
+            estimation: vec![Vec::new(); n],
+        }
+    }
+
+    /// The results of `out`, a run of `scenario` charted by these charts, that took `wall_s`.
+    pub fn results(
+        self,
+        scenario: Arc<Scenario>,
+        out: &run::Outcome,
+        label: String,
+        wall_s: f64,
+    ) -> Results {
+        let rows = out
+            .summaries
+            .iter()
+            .map(|s| ResultRow {
+                name: s.name.clone(),
+                final_pointing_arcsec: s.final_pointing_error_arcsec,
+                final_position_m: s.final_position_error_m,
+                settle_s: s.settle_time_s,
+                delta_v_m_s: s.delta_v_m_s,
+                estimation_rms_arcsec: s
+                    .estimation
+                    .as_ref()
+                    .and_then(|e| e.window.as_ref())
+                    .map(|w| w.rms_attitude_error_rad.norm() * ARCSEC_PER_RAD),
+            })
+            .collect();
+        Results {
+            scenario,
+            steps: out.steps,
+            label,
+            complete: out.complete,
+            simulated_s: out.simulated_s,
+            wall_s,
+            pointing: self.pointing,
+            estimation: self.estimated.then_some(self.estimation),
+            rows,
+        }
+    }
+}
+
+impl Recorder for Charts {
+    fn instant(&mut self, samples: &[Recorded<'_>]) {
+        let first = self.instants.is_multiple_of(self.bucket);
+        self.instants += 1;
+        let add = |chart: &mut Vec<(f64, f64)>, t: f64, v: f64| match chart.last_mut() {
+            Some(last) if !first => last.1 = last.1.max(v),
+            _ => chart.push((t, v)),
+        };
+        for r in samples {
+            let x = r.sample;
+            add(
+                &mut self.pointing[r.satellite],
+                x.t_s,
+                log(x.pointing_error_arcsec),
+            );
+            if self.estimated {
+                add(
+                    &mut self.estimation[r.satellite],
+                    x.t_s,
+                    log(x.est_err_b_rad.norm() * ARCSEC_PER_RAD),
+                );
+            }
+        }
+    }
+}
+
+/// The results of a finished `record` of `scenario` (every sample kept), as the workbench
+/// shows them.
 pub fn results(
     scenario: Arc<Scenario>,
     record: Arc<SimRecord>,
@@ -95,80 +187,44 @@ pub fn results(
     simulated_s: f64,
     wall_s: f64,
 ) -> Results {
-    let log = |v: f64| v.max(LOG_FLOOR_ARCSEC).log10();
-    let pointing = record
-        .series
-        .iter()
-        .map(|s| thin(s, |x| log(x.pointing_error_arcsec)))
-        .collect();
-    let estimation = scenario.navigation().map(|_| {
-        record
+    let mut charts = Charts::new(&scenario);
+    let n = record.series.first().map_or(0, Vec::len);
+    for k in 0..n {
+        let at: Vec<Recorded> = record
             .series
             .iter()
-            .map(|s| thin(s, |x| log(x.est_err_b_rad.norm() * ARCSEC_PER_RAD)))
-            .collect()
-    });
-    let rows = record
-        .summaries
-        .iter()
-        .map(|s| ResultRow {
-            name: s.name.clone(),
-            final_pointing_arcsec: s.final_pointing_error_arcsec,
-            final_position_m: s.final_position_error_m,
-            settle_s: s.settle_time_s,
-            delta_v_m_s: s.delta_v_m_s,
-            estimation_rms_arcsec: s
-                .estimation
-                .as_ref()
-                .and_then(|e| e.window.as_ref())
-                .map(|w| w.rms_attitude_error_rad.norm() * ARCSEC_PER_RAD),
-        })
-        .collect();
-    Results {
-        scenario,
-        record,
-        label,
+            .enumerate()
+            .map(|(i, s)| Recorded {
+                satellite: i,
+                sample: &s[k],
+                thrusts_n: &[],
+            })
+            .collect();
+        charts.instant(&at);
+    }
+    let steps = if complete {
+        scenario.total_ticks() + 1
+    } else {
+        (simulated_s / scenario.mission().sim.dt_s).round() as u64 + 1
+    };
+    let out = run::Outcome {
+        summaries: record.summaries.clone(),
         complete,
         simulated_s,
-        wall_s,
-        pointing,
-        estimation,
-        rows,
-    }
-}
-
-/// `(t, value)` of a series, at most [`CHART_POINTS`] of them: the largest value of each bucket
-/// of consecutive samples, at the bucket's first time.
-fn thin(series: &[Sample], value: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
-    let bucket = series.len().div_ceil(CHART_POINTS).max(1);
-    series
-        .chunks(bucket)
-        .map(|c| {
-            let v = c.iter().map(&value).fold(f64::NEG_INFINITY, f64::max);
-            (c[0].t_s, v)
-        })
-        .collect()
+        steps,
+    };
+    charts.results(scenario, &out, label, wall_s)
 }
 
 /// Writes the PNG report of `results` into `dir` on its own thread (the batch report: report.md,
-/// PNGs, CSVs, summary.json).
+/// PNGs, CSVs, summary.json), simulating the run again as far as it got (a run is deterministic:
+/// the same samples).
 pub fn spawn_export(dir: PathBuf, results: &Results, tx: Sender<Msg>) {
     let scenario = Arc::clone(&results.scenario);
-    let record = Arc::clone(&results.record);
     let label = results.label.clone();
-    let (complete, simulated_s, wall_s) = (results.complete, results.simulated_s, results.wall_s);
+    let steps = results.steps;
     std::thread::spawn(move || {
-        let result = guarded(|| {
-            export(
-                &dir,
-                &scenario,
-                &record,
-                &label,
-                complete,
-                simulated_s,
-                wall_s,
-            )
-        });
+        let result = guarded(|| export(&dir, &scenario, &label, steps));
         let _ = tx.send(Msg::Exported(result.map(|files| (dir, files))));
     });
 }
@@ -186,38 +242,30 @@ fn guarded<T>(work: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
     })
 }
 
-/// Writes the report and returns the number of files.
+/// Runs `scenario` again for `steps` steps and writes its report into `dir`; returns the number
+/// of files.
 pub fn export(
     dir: &std::path::Path,
     scenario: &Scenario,
-    record: &SimRecord,
     label: &str,
-    complete: bool,
-    simulated_s: f64,
-    wall_s: f64,
+    steps: u64,
 ) -> Result<usize, String> {
     let clock = Stopwatch::start();
-    let csv_files = report::scenario_csv_names(scenario)?;
-    let interruption = (!complete).then(|| {
-        format!(
-            "the run was cancelled in the workbench at t = {simulated_s} s of {} s",
-            scenario.mission().sim.duration_s
-        )
-    });
-    let (_, files) = report::write_report(
-        dir,
-        &report::RunResult {
+    let written = report::write_report(
+        &report::Job {
             mission_file: label,
             scenario,
-            record,
-            csv_files: &csv_files,
+            out: dir,
             monte_carlo: None,
-            interruption: interruption.as_deref(),
-            simulated_s,
+            steps,
+            context: report::Context::Workbench,
+            clock: &clock,
         },
-        || clock.wall_clock(wall_s, 0.0),
-    )?;
-    Ok(files)
+        &run::Unwatched,
+        &|_| {},
+    )
+    .map_err(|f| f.message.trim_start_matches("error: ").to_string())?;
+    Ok(written.files)
 }
 
 #[cfg(test)]

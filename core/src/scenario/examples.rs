@@ -40,6 +40,7 @@ impl Mission {
             sensors: None,
             estimator: None,
             allocation: AllocationWeights::default(),
+            report: Default::default(),
         }
     }
 

@@ -25,7 +25,8 @@ pub mod warnings;
 pub use check::{FieldPath, MAX_SAMPLES, MAX_TICKS, ScenarioError, Schedule, Segment};
 pub use schema::{
     ControlSettings, DEFAULT_INERTIA_KG_M2, DEFAULT_MANEUVER_S, DEFAULT_MASS_KG, Estimator, Gyro,
-    Mission, Orbit, Satellite, Sensing, Sensors, SimSettings, StarTracker, Target, Thruster,
+    Mission, Orbit, PerSatellite, ReportSettings, Satellite, Sensing, Sensors, SimSettings,
+    StarTracker, Target, Thruster,
 };
 
 use crate::allocation::{self, Thruster as ThrusterConfig};

@@ -61,6 +61,58 @@ pub struct Mission {
     /// [`AllocationWeights::default`].
     #[serde(default)]
     pub allocation: AllocationWeights,
+    /// What the batch report writes. Default: [`ReportSettings::default`].
+    #[serde(default, skip_serializing_if = "ReportSettings::is_default")]
+    pub report: ReportSettings,
+}
+
+/// Mission field `report`: what the batch report writes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReportSettings {
+    /// Which satellites get their own figures and time-series file. Default `Auto`.
+    pub per_satellite: PerSatellite,
+}
+
+impl ReportSettings {
+    /// Whether every field has its default (the field is then left out of a saved file).
+    pub fn is_default(&self) -> bool {
+        *self == ReportSettings::default()
+    }
+}
+
+/// Which satellites get their own figures and `timeseries_<name>.csv` (mission field
+/// `report.per_satellite`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PerSatellite {
+    /// `All` for up to [`PerSatellite::AUTO_ALL_UP_TO`] satellites, else
+    /// `Worst(`[`PerSatellite::AUTO_WORST`]`)`.
+    #[default]
+    Auto,
+    /// Every satellite.
+    All,
+    /// The k satellites with the largest final pointing error (ties in mission order).
+    Worst(usize),
+}
+
+impl PerSatellite {
+    /// The largest formation `Auto` writes every satellite of; larger formations also get the
+    /// formation-level figures and `formation_timeseries.csv`.
+    pub const AUTO_ALL_UP_TO: usize = 12;
+    /// How many satellites `Auto` writes above [`PerSatellite::AUTO_ALL_UP_TO`].
+    pub const AUTO_WORST: usize = 3;
+
+    /// For a formation of `n`: `None` for every satellite, else `Some(k)` for the k worst
+    /// (k < n).
+    pub fn worst(self, n: usize) -> Option<usize> {
+        let k = match self {
+            PerSatellite::All => return None,
+            PerSatellite::Auto if n <= Self::AUTO_ALL_UP_TO => return None,
+            PerSatellite::Auto => Self::AUTO_WORST,
+            PerSatellite::Worst(k) => k,
+        };
+        (k < n).then_some(k)
+    }
 }
 
 /// The default manoeuvre duration \[s\].

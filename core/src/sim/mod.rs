@@ -148,6 +148,11 @@ impl Simulation {
         }
     }
 
+    /// The scenario run.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
     /// The simulated satellites' indices in the mission, ascending.
     pub fn satellites(&self) -> &[usize] {
         &self.satellites
@@ -166,6 +171,21 @@ impl Simulation {
     /// Ticks processed so far.
     pub fn ticks_done(&self) -> u64 {
         self.tick
+    }
+
+    /// The time of the last sample taken \[s\] (0 before the first): how far a run cut short
+    /// got.
+    pub fn last_sample_s(&self) -> f64 {
+        let clock = self.shared.clock;
+        let processed = if self.finished {
+            clock.total_ticks
+        } else {
+            match self.tick.checked_sub(1) {
+                Some(k) => k,
+                None => return 0.0,
+            }
+        };
+        (processed / clock.output_ticks * clock.output_ticks) as f64 * self.shared.dt_s
     }
 
     /// Whether the last tick has been processed.

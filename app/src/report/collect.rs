@@ -1,0 +1,151 @@
+//! What a report keeps of a run as it goes (a [`Recorder`]): each chosen satellite's rows
+//! streamed to its `timeseries_<name>.csv`, its samples in a bounded plot store
+//! ([`crate::store`]), and, for a large formation, the formation's row of each instant
+//! ([`super::formation`]) streamed to `formation_timeseries.csv` and stored for its figures.
+//!
+//! **Files.** Every CSV file is an atomic stream ([`super::atomic::CsvStream`]): rows are
+//! written as they are simulated into a temporary file in the output directory, which
+//! [`Collector::finish`] renames over the target. A run stopped early (Ctrl-C) finishes with
+//! every row simulated so far; a run that fails leaves the old files (or none).
+//!
+//! **Memory.** A few buffers per file and the bounded stores: nothing grows with the duration.
+
+use super::atomic::CsvStream;
+use super::columns::csv_header;
+use super::formation::{self, FormationRow};
+use super::timeseries::{write_row, write_values};
+use crate::store::{SampleStore, Store};
+use boresight_core::scenario::Scenario;
+use boresight_core::sim::{Recorded, Recorder};
+use std::path::Path;
+
+/// One satellite's outputs.
+#[derive(Debug)]
+struct Outputs {
+    csv: Option<CsvStream>,
+    store: Option<SampleStore>,
+}
+
+impl Outputs {
+    fn none() -> Outputs {
+        Outputs {
+            csv: None,
+            store: None,
+        }
+    }
+}
+
+/// The formation's outputs.
+#[derive(Debug)]
+struct FormationOutputs {
+    csv: CsvStream,
+    store: Store,
+    row: FormationRow,
+}
+
+/// A report's recorder (see the module docs).
+#[derive(Debug)]
+pub struct Collector {
+    /// By the satellite's index in the mission; `None` for a satellite not kept.
+    satellites: Vec<Option<Outputs>>,
+    formation: Option<FormationOutputs>,
+}
+
+/// What a [`Collector`] kept, once its files are committed.
+#[derive(Debug, Default)]
+pub struct Collected {
+    /// The stored satellites (index in the mission) and their stores, in mission order.
+    pub stores: Vec<(usize, SampleStore)>,
+    /// The formation's rows ([`formation::COLUMNS`]), for a large formation.
+    pub formation: Option<Store>,
+}
+
+impl Collector {
+    /// A collector writing into `out` the CSV file `csv[j].1` of satellite `csv[j].0`, storing
+    /// the satellites in `stored`, and with `formation` the formation's rows.
+    pub fn new(
+        out: &Path,
+        scenario: &Scenario,
+        csv: &[(usize, &str)],
+        stored: &[usize],
+        formation: bool,
+    ) -> Result<Collector, String> {
+        let n = scenario.mission().satellites.len();
+        let samples = scenario.samples_per_satellite();
+        let create = |file: &str, header: &str| {
+            let p = out.join(file);
+            CsvStream::create(&p, header).map_err(|e| format!("cannot write {}: {e}", p.display()))
+        };
+        let mut satellites: Vec<Option<Outputs>> = (0..n).map(|_| None).collect();
+        for &(i, file) in csv {
+            let thrusters = scenario.thrusters(i).len();
+            let stream = create(file, &csv_header(thrusters))?;
+            satellites[i].get_or_insert_with(Outputs::none).csv = Some(stream);
+        }
+        for &i in stored {
+            satellites[i].get_or_insert_with(Outputs::none).store =
+                Some(SampleStore::new(scenario.thrusters(i).len(), samples));
+        }
+        let formation = if formation {
+            Some(FormationOutputs {
+                csv: create(formation::FILE, &formation::COLUMNS.join(","))?,
+                store: Store::new(formation::COLUMNS.len(), samples),
+                row: FormationRow::default(),
+            })
+        } else {
+            None
+        };
+        Ok(Collector {
+            satellites,
+            formation,
+        })
+    }
+
+    /// Commits the CSV files of the satellites `keep` accepts and of the formation (dropping
+    /// the others, whose targets stay as they were), and returns the stores.
+    pub fn finish(self, keep: impl Fn(usize) -> bool) -> Result<Collected, String> {
+        let mut stores = Vec::new();
+        for (i, o) in self.satellites.into_iter().enumerate() {
+            let Some(o) = o else { continue };
+            if let Some(csv) = o.csv
+                && keep(i)
+            {
+                csv.commit()?;
+            }
+            if let Some(store) = o.store {
+                stores.push((i, store));
+            }
+        }
+        let formation = match self.formation {
+            Some(f) => {
+                f.csv.commit()?;
+                Some(f.store)
+            }
+            None => None,
+        };
+        Ok(Collected { stores, formation })
+    }
+}
+
+impl Recorder for Collector {
+    fn instant(&mut self, samples: &[Recorded<'_>]) {
+        for r in samples {
+            let Some(Some(o)) = self.satellites.get_mut(r.satellite) else {
+                continue;
+            };
+            if let Some(csv) = &mut o.csv {
+                write_row(csv.line(), r.sample, r.thrusts_n);
+                csv.end_line();
+            }
+            if let Some(store) = &mut o.store {
+                store.push(r.sample, r.thrusts_n);
+            }
+        }
+        if let Some(f) = &mut self.formation {
+            let row = f.row.of(samples);
+            write_values(f.csv.line(), row.iter().copied());
+            f.csv.end_line();
+            f.store.push(&row);
+        }
+    }
+}
