@@ -15,12 +15,16 @@ use crate::plan_output;
 use crate::progress::{BatchWatch, Interrupt, Progress};
 use crate::report::{self, DEFAULT_OUT};
 use crate::run::Stopwatch;
+use crate::shard::Shard;
 use boresight_core::planner;
 use boresight_core::scenario::{FieldPath, Scenario, ScenarioError};
 use clap::{Parser, Subcommand};
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// A run that will write more than this many bytes says so first, on a terminal.
+const COSTLY_BYTES: u64 = 1_000_000_000;
 
 const ABOUT: &str = "Boresight: plan and simulate satellite formations that point one instrument at a common target.";
 
@@ -88,6 +92,10 @@ pub struct Cli {
     /// DIR/monte_carlo.csv and a monte_carlo section in summary.json; run 0 is the usual run.
     #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u32).range(1..))]
     pub monte_carlo: Option<u32>,
+    /// With --monte-carlo N: run only shard I of K (I from 1) of the N runs and write a shard
+    /// directory, to be combined with `boresight merge`.
+    #[arg(long, value_name = "I/K", requires = "monte_carlo", value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
 }
 
 /// The `--batch` long help: [`BATCH_HELP`], with the time-series columns listed from
@@ -163,6 +171,38 @@ needed). Errors go to stderr; exit code 2 for unusable input, 1 for any other fa
         #[arg(long)]
         json: bool,
     },
+    /// Combine the shard directories of a sharded Monte Carlo run (`--monte-carlo N --shard I/K`)
+    /// into the ensemble files of one unsharded run.
+    #[command(long_about = "\
+Combine the K shard directories of a Monte Carlo run split with --monte-carlo N --shard I/K into
+DIR: monte_carlo.csv, summary.json (run 0's, with its monte_carlo section) and the band plots
+mc_pointing_error.png and mc_estimation_error.png, byte for byte those of one unsharded
+--monte-carlo N run apart from summary.json's wall_clock, whatever the order of the directories.
+
+Shards of different missions, seeds, run counts or shard counts, a missing or repeated shard, and
+an interrupted shard are refused with exit code 2. Run 0's own time series, plots and report.md
+are in the directory of the shard that ran it (shard 1).")]
+    Merge {
+        /// The shard directories (each with a shard.json).
+        #[arg(required = true, value_name = "SHARD_DIR")]
+        shards: Vec<PathBuf>,
+        /// Output directory [default: ./boresight-report]; created if absent.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
+}
+
+fn merge_command(shards: &[PathBuf], out: &Path) -> Result<(), Failure> {
+    let clock = Stopwatch::start();
+    let merged = crate::shard::merge(shards, out, &clock)?;
+    write_out(&format!(
+        "{}: {} runs from {} shards merged; {} files in {}\n",
+        merged.mission,
+        merged.runs,
+        merged.shards,
+        merged.files,
+        out.display()
+    ))
 }
 
 /// A line on stderr; a closed stderr is ignored (unlike `eprintln!`, which panics), since
@@ -217,6 +257,7 @@ struct BatchArgs<'a> {
     duration: Option<f64>,
     seed: Option<u64>,
     monte_carlo: Option<u32>,
+    shard: Option<Shard>,
     quiet: bool,
 }
 
@@ -260,10 +301,30 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
             "error: --monte-carlo: {label} has no sensors, so every run would be the same; add a `sensors` section"
         )));
     }
+    if let (Some(s), Some(n)) = (a.shard, a.monte_carlo)
+        && s.count > n
+    {
+        return Err(Failure::input(format!(
+            "error: --shard {s}: {} shards of {n} runs would leave some empty; use at most {n} shards",
+            s.count
+        )));
+    }
     for w in scenario.warnings() {
         to_stderr(&format!("warning: {w}"));
     }
-    let runs = a.monte_carlo.unwrap_or(1) as u64;
+    let monte_carlo = a.monte_carlo.map(|n| report::MonteCarlo {
+        count: n as usize,
+        shard: a.shard,
+    });
+    let runs = monte_carlo.map_or(1, |m| m.runs().len()) as u64;
+    let bytes = report::estimated_bytes(&scenario);
+    if !a.quiet && bytes > COSTLY_BYTES && std::io::stderr().is_terminal() {
+        to_stderr(&format!(
+            "note: this run will write about {:.1} GB into {} (see report.per_satellite in missions/README.md to write less)",
+            bytes as f64 / 1e9,
+            a.out.display()
+        ));
+    }
     let progress = Progress::new(
         !a.quiet,
         runs,
@@ -280,7 +341,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
             mission_file: &label,
             scenario: &scenario,
             out,
-            monte_carlo: a.monte_carlo.map(|n| n as usize),
+            monte_carlo,
             steps: u64::MAX,
             context: report::Context::Batch,
             clock: &clock,
@@ -288,7 +349,11 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         &watch,
         &|text| progress.phase(text),
     )?;
-    let total_s = written.summary.wall_clock.map_or(0.0, |w| w.total_s);
+    let total_s = written
+        .summary
+        .as_ref()
+        .and_then(|s| s.wall_clock)
+        .map_or(0.0, |w| w.total_s);
     progress.finish();
     let (files, simulated_s) = (written.files, written.simulated_s);
     let interruption = written.interruption.clone();
@@ -300,7 +365,19 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         .iter()
         .map(|s| s.final_pointing_error_arcsec)
         .fold(0.0, f64::max);
-    let line = if complete {
+    let line = if let (Some(s), true) = (a.shard, complete) {
+        format!(
+            "{}: shard {s}, {runs} runs; shard file {}{} ({files} files, {:.2} s)\n",
+            scenario.mission().name,
+            out.join(crate::shard::FILE).display(),
+            if written.summary.is_some() {
+                format!(", run 0's report {}", report_path.display())
+            } else {
+                String::new()
+            },
+            clock.elapsed_s()
+        )
+    } else if complete {
         format!(
             "{}: {} s simulated, {} satellite(s), worst final pointing {:.3e} arcsec, {} warning(s); report {} ({files} files, {:.2} s)\n",
             scenario.mission().name,
@@ -321,7 +398,11 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
     };
     if progress.is_shown() {
         let mut text = report::report(&scenario, &written.summaries, simulated_s);
-        if let Some(mc) = &written.summary.monte_carlo {
+        if let Some(mc) = written
+            .summary
+            .as_ref()
+            .and_then(|s| s.monte_carlo.as_ref())
+        {
             text.push_str(&monte_carlo_report(mc));
         }
         text.push('\n');
@@ -397,12 +478,16 @@ where
     };
     let result = match (&cli.command, &cli.mission) {
         (Some(Command::Plan { mission, json }), _) => plan_command(mission, *json),
+        (Some(Command::Merge { shards, out }), _) => {
+            merge_command(shards, out.as_deref().unwrap_or(Path::new(DEFAULT_OUT)))
+        }
         (None, mission) if cli.batch => batch_command(&BatchArgs {
             mission: mission.as_deref(),
             out: cli.out.as_deref().unwrap_or(Path::new(DEFAULT_OUT)),
             duration: cli.duration,
             seed: cli.seed,
             monte_carlo: cli.monte_carlo,
+            shard: cli.shard,
             quiet: cli.quiet,
         }),
         (None, mission) => crate::tui::run(mission.as_deref()),

@@ -9,7 +9,8 @@
 //!   every file it writes.
 //! * [`plots`]: the PNG plots (plotters, fonts embedded), drawn from the bounded [`store`]s.
 //! * [`run`]: the one run loop (`--batch`, the workbench, Monte Carlo) and the wall clock.
-//! * [`progress`]: the progress bar and Ctrl-C; [`monte_carlo`]: ensembles and their bands.
+//! * [`progress`]: the progress bar and Ctrl-C; [`monte_carlo`]: ensembles and their bands;
+//!   [`shard`]: an ensemble split over machines and merged.
 //! * [`tui`]: the interactive workbench (`boresight [MISSION]`).
 //! * [`cli`]: the command line; [`failure`]: the exit codes.
 #![forbid(unsafe_code)]
@@ -24,5 +25,6 @@ pub mod plots;
 pub mod progress;
 pub mod report;
 pub mod run;
+pub mod shard;
 pub mod store;
 pub mod tui;

@@ -39,6 +39,7 @@ use boresight_core::scenario::{Mission, Scenario};
 use boresight_core::sim::{Recorded, Recorder, Sample, SatelliteSummary, SimError, Simulation};
 use boresight_core::units::ARCSEC_PER_RAD;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// Percentile bands of one quantity over the Monte Carlo runs, at common times.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -70,8 +71,8 @@ pub struct Ensemble {
     pub estimation_arcsec: Vec<Bands>,
 }
 
-/// One satellite of one run, reduced.
-#[derive(Clone, Debug, PartialEq)]
+/// One satellite of one run, reduced (serialisable for a shard's file, [`crate::shard`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunSatellite {
     /// Satellite name.
     pub name: String,
@@ -85,8 +86,25 @@ pub struct RunSatellite {
     pub pointing_in_window_arcsec: Vec<f64>,
     /// At every [`trace_stride`]-th sample: pointing error \[arcsec\], then the attitude
     /// estimation error and the filter's σ about body x, y, z \[arcsec\] (for the bands; single
-    /// precision is ample for a plot).
+    /// precision is ample for a plot). Written to a file as doubles, so every bit comes back.
+    #[serde(with = "f32_as_f64")]
     pub trace: Vec<[f32; 7]>,
+}
+
+/// Single-precision trace points written as doubles: every `f32` is a `f64` exactly, and a
+/// double read back at full precision converts back exactly.
+mod f32_as_f64 {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(trace: &[[f32; 7]], s: S) -> Result<S::Ok, S::Error> {
+        let wide: Vec<[f64; 7]> = trace.iter().map(|p| p.map(f64::from)).collect();
+        wide.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f32; 7]>, D::Error> {
+        let wide = Vec::<[f64; 7]>::deserialize(d)?;
+        Ok(wide.iter().map(|p| p.map(|v| v as f32)).collect())
+    }
 }
 
 /// The most instants a band has.
@@ -104,7 +122,7 @@ fn trace_point(x: &Sample) -> [f32; 7] {
 }
 
 /// One run, reduced.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Run {
     /// 0-based run number.
     pub run: usize,

@@ -75,7 +75,7 @@ pub struct NavigationConfig {
 
 /// Estimation statistics of one satellite over the window from `window_start_s` to the end,
 /// taken at every filter epoch (after the star-tracker updates of that instant).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EstimationStats {
     /// Filter epochs in the window.
     pub epochs: u64,
@@ -90,7 +90,7 @@ pub struct EstimationStats {
 }
 
 /// The estimator's figures for one satellite.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EstimationSummary {
     /// Statistics over the window; `None` if the window holds no filter epoch.
     pub window: Option<EstimationStats>,

@@ -634,7 +634,8 @@ pub(super) fn series_of(s: &[Sample], f: impl Fn(&Sample) -> f64) -> Vec<(f64, f
     s.iter().map(|x| (x.t_s, f(x))).collect()
 }
 
-pub(super) fn time_span(record: &SimRecord) -> (f64, f64) {
+/// The time axis of the figures: from 0 to the last stored sample of `record` (1 s if none).
+pub fn time_span(record: &SimRecord) -> (f64, f64) {
     let end = record
         .series
         .iter()

@@ -331,7 +331,22 @@ pub(super) fn geometry(
             None,
         ));
     }
-    for (i, s) in spec.satellites.iter().enumerate() {
+    if large {
+        lines.push((
+            format!(
+                "{} satellites; named, with paths: the {} with their own figures",
+                spec.satellites.len(),
+                plotted.len()
+            ),
+            None,
+        ));
+    }
+    for (i, s) in spec
+        .satellites
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| named(*i))
+    {
         lines.push((
             format!(
                 "{}: γ = {:.4}°, slew {:.4}°",

@@ -37,7 +37,9 @@ mod geometry;
 
 pub use geometry::Projection;
 
-pub use engine::{HEIGHT, PlotError, TALL_HEIGHT, WIDTH, encode_png, register_fonts, short_number};
+pub use engine::{
+    HEIGHT, PlotError, TALL_HEIGHT, WIDTH, encode_png, register_fonts, short_number, time_span,
+};
 
 use crate::monte_carlo::Ensemble;
 use boresight_core::scenario::Scenario;
@@ -82,8 +84,22 @@ pub struct PlotInput<'a> {
 /// propellant plots when thrusters fire, estimation plots with sensors, bands with an
 /// ensemble). Figures are rendered in parallel.
 pub fn figures(input: &PlotInput) -> Result<Vec<Figure>, PlotError> {
+    draw(catalogue::plan_figures(input))
+}
+
+/// The Monte Carlo band figures alone (the merge of shards): the bands of `ensemble` for a run
+/// of `scenario` over the time axis `t` \[s\].
+pub fn ensemble_figures(
+    scenario: &Scenario,
+    ensemble: &Ensemble,
+    t: (f64, f64),
+) -> Result<Vec<Figure>, PlotError> {
+    draw(bands::ensemble_jobs(ensemble, &scenario.mission().name, t))
+}
+
+/// Renders `jobs` in parallel, in order.
+fn draw(jobs: Vec<engine::Job>) -> Result<Vec<Figure>, PlotError> {
     use rayon::prelude::*;
-    let jobs = catalogue::plan_figures(input);
     jobs.into_par_iter()
         .map(|job| {
             let png = render(&job.file, WIDTH, job.height, |a| (job.draw)(a))?;

@@ -224,10 +224,6 @@ pub fn markdown(r: &ReportInput) -> String {
         vec3(&f.rotation_axis_h),
         sci(f.radius_m)
     );
-    let _ = writeln!(
-        md,
-        "| satellite | start [m] | planned [m] | γ [deg] | slew [deg] | q_cmd (q1, q2, q3, q4) |\n|---|---|---|---:|---:|---|"
-    );
     let large = super::formation_level(spec.satellites.len());
     let listed: Vec<usize> = if large {
         r.shown.to_vec()
@@ -241,6 +237,10 @@ pub fn markdown(r: &ReportInput) -> String {
             listed.len()
         );
     }
+    let _ = writeln!(
+        md,
+        "| satellite | start [m] | planned [m] | γ [deg] | slew [deg] | q_cmd (q1, q2, q3, q4) |\n|---|---|---|---:|---:|---|"
+    );
     for &i in &listed {
         let (s, p) = (&spec.satellites[i], &plan.satellites[i]);
         let q = p.q_bh_cmd.to_array();

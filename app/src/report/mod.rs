@@ -44,6 +44,7 @@ pub use timeseries::{csv_names, file_stem, scenario_csv_names};
 use crate::failure::Failure;
 use crate::monte_carlo::{self, Run};
 use crate::run::{self, Stopwatch, Unwatched, Watch};
+use crate::shard::{self, Shard, ShardFile};
 use boresight_core::scenario::{PerSatellite, Scenario};
 use boresight_core::sim::{SatelliteSummary, SimRecord, Simulation};
 use collect::{Collected, Collector};
@@ -58,6 +59,25 @@ pub enum Context {
     Workbench,
 }
 
+/// A Monte Carlo ensemble: `count` runs, or with `shard` only that shard's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MonteCarlo {
+    /// N of `--monte-carlo N`.
+    pub count: usize,
+    /// `--shard I/K`.
+    pub shard: Option<Shard>,
+}
+
+impl MonteCarlo {
+    /// The runs (0-based) this invocation runs.
+    pub fn runs(&self) -> Vec<usize> {
+        match self.shard {
+            Some(s) => s.runs(self.count).collect(),
+            None => (0..self.count).collect(),
+        }
+    }
+}
+
 /// One report to run and write.
 pub struct Job<'a> {
     /// The mission file as given, or the built-in mission's label.
@@ -66,8 +86,8 @@ pub struct Job<'a> {
     pub scenario: &'a Scenario,
     /// The output directory (created if absent).
     pub out: &'a Path,
-    /// With `--monte-carlo N`: N.
-    pub monte_carlo: Option<usize>,
+    /// With `--monte-carlo N` (and `--shard I/K`).
+    pub monte_carlo: Option<MonteCarlo>,
     /// The most steps to simulate: `u64::MAX` for the whole run (the workbench exports a
     /// cancelled run as far as it got).
     pub steps: u64,
@@ -79,8 +99,8 @@ pub struct Job<'a> {
 
 /// What a written report holds.
 pub struct Written {
-    /// summary.json, as written.
-    pub summary: Summary,
+    /// summary.json, as written; `None` for a shard without run 0 (only its shard file).
+    pub summary: Option<Summary>,
     /// Files written.
     pub files: usize,
     /// Every satellite's end-of-run figures, in mission order.
@@ -107,6 +127,36 @@ pub fn chosen(summaries: &[SatelliteSummary], worst: Option<usize>) -> Vec<usize
         order.sort_unstable();
     }
     order
+}
+
+/// Bytes a CSV number takes on average, with its comma (about 17.5 measured on a run with
+/// sensors; rounded up).
+const BYTES_PER_VALUE: u64 = 18;
+/// Bytes a figure takes at most, about (a busy 1600 × 1200 plot).
+const BYTES_PER_FIGURE: u64 = 1 << 20;
+
+/// About how many bytes a report of `scenario` writes: its CSV rows (the chosen satellites'
+/// and the formation's) and its figures. For the warning before a large run.
+pub fn estimated_bytes(scenario: &Scenario) -> u64 {
+    let spec = scenario.mission();
+    let n = spec.satellites.len();
+    let rows = scenario.samples_per_satellite() as u64;
+    let chosen = spec.report.per_satellite.worst(n).unwrap_or(n);
+    // The widest satellites, to stay on the safe side.
+    let mut widths: Vec<u64> = (0..n)
+        .map(|i| (columns::COLUMNS.len() + scenario.thrusters(i).len()) as u64)
+        .collect();
+    widths.sort_unstable_by(|a, b| b.cmp(a));
+    let per_row: u64 = widths.iter().take(chosen).sum::<u64>()
+        + if formation_level(n) {
+            formation::COLUMNS.len() as u64
+        } else {
+            0
+        };
+    let figures = 12 + 3 * chosen as u64;
+    rows.saturating_mul(per_row)
+        .saturating_mul(BYTES_PER_VALUE)
+        .saturating_add(figures * BYTES_PER_FIGURE)
 }
 
 /// Whether a formation of `n` satellites gets the formation-level figures and
@@ -154,18 +204,51 @@ pub fn write_report(
             &all,
         )
     };
-    let mut first = Collector::new(out, sc, &csv_now, stored_now, large).map_err(io)?;
     let diverged = |e: String| Failure::input(format!("error: {}: {e}", job.mission_file));
+    if let Some(m) = job.monte_carlo
+        && let Some(s) = m.shard
+        && !m.runs().contains(&0)
+    {
+        // A shard without run 0: its runs reduced, nothing else.
+        let (_, runs) = monte_carlo::run_some(sc, &m.runs(), watch, &mut ())
+            .map_err(|e| diverged(e.to_string()))?;
+        let file = ShardFile::new(spec, job.mission_file, m.count, s, runs, None);
+        let p = out.join(shard::FILE);
+        write_atomic(&p, file.to_json().map_err(io)?.as_bytes())
+            .map_err(|e| io(format!("cannot write {}: {e}", p.display())))?;
+        let requested = m.runs().len();
+        return Ok(Written {
+            summary: None,
+            files: 1,
+            summaries: Vec::new(),
+            interruption: (!file.complete).then(|| {
+                format!(
+                    "shard {s} was interrupted with {} of its {requested} runs complete",
+                    file.runs.len()
+                )
+            }),
+            simulated_s: 0.0,
+        });
+    }
+    let mut first = Collector::new(out, sc, &csv_now, stored_now, large).map_err(io)?;
     let (nominal, runs) = match job.monte_carlo {
         None => {
             let o = run::simulate(Simulation::new(sc), &mut first, watch, job.steps)
                 .map_err(|e| diverged(e.to_string()))?;
             (o, None)
         }
-        Some(count) => {
-            let e = monte_carlo::run(sc, count, watch, &mut first)
+        Some(m) => {
+            let list = m.runs();
+            let (nominal, runs) = monte_carlo::run_some(sc, &list, watch, &mut first)
                 .map_err(|e| diverged(e.to_string()))?;
-            (e.nominal, Some((e.runs, e.requested)))
+            // Run 0 is among the runs (a shard without it returned above).
+            let nominal = nominal.unwrap_or(run::Outcome {
+                summaries: Vec::new(),
+                complete: false,
+                simulated_s: 0.0,
+                steps: 0,
+            });
+            (nominal, Some((runs, list.len())))
         }
     };
     let simulation_s = job.clock.elapsed_s();
@@ -245,15 +328,41 @@ pub fn write_report(
         let p = out.join(name);
         write_atomic(&p, bytes).map_err(|e| io(format!("cannot write {}: {e}", p.display())))
     };
-    let bands = match &runs {
-        Some((runs, requested)) => {
+    let bands = match (&runs, job.monte_carlo) {
+        (
+            Some((runs, _)),
+            Some(MonteCarlo {
+                count,
+                shard: Some(s),
+            }),
+        ) => {
+            // Run 0's summary as it is so far: the merge adds the ensemble's section.
+            let nominal = shard::Nominal {
+                summary: serde_json::to_value(&summary)
+                    .map_err(|e| io(format!("cannot encode JSON: {e}")))?,
+                plotted: plotted.clone(),
+                t_end_s: crate::plots::time_span(&record).1,
+            };
+            let file = ShardFile::new(
+                spec,
+                job.mission_file,
+                count,
+                s,
+                runs.clone(),
+                Some(nominal),
+            );
+            write(shard::FILE, file.to_json().map_err(io)?.as_bytes())?;
+            written += 1;
+            None
+        }
+        (Some((runs, requested)), _) => {
             write(summary::RUNS_FILE, runs_csv::csv(runs).as_bytes())?;
             written += 1;
             data_files.push(summary::RUNS_FILE.to_string());
             summary.monte_carlo = Some(MonteCarloSummary::new(spec, runs, *requested));
             monte_carlo::ensemble(sc, runs, &plotted)
         }
-        None => None,
+        _ => None,
     };
     data_files.push("summary.json".to_string());
     let formation_rows = formation.as_ref().map(|f| {
@@ -295,7 +404,7 @@ pub fn write_report(
     write("summary.json", text.as_bytes())?;
     written += chosen.len() + usize::from(formation.is_some()) + figures.len() + 2;
     Ok(Written {
-        summary,
+        summary: Some(summary),
         files: written,
         summaries: nominal.summaries,
         interruption,
