@@ -60,7 +60,12 @@ fn every_mission_runs_headless_and_writes_its_files() {
                 assert!(s[key].as_f64().unwrap().is_finite(), "{m}: {key}");
             }
             assert!(s.get("settle_time_s").is_some());
-            let csv = out.join(s["timeseries"].as_str().unwrap());
+            let Some(file) = s["timeseries"].as_str() else {
+                // Only a formation of more than 12 leaves satellites without their own file.
+                assert!(sats.len() > 12, "{m}: {} has no time series", sat.name);
+                continue;
+            };
+            let csv = out.join(file);
             assert_eq!(
                 csv.file_name().unwrap().to_str().unwrap(),
                 format!("timeseries_{}.csv", sat.name)
@@ -74,6 +79,12 @@ fn every_mission_runs_headless_and_writes_its_files() {
                 assert!((q_norm - 1.0).abs() < 1e-12 && row[10] >= 0.0);
             }
         }
+        let with_files = sats.iter().filter(|s| s["timeseries"].is_string()).count();
+        assert_eq!(
+            with_files,
+            if sats.len() > 12 { 3 } else { sats.len() },
+            "{m}"
+        );
         // Not a terminal: one line, naming the report.
         let report = String::from_utf8(o.stdout).unwrap();
         assert_eq!(report.lines().count(), 1, "{report}");

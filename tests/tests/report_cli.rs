@@ -7,98 +7,12 @@
 
 mod common;
 
-use common::{batch, binary, boresight, missions, read_json, root, stderr};
+use common::{
+    assert_same_outputs, batch, binary, boresight, check_report, decode, missions, pngs, read_json,
+    root, stderr,
+};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-
-fn pngs(dir: &Path) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "png"))
-        .collect();
-    v.sort();
-    v
-}
-
-/// Width, height and 8-bit RGB pixels of a PNG.
-fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
-    let file = std::fs::File::open(path).unwrap();
-    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
-        .read_info()
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    assert_eq!(info.color_type, png::ColorType::Rgb, "{}", path.display());
-    assert_eq!(info.bit_depth, png::BitDepth::Eight);
-    buf.truncate(info.buffer_size());
-    (info.width, info.height, buf)
-}
-
-/// Variance of the grey level (0–255) and the fraction of strongly coloured pixels (channel
-/// spread above 60: the data lines; axes, grid and text are grey).
-fn pixel_stats(rgb: &[u8]) -> (f64, f64) {
-    let n = (rgb.len() / 3) as f64;
-    let grey: Vec<f64> = rgb
-        .chunks(3)
-        .map(|p| (f64::from(p[0]) + f64::from(p[1]) + f64::from(p[2])) / 3.0)
-        .collect();
-    let mean = grey.iter().sum::<f64>() / n;
-    let var = grey.iter().map(|g| (g - mean) * (g - mean)).sum::<f64>() / n;
-    let coloured = rgb
-        .chunks(3)
-        .filter(|p| p.iter().max().unwrap() - p.iter().min().unwrap() > 60)
-        .count() as f64
-        / n;
-    (var, coloured)
-}
-
-/// Thresholds: a white canvas has variance 0 and no coloured pixel, and axes, grid and text
-/// alone colour none. Of the 107 plots of every shipped mission and a 20-run Monte Carlo, the
-/// least varied has 465 (seed 2's pointing error, a flat line at zero) and the least coloured
-/// 0.25 % (seed 2's geometry).
-const MIN_VARIANCE: f64 = 300.0;
-const MIN_COLOURED: f64 = 0.001;
-
-/// Checks every PNG in `dir` and that report.md links exactly the files that exist there.
-fn check_report(dir: &Path) -> Vec<String> {
-    let files = pngs(dir);
-    assert!(!files.is_empty(), "{}: no plot", dir.display());
-    for f in &files {
-        let (w, h, rgb) = decode(f);
-        assert!(w >= 1600 && h >= 1000, "{}: {w}x{h}", f.display());
-        let (var, coloured) = pixel_stats(&rgb);
-        assert!(
-            var > MIN_VARIANCE && coloured > MIN_COLOURED,
-            "{}: blank? variance {var}, coloured {coloured}",
-            f.display()
-        );
-    }
-    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
-    let links = boresight::report::link_targets(&md);
-    for l in &links {
-        assert!(
-            !l.contains('/') && dir.join(l).is_file(),
-            "report.md links {l}, which is not in {}",
-            dir.display()
-        );
-    }
-    let names: Vec<String> = files
-        .iter()
-        .map(|f| f.file_name().unwrap().to_str().unwrap().to_string())
-        .collect();
-    for n in &names {
-        assert!(links.contains(n), "report.md does not link {n}");
-    }
-    for e in std::fs::read_dir(dir).unwrap() {
-        let data = e.unwrap().file_name().into_string().unwrap();
-        if data.ends_with(".csv") || data.ends_with(".json") {
-            assert!(links.contains(&data), "report.md does not link {data}");
-        }
-    }
-    names
-}
 
 #[test]
 fn every_mission_writes_a_complete_report_of_what_it_has() {
@@ -119,11 +33,17 @@ fn every_mission_writes_a_complete_report_of_what_it_has() {
         assert_eq!(has("position_error.png"), spec.control.position, "{m}");
         assert_eq!(has("torques.png"), spec.control.attitude, "{m}");
         assert_eq!(has("lyapunov.png"), spec.control.attitude, "{m}");
-        assert_eq!(has_prefix("attitude_"), spec.satellites.len(), "{m}");
+        // `report.per_satellite: Auto`: every satellite's own figures up to 12, the 3 worst
+        // above, and the formation figures then.
+        let large = spec.satellites.len() > 12;
+        let own = if large { 3 } else { spec.satellites.len() };
+        assert_eq!(has_prefix("attitude_"), own, "{m}");
+        assert_eq!(has("formation_errors.png"), large, "{m}");
+        assert_eq!(has("formation_histograms.png"), large, "{m}");
         let sensors = spec.sensors.is_some();
         assert_eq!(
             has_prefix("estimation_"),
-            if sensors { spec.satellites.len() } else { 0 },
+            if sensors { own } else { 0 },
             "{m}: estimation plots only with sensors"
         );
         let thrust = spec
@@ -144,6 +64,12 @@ fn every_mission_writes_a_complete_report_of_what_it_has() {
         )
         .unwrap();
         for s in plan["satellites"].as_array().unwrap() {
+            // A large formation's plan table lists the satellites with their own figures.
+            let name = s["name"].as_str().unwrap();
+            if !has(&format!("attitude_{name}.png")) {
+                assert!(large, "{m}: {name}");
+                continue;
+            }
             let q: Vec<String> = s["q_cmd"]
                 .as_array()
                 .unwrap()
@@ -176,43 +102,6 @@ fn monte_carlo_adds_percentile_bands() {
 }
 
 /// Every CSV and JSON file of two runs, JSON with `wall_clock` removed; and every other file.
-fn assert_same_outputs(a: &Path, b: &Path) {
-    let mut names: Vec<String> = std::fs::read_dir(a)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    names.sort();
-    let mut other: Vec<String> = std::fs::read_dir(b)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    other.sort();
-    assert_eq!(names, other);
-    for n in &names {
-        let (x, y) = (
-            std::fs::read(a.join(n)).unwrap(),
-            std::fs::read(b.join(n)).unwrap(),
-        );
-        if n == "summary.json" {
-            let strip = |bytes: &[u8]| {
-                let mut v: Value = serde_json::from_slice(bytes).unwrap();
-                let clock = v.as_object_mut().unwrap().remove("wall_clock");
-                assert!(clock.is_some_and(|c| c["total_s"].as_f64().unwrap() > 0.0));
-                serde_json::to_vec_pretty(&v).unwrap()
-            };
-            assert_eq!(strip(&x), strip(&y), "{n}");
-            // Byte for byte once the wall-clock block is cut: it is the last member.
-            let cut = |bytes: &[u8]| {
-                let t = String::from_utf8(bytes.to_vec()).unwrap();
-                t[..t.find("\"wall_clock\"").unwrap()].to_string()
-            };
-            assert_eq!(cut(&x), cut(&y), "{n}");
-        } else {
-            assert!(x == y, "{n} differs between two runs with the same seed");
-        }
-    }
-}
-
 #[test]
 fn two_runs_with_one_seed_give_identical_files() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
@@ -374,6 +263,14 @@ fn ctrl_c_keeps_what_was_simulated_marked_incomplete() {
     let csv = std::fs::read_to_string(out.join("timeseries_A.csv")).unwrap();
     let last = csv.lines().last().unwrap();
     assert_eq!(last.split(',').count(), 37 + 12);
+    // Streamed as the run went: every sample up to the stop, one every 10 s from t = 0.
+    assert_eq!(csv.lines().count() - 1, (reached / 10.0) as usize + 1);
+    assert!(
+        csv.lines()
+            .skip(1)
+            .all(|l| l.split(',').count() == 37 + 12
+                && l.split(',').all(|v| v.parse::<f64>().is_ok()))
+    );
     assert_eq!(
         last.split(',').next().unwrap().parse::<f64>().unwrap(),
         reached
