@@ -1,7 +1,7 @@
 //! The command line: `boresight [MISSION]` (the interactive workbench, [`crate::tui`]),
 //! `boresight plan MISSION [--json]` and
-//! `boresight --batch [MISSION] [--out DIR] [--duration S] [--seed N] [--monte-carlo N]
-//! [--quiet]`.
+//! `boresight --batch [MISSION] [--out DIR] [--duration S] [--seed N] [--monte-carlo N
+//! [--shard I/K]] [--quiet]` and `boresight merge SHARD_DIR... [--out DIR]`.
 //!
 //! Exit codes: 0 success; 2 unusable input (a missing or malformed mission file, degenerate
 //! geometry, an impossible setting, a run that diverges, a usage error, the workbench without
@@ -48,6 +48,10 @@ Mission files are RON; missions/README.md documents every field and its unit.
   boresight --batch MISSION --monte-carlo N
                                             N seeds in parallel, plus DIR/monte_carlo.csv
                                             and percentile-band plots
+  boresight --batch MISSION --monte-carlo N --shard I/K
+                                            only shard I of K of the runs, into a shard
+                                            directory
+  boresight merge SHARD_DIR... --out DIR    the K shards combined into one ensemble's files
 
 Exit codes: 0 success, 2 unusable input (bad file, degenerate geometry, bad usage, the workbench
 without a terminal), 130 a batch run stopped by Ctrl-C (files written, marked incomplete), 1 any
@@ -114,7 +118,8 @@ patent's worked example, missions/kr0865904.ron, built in):
   *.png (1600 x 1000 or taller): geometry, pointing_error, position_error, attitude_<sat>,
     body_rates, torques, thrusters_<sat>, delta_v, estimation_<sat>, lyapunov, and with
     --monte-carlo mc_pointing_error and mc_estimation_error; each only when the mission has
-    it (no estimation plot for ideal sensing, for example);
+    it (no estimation plot for ideal sensing, for example); a formation of more than 12
+    satellites adds formation_errors and formation_histograms;
   summary.json: {mission, mission_file, duration_s, seed, dt_s, control_dt_s, output_interval_s,
     maneuver_s, quaternion_convention, settle_pointing_arcsec, settle_position_m, sensing,
     estimation_window_start_s,
@@ -124,17 +129,28 @@ patent's worked example, missions/kr0865904.ron, built in):
     nees_mean, rms_bias_error_deg_per_h, rejected_measurements, accepted_measurements,
     window_epochs}}], warnings, monte_carlo (with --monte-carlo)}
   timeseries_<satellite>.csv: one row every sim.output_interval_s from t = 0, numbers at full
-    round-trip precision; its columns, in order:
+    round-trip precision, written as the run goes; its columns, in order:
 {columns}
+Which satellites get their own figures and time series is the mission's
+report: (per_satellite: Auto | All | Worst(k)); Auto is every satellite up to 12, else the 3
+with the largest final pointing error (the others' timeseries is null in summary.json). Above
+12 satellites DIR/formation_timeseries.csv has one row per output instant: t_s,
+pointing_error_arcsec_p50, pointing_error_arcsec_p95, pointing_error_arcsec_max,
+position_error_m_p50, position_error_m_p95, position_error_m_max, delta_v_total_m_s
+(nearest-rank percentiles over the satellites). Satellites step in parallel on every core; the
+files do not depend on the number of threads (RAYON_NUM_THREADS).
 With --monte-carlo N, runs sim.seed .. sim.seed + N - 1 in parallel; run 0 writes the files
 above, and summary.json gains monte_carlo: {runs (completed), runs_requested, seeds,
 anees_attitude, anees_95_interval, rms_attitude_error_arcsec,
 pointing_error_arcsec_p50_p95_max, pointing_window_start_s, runs_file}; DIR/monte_carlo.csv has one row per run and satellite. Any run repeats alone
-with --seed.
+with --seed. With --shard I/K only shard I's runs run (a contiguous block of the N) and DIR gets
+shard.json (and, for the shard with run 0, run 0's report without the Monte Carlo section);
+`boresight merge` combines the K shard directories (see `boresight merge --help`).
 summary.json also holds complete (false for a run stopped by Ctrl-C), simulated_s, and
 wall_clock {started_unix_s, simulation_s, report_s, total_s}: the only fields that differ
 between two runs of the same mission and seed (floats are written at full round-trip precision).
-Each file is written whole or not at all. On a terminal a progress bar (simulated time, time
+Each file is written whole or not at all. On a terminal a run that will write more than 1 GB
+says so before it starts, and a progress bar (simulated time, time
 left) is drawn on stderr and a table printed at the end; otherwise, or with --quiet, stdout gets
 only a final one-line summary. Warnings (for example gains that break the patent's eq 40) go to
 stderr. Ctrl-C stops the run at the next step and writes every file from what was simulated,
