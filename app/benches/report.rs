@@ -60,6 +60,11 @@ fn bench(c: &mut Criterion) {
     });
     let record = Simulation::new(&scenario).run().expect("runs");
     let all = [0, 1, 2];
+    let paths: Vec<Vec<_>> = record
+        .series
+        .iter()
+        .map(|s| s.iter().map(|x| x.r_h_m).collect())
+        .collect();
     group.bench_function("estimated_figures", |b| {
         b.iter(|| {
             plots::figures(black_box(&plots::PlotInput {
@@ -67,6 +72,7 @@ fn bench(c: &mut Criterion) {
                 summaries: &record.summaries,
                 plotted: &all,
                 record: &record,
+                paths: &paths,
                 own: &all,
                 formation: None,
                 ensemble: None,

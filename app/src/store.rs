@@ -7,16 +7,20 @@
 //!   of every sample;
 //! * beyond, it keeps the first [`HEAD_ROWS`] rows whole (the manoeuvre and the zoomed panels
 //!   stay in full detail) and splits the rest, by row index, into [`BUCKETS`] buckets, about one
-//!   per pixel column of a figure. Of each bucket it keeps the first and the last row and, for
-//!   every column, the rows where it is smallest and largest, in time order. A line through
-//!   the kept rows therefore reaches every bucket's extremes of every column: a spike is never
-//!   lost.
+//!   per pixel column of a figure. Of each bucket it keeps the first and the last row and, at
+//!   the bucket's middle time, a row of every column's minimum and one of every column's
+//!   maximum (min/max per pixel column). A line through the kept rows reaches every bucket's
+//!   extremes of every column: a spike is never lost.
 //!
-//! Memory: at most `HEAD_ROWS + BUCKETS · (2·width + 2)` rows, typically a few per bucket.
+//! The rows of minima and maxima are not states the run passed through (their columns come from
+//! different instants): [`Store::rows`] marks them, and what must be a state (a flown path)
+//! reads only the others.
+//!
+//! Memory: at most `HEAD_ROWS + 4·BUCKETS` rows, whatever the duration.
 //! [`SampleStore`] is one satellite's store: its [`Sample`]s and its thrusts, as rows.
 //!
-//! **Limits.** Only order is compared: a NaN is kept only as the first or last row of a bucket.
-//! Rows past `expected` go to the last bucket.
+//! **Limits.** A NaN is not a minimum or maximum (`f64::min` and `f64::max` skip it); it stays
+//! in the first or last row of its bucket. Rows past `expected` go to the last bucket.
 
 use boresight_core::attitude::Quat;
 use boresight_core::sim::{Sample, ThrustSeries};
@@ -29,6 +33,17 @@ pub const HEAD_ROWS: usize = 2048;
 /// Buckets the rest of a longer series is split into.
 pub const BUCKETS: usize = 1024;
 
+/// The bucket being filled: its index, rows seen, and its first, last, minimum and maximum rows.
+#[derive(Clone, Debug)]
+struct Bucket {
+    index: usize,
+    count: usize,
+    first: Vec<f64>,
+    last: Vec<f64>,
+    lowest: Vec<f64>,
+    highest: Vec<f64>,
+}
+
 /// A bounded store of rows of `width` numbers (see the module docs).
 #[derive(Clone, Debug)]
 pub struct Store {
@@ -36,14 +51,10 @@ pub struct Store {
     expected: usize,
     /// Rows pushed so far.
     pushed: usize,
-    /// The rows kept, flat, in time order.
+    /// The rows kept, flat, in time order, and whether each is a state the run passed through.
     kept: Vec<f64>,
-    /// The current bucket: its index, its candidate rows (flat), and per column the candidate
-    /// holding the minimum and the maximum.
-    bucket: Option<usize>,
-    candidates: Vec<f64>,
-    lowest: Vec<usize>,
-    highest: Vec<usize>,
+    real: Vec<bool>,
+    bucket: Option<Bucket>,
 }
 
 impl Store {
@@ -54,10 +65,8 @@ impl Store {
             expected,
             pushed: 0,
             kept: Vec::with_capacity(width * expected.min(RAW_ROWS)),
+            real: Vec::with_capacity(expected.min(RAW_ROWS)),
             bucket: None,
-            candidates: Vec::new(),
-            lowest: vec![0; width],
-            highest: vec![0; width],
         }
     }
 
@@ -74,88 +83,82 @@ impl Store {
     /// Adds the next row (`width` numbers, time first).
     pub fn push(&mut self, row: &[f64]) {
         debug_assert_eq!(row.len(), self.width);
-        let bucket = self.bucket_of(self.pushed);
+        let index = self.bucket_of(self.pushed);
         self.pushed += 1;
-        let Some(b) = bucket else {
-            self.kept.extend_from_slice(row);
+        let Some(index) = index else {
+            self.keep(row, true);
             return;
         };
-        if self.bucket != Some(b) {
+        if self.bucket.as_ref().is_some_and(|b| b.index != index) {
             self.close_bucket();
-            self.bucket = Some(b);
         }
-        let w = self.width;
-        let j = self.candidates.len() / w;
-        self.candidates.extend_from_slice(row);
-        if j == 0 {
-            self.lowest.fill(0);
-            self.highest.fill(0);
-            return;
-        }
-        for (c, &v) in row.iter().enumerate() {
-            if v < self.candidates[self.lowest[c] * w + c] {
-                self.lowest[c] = j;
-            }
-            if v > self.candidates[self.highest[c] * w + c] {
-                self.highest[c] = j;
-            }
-        }
-        // Keep the candidates bounded: drop the rows no column holds (the first and the
-        // newest, the bucket's last so far, always stay).
-        if j + 1 > 4 * w + 4 {
-            self.compact();
-        }
-    }
-
-    /// Whether candidate `j` (of `count`) is kept: the bucket's first or last, or a column's
-    /// minimum or maximum.
-    fn held(&self, j: usize, count: usize) -> bool {
-        j == 0 || j + 1 == count || self.lowest.contains(&j) || self.highest.contains(&j)
-    }
-
-    /// Drops the candidates that are not held, renumbering the holders.
-    fn compact(&mut self) {
-        let w = self.width;
-        let count = self.candidates.len() / w;
-        let mut renumber = vec![usize::MAX; count];
-        let mut next = 0;
-        for (j, slot) in renumber.iter_mut().enumerate() {
-            if self.held(j, count) {
-                if next != j {
-                    self.candidates.copy_within(j * w..(j + 1) * w, next * w);
+        match &mut self.bucket {
+            Some(b) => {
+                b.count += 1;
+                b.last.copy_from_slice(row);
+                for ((lo, hi), v) in b.lowest.iter_mut().zip(&mut b.highest).zip(row) {
+                    *lo = lo.min(*v);
+                    *hi = hi.max(*v);
                 }
-                *slot = next;
-                next += 1;
             }
-        }
-        self.candidates.truncate(next * w);
-        for h in self.lowest.iter_mut().chain(self.highest.iter_mut()) {
-            *h = renumber[*h];
+            None => {
+                self.bucket = Some(Bucket {
+                    index,
+                    count: 1,
+                    first: row.to_vec(),
+                    last: row.to_vec(),
+                    lowest: row.to_vec(),
+                    highest: row.to_vec(),
+                })
+            }
         }
     }
 
-    /// Moves the current bucket's held rows, in time order, to the kept rows.
+    fn keep(&mut self, row: &[f64], real: bool) {
+        self.kept.extend_from_slice(row);
+        self.real.push(real);
+    }
+
+    /// The rows a bucket leaves: its first; with three rows or more, its minima and maxima at
+    /// its middle time; with two or more, its last.
+    fn bucket_rows(b: &Bucket) -> Vec<(Vec<f64>, bool)> {
+        let mut out = vec![(b.first.clone(), true)];
+        if b.count >= 3 {
+            let mid = 0.5 * (b.first[0] + b.last[0]);
+            for extreme in [&b.lowest, &b.highest] {
+                let mut r = extreme.clone();
+                r[0] = mid;
+                out.push((r, false));
+            }
+        }
+        if b.count >= 2 {
+            out.push((b.last.clone(), true));
+        }
+        out
+    }
+
+    /// Moves the current bucket's rows to the kept rows.
     fn close_bucket(&mut self) {
-        let w = self.width;
-        let count = self.candidates.len() / w;
-        for j in 0..count {
-            if self.held(j, count) {
-                self.kept
-                    .extend_from_slice(&self.candidates[j * w..(j + 1) * w]);
+        if let Some(b) = self.bucket.take() {
+            for (r, real) in Self::bucket_rows(&b) {
+                self.keep(&r, real);
             }
         }
-        self.candidates.clear();
-        self.bucket = None;
     }
 
-    /// The rows kept, in time order (the open bucket's held rows included).
-    pub fn rows(&self) -> Vec<&[f64]> {
-        let w = self.width;
-        let count = self.candidates.len() / w;
-        let open = (0..count)
-            .filter(|&j| self.held(j, count))
-            .map(|j| &self.candidates[j * w..(j + 1) * w]);
-        self.kept.chunks_exact(w).chain(open).collect()
+    /// The rows kept, in time order (the open bucket's included), each with whether it is a
+    /// state the run passed through (`false`: a row of a bucket's minima or maxima).
+    pub fn rows(&self) -> Vec<(Vec<f64>, bool)> {
+        let mut out: Vec<(Vec<f64>, bool)> = self
+            .kept
+            .chunks_exact(self.width)
+            .zip(&self.real)
+            .map(|(r, real)| (r.to_vec(), *real))
+            .collect();
+        if let Some(b) = &self.bucket {
+            out.extend(Self::bucket_rows(b));
+        }
+        out
     }
 
     /// Rows pushed so far.
@@ -217,16 +220,22 @@ impl SampleStore {
         self.store.push(&self.row);
     }
 
-    /// The samples kept and their thrusts, in time order.
-    pub fn series(&self) -> (Vec<Sample>, ThrustSeries) {
+    /// The samples kept and their thrusts, in time order, and the true positions of the
+    /// samples that are states (the flown path, LVLH \[m\]; see the module docs).
+    pub fn series(&self) -> (Vec<Sample>, ThrustSeries, Vec<Vector3<f64>>) {
         let rows = self.store.rows();
+        let path = rows
+            .iter()
+            .filter(|(_, real)| *real)
+            .map(|(r, _)| Vector3::new(r[1], r[2], r[3]))
+            .collect();
         let mut thrusts = ThrustSeries {
             thrusters: self.thrusters,
             values_n: Vec::with_capacity(rows.len() * self.thrusters),
         };
         let samples = rows
             .iter()
-            .map(|r| {
+            .map(|(r, _)| {
                 thrusts.values_n.extend_from_slice(&r[SAMPLE_WIDTH..]);
                 let v = |i: usize| Vector3::new(r[1 + 3 * i], r[2 + 3 * i], r[3 + 3 * i]);
                 let q = |i: usize| Quat::from_array([r[i], r[i + 1], r[i + 2], r[i + 3]]);
@@ -252,7 +261,7 @@ impl SampleStore {
                 }
             })
             .collect();
-        (samples, thrusts)
+        (samples, thrusts, path)
     }
 }
 
@@ -268,15 +277,14 @@ mod tests {
         }
         let rows = s.rows();
         assert_eq!(rows.len(), 100);
-        assert_eq!(rows[57], &[57.0, 3249.0]);
+        assert_eq!(rows[57], (vec![57.0, 3249.0], true));
     }
 
     #[test]
     fn long_series_keep_every_spike_in_bounded_memory() {
-        // The truth: the series itself. A noise-free ramp with one spike up and one down in
-        // the bucketed part, 100,000 rows: the kept rows include both spikes, the first and
-        // the last row, stay in time order, and number at most HEAD + 4 per bucket (the first,
-        // last, smallest and largest of a monotone column coincide with the ends).
+        // The truth: the series itself. A ramp with one spike up and one down in the bucketed
+        // part, 100,000 rows: the kept rows hold both spikes' values, the first and the last
+        // row, stay in time order, and number at most HEAD + 4 per bucket.
         let n = 100_000;
         let mut s = Store::new(2, n);
         for k in 0..n {
@@ -289,12 +297,22 @@ mod tests {
         }
         let rows = s.rows();
         assert!(rows.len() <= HEAD_ROWS + 4 * BUCKETS, "{}", rows.len());
-        assert!(rows.iter().any(|r| r == &[50_000.0, 1e9]));
-        assert!(rows.iter().any(|r| r == &[77_777.0, -1e9]));
-        assert_eq!(rows[0], &[0.0, 0.0]);
-        assert_eq!(rows.last().unwrap()[0], (n - 1) as f64);
-        assert!(rows.windows(2).all(|w| w[0][0] < w[1][0]));
-        assert_eq!(&rows[..HEAD_ROWS].last().unwrap()[..1], &[2047.0]);
+        let width = (n - HEAD_ROWS) as f64 / BUCKETS as f64;
+        for (t, v) in [(50_000.0, 1e9), (77_777.0, -1e9)] {
+            let r = rows.iter().find(|r| r.0[1] == v).expect("the spike is kept");
+            assert!((r.0[0] - t).abs() <= width, "{} for {t}", r.0[0]);
+            assert!(!r.1, "a row of extremes is marked");
+        }
+        assert_eq!(rows[0], (vec![0.0, 0.0], true));
+        assert_eq!(rows.last().unwrap().0[0], (n - 1) as f64);
+        assert!(rows.windows(2).all(|w| w[0].0[0] <= w[1].0[0]));
+        assert_eq!(rows[HEAD_ROWS - 1].0[0], 2047.0);
+        // The real rows are states of the series (here the ramp, or a spike).
+        assert!(
+            rows.iter()
+                .filter(|r| r.1)
+                .all(|r| r.0[1] == r.0[0] || r.0[1].abs() == 1e9)
+        );
     }
 
     #[test]
@@ -327,11 +345,11 @@ mod tests {
             for c in 1..w {
                 let lo = rows.iter().map(|r| r[c]).fold(f64::INFINITY, f64::min);
                 let hi = rows.iter().map(|r| r[c]).fold(f64::NEG_INFINITY, f64::max);
-                assert!(kept.iter().any(|r| r[c] == lo), "bucket {b} column {c}");
-                assert!(kept.iter().any(|r| r[c] == hi), "bucket {b} column {c}");
+                assert!(kept.iter().any(|r| r.0[c] == lo), "bucket {b} column {c}");
+                assert!(kept.iter().any(|r| r.0[c] == hi), "bucket {b} column {c}");
             }
         }
-        assert!(kept.len() < HEAD_ROWS + BUCKETS * (2 * w + 2));
+        assert!(kept.len() <= HEAD_ROWS + 4 * BUCKETS);
     }
 
     #[test]
@@ -358,8 +376,9 @@ mod tests {
         };
         let mut store = SampleStore::new(2, 10);
         store.push(&s, &[0.25, 0.75]);
-        let (samples, thrusts) = store.series();
+        let (samples, thrusts, path) = store.series();
         assert_eq!(samples, [s]);
+        assert_eq!(path, [s.r_h_m]);
         assert_eq!(thrusts.values_n, [0.25, 0.75]);
     }
 }

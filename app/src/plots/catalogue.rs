@@ -67,11 +67,12 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
     );
     let zoom = zoom_end(rec, t);
     let input_summaries = input.summaries;
+    let paths = input.paths;
     let mut jobs = vec![job(
         "geometry.png",
         "Formation geometry: start, planned and final positions, centroid, target and lines of sight",
         HEIGHT,
-        move |a| geometry(a, sc, input_summaries, sats, rec),
+        move |a| geometry(a, sc, input_summaries, sats, paths),
     )];
     if let Some(rows) = input.formation {
         jobs.extend(formation_jobs(sc, input_summaries, rows, t));

@@ -11,7 +11,7 @@ use super::engine::{
     short_number, text_style,
 };
 use boresight_core::scenario::Scenario;
-use boresight_core::sim::{SatelliteSummary, SimRecord};
+use boresight_core::sim::SatelliteSummary;
 use nalgebra::Vector3;
 use plotters::prelude::*;
 
@@ -86,7 +86,7 @@ impl Projection {
 /// after, and each satellite's line of sight to the target. A target farther than four
 /// formation sizes is drawn as an arrow at the view's edge with its range.
 ///
-/// `rec` holds the paths of the satellites `plotted` (indices in the mission); the others'
+/// `paths` are the flown paths of the satellites `plotted` (indices in the mission); the others'
 /// final positions come from `summaries`. A formation of more than 12 satellites names, and
 /// draws lines of sight for, only the plotted ones, with smaller markers.
 pub(super) fn geometry(
@@ -94,7 +94,7 @@ pub(super) fn geometry(
     sc: &Scenario,
     summaries: &[SatelliteSummary],
     plotted: &[usize],
-    rec: &SimRecord,
+    paths: &[Vec<Vector3<f64>>],
 ) -> DrawResult {
     let spec = sc.mission();
     let plan = sc.plan();
@@ -109,7 +109,7 @@ pub(super) fn geometry(
         .iter()
         .enumerate()
         .map(|(i, r0)| match plotted.binary_search(&i) {
-            Ok(j) => rec.series[j].last().map_or(*r0, |x| x.r_h_m),
+            Ok(j) => paths[j].last().copied().unwrap_or(*r0),
             Err(_) => summaries.get(i).map_or(*r0, |s| s.final_r_h_m),
         })
         .collect();
@@ -120,7 +120,7 @@ pub(super) fn geometry(
     let centroid = plan.formation.centroid_h_m;
     // The view: every position and path, and the target if it is near.
     let mut pts: Vec<Vector3<f64>> = start.iter().chain(&after).copied().collect();
-    pts.extend(rec.series.iter().flatten().map(|x| x.r_h_m));
+    pts.extend(paths.iter().flatten());
     pts.extend(&finals);
     pts.push(centroid);
     let (mut lo, mut hi) = bounds(&pts);
@@ -194,10 +194,10 @@ pub(super) fn geometry(
                     .map_err(err)?;
             }
         }
-        for (j, s) in rec.series.iter().enumerate() {
+        for (j, path) in paths.iter().enumerate() {
             chart
                 .draw_series(LineSeries::new(
-                    s.iter().map(|x| p2(&x.r_h_m)),
+                    path.iter().map(p2),
                     ShapeStyle::from(&color(plotted[j]).mix(0.6)).stroke_width(2),
                 ))
                 .map_err(err)?;

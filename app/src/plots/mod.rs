@@ -44,6 +44,7 @@ pub use engine::{
 use crate::monte_carlo::Ensemble;
 use boresight_core::scenario::Scenario;
 use boresight_core::sim::{SatelliteSummary, SimRecord};
+use nalgebra::Vector3;
 use engine::render;
 
 /// One rendered figure.
@@ -69,6 +70,9 @@ pub struct PlotInput<'a> {
     /// The plotted satellites' stored series and thrusts and their summaries, in `plotted`
     /// order (possibly cut short; see [`crate::store`]).
     pub record: &'a SimRecord,
+    /// The plotted satellites' flown paths, LVLH \[m\], in `plotted` order (the stored samples
+    /// that are states, see [`crate::store`]).
+    pub paths: &'a [Vec<Vector3<f64>>],
     /// The satellites with their own figures (indices in the mission, ascending; a subset of
     /// `plotted`).
     pub own: &'a [usize],

@@ -295,10 +295,12 @@ pub fn write_report(
             .map(|&i| nominal.summaries[i].clone())
             .collect(),
     };
+    let mut paths = Vec::with_capacity(stores.len());
     for (_, store) in &stores {
-        let (series, thrusts) = store.series();
+        let (series, thrusts, path) = store.series();
         record.series.push(series);
         record.thrusts.push(thrusts);
+        paths.push(path);
     }
     drop(stores);
 
@@ -368,7 +370,7 @@ pub fn write_report(
     let formation_rows = formation.as_ref().map(|f| {
         f.rows()
             .iter()
-            .map(|r| <[f64; 8]>::try_from(*r).unwrap_or_default())
+            .map(|(r, _)| <[f64; 8]>::try_from(r.as_slice()).unwrap_or_default())
             .collect::<Vec<[f64; 8]>>()
     });
     let figures = crate::plots::figures(&crate::plots::PlotInput {
@@ -376,6 +378,7 @@ pub fn write_report(
         summaries: &nominal.summaries,
         plotted: &plotted,
         record: &record,
+        paths: &paths,
         own: &chosen,
         formation: formation_rows.as_deref(),
         ensemble: bands.as_ref(),
