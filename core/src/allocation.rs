@@ -460,6 +460,8 @@ enum Bound {
 struct ActiveSet {
     bounds: Vec<Bound>,
     free: Vec<usize>,
+    /// The thrusters at their limit, in order; valid when `factored`.
+    upper: Vec<usize>,
     /// Lower-triangular factor, `free.len()²`, row-major; valid when `factored`.
     chol: Vec<f64>,
     factored: bool,
@@ -470,6 +472,7 @@ impl ActiveSet {
         ActiveSet {
             bounds: vec![Bound::Lower; m],
             free: Vec::with_capacity(m),
+            upper: Vec::with_capacity(m),
             chol: vec![0.0; m * m],
             factored: false,
         }
@@ -491,6 +494,9 @@ impl ActiveSet {
         self.free.clear();
         self.free
             .extend((0..m).filter(|&j| self.bounds[j] == Bound::Free));
+        self.upper.clear();
+        self.upper
+            .extend((0..m).filter(|&j| self.bounds[j] == Bound::Upper));
         let k = self.free.len();
         let l = &mut self.chol;
         for r in 0..k {
@@ -526,6 +532,12 @@ pub struct Allocator {
     max_thrust: Vec<f64>,
     /// `H`, m×m row-major.
     h: Vec<f64>,
+    /// `H` column-major (its transpose, row-major), for the gradient `Hf + g`.
+    h_cols: Vec<f64>,
+    /// Whether every entry of `H` is finite (then `H_ji · 0 = ±0`).
+    h_finite: bool,
+    /// `w_r · (B)_rj`, the weighted columns, for the linear term.
+    weighted_cols: Vec<[f64; 6]>,
     solver: DefaultSolver<f64>,
     main: ActiveSet,
     reach: ActiveSet,
@@ -659,6 +671,12 @@ impl Allocator {
                 h[i * m + j] = s;
             }
         }
+        let h_cols: Vec<f64> = (0..m * m).map(|n| h[(n % m) * m + n / m]).collect();
+        let h_finite = h.iter().all(|v| v.is_finite());
+        let weighted_cols = cols
+            .iter()
+            .map(|col| std::array::from_fn(|r| row_w[r] * col[r]))
+            .collect();
         let max_thrust: Vec<f64> = thrusters.iter().map(|t| t.max_thrust_n).collect();
         let q = vec![weights.fuel_weight * clarabel_scale(weights); m];
         let solver = build_solver(&h, weights, &max_thrust, &q)?;
@@ -669,6 +687,9 @@ impl Allocator {
             row_w,
             max_thrust,
             h,
+            h_cols,
+            h_finite,
+            weighted_cols,
             solver,
             main: ActiveSet::all_off(m),
             reach: ActiveSet::all_off(m),
@@ -733,10 +754,11 @@ impl Allocator {
         } else {
             0.0
         };
-        for (gj, col) in self.g.iter_mut().zip(&self.cols) {
+        // `w_r · col_r` is formed once, in `new`: the same product as `w_r · col_r · d_r`'s first.
+        for (gj, wcol) in self.g.iter_mut().zip(&self.weighted_cols) {
             let mut s = rho;
             for r in 0..6 {
-                s -= self.row_w[r] * col[r] * demand[r];
+                s -= wcol[r] * demand[r];
             }
             *gj = s;
         }
@@ -870,7 +892,12 @@ impl Allocator {
         } else {
             &mut self.reach
         };
-        let ok = solve_on_set(set, &self.h, &self.g, &self.max_thrust, &mut self.trial);
+        let h = Hessian {
+            rows: &self.h,
+            cols: &self.h_cols,
+            finite: self.h_finite,
+        };
+        let ok = solve_on_set(set, &h, &self.g, &self.max_thrust, &mut self.trial);
         if ok {
             self.f.copy_from_slice(&self.trial);
         }
@@ -956,7 +983,12 @@ impl Allocator {
                 self.bounds[j] = if r < k { side } else { Bound::Free };
             }
             set.set(&self.bounds);
-            if solve_on_set(set, &self.h, &self.g, &self.max_thrust, &mut self.trial) {
+            let h = Hessian {
+                rows: &self.h,
+                cols: &self.h_cols,
+                finite: self.h_finite,
+            };
+            if solve_on_set(set, &h, &self.g, &self.max_thrust, &mut self.trial) {
                 self.f.copy_from_slice(&self.trial);
                 self.stats.polished += 1;
                 return true;
@@ -980,12 +1012,19 @@ fn residuals(w: &[f64; 6], demand: &[f64; 6]) -> (f64, f64) {
     (fr, tr)
 }
 
+/// `H` as the fast path reads it: row-major, column-major, and whether it is finite.
+struct Hessian<'a> {
+    rows: &'a [f64],
+    cols: &'a [f64],
+    finite: bool,
+}
+
 /// The equality-constrained optimum on `set` (thrusters off at 0, at limit at `f_max`, the free
 /// ones from `H_FF f_F = −(g_F + H_FU f_max,U)`), written to `f`, if it satisfies every KKT
 /// condition of the bounded problem.
-fn solve_on_set(set: &mut ActiveSet, h: &[f64], g: &[f64], fmax: &[f64], f: &mut [f64]) -> bool {
+fn solve_on_set(set: &mut ActiveSet, h: &Hessian, g: &[f64], fmax: &[f64], f: &mut [f64]) -> bool {
     let m = g.len();
-    if !set.factor(h, m) {
+    if !set.factor(h.rows, m) {
         return false;
     }
     for j in 0..m {
@@ -997,18 +1036,17 @@ fn solve_on_set(set: &mut ActiveSet, h: &[f64], g: &[f64], fmax: &[f64], f: &mut
     let k = set.free.len();
     if k > 0 {
         // rhs = −(g_F + H_FU f_U), then forward and back substitution with L Lᵀ.
-        let l = &set.chol;
+        let l = &set.chol[..k * k];
         let mut y = [0.0; MAX_THRUSTERS];
         for r in 0..k {
             let i = set.free[r];
+            let row = &h.rows[i * m..(i + 1) * m];
             let mut s = -g[i];
-            for j in 0..m {
-                if set.bounds[j] == Bound::Upper {
-                    s -= h[i * m + j] * fmax[j];
-                }
+            for &j in &set.upper {
+                s -= row[j] * fmax[j];
             }
-            for p in 0..r {
-                s -= l[r * k + p] * y[p];
+            for (lp, yp) in l[r * k..r * k + r].iter().zip(&y[..r]) {
+                s -= lp * yp;
             }
             y[r] = s / l[r * k + r];
         }
@@ -1023,15 +1061,31 @@ fn solve_on_set(set: &mut ActiveSet, h: &[f64], g: &[f64], fmax: &[f64], f: &mut
             f[set.free[r]] = y[r];
         }
     }
-    // KKT: bounds, multiplier signs, stationarity.
+    // KKT: bounds, multiplier signs, stationarity. ∇_j = g_j + Σ_i H_ji f_i, summed over i in
+    // order for every j at once (column by column of H). A thrust of exactly zero adds ±0 to
+    // every ∇_j and nothing to its magnitude when H is finite; the tests below compare ∇_j
+    // with ±tol and cannot tell −0 from +0, so such a column is skipped.
+    let mut grad = [0.0; MAX_THRUSTERS];
+    let mut mag = [0.0; MAX_THRUSTERS];
+    let (grad, mag) = (&mut grad[..m], &mut mag[..m]);
     for j in 0..m {
-        let (mut grad, mut mag) = (g[j], g[j].abs());
-        for i in 0..m {
-            let t = h[j * m + i] * f[i];
-            grad += t;
-            mag += t.abs();
+        grad[j] = g[j];
+        mag[j] = g[j].abs();
+    }
+    for (i, &fi) in f.iter().enumerate().take(m) {
+        if fi == 0.0 && h.finite {
+            continue;
         }
-        let tol = KKT_TOLERANCE * mag.max(f64::MIN_POSITIVE);
+        let col = &h.cols[i * m..(i + 1) * m];
+        for j in 0..m {
+            let t = col[j] * fi;
+            grad[j] += t;
+            mag[j] += t.abs();
+        }
+    }
+    for j in 0..m {
+        let grad = grad[j];
+        let tol = KKT_TOLERANCE * mag[j].max(f64::MIN_POSITIVE);
         let ok = match set.bounds[j] {
             // A failed thruster (0 ≤ f ≤ 0) has both bounds active: either sign will do.
             Bound::Lower if fmax[j] == 0.0 => true,
