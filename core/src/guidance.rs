@@ -78,15 +78,18 @@ impl Desired {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SatGuidance {
     centroid_h_m: Vector3<f64>,
-    axis_h: Vector3<f64>,
     kappa_rad: f64,
-    dcm_hv: Matrix3<f64>,
     target_h_m: Vector3<f64>,
     offset_h_m: Vector3<f64>,
     final_r_h_m: Vector3<f64>,
     final_q_bh: Quat,
     maneuver_s: f64,
     mean_motion_rad_s: f64,
+    /// `[e×]` and `[e×]²` of the structure's rotation axis `e`, as jets (fixed for the run).
+    axis_skew: JMat,
+    axis_skew2: JMat,
+    /// The structure's attitude `dcm_hv`, as jets.
+    dcm_hv: JMat,
 }
 
 impl SatGuidance {
@@ -102,17 +105,19 @@ impl SatGuidance {
     ) -> Self {
         let f = &plan.formation;
         let s = &plan.satellites[index];
+        let axis_skew = jet::skew(&jet::jvec(&f.rotation_axis_h));
         SatGuidance {
             centroid_h_m: f.centroid_h_m,
-            axis_h: f.rotation_axis_h,
             kappa_rad: f.kappa_rad,
-            dcm_hv: f.dcm_hv,
             target_h_m: *target_h_m,
             offset_h_m: initial_r_h_m - f.centroid_h_m,
             final_r_h_m: s.r_after_h_m,
             final_q_bh: s.q_bh_cmd,
             maneuver_s,
             mean_motion_rad_s,
+            axis_skew,
+            axis_skew2: jet::mat_mat(&axis_skew, &axis_skew),
+            dcm_hv: jet::jmat(&f.dcm_hv),
         }
     }
 
@@ -158,12 +163,17 @@ impl SatGuidance {
         // s = τ³(10 − 15τ + 6τ²)
         let s = tau3 * (Jet::constant(10.0) + tau.scale(-15.0) + (tau * tau).scale(6.0));
         let (sin_phi, cos_phi) = s.scale(self.kappa_rad).sin_cos();
-        let rot = jet::rodrigues(&jet::jvec(&self.axis_h), sin_phi, Jet::ONE - cos_phi);
+        let rot = jet::rodrigues_of(
+            &self.axis_skew,
+            &self.axis_skew2,
+            sin_phi,
+            Jet::ONE - cos_phi,
+        );
         let r = jet::add(
             &jet::jvec(&self.centroid_h_m),
             &jet::mat_vec(&rot, &jet::jvec(&self.offset_h_m)),
         );
-        let structure = jet::mat_mat(&rot, &jet::jmat(&self.dcm_hv));
+        let structure = jet::mat_mat(&rot, &self.dcm_hv);
         let z_after = [structure[0][2], structure[1][2], structure[2][2]];
         let los = jet::sub(&jet::jvec(&self.target_h_m), &r);
         let u = jet::scale(&los, jet::dot(&los, &los).sqrt().recip());

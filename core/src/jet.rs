@@ -25,10 +25,12 @@ impl Jet {
         Jet { v, d: 0.0, dd: 0.0 }
     }
 
+    #[inline]
     pub fn scale(self, k: f64) -> Jet {
         Jet::new(self.v * k, self.d * k, self.dd * k)
     }
 
+    #[inline]
     pub fn recip(self) -> Jet {
         let r = 1.0 / self.v;
         let r2 = r * r;
@@ -53,6 +55,7 @@ impl Jet {
 
 impl Add for Jet {
     type Output = Jet;
+    #[inline]
     fn add(self, o: Jet) -> Jet {
         Jet::new(self.v + o.v, self.d + o.d, self.dd + o.dd)
     }
@@ -60,6 +63,7 @@ impl Add for Jet {
 
 impl Sub for Jet {
     type Output = Jet;
+    #[inline]
     fn sub(self, o: Jet) -> Jet {
         Jet::new(self.v - o.v, self.d - o.d, self.dd - o.dd)
     }
@@ -67,6 +71,7 @@ impl Sub for Jet {
 
 impl Neg for Jet {
     type Output = Jet;
+    #[inline]
     fn neg(self) -> Jet {
         Jet::new(-self.v, -self.d, -self.dd)
     }
@@ -74,6 +79,7 @@ impl Neg for Jet {
 
 impl Mul for Jet {
     type Output = Jet;
+    #[inline]
     fn mul(self, o: Jet) -> Jet {
         Jet::new(
             self.v * o.v,
@@ -96,22 +102,27 @@ pub(crate) fn jmat(m: &nalgebra::Matrix3<f64>) -> JMat {
     std::array::from_fn(|i| std::array::from_fn(|j| Jet::constant(m[(i, j)])))
 }
 
+#[inline]
 pub(crate) fn add(a: &JVec, b: &JVec) -> JVec {
-    std::array::from_fn(|i| a[i] + b[i])
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
+#[inline]
 pub(crate) fn sub(a: &JVec, b: &JVec) -> JVec {
-    std::array::from_fn(|i| a[i] - b[i])
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
+#[inline]
 pub(crate) fn scale(a: &JVec, k: Jet) -> JVec {
-    std::array::from_fn(|i| a[i] * k)
+    [a[0] * k, a[1] * k, a[2] * k]
 }
 
+#[inline]
 pub(crate) fn dot(a: &JVec, b: &JVec) -> Jet {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+#[inline]
 pub(crate) fn cross(a: &JVec, b: &JVec) -> JVec {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -120,35 +131,48 @@ pub(crate) fn cross(a: &JVec, b: &JVec) -> JVec {
     ]
 }
 
+#[inline]
 pub(crate) fn mat_vec(m: &JMat, v: &JVec) -> JVec {
-    std::array::from_fn(|i| dot(&m[i], v))
+    [dot(&m[0], v), dot(&m[1], v), dot(&m[2], v)]
 }
 
+// Written out element by element (no closures): the same products and sums in the same order.
+#[inline]
 pub(crate) fn mat_mat(a: &JMat, b: &JMat) -> JMat {
-    std::array::from_fn(|i| {
-        std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j])
-    })
+    let mut out = [[Jet::ZERO; 3]; 3];
+    for (row, a_i) in out.iter_mut().zip(a) {
+        for (j, e) in row.iter_mut().enumerate() {
+            *e = a_i[0] * b[0][j] + a_i[1] * b[1][j] + a_i[2] * b[2][j];
+        }
+    }
+    out
 }
 
-/// The skew matrix `[v×]`.
 pub(crate) fn skew(v: &JVec) -> JMat {
     let z = Jet::ZERO;
     [[z, -v[2], v[1]], [v[2], z, -v[0]], [-v[1], v[0], z]]
 }
 
-/// `I + a·A + b·A²` for the skew matrix A = [v×]: the Rodrigues-type forms used by guidance.
+/// `I + a [v×] + b [v×]²`.
+#[inline]
 pub(crate) fn rodrigues(v: &JVec, a: Jet, b: Jet) -> JMat {
     let k = skew(v);
-    let k2 = mat_mat(&k, &k);
-    std::array::from_fn(|i| {
-        std::array::from_fn(|j| {
-            let id = if i == j { Jet::ONE } else { Jet::ZERO };
-            id + k[i][j] * a + k2[i][j] * b
-        })
-    })
+    rodrigues_of(&k, &mat_mat(&k, &k), a, b)
 }
 
-/// The value, first and second derivative of a jet matrix as plain matrices.
+/// [`rodrigues`] from `k = [v×]` and `k2 = k k` already at hand (a fixed axis).
+#[inline]
+pub(crate) fn rodrigues_of(k: &JMat, k2: &JMat, a: Jet, b: Jet) -> JMat {
+    let mut out = [[Jet::ZERO; 3]; 3];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, e) in row.iter_mut().enumerate() {
+            let id = if i == j { Jet::ONE } else { Jet::ZERO };
+            *e = id + k[i][j] * a + k2[i][j] * b;
+        }
+    }
+    out
+}
+
 pub(crate) fn split_mat(
     m: &JMat,
 ) -> (
