@@ -299,7 +299,10 @@ mod tests {
         assert!(rows.len() <= HEAD_ROWS + 4 * BUCKETS, "{}", rows.len());
         let width = (n - HEAD_ROWS) as f64 / BUCKETS as f64;
         for (t, v) in [(50_000.0, 1e9), (77_777.0, -1e9)] {
-            let r = rows.iter().find(|r| r.0[1] == v).expect("the spike is kept");
+            let r = rows
+                .iter()
+                .find(|r| r.0[1] == v)
+                .expect("the spike is kept");
             assert!((r.0[0] - t).abs() <= width, "{} for {t}", r.0[0]);
             assert!(!r.1, "a row of extremes is marked");
         }

@@ -44,8 +44,8 @@ pub use engine::{
 use crate::monte_carlo::Ensemble;
 use boresight_core::scenario::Scenario;
 use boresight_core::sim::{SatelliteSummary, SimRecord};
-use nalgebra::Vector3;
 use engine::render;
+use nalgebra::Vector3;
 
 /// One rendered figure.
 #[derive(Clone, Debug)]
