@@ -3,7 +3,9 @@
 //! Keys become a [`Msg`] in [`key_message`] (which depends on what is open: a prompt takes
 //! text, a dialog takes its answer). [`update`] applies a message and may return an [`Effect`],
 //! work with side effects (file I/O, threads) that the runtime in [`super`] carries out and
-//! answers with another message. Drawing ([`super::view`]) only reads [`App`].
+//! answers with another message. Drawing ([`super::view`]) only reads [`App`], except that it
+//! records the results table's size in [`ResultsTable`]'s cells (what a page is depends on the
+//! terminal).
 //!
 //! **Units.** Positions are LVLH metres (+y radial out, +z orbit normal, +x = y × z); the nudge
 //! step is in metres; gains as in the mission file (K_q in N·m, inertia in kg·m²).
@@ -15,6 +17,7 @@ use boresight_core::planner::{self, Plan};
 use boresight_core::scenario::{Scenario, ScenarioError};
 use boresight_core::sim::SimRecord;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use std::cell::Cell;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -184,6 +187,172 @@ pub struct Results {
     pub rows: Vec<ResultRow>,
 }
 
+/// What the results table is sorted by; every order but the mission's puts the worst first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SortKey {
+    /// The mission file's order.
+    Mission,
+    /// Final pointing error, largest first.
+    Pointing,
+    /// Final position error, largest first.
+    Position,
+    /// Δv spent, largest first.
+    DeltaV,
+    /// Settle time, longest first; a satellite that never settled comes before all of them.
+    Settle,
+}
+
+impl SortKey {
+    /// The next sort `w` chooses: mission order, then pointing, position, Δv, settle time.
+    pub fn next(self) -> SortKey {
+        match self {
+            SortKey::Mission => SortKey::Pointing,
+            SortKey::Pointing => SortKey::Position,
+            SortKey::Position => SortKey::DeltaV,
+            SortKey::DeltaV => SortKey::Settle,
+            SortKey::Settle => SortKey::Mission,
+        }
+    }
+
+    /// How the table's title names the order (short: the narrowest table is 36 columns).
+    pub fn title(self) -> &'static str {
+        match self {
+            SortKey::Mission => "mission order",
+            SortKey::Pointing => "worst pointing error first",
+            SortKey::Position => "worst position error first",
+            SortKey::DeltaV => "largest Δv first",
+            SortKey::Settle => "slowest to settle first",
+        }
+    }
+
+    /// How the status line names the order when `w` chooses it.
+    pub fn description(self) -> &'static str {
+        match self {
+            SortKey::Mission => "in mission order",
+            SortKey::Pointing => "worst final pointing error first",
+            SortKey::Position => "worst final position error first",
+            SortKey::DeltaV => "largest Δv first",
+            SortKey::Settle => "slowest to settle first, those that never settled on top",
+        }
+    }
+
+    /// The indices of `rows` in this order. The sort is stable (equal figures keep the
+    /// mission's order), and a figure that is not a number counts as the worst.
+    pub fn order(self, rows: &[ResultRow]) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..rows.len()).collect();
+        let badness = |row: &ResultRow| -> f64 {
+            let v = match self {
+                SortKey::Mission => return 0.0,
+                SortKey::Pointing => row.final_pointing_arcsec,
+                SortKey::Position => row.final_position_m,
+                SortKey::DeltaV => row.delta_v_m_s,
+                SortKey::Settle => row.settle_s.unwrap_or(f64::INFINITY),
+            };
+            if v.is_nan() { f64::INFINITY } else { v }
+        };
+        if self != SortKey::Mission {
+            order.sort_by(|&a, &b| badness(&rows[b]).total_cmp(&badness(&rows[a])));
+        }
+        order
+    }
+}
+
+/// A move through the results table's rows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scroll {
+    /// One row up.
+    Up,
+    /// One row down.
+    Down,
+    /// A page up.
+    PageUp,
+    /// A page down.
+    PageDown,
+    /// The first row.
+    First,
+    /// The last row.
+    Last,
+}
+
+/// The results table's order and scroll position. Rows are counted in the sorted order.
+#[derive(Debug)]
+pub struct ResultsTable {
+    /// The order chosen with `w`; `None` until then: mission order while every row fits,
+    /// worst final pointing error first when they do not ([`ResultsTable::sort_when`]).
+    pub sort: Option<SortKey>,
+    /// The highlighted row; `None` until a row key is pressed (nothing is highlighted).
+    pub selected: Option<usize>,
+    /// The first row shown.
+    pub offset: usize,
+    /// Rows the table showed at the last draw, a page for PgUp and PgDn; the one figure drawing
+    /// writes back (it depends on the terminal's size), 0 before the first draw.
+    pub page: Cell<usize>,
+    /// Whether every row fitted (under the header, without the sort and position lines) at
+    /// the last draw; true before the first.
+    pub fits: Cell<bool>,
+}
+
+impl Default for ResultsTable {
+    fn default() -> Self {
+        ResultsTable {
+            sort: None,
+            selected: None,
+            offset: 0,
+            page: Cell::new(0),
+            fits: Cell::new(true),
+        }
+    }
+}
+
+impl ResultsTable {
+    /// The order in force, given whether every row fits.
+    pub fn sort_when(&self, fits: bool) -> SortKey {
+        self.sort.unwrap_or(if fits {
+            SortKey::Mission
+        } else {
+            SortKey::Pointing
+        })
+    }
+
+    /// Applies `scroll` to a table of `n` rows with `page` rows shown: the selection moves
+    /// (from the top row shown when there is none), a page moves the view with it, and the
+    /// view follows the selection.
+    fn scroll(&mut self, scroll: Scroll, n: usize, page: usize) {
+        if n == 0 {
+            return;
+        }
+        let page = page.max(1);
+        let last = n - 1;
+        let max_offset = n.saturating_sub(page);
+        let offset = self.offset.min(max_offset);
+        let current = self.selected.map(|s| s.min(last));
+        let (selected, offset) = match (scroll, current) {
+            // The first row key shows the highlight where the eye is: the top row shown.
+            (Scroll::Up | Scroll::Down, None) => (offset, offset),
+            (Scroll::Up, Some(s)) => (s.saturating_sub(1), offset),
+            (Scroll::Down, Some(s)) => ((s + 1).min(last), offset),
+            (Scroll::PageUp, s) => (
+                s.unwrap_or(offset).saturating_sub(page),
+                offset.saturating_sub(page),
+            ),
+            (Scroll::PageDown, s) => (
+                (s.unwrap_or(offset) + page).min(last),
+                (offset + page).min(max_offset),
+            ),
+            (Scroll::First, _) => (0, 0),
+            (Scroll::Last, _) => (last, max_offset),
+        };
+        self.selected = Some(selected);
+        self.offset = if selected < offset {
+            selected
+        } else if selected >= offset + page {
+            selected + 1 - page
+        } else {
+            offset
+        };
+    }
+}
+
 /// The planner's answer for the mission being edited, recomputed after every change.
 #[derive(Clone, Debug)]
 pub struct Preview {
@@ -318,6 +487,10 @@ pub enum Msg {
     Run,
     /// Switch between the editor and the results.
     ToggleResults,
+    /// Move through the results table's rows.
+    ScrollResults(Scroll),
+    /// Sort the results table by the next figure (worst first), or back to mission order.
+    NextSort,
     /// Prompt for the export directory, then export.
     Export,
     /// Save to the opened file (or ask for a name).
@@ -388,6 +561,9 @@ pub struct App {
     pub run: RunStatus,
     /// The last run.
     pub results: Option<Results>,
+    /// The results table's order and scroll position (a run starts at the top; a mission
+    /// opened, in the default order).
+    pub results_table: ResultsTable,
     /// Where `e` exports (shown, changeable at each export).
     pub export_dir: PathBuf,
     /// Whether an export is being written.
@@ -433,6 +609,7 @@ impl App {
             overlay: Overlay::None,
             run: RunStatus::Idle,
             results: None,
+            results_table: ResultsTable::default(),
             export_dir: PathBuf::from(crate::report::DEFAULT_OUT),
             exporting: false,
             message: None,
@@ -784,6 +961,23 @@ pub fn key_message(app: &App, key: KeyEvent) -> Option<Msg> {
             _ => None,
         };
     }
+    if app.screen == Screen::Results {
+        let scroll = match key.code {
+            KeyCode::Up | KeyCode::Char('k') => Some(Scroll::Up),
+            KeyCode::Down | KeyCode::Char('j') => Some(Scroll::Down),
+            KeyCode::PageUp => Some(Scroll::PageUp),
+            KeyCode::PageDown => Some(Scroll::PageDown),
+            KeyCode::Home => Some(Scroll::First),
+            KeyCode::End => Some(Scroll::Last),
+            _ => None,
+        };
+        if let Some(scroll) = scroll {
+            return Some(Msg::ScrollResults(scroll));
+        }
+        if key.code == KeyCode::Char('w') {
+            return Some(Msg::NextSort);
+        }
+    }
     let arrows_nudge = app.screen == Screen::Editor && app.focus == Focus::Geometry;
     let nudge = |view_axis, sign| Some(Msg::NudgeView { view_axis, sign });
     match key.code {
@@ -973,6 +1167,21 @@ pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
             (_, Screen::Results) => app.screen = Screen::Editor,
             (None, Screen::Editor) => app.error("no results yet: r runs the simulation"),
         },
+        Msg::ScrollResults(scroll) => {
+            let n = app.results.as_ref().map_or(0, |r| r.rows.len());
+            let t = &mut app.results_table;
+            let page = t.page.get();
+            t.scroll(scroll, n, page);
+        }
+        Msg::NextSort => {
+            let t = &mut app.results_table;
+            let sort = t.sort_when(t.fits.get()).next();
+            t.sort = Some(sort);
+            // The top of the new order: the worst satellite by the new figure.
+            t.offset = 0;
+            t.selected = t.selected.map(|_| 0);
+            app.info(format!("results sorted: {}", sort.description()));
+        }
         Msg::Export => {
             if app.results.is_none() {
                 app.error("nothing to export yet: r runs the simulation");
@@ -1055,6 +1264,7 @@ pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
             app.selected = 0;
             app.screen = Screen::Editor;
             app.results = None;
+            app.results_table = ResultsTable::default();
             app.refresh();
             app.fit_target = !app.target_is_far();
             app.info(format!("opened {}", path.display()));
@@ -1081,6 +1291,11 @@ pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
                         )
                     });
                     app.results = Some(*results);
+                    // A new run starts at the top, in the order chosen for the last one.
+                    app.results_table = ResultsTable {
+                        sort: app.results_table.sort,
+                        ..ResultsTable::default()
+                    };
                     if !app.quit {
                         app.screen = Screen::Results;
                     }

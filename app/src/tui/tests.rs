@@ -438,6 +438,226 @@ fn the_help_lists_every_key() {
     assert!(mapped >= 25, "{mapped} keys mapped");
 }
 
+/// The patent's finished run with its table replaced by `n` made-up satellites `S000` …: final
+/// pointing error a permutation of 1 … n arcsec (S000 has 1), position error and Δv other
+/// permutations, settle time k s, and every 50th (S049, S099, …) never settled. The charts
+/// repeat the patent's three lines.
+fn large_results(app: &mut App, n: usize) {
+    finished_run(app, 20.0);
+    let r = app.results.as_mut().expect("results");
+    let pointing = r.pointing.clone();
+    r.pointing = (0..n).map(|k| pointing[k % 3].clone()).collect();
+    r.rows = (0..n)
+        .map(|k| state::ResultRow {
+            name: format!("S{k:03}"),
+            final_pointing_arcsec: ((k * 37) % n) as f64 + 1.0,
+            final_position_m: ((k * 53) % n) as f64 * 1e-3,
+            settle_s: (k % 50 != 49).then_some(k as f64),
+            delta_v_m_s: ((k * 71) % n) as f64 * 1e-4,
+            estimation_rms_arcsec: None,
+        })
+        .collect();
+}
+
+/// The satellite names in the results table's rows on `text`, top to bottom.
+fn table_names(text: &str) -> Vec<String> {
+    text.lines()
+        .filter_map(|l| {
+            // Each line is quoted; the Summary panel's inside starts at column 75.
+            let side: String = l.chars().skip(76).collect();
+            let word = side.trim_start_matches(['▶', ' ']).split(' ').next()?;
+            (word.len() == 4 && word.starts_with('S')).then(|| word.to_string())
+        })
+        .collect()
+}
+
+fn worst(app: &App, figure: impl Fn(&state::ResultRow) -> f64) -> String {
+    let rows = &app.results.as_ref().expect("results").rows;
+    let best = rows
+        .iter()
+        .max_by(|a, b| figure(a).total_cmp(&figure(b)))
+        .expect("rows");
+    best.name.clone()
+}
+
+#[test]
+fn a_large_formation_s_results_start_worst_first_and_scroll() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    large_results(&mut app, 200);
+    let text = screen(&app, 120, 40);
+    let page = app.results_table.page.get();
+    assert!(page > 10 && page < 200, "{page} rows shown");
+    // More rows than fit: worst pointing first, the order and the rows shown named.
+    assert!(
+        text.contains("w sort: worst pointing error first"),
+        "{text}"
+    );
+    assert!(text.contains(&format!("rows 1–{page} of 200")), "{text}");
+    assert!(text.contains("point ″▼"), "{text}");
+    let names = table_names(&text);
+    assert_eq!(names.len(), page, "{text}");
+    assert_eq!(names[0], worst(&app, |r| r.final_pointing_arcsec));
+    assert!(text.contains("1.990e2"), "the worst is 200 arcsec: {text}");
+    // The key line names the table's keys.
+    assert!(text.contains("↑↓ PgUp/Dn rows  w sort"), "{text}");
+    // A page down moves the view and the selection a page.
+    press_code(&mut app, &mut rt, KeyCode::PageDown);
+    let text = screen(&app, 120, 40);
+    assert!(
+        text.contains(&format!("rows {}–{} of 200", page + 1, 2 * page)),
+        "{text}"
+    );
+    assert_eq!(app.results_table.selected, Some(page));
+    assert!(text.contains(&format!("▶ {} of 200", page + 1)), "{text}");
+    // j and ↓ move the highlight a row, k and ↑ back; the view stays.
+    press(&mut app, &mut rt, "jj");
+    press_code(&mut app, &mut rt, KeyCode::Down);
+    press_code(&mut app, &mut rt, KeyCode::Up);
+    assert_eq!(app.results_table.selected, Some(page + 2));
+    assert_eq!(app.results_table.offset, page);
+    // End: the last row, the best satellite, at the bottom.
+    press_code(&mut app, &mut rt, KeyCode::End);
+    let text = screen(&app, 120, 40);
+    assert!(
+        text.contains(&format!("rows {}–200 of 200", 201 - page)),
+        "{text}"
+    );
+    assert!(text.contains("▶ 200 of 200"), "{text}");
+    let names = table_names(&text);
+    assert_eq!(names.last().map(String::as_str), Some("S000"), "{text}");
+    // Further down stays there; PgUp goes back a page; Home to the top.
+    press_code(&mut app, &mut rt, KeyCode::Down);
+    press_code(&mut app, &mut rt, KeyCode::PageDown);
+    assert_eq!(app.results_table.selected, Some(199));
+    press_code(&mut app, &mut rt, KeyCode::PageUp);
+    assert_eq!(app.results_table.selected, Some(199 - page));
+    assert_eq!(app.results_table.offset, 200 - 2 * page);
+    press_code(&mut app, &mut rt, KeyCode::Home);
+    assert_eq!(app.results_table.selected, Some(0));
+    assert!(screen(&app, 120, 40).contains(&format!("rows 1–{page} of 200")));
+    // The arrows moved the rows, not the editor's selection.
+    assert_eq!(app.selected, 0);
+    // On the smallest screen the order, the rows shown and the keys still read whole.
+    let small = screen(&app, 100, 30);
+    let page = app.results_table.page.get();
+    assert!(
+        small.contains("w sort: worst pointing error first"),
+        "{small}"
+    );
+    assert!(
+        small.contains(&format!("rows 1–{page} of 200 · ▶ 1 of 200")),
+        "{small}"
+    );
+    assert!(small.contains("r run again  s save mission"), "{small}");
+}
+
+#[test]
+fn w_cycles_the_results_order_and_keys_keep_their_meaning() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    large_results(&mut app, 200);
+    screen(&app, 120, 40);
+    press_code(&mut app, &mut rt, KeyCode::PageDown);
+    // Position error, worst first: its column replaces the estimation's, the view to the top.
+    press(&mut app, &mut rt, "w");
+    let text = screen(&app, 120, 40);
+    assert!(
+        text.contains("w sort: worst position error first"),
+        "{text}"
+    );
+    assert!(text.contains("pos m▼"), "{text}");
+    assert!(text.contains("1.99e-1"), "the worst is 0.199 m: {text}");
+    assert_eq!(app.results_table.selected, Some(0));
+    assert_eq!(
+        table_names(&text)[0],
+        worst(&app, |r| r.final_position_m),
+        "{text}"
+    );
+    press(&mut app, &mut rt, "w");
+    let text = screen(&app, 120, 40);
+    assert!(text.contains("w sort: largest Δv first"), "{text}");
+    assert!(text.contains("Δv m/s▼"), "{text}");
+    assert_eq!(table_names(&text)[0], worst(&app, |r| r.delta_v_m_s));
+    // Settle time: the four that never settled first (in mission order), then the slowest.
+    press(&mut app, &mut rt, "w");
+    let text = screen(&app, 120, 40);
+    assert!(text.contains("w sort: slowest to settle first"), "{text}");
+    assert!(text.contains("settle▼"), "{text}");
+    assert_eq!(
+        table_names(&text)[..6],
+        ["S049", "S099", "S149", "S199", "S198", "S197"],
+        "{text}"
+    );
+    // Mission order, then around again.
+    press(&mut app, &mut rt, "w");
+    let text = screen(&app, 120, 40);
+    assert!(text.contains("w sort: mission order"), "{text}");
+    assert_eq!(table_names(&text)[..3], ["S000", "S001", "S002"]);
+    press(&mut app, &mut rt, "w");
+    assert_eq!(app.results_table.sort, Some(state::SortKey::Pointing));
+    // The help names w; s still saves and e still exports on the results screen.
+    assert!(view::KEYS.iter().any(|(k, _)| *k == "w"));
+    press(&mut app, &mut rt, "e");
+    assert!(matches!(&app.overlay, Overlay::Prompt(p) if p.kind == PromptKind::ExportDir));
+    press_code(&mut app, &mut rt, KeyCode::Esc);
+    press(&mut app, &mut rt, "s");
+    assert!(matches!(&app.overlay, Overlay::Prompt(p) if p.kind == PromptKind::SaveAs));
+    press_code(&mut app, &mut rt, KeyCode::Esc);
+    // In the editor w means nothing and the arrows select satellites as before.
+    press(&mut app, &mut rt, "v");
+    assert_eq!(app.screen, Screen::Editor);
+    assert!(key_message(&app, key(KeyCode::Char('w'))).is_none());
+    press(&mut app, &mut rt, "j");
+    assert_eq!(app.selected, 1);
+    // The order chosen is kept for the next run, which starts at the top.
+    press(&mut app, &mut rt, "v");
+    press_code(&mut app, &mut rt, KeyCode::End);
+    finished_run(&mut app, 20.0);
+    assert_eq!(app.results_table.sort, Some(state::SortKey::Pointing));
+    assert_eq!(app.results_table.selected, None);
+    assert_eq!(app.results_table.offset, 0);
+}
+
+#[test]
+fn a_small_formation_s_results_stay_in_mission_order_until_sorted() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    finished_run(&mut app, 600.0);
+    let names = |text: &str| -> Vec<String> {
+        text.lines()
+            .filter_map(|l| {
+                // Each line is quoted; the Summary panel's inside starts at column 75.
+                let side: String = l.chars().skip(76).collect();
+                let word = side.trim_start_matches(['▶', ' ']).split(' ').next()?;
+                ["A", "B", "C"].contains(&word).then(|| word.to_string())
+            })
+            .collect()
+    };
+    let text = screen(&app, 120, 40);
+    assert_eq!(names(&text), ["A", "B", "C"], "{text}");
+    assert!(
+        !text.contains("rows 1–") && !text.contains("w sort"),
+        "{text}"
+    );
+    assert!(text.contains("e export PNG report"), "{text}");
+    // A row key highlights a row and moves nothing else.
+    press(&mut app, &mut rt, "j");
+    let text = screen(&app, 120, 40);
+    assert_eq!(app.results_table.selected, Some(0));
+    assert_eq!(names(&text), ["A", "B", "C"], "{text}");
+    assert!(!text.contains("rows 1–"), "{text}");
+    // w sorts it too, and then the order is named: B (8.4e-2″) is the worst.
+    press(&mut app, &mut rt, "w");
+    let text = screen(&app, 120, 40);
+    assert!(
+        text.contains("w sort: worst pointing error first"),
+        "{text}"
+    );
+    assert!(text.contains("rows 1–3 of 3"), "{text}");
+    assert_eq!(names(&text), ["B", "C", "A"], "{text}");
+}
+
 // Snapshots of every screen on the patent mission.
 
 #[test]
@@ -525,6 +745,17 @@ fn snapshot_results_with_estimation() {
     let m = mission::load(&path).expect("mission");
     let mut app = App::new(m, Some("missions/kr0865904_estimated.ron".into()));
     finished_run(&mut app, 300.0);
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
+
+#[test]
+fn snapshot_results_200_satellites_scrolled() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    large_results(&mut app, 200);
+    screen(&app, 120, 40);
+    press_code(&mut app, &mut rt, KeyCode::PageDown);
+    press(&mut app, &mut rt, "jj");
     insta::assert_snapshot!(screen(&app, 120, 40));
 }
 

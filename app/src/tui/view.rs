@@ -5,9 +5,15 @@
 //! displacement, slew time at the torque limit, κ, warnings); the geometry view (a Canvas in
 //! an orthogonal projection at equal scale on both axes); the message line and the key line.
 //! Results: charts of the pointing and estimation errors per satellite on log axes (arcsec) and
-//! the summary figures. Overlays: help, prompts and dialogs.
+//! the summary figures, a table of one row per satellite that scrolls and sorts worst first when
+//! it is longer than the panel. Overlays: help, prompts and dialogs.
+//!
+//! The one thing drawing writes back is the results table's size (a page for PgUp/PgDn, and
+//! whether every row fits), kept in cells of [`super::state::ResultsTable`].
 
-use super::state::{App, Focus, Level, Overlay, Pending, PromptKind, RunStatus, STEPS_M, Screen};
+use super::state::{
+    App, Focus, Level, Overlay, Pending, PromptKind, RunStatus, STEPS_M, Screen, SortKey,
+};
 use boresight_core::control::slew_time_at_torque_limit;
 use boresight_core::planner::Plan;
 use ratatui::Frame;
@@ -18,7 +24,7 @@ use ratatui::text::{Line, Span, Text};
 use ratatui::widgets::canvas::{Canvas, Line as CanvasLine, Points};
 use ratatui::widgets::{
     Axis, Block, BorderType, Cell, Chart, Clear, Dataset, Gauge, GraphType, LegendPosition,
-    Paragraph, Row, Table, TableState, Wrap,
+    Paragraph, Row, Scrollbar, ScrollbarOrientation, ScrollbarState, Table, TableState, Wrap,
 };
 
 /// The smallest terminal the screens are drawn in.
@@ -214,6 +220,19 @@ fn key_line(app: &App) -> Line<'static> {
             ("u", "undo"),
             ("r", "run"),
             ("s", "save"),
+        ],
+        // The table's keys when it has more rows than it shows (read after the body is
+        // drawn, which records that), with a shorter export hint so that the line still
+        // fits the narrowest screen.
+        Screen::Results if !app.results_table.fits.get() => &[
+            ("?", "help"),
+            ("q", "quit"),
+            ("v/Esc", "editor"),
+            ("↑↓ PgUp/Dn", "rows"),
+            ("w", "sort"),
+            ("e", "export"),
+            ("r", "run again"),
+            ("s", "save mission"),
         ],
         Screen::Results => &[
             ("?", "help"),
@@ -754,21 +773,99 @@ fn summary_panel(app: &App, r: &super::state::Results, frame: &mut Frame, area: 
     let [info, table] =
         Layout::vertical([Constraint::Length(head), Constraint::Min(3)]).areas(inner);
     frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), info);
-    let rows = r.rows.iter().enumerate().map(|(i, row)| {
+    results_table(app, r, frame, table, area);
+}
+
+/// The results table in `table` (inside the Summary panel `panel`): one row per satellite
+/// under a header. While every row fits and no order was chosen it is just that, in mission
+/// order. Otherwise a line above names the order (worst first by default), a line below says
+/// which rows are shown, and a scrollbar on the panel's right border shows where they are.
+fn results_table(
+    app: &App,
+    r: &super::state::Results,
+    frame: &mut Frame,
+    table: Rect,
+    panel: Rect,
+) {
+    let t = &app.results_table;
+    let n = r.rows.len();
+    // Every row fits under the header.
+    let fits = n < usize::from(table.height);
+    let sort = t.sort_when(fits);
+    let framed = !fits || t.sort.is_some();
+    let (above, table, below) = if framed {
+        let [above, table, below] = Layout::vertical([
+            Constraint::Length(1),
+            Constraint::Min(2),
+            Constraint::Length(1),
+        ])
+        .areas(table);
+        (Some(above), table, Some(below))
+    } else {
+        (None, table, None)
+    };
+    let page = usize::from(table.height.saturating_sub(1)).max(1);
+    // Recorded for the keys: what a page is, and which order is in force.
+    t.page.set(page);
+    t.fits.set(fits);
+    let order = sort.order(&r.rows);
+    let last = n.saturating_sub(1);
+    let selected = t.selected.map(|s| s.min(last));
+    // The rows from `offset`, moved (after a resize) to show the selection and no blank tail.
+    let mut offset = t.offset.min(n.saturating_sub(page));
+    if let Some(s) = selected {
+        if s < offset {
+            offset = s;
+        } else if s >= offset + page {
+            offset = s + 1 - page;
+        }
+    }
+    let shown = &order[offset.min(n)..(offset + page).min(n)];
+    let position = sort == SortKey::Position;
+    let rows = shown.iter().map(|&i| {
+        let row = &r.rows[i];
+        let last_cell = if position {
+            Cell::from(format!("{:.2e}", row.final_position_m))
+        } else {
+            Cell::from(
+                row.estimation_rms_arcsec
+                    .map_or("—".to_string(), |e| format!("{e:.3}")),
+            )
+        };
         Row::new([
             Cell::from(row.name.clone()).fg(color(i)),
             Cell::from(format!("{:.3e}", row.final_pointing_arcsec)),
             Cell::from(row.settle_s.map_or("never".to_string(), |s| format!("{s}"))),
             Cell::from(format!("{:.4}", row.delta_v_m_s)),
-            Cell::from(
-                row.estimation_rms_arcsec
-                    .map_or("—".to_string(), |e| format!("{e:.3}")),
-            ),
+            last_cell,
         ])
     });
-    let header = Row::new(["", "point ″", "settle s", "Δv m/s", "est ″"])
-        .style(Style::new().bold().underlined());
-    frame.render_widget(
+    // The sorted column is marked; sorted by position error, it takes the last column's place.
+    let mark = |column: SortKey, text: &'static str| -> String {
+        if sort == column {
+            format!("{text}▼")
+        } else {
+            text.to_string()
+        }
+    };
+    let header = Row::new([
+        String::new(),
+        mark(SortKey::Pointing, "point ″"),
+        if sort == SortKey::Settle {
+            "settle▼".to_string()
+        } else {
+            "settle s".to_string()
+        },
+        mark(SortKey::DeltaV, "Δv m/s"),
+        if position {
+            "pos m▼".to_string()
+        } else {
+            "est ″".to_string()
+        },
+    ])
+    .style(Style::new().bold().underlined());
+    let mut state = TableState::default().with_selected(selected.map(|s| s - offset));
+    frame.render_stateful_widget(
         Table::new(
             rows,
             [
@@ -776,12 +873,54 @@ fn summary_panel(app: &App, r: &super::state::Results, frame: &mut Frame, area: 
                 Constraint::Length(9),
                 Constraint::Length(8),
                 Constraint::Length(7),
-                Constraint::Length(6),
+                Constraint::Length(if position { 7 } else { 6 }),
             ],
         )
-        .header(header),
+        .header(header)
+        .row_highlight_style(Style::new().reversed())
+        .highlight_symbol("▶"),
         table,
+        &mut state,
     );
+    if let Some(above) = above {
+        frame.render_widget(
+            Line::from(vec![
+                Span::raw("w").bold().fg(Color::Cyan),
+                Span::raw(" sort: ").dim(),
+                Span::raw(sort.title()).bold(),
+            ]),
+            above,
+        );
+    }
+    if let Some(below) = below {
+        let mut text = if n == 0 {
+            "no rows".to_string()
+        } else {
+            format!("rows {}–{} of {n}", offset + 1, offset + shown.len())
+        };
+        if let Some(s) = selected {
+            text.push_str(&format!(" · ▶ {} of {n}", s + 1));
+        }
+        frame.render_widget(Line::from(text).dim(), below);
+    }
+    if n > page && table.height > 1 {
+        // On the panel's right border, beside the rows.
+        let bar = Rect::new(panel.x + panel.width - 1, table.y + 1, 1, table.height - 1);
+        let mut bar_state = ScrollbarState::new(n - page + 1)
+            .position(offset)
+            .viewport_content_length(page);
+        frame.render_stateful_widget(
+            Scrollbar::new(ScrollbarOrientation::VerticalRight)
+                .begin_symbol(None)
+                .end_symbol(None)
+                .track_symbol(Some("│"))
+                .track_style(Style::new().fg(Color::DarkGray))
+                .thumb_symbol("█")
+                .thumb_style(Style::new().fg(Color::Cyan)),
+            bar,
+            &mut bar_state,
+        );
+    }
 }
 
 fn log_chart(
@@ -921,9 +1060,16 @@ pub const KEYS: &[(&str, &str)] = &[
     ),
     (
         "↑↓←→  hjkl",
-        "select (table, command); nudge in the view's plane (geometry)",
+        "select (table, command, results ↑↓ jk); nudge in the view's plane (geometry)",
     ),
-    ("PgUp PgDn", "nudge along the view's depth axis (geometry)"),
+    (
+        "PgUp PgDn",
+        "nudge along the depth axis (geometry); results: a page, Home End first/last",
+    ),
+    (
+        "w",
+        "results: sort worst first by pointing, position, Δv, settle; mission order",
+    ),
     (
         "x X  y Y  z Z",
         "nudge the selection by +/− one step along LVLH x, y, z",
