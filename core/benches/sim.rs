@@ -6,12 +6,12 @@
 //! * `sim/patent_3sat_9000s_estimated_st1hz`: every satellite with seed 2's gyro (0.5 s) and two
 //!   star trackers read at 1 Hz (the comparison set-up), the attitude law on the MEKF's
 //!   estimate.
-//! * `sim/ring100_estimated_900s`: 100 satellites on a ring of radius 100 m in the LVLH y–z
-//!   plane about the origin, the patent's target, seed 2's sensors on every satellite and the
-//!   attitude law on the MEKF's estimate, 900 s (the cost per satellite-step at scale: the
-//!   median / (100 × 1800)).
+//! * `sim/ring100_estimated_900s`: [`Mission::ring_example`] of 100 (a ring of radius 100 m,
+//!   the patent's target, seed 2's sensors on every satellite and the attitude law on the
+//!   MEKF's estimate), 900 s: the cost per satellite-step at scale is the median / (100 × 1800).
+//!   Run with `RAYON_NUM_THREADS=1` for one thread; the default uses every core.
 
-use boresight_core::scenario::{Mission, Satellite, Scenario, Sensing, SimSettings};
+use boresight_core::scenario::{Mission, Scenario, Sensing, SimSettings};
 use boresight_core::sim::Simulation;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -51,25 +51,10 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-/// 100 satellites evenly spaced on a circle of radius 100 m in the LVLH y–z plane, centred at
-/// the origin, with the patent's target and seed 2's sensors, 900 s.
+/// [`Mission::ring_example`] of 100, 900 s.
 fn ring100() -> Mission {
-    let mut spec = Mission::patent_example();
-    let n = 100;
-    spec.satellites = (0..n)
-        .map(|i| {
-            let a = std::f64::consts::TAU * i as f64 / n as f64;
-            Satellite::at(&format!("S{i:03}"), [0.0, 100.0 * a.cos(), 100.0 * a.sin()])
-        })
-        .collect();
-    spec.sim = SimSettings {
-        duration_s: 900.0,
-        dt_s: 0.5,
-        control_dt_s: 0.5,
-        ..SimSettings::default()
-    };
-    spec.sensors = Some(Mission::seed2_sensors());
-    spec.sensing = Some(Sensing::Estimated);
+    let mut spec = Mission::ring_example(100);
+    spec.sim.duration_s = 900.0;
     spec
 }
 

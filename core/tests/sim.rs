@@ -484,21 +484,9 @@ fn recorded_totals_lyapunov_and_command_are_consistent() {
     }
 }
 
-/// A formation of `n` satellites on a ring of radius 100 m about the chief (LVLH x–z plane),
-/// carrying seed 2's sensors and closing the loop on the estimate.
+/// [`Mission::ring_example`] of `n`, `duration_s` long, a sample every 5 s.
 fn estimated_ring(n: usize, duration_s: f64) -> Scenario {
-    let mut spec = patent_spec();
-    spec.satellites = (0..n)
-        .map(|i| {
-            let a = i as f64 * std::f64::consts::TAU / n as f64;
-            boresight_core::scenario::Satellite::at(
-                &format!("S{i}"),
-                [100.0 * a.cos(), 0.0, 100.0 * a.sin()],
-            )
-        })
-        .collect();
-    spec.sensors = Some(Mission::seed2_sensors());
-    spec.sensing = Some(boresight_core::scenario::Sensing::Estimated);
+    let mut spec = Mission::ring_example(n);
     spec.sim.duration_s = duration_s;
     spec.sim.output_interval_s = 5.0;
     Scenario::new(spec).unwrap()

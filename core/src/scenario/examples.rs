@@ -56,6 +56,24 @@ impl Mission {
         }
     }
 
+    /// A ring of `n` satellites named `S000`, `S001`, …, evenly spaced on a circle of radius
+    /// 100 m about the chief in the LVLH x–z plane (the first on +x), pointing at the patent's
+    /// target with [`Mission::seed2_sensors`] and the attitude law on the estimate; every other
+    /// setting at its default (9000 s). The formation of the scaling benchmarks.
+    pub fn ring_example(n: usize) -> Mission {
+        let mut m = Mission::patent_example();
+        m.name = format!("Ring of {n}, estimated attitude");
+        m.satellites = (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                Satellite::at(&format!("S{i:03}"), [100.0 * a.cos(), 0.0, 100.0 * a.sin()])
+            })
+            .collect();
+        m.sensing = Some(Sensing::Estimated);
+        m.sensors = Some(Mission::seed2_sensors());
+        m
+    }
+
     /// The simulation of seed 2 (§7 of the paper): one satellite at the chief turning at
     /// ω = (0, 0, 0.00106) rad/s relative to inertial space, torque-free (both control loops
     /// off, no manoeuvre), 9000 s, with [`Mission::seed2_sensors`] and estimated sensing. Its
