@@ -208,13 +208,25 @@ impl Simulation {
             let k1 = (k0 + (steps - done).min(block) - 1).min(clock.total_ticks);
             self.prepare_block(k0, k1);
             let (shared, q_hn) = (&self.shared, &self.q_hn);
-            let diverged = self
-                .chains
-                .par_iter_mut()
-                .enumerate()
-                .map(|(j, chain)| chain.run_block(shared, q_hn, k0, k1).err().map(|k| (k, j)))
-                .min_by_key(|d| d.unwrap_or((u64::MAX, usize::MAX)))
-                .flatten();
+            let run = |(j, chain): (usize, &mut SatChain)| {
+                chain.run_block(shared, q_hn, k0, k1).err().map(|k| (k, j))
+            };
+            let earliest = |d: &Option<(u64, usize)>| d.unwrap_or((u64::MAX, usize::MAX));
+            // One thread: on this one, without handing the block to the pool.
+            let diverged = if rayon::current_num_threads() == 1 || self.chains.len() == 1 {
+                self.chains
+                    .iter_mut()
+                    .enumerate()
+                    .map(run)
+                    .min_by_key(earliest)
+            } else {
+                self.chains
+                    .par_iter_mut()
+                    .enumerate()
+                    .map(run)
+                    .min_by_key(earliest)
+            }
+            .flatten();
             if let Some((k, j)) = diverged {
                 self.finished = true;
                 return Err(SimError::Diverged {
