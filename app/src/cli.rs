@@ -23,6 +23,10 @@ use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// The most runs of one `--monte-carlo` ensemble: each completed run is kept reduced in memory
+/// until the end (its window's pointing errors and band traces).
+const MAX_MONTE_CARLO_RUNS: i64 = 1_000_000;
+
 /// A run that will write more than this many bytes says so first, on a terminal.
 const COSTLY_BYTES: u64 = 1_000_000_000;
 
@@ -94,7 +98,8 @@ pub struct Cli {
     pub seed: Option<u64>,
     /// Also run N seeds (sim.seed, sim.seed + 1, ...) in parallel on every core and write
     /// DIR/monte_carlo.csv and a monte_carlo section in summary.json; run 0 is the usual run.
-    #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u32).range(1..))]
+    /// N from 1 to 1000000 (split a larger study into several with --seed).
+    #[arg(long, value_name = "N", requires = "batch", value_parser = clap::value_parser!(u32).range(1..=MAX_MONTE_CARLO_RUNS))]
     pub monte_carlo: Option<u32>,
     /// With --monte-carlo N: run only shard I of K (I from 1) of the N runs and write a shard
     /// directory, to be combined with `boresight merge`.

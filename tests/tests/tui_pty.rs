@@ -106,6 +106,11 @@ struct Session {
 
 impl Session {
     fn start(mission: &std::path::Path) -> Session {
+        Session::start_with(&[mission.as_os_str()])
+    }
+
+    /// `boresight ARGS...` in a new pseudo-terminal.
+    fn start_with(args: &[&std::ffi::OsStr]) -> Session {
         let pair = native_pty_system()
             .openpty(PtySize {
                 rows: 40,
@@ -122,7 +127,7 @@ impl Session {
             "a new pty starts in canonical mode"
         );
         let mut cmd = CommandBuilder::new(common::binary());
-        cmd.arg(mission);
+        cmd.args(args);
         cmd.cwd(common::root());
         cmd.env("TERM", "xterm-256color");
         let child = pair.slave.spawn_command(cmd).unwrap();
@@ -278,4 +283,29 @@ fn a_terminal_that_hangs_up_ends_the_workbench_and_keeps_unsaved_edits() {
         kept.satellites[1].position_m,
         [-86.60254037844386, -1.0, -50.0]
     );
+}
+
+#[test]
+fn a_batch_run_that_writes_more_than_a_gigabyte_says_so_first() {
+    // 5e6 s of the patent mission, a row every 10 s for each of its 3 satellites: 1.3 GB
+    // of CSV. On a terminal the run says so before it starts; Ctrl-C then stops it (exit 130).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let args = [
+        "--batch",
+        "missions/kr0865904.ron",
+        "--duration",
+        "5000000",
+        "--out",
+    ]
+    .map(std::ffi::OsStr::new);
+    let mut all: Vec<&std::ffi::OsStr> = args.to_vec();
+    all.push(out.as_os_str());
+    let mut s = Session::start_with(&all);
+    s.screen.wait_for("the size note", |t| {
+        t.contains("note: this run will write about 1.3 GB into")
+    });
+    s.send("\x03");
+    assert_eq!(s.exit_code(), 130);
+    assert!(out.join("summary.json").is_file());
 }
