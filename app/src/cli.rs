@@ -215,7 +215,7 @@ are in the directory of the shard that ran it (shard 1).")]
 
 fn merge_command(shards: &[PathBuf], out: &Path) -> Result<(), Failure> {
     let clock = Stopwatch::start();
-    let merged = crate::shard::merge(shards, out, &clock)?;
+    let merged = report::merge::merge(shards, out, &clock)?;
     write_out(&format!(
         "{}: {} runs from {} shards merged; {} files in {}\n",
         merged.mission,

@@ -12,7 +12,6 @@
 //! ([`crate::report::timeseries::file_stem`]); names are unique per mission, so figure files
 //! are too.
 
-use super::PlotInput;
 use super::bands::ensemble_jobs;
 use super::engine::{
     Band, HEIGHT, Job, Line, Panel, TALL_HEIGHT, color, draw_time_panels, draw_zoomed_panels,
@@ -20,13 +19,39 @@ use super::engine::{
 };
 use super::formation::formation_jobs;
 use super::geometry::geometry;
+use crate::monte_carlo::Ensemble;
 use crate::report::columns::{axis_label, column};
 use crate::report::timeseries::file_stem;
 use boresight_core::allocation::AttitudeActuator;
 use boresight_core::scenario::Scenario;
-use boresight_core::sim::Sample;
+use boresight_core::sim::{Sample, SatelliteSummary, SimRecord};
 use boresight_core::units::ARCSEC_PER_RAD;
 use nalgebra::Vector3;
+
+/// What a report plots.
+pub struct PlotInput<'a> {
+    /// The scenario run.
+    pub scenario: &'a Scenario,
+    /// Every satellite's end-of-run figures, in mission order.
+    pub summaries: &'a [SatelliteSummary],
+    /// The satellites whose series the multi-satellite figures draw (indices in the mission,
+    /// ascending): every one of a small formation, the chosen of a large one.
+    pub plotted: &'a [usize],
+    /// The plotted satellites' stored series and thrusts and their summaries, in `plotted`
+    /// order (possibly cut short; see [`crate::store`]).
+    pub record: &'a SimRecord,
+    /// The plotted satellites' flown paths, LVLH \[m\], in `plotted` order (the stored samples
+    /// that are states, see [`crate::store`]).
+    pub paths: &'a [Vec<Vector3<f64>>],
+    /// The satellites with their own figures (indices in the mission, ascending; a subset of
+    /// `plotted`).
+    pub own: &'a [usize],
+    /// The formation's stored rows ([`crate::report::formation::COLUMNS`]) for a large
+    /// formation.
+    pub formation: Option<&'a [[f64; 8]]>,
+    /// Monte Carlo bands, with `--monte-carlo`.
+    pub ensemble: Option<&'a Ensemble>,
+}
 
 /// A plotted time-series column by name: its y-axis label and its accessor, from the column
 /// table. Panics for a name the table does not plot (a literal of this file: a bug).

@@ -113,7 +113,7 @@ pub(super) fn geometry(
             Err(_) => summaries.get(i).map_or(*r0, |s| s.final_r_h_m),
         })
         .collect();
-    let large = crate::report::formation_level(start.len());
+    let large = boresight_core::scenario::PerSatellite::formation_level(start.len());
     // Whether satellite i is named and has its line of sight drawn.
     let named = |i: usize| !large || plotted.binary_search(&i).is_ok();
     let marker = if large { 4 } else { 9 };

@@ -35,6 +35,7 @@ mod engine;
 mod formation;
 mod geometry;
 
+pub use catalogue::PlotInput;
 pub use geometry::Projection;
 
 pub use engine::{
@@ -43,9 +44,7 @@ pub use engine::{
 
 use crate::monte_carlo::Ensemble;
 use boresight_core::scenario::Scenario;
-use boresight_core::sim::{SatelliteSummary, SimRecord};
 use engine::render;
-use nalgebra::Vector3;
 
 /// One rendered figure.
 #[derive(Clone, Debug)]
@@ -56,31 +55,6 @@ pub struct Figure {
     pub title: String,
     /// The PNG bytes.
     pub png: Vec<u8>,
-}
-
-/// What a report plots.
-pub struct PlotInput<'a> {
-    /// The scenario run.
-    pub scenario: &'a Scenario,
-    /// Every satellite's end-of-run figures, in mission order.
-    pub summaries: &'a [SatelliteSummary],
-    /// The satellites whose series the multi-satellite figures draw (indices in the mission,
-    /// ascending): every one of a small formation, the chosen of a large one.
-    pub plotted: &'a [usize],
-    /// The plotted satellites' stored series and thrusts and their summaries, in `plotted`
-    /// order (possibly cut short; see [`crate::store`]).
-    pub record: &'a SimRecord,
-    /// The plotted satellites' flown paths, LVLH \[m\], in `plotted` order (the stored samples
-    /// that are states, see [`crate::store`]).
-    pub paths: &'a [Vec<Vector3<f64>>],
-    /// The satellites with their own figures (indices in the mission, ascending; a subset of
-    /// `plotted`).
-    pub own: &'a [usize],
-    /// The formation's stored rows ([`crate::report::formation::COLUMNS`]) for a large
-    /// formation.
-    pub formation: Option<&'a [[f64; 8]]>,
-    /// Monte Carlo bands, with `--monte-carlo`.
-    pub ensemble: Option<&'a Ensemble>,
 }
 
 /// Every figure of the report, in report order: only what the mission has (position plots

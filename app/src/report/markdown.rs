@@ -224,7 +224,7 @@ pub fn markdown(r: &ReportInput) -> String {
         vec3(&f.rotation_axis_h),
         sci(f.radius_m)
     );
-    let large = super::formation_level(spec.satellites.len());
+    let large = boresight_core::scenario::PerSatellite::formation_level(spec.satellites.len());
     let listed: Vec<usize> = if large {
         r.shown.to_vec()
     } else {

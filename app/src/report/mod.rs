@@ -32,6 +32,7 @@ pub mod collect;
 pub mod columns;
 pub mod formation;
 pub mod markdown;
+pub mod merge;
 pub mod runs_csv;
 pub mod summary;
 pub mod timeseries;
@@ -49,6 +50,30 @@ use boresight_core::scenario::{PerSatellite, Scenario};
 use boresight_core::sim::{SatelliteSummary, SimRecord, Simulation};
 use collect::{Collected, Collector};
 use std::path::Path;
+
+/// An output directory, created if absent, whose files are written atomically; an error names
+/// the path (exit 1).
+pub struct OutDir<'a>(&'a Path);
+
+impl<'a> OutDir<'a> {
+    /// Creates `dir` (and its parents) if absent.
+    pub fn create(dir: &'a Path) -> Result<OutDir<'a>, Failure> {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            Failure::other(format!(
+                "error: cannot create the output directory {}: {e}",
+                dir.display()
+            ))
+        })?;
+        Ok(OutDir(dir))
+    }
+
+    /// Writes `bytes` to the file `name` in it, atomically.
+    pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), Failure> {
+        let p = self.0.join(name);
+        write_atomic(&p, bytes)
+            .map_err(|e| Failure::other(format!("error: cannot write {}: {e}", p.display())))
+    }
+}
 
 /// Who ran the report, for the sentence that says why its files are incomplete.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -148,7 +173,7 @@ pub fn estimated_bytes(scenario: &Scenario) -> u64 {
         .collect();
     widths.sort_unstable_by(|a, b| b.cmp(a));
     let per_row: u64 = widths.iter().take(chosen).sum::<u64>()
-        + if formation_level(n) {
+        + if PerSatellite::formation_level(n) {
             formation::COLUMNS.len() as u64
         } else {
             0
@@ -157,12 +182,6 @@ pub fn estimated_bytes(scenario: &Scenario) -> u64 {
     rows.saturating_mul(per_row)
         .saturating_mul(BYTES_PER_VALUE)
         .saturating_add(figures * BYTES_PER_FIGURE)
-}
-
-/// Whether a formation of `n` satellites gets the formation-level figures and
-/// `formation_timeseries.csv`.
-pub fn formation_level(n: usize) -> bool {
-    n > PerSatellite::AUTO_ALL_UP_TO
 }
 
 /// Runs `job` (one run, or a Monte Carlo ensemble whose run 0 is reported), streaming its time
@@ -185,15 +204,10 @@ pub fn write_report(
     let spec = sc.mission();
     let n = spec.satellites.len();
     let io = |e: String| Failure::other(format!("error: {e}"));
-    std::fs::create_dir_all(out).map_err(|e| {
-        io(format!(
-            "cannot create the output directory {}: {e}",
-            out.display()
-        ))
-    })?;
+    let out_dir = OutDir::create(out)?;
     let csv_files = scenario_csv_names(sc).map_err(|e| Failure::input(format!("error: {e}")))?;
     let worst = spec.report.per_satellite.worst(n);
-    let large = formation_level(n);
+    let large = PerSatellite::formation_level(n);
     let replay = large && worst.is_some();
     let all: Vec<usize> = (0..n).collect();
     let (csv_now, stored_now): (Vec<(usize, &str)>, &[usize]) = if replay {
@@ -213,9 +227,7 @@ pub fn write_report(
         let (_, runs) = monte_carlo::run_some(sc, &m.runs(), watch, &mut ())
             .map_err(|e| diverged(e.to_string()))?;
         let file = ShardFile::new(spec, job.mission_file, m.count, s, runs, None);
-        let p = out.join(shard::FILE);
-        write_atomic(&p, file.to_json().map_err(io)?.as_bytes())
-            .map_err(|e| io(format!("cannot write {}: {e}", p.display())))?;
+        out_dir.write(shard::FILE, file.to_json().map_err(io)?.as_bytes())?;
         let requested = m.runs().len();
         return Ok(Written {
             summary: None,
@@ -326,10 +338,7 @@ pub fn write_report(
         nominal.simulated_s,
     );
     let mut written = 0;
-    let write = |name: &str, bytes: &[u8]| {
-        let p = out.join(name);
-        write_atomic(&p, bytes).map_err(|e| io(format!("cannot write {}: {e}", p.display())))
-    };
+    let write = |name: &str, bytes: &[u8]| out_dir.write(name, bytes);
     let bands = match (&runs, job.monte_carlo) {
         (
             Some((runs, _)),

@@ -102,6 +102,13 @@ impl PerSatellite {
     /// How many satellites `Auto` writes above [`PerSatellite::AUTO_ALL_UP_TO`].
     pub const AUTO_WORST: usize = 3;
 
+    /// Whether a formation of `n` satellites gets the formation-level figures and
+    /// `formation_timeseries.csv` (and its multi-satellite figures draw only the chosen
+    /// satellites).
+    pub fn formation_level(n: usize) -> bool {
+        n > Self::AUTO_ALL_UP_TO
+    }
+
     /// For a formation of `n`: `None` for every satellite, else `Some(k)` for the k worst
     /// (k < n).
     pub fn worst(self, n: usize) -> Option<usize> {
