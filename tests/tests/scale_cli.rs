@@ -284,7 +284,18 @@ fn a_sharded_monte_carlo_merges_into_the_unsharded_run() {
         }
         assert_same_outputs(&full, &out);
     }
-    // Refusals: a missing shard, a shard of another seed.
+    // Refusals: counts the outputs cannot hold, more shards than runs, a missing shard, a
+    // shard of another seed.
+    for (args, says) in [
+        (vec!["--monte-carlo", "2000000"], "2000000 is not in 1..=1000000"),
+        (vec!["--monte-carlo", "2", "--shard", "1/3"], "use at most 2 shards"),
+        (vec!["--monte-carlo", "4", "--shard", "5/4"], "1 ≤ I ≤ K"),
+    ] {
+        let o = batch(m, &d("refused"), &args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains(says), "{args:?}: {e}");
+    }
     let o = common::boresight(&[
         "merge",
         d("s1").to_str().unwrap(),
