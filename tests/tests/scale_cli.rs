@@ -287,8 +287,14 @@ fn a_sharded_monte_carlo_merges_into_the_unsharded_run() {
     // Refusals: counts the outputs cannot hold, more shards than runs, a missing shard, a
     // shard of another seed.
     for (args, says) in [
-        (vec!["--monte-carlo", "2000000"], "2000000 is not in 1..=1000000"),
-        (vec!["--monte-carlo", "2", "--shard", "1/3"], "use at most 2 shards"),
+        (
+            vec!["--monte-carlo", "2000000"],
+            "2000000 is not in 1..=1000000",
+        ),
+        (
+            vec!["--monte-carlo", "2", "--shard", "1/3"],
+            "use at most 2 shards",
+        ),
         (vec!["--monte-carlo", "4", "--shard", "5/4"], "1 ≤ I ≤ K"),
     ] {
         let o = batch(m, &d("refused"), &args);

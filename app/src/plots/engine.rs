@@ -590,14 +590,22 @@ pub(super) fn render(
         message,
     };
     register_fonts().map_err(fail)?;
-    // White already: no fill needed.
-    let mut buf = vec![255u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        draw(&root).map_err(fail)?;
-        root.present().map_err(|e| fail(err(e)))?;
+    thread_local! {
+        /// Each drawing thread's canvas, kept between figures (a fresh 5 MB buffer per figure
+        /// costs its page faults again).
+        static CANVAS: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
     }
-    encode_png(&buf, w, h).map_err(|e| fail(e.to_string()))
+    CANVAS.with_borrow_mut(|buf| {
+        // A white canvas: no fill needed.
+        buf.clear();
+        buf.resize((w * h * 3) as usize, 255);
+        {
+            let root = BitMapBackend::with_buffer(buf, (w, h)).into_drawing_area();
+            draw(&root).map_err(fail)?;
+            root.present().map_err(|e| fail(err(e)))?;
+        }
+        encode_png(buf, w, h).map_err(|e| fail(e.to_string()))
+    })
 }
 
 /// PNG encoding of an 8-bit RGB buffer: each row filtered against the one above (`Up`: a plot
@@ -605,7 +613,8 @@ pub(super) fn render(
 /// patent's estimated mission's 16 figures this encodes as fast as fdeflate's adaptive
 /// filtering and gives files 2.5 times smaller (2.5 MB against 6.5 MB in all).
 pub fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError> {
-    let mut out = Vec::new();
+    // Room for a typical plot (about a thirtieth of the raw pixels) without regrowing.
+    let mut out = Vec::with_capacity(rgb.len() / 16);
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);

@@ -102,27 +102,29 @@ impl Collector {
     }
 
     /// Commits the CSV files of the satellites `keep` accepts and of the formation (dropping
-    /// the others, whose targets stay as they were), and returns the stores.
+    /// the others, whose targets stay as they were), and returns the stores. On an error some
+    /// files may be committed and others not; each is whole or absent.
     pub fn finish(self, keep: impl Fn(usize) -> bool) -> Result<Collected, String> {
+        use rayon::prelude::*;
         let mut stores = Vec::new();
+        let mut commits = Vec::new();
         for (i, o) in self.satellites.into_iter().enumerate() {
             let Some(o) = o else { continue };
             if let Some(csv) = o.csv
                 && keep(i)
             {
-                csv.commit()?;
+                commits.push(csv);
             }
             if let Some(store) = o.store {
                 stores.push((i, store));
             }
         }
-        let formation = match self.formation {
-            Some(f) => {
-                f.csv.commit()?;
-                Some(f.store)
-            }
-            None => None,
-        };
+        let formation = self.formation.map(|f| {
+            commits.push(f.csv);
+            f.store
+        });
+        // Each file synced before its rename: in parallel, so the syncs overlap.
+        commits.into_par_iter().try_for_each(CsvStream::commit)?;
         Ok(Collected { stores, formation })
     }
 }

@@ -404,10 +404,18 @@ pub fn write_report(
         data_files: &data_files,
         monte_carlo: summary.monte_carlo.as_ref(),
     });
-    for f in &figures {
-        write(&f.file, &f.png)?;
+    // Each file synced before its rename: in parallel, so the syncs overlap.
+    {
+        use rayon::prelude::*;
+        let files: Vec<(&str, &[u8])> = figures
+            .iter()
+            .map(|f| (f.file.as_str(), f.png.as_slice()))
+            .chain([("report.md", md.as_bytes())])
+            .collect();
+        files
+            .into_par_iter()
+            .try_for_each(|(name, bytes)| write(name, bytes))?;
     }
-    write("report.md", md.as_bytes())?;
     // The only fields that differ between two identical runs, in one place, last.
     summary.wall_clock = Some(job.clock.wall_clock(simulation_s, simulation_s));
     let text = summary
