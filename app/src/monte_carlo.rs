@@ -36,7 +36,9 @@
 use crate::run::{self, Outcome, Watch};
 use boresight_core::navigation::EstimationSummary;
 use boresight_core::scenario::{Mission, Scenario};
-use boresight_core::sim::{Recorded, Recorder, Sample, SatelliteSummary, SimError, Simulation};
+use boresight_core::sim::{
+    Block, Recorded, Recorder, Sample, SatelliteSummary, SimError, Simulation,
+};
 use boresight_core::units::ARCSEC_PER_RAD;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -216,6 +218,11 @@ impl Recorder for Both<'_> {
     fn instant(&mut self, samples: &[Recorded<'_>]) {
         self.0.instant(samples);
         self.1.instant(samples);
+    }
+
+    fn block(&mut self, block: &Block<'_>) {
+        self.0.block(block);
+        self.1.block(block);
     }
 }
 

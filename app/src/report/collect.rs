@@ -16,7 +16,7 @@ use super::formation::{self, FormationRow};
 use super::timeseries::{write_row, write_values};
 use crate::store::{SampleStore, Store};
 use boresight_core::scenario::Scenario;
-use boresight_core::sim::{Recorded, Recorder};
+use boresight_core::sim::{Block, Recorded, Recorder, SatelliteBlock};
 use std::path::Path;
 
 /// One satellite's outputs.
@@ -129,25 +129,69 @@ impl Collector {
     }
 }
 
+impl Outputs {
+    /// Writes one sample's row and stores it.
+    fn record(&mut self, r: &Recorded<'_>) {
+        if let Some(csv) = &mut self.csv {
+            write_row(csv.line(), r.sample, r.thrusts_n);
+            csv.end_line();
+        }
+        if let Some(store) = &mut self.store {
+            store.push(r.sample, r.thrusts_n);
+        }
+    }
+}
+
+impl FormationOutputs {
+    /// Writes and stores the formation's row of one instant.
+    fn record(&mut self, samples: &[Recorded<'_>]) {
+        let row = self.row.of(samples);
+        write_values(self.csv.line(), row.iter().copied());
+        self.csv.end_line();
+        self.store.push(&row);
+    }
+}
+
 impl Recorder for Collector {
     fn instant(&mut self, samples: &[Recorded<'_>]) {
         for r in samples {
-            let Some(Some(o)) = self.satellites.get_mut(r.satellite) else {
-                continue;
-            };
-            if let Some(csv) = &mut o.csv {
-                write_row(csv.line(), r.sample, r.thrusts_n);
-                csv.end_line();
-            }
-            if let Some(store) = &mut o.store {
-                store.push(r.sample, r.thrusts_n);
+            if let Some(Some(o)) = self.satellites.get_mut(r.satellite) {
+                o.record(r);
             }
         }
         if let Some(f) = &mut self.formation {
-            let row = f.row.of(samples);
-            write_values(f.csv.line(), row.iter().copied());
-            f.csv.end_line();
-            f.store.push(&row);
+            f.record(samples);
+        }
+    }
+
+    /// The block's rows, each satellite's files on its own thread (formatting the numbers is
+    /// most of a report's cost during the run), then the formation's rows.
+    fn block(&mut self, block: &Block<'_>) {
+        use rayon::prelude::*;
+        let mut work: Vec<(&mut Outputs, &SatelliteBlock<'_>)> = Vec::new();
+        let mut outputs = self.satellites.iter_mut().enumerate();
+        for b in &block.satellites {
+            // Both in ascending mission order.
+            for (i, o) in outputs.by_ref() {
+                if i == b.satellite {
+                    if let Some(o) = o {
+                        work.push((o, b));
+                    }
+                    break;
+                }
+            }
+        }
+        work.into_par_iter().for_each(|(o, b)| {
+            for k in 0..b.samples.len() {
+                o.record(&b.recorded(k));
+            }
+        });
+        if let Some(f) = &mut self.formation {
+            let mut at = Vec::with_capacity(block.satellites.len());
+            for k in 0..block.instants() {
+                block.at(k, &mut at);
+                f.record(&at);
+            }
         }
     }
 }

@@ -40,7 +40,10 @@
 pub mod record;
 mod satellite;
 
-pub use record::{Recorded, Recorder, Sample, SatelliteSummary, SimError, SimRecord, ThrustSeries};
+pub use record::{
+    Block, Recorded, Recorder, Sample, SatelliteBlock, SatelliteSummary, SimError, SimRecord,
+    ThrustSeries,
+};
 
 use crate::allocation::Allocator;
 use crate::attitude::Quat;
@@ -265,18 +268,15 @@ impl Simulation {
 
     /// Hands the buffered samples to `recorder`, instant by instant, in mission order.
     fn hand_over(&mut self, recorder: &mut dyn Recorder) {
-        let instants = self.chains.first().map_or(0, |c| c.buffered());
-        let mut at = Vec::with_capacity(self.chains.len());
-        for s in 0..instants {
-            at.clear();
-            at.extend(
-                self.chains
-                    .iter()
-                    .zip(&self.satellites)
-                    .map(|(c, &i)| c.recorded(i, s)),
-            );
-            recorder.instant(&at);
-        }
+        let block = Block {
+            satellites: self
+                .chains
+                .iter()
+                .zip(&self.satellites)
+                .map(|(c, &i)| c.block(i))
+                .collect(),
+        };
+        recorder.block(&block);
         for c in &mut self.chains {
             c.clear_buffer();
         }

@@ -27,11 +27,67 @@ pub struct Recorded<'a> {
     pub thrusts_n: &'a [f64],
 }
 
+/// One satellite's samples of a [`Block`], in time order, and their thrusts.
+#[derive(Clone, Copy, Debug)]
+pub struct SatelliteBlock<'a> {
+    /// The satellite's index in the mission.
+    pub satellite: usize,
+    /// Its samples.
+    pub samples: &'a [Sample],
+    /// The held thrusts \[N\], `thrusters` per sample, sample after sample.
+    pub thrusts_n: &'a [f64],
+    /// Thrusters on the satellite.
+    pub thrusters: usize,
+}
+
+impl<'a> SatelliteBlock<'a> {
+    /// Sample `k` of the block with its thrusts.
+    pub fn recorded(&self, k: usize) -> Recorded<'a> {
+        Recorded {
+            satellite: self.satellite,
+            sample: &self.samples[k],
+            thrusts_n: &self.thrusts_n[k * self.thrusters..(k + 1) * self.thrusters],
+        }
+    }
+}
+
+/// The samples of consecutive output instants, every simulated satellite's (in mission order),
+/// as a run hands them over after each block of ticks.
+#[derive(Clone, Debug)]
+pub struct Block<'a> {
+    /// One entry per simulated satellite, in mission order; each holds every instant's sample.
+    pub satellites: Vec<SatelliteBlock<'a>>,
+}
+
+impl Block<'_> {
+    /// Output instants in the block.
+    pub fn instants(&self) -> usize {
+        self.satellites.first().map_or(0, |s| s.samples.len())
+    }
+
+    /// Every satellite's sample at instant `k` of the block, into `at` (emptied first).
+    pub fn at<'b>(&'b self, k: usize, at: &mut Vec<Recorded<'b>>) {
+        at.clear();
+        at.extend(self.satellites.iter().map(|s| s.recorded(k)));
+    }
+}
+
 /// Whoever keeps a run's samples.
 pub trait Recorder {
     /// The samples of every simulated satellite at one output instant, in mission order.
     /// Instants come in time order, the first at t = 0.
     fn instant(&mut self, samples: &[Recorded<'_>]);
+
+    /// A block of consecutive instants: by default each to [`Recorder::instant`] in turn. A
+    /// recorder may take it whole (to work on its satellites in parallel); it must then keep
+    /// what `instant` would have.
+    fn block(&mut self, block: &Block<'_>) {
+        let mut at = Vec::with_capacity(block.satellites.len());
+        for k in 0..block.instants() {
+            block.at(k, &mut at);
+            self.instant(&at);
+        }
+    }
 }
 
 /// A recorder that keeps nothing.

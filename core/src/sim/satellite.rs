@@ -21,7 +21,7 @@
 //! `|r − X_d(t)|` \[m\]; Δv `Σ |a| · hold` [m/s]; settle time, the first evaluation after which
 //! every later one is within the bands of the loops that are on.
 
-use super::record::{Recorded, Sample, SatelliteSummary};
+use super::record::{Sample, SatelliteBlock, SatelliteSummary};
 use crate::allocation::{Allocator, AttitudeActuator, G0_M_S2};
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{
@@ -192,18 +192,14 @@ impl SatChain {
         Ok(())
     }
 
-    /// Samples buffered in the current block.
-    pub(super) fn buffered(&self) -> usize {
-        self.samples.len()
-    }
-
-    /// Buffered sample `s` of this chain, the satellite with index `satellite` in the mission.
-    pub(super) fn recorded(&self, satellite: usize, s: usize) -> Recorded<'_> {
-        let n = self.sample_thrusts_n.len() / self.samples.len().max(1);
-        Recorded {
+    /// The current block's samples of this chain, the satellite with index `satellite` in the
+    /// mission.
+    pub(super) fn block(&self, satellite: usize) -> SatelliteBlock<'_> {
+        SatelliteBlock {
             satellite,
-            sample: &self.samples[s],
-            thrusts_n: &self.sample_thrusts_n[s * n..(s + 1) * n],
+            samples: &self.samples,
+            thrusts_n: &self.sample_thrusts_n,
+            thrusters: self.allocator.thrusts().len(),
         }
     }
 
