@@ -465,6 +465,11 @@ struct ActiveSet {
     /// Lower-triangular factor, `free.len()²`, row-major; valid when `factored`.
     chol: Vec<f64>,
     factored: bool,
+    /// Scratch of [`solve_on_set`], `m` long each (every entry is written before it is read,
+    /// so nothing is cleared between solves).
+    y: Vec<f64>,
+    grad: Vec<f64>,
+    mag: Vec<f64>,
 }
 
 impl ActiveSet {
@@ -475,6 +480,9 @@ impl ActiveSet {
             upper: Vec::with_capacity(m),
             chol: vec![0.0; m * m],
             factored: false,
+            y: vec![0.0; m],
+            grad: vec![0.0; m],
+            mag: vec![0.0; m],
         }
     }
 
@@ -897,11 +905,9 @@ impl Allocator {
             cols: &self.h_cols,
             finite: self.h_finite,
         };
-        let ok = solve_on_set(set, &h, &self.g, &self.max_thrust, &mut self.trial);
-        if ok {
-            self.f.copy_from_slice(&self.trial);
-        }
-        ok
+        // `self.f` is read only after a successful solve, so a failed attempt may leave it
+        // half-written: the candidate goes straight there, with no copy.
+        solve_on_set(set, &h, &self.g, &self.max_thrust, &mut self.f)
     }
 
     /// Solves with Clarabel (`q = σg`), then polishes on the active set its iterate suggests.
@@ -1037,7 +1043,7 @@ fn solve_on_set(set: &mut ActiveSet, h: &Hessian, g: &[f64], fmax: &[f64], f: &m
     if k > 0 {
         // rhs = −(g_F + H_FU f_U), then forward and back substitution with L Lᵀ.
         let l = &set.chol[..k * k];
-        let mut y = [0.0; MAX_THRUSTERS];
+        let y = &mut set.y[..k];
         for r in 0..k {
             let i = set.free[r];
             let row = &h.rows[i * m..(i + 1) * m];
@@ -1065,9 +1071,7 @@ fn solve_on_set(set: &mut ActiveSet, h: &Hessian, g: &[f64], fmax: &[f64], f: &m
     // order for every j at once (column by column of H). A thrust of exactly zero adds ±0 to
     // every ∇_j and nothing to its magnitude when H is finite; the tests below compare ∇_j
     // with ±tol and cannot tell −0 from +0, so such a column is skipped.
-    let mut grad = [0.0; MAX_THRUSTERS];
-    let mut mag = [0.0; MAX_THRUSTERS];
-    let (grad, mag) = (&mut grad[..m], &mut mag[..m]);
+    let (grad, mag) = (&mut set.grad[..m], &mut set.mag[..m]);
     for j in 0..m {
         grad[j] = g[j];
         mag[j] = g[j].abs();

@@ -104,11 +104,20 @@ fn sinc(x: f64) -> f64 {
 /// The non-trivial blocks `(Φ11, Φ12)` of `Φ = exp(F Δt)` for the rate `omega` (the others are
 /// `Φ21 = 0`, `Φ22 = I`).
 pub fn transition(omega: &Vector3<f64>, dt: f64) -> (Matrix3<f64>, Matrix3<f64>) {
+    let theta = omega.norm() * dt;
+    transition_parts(omega, dt, theta, sinc(0.5 * theta))
+}
+
+/// [`transition`] given `θ = |ω| dt` and `sinc(θ/2)`.
+fn transition_parts(
+    omega: &Vector3<f64>,
+    dt: f64,
+    theta: f64,
+    half: f64,
+) -> (Matrix3<f64>, Matrix3<f64>) {
     let w = omega.cross_matrix();
     let w2 = w * w;
-    let theta = omega.norm() * dt;
     let a = dt * sinc(theta);
-    let half = sinc(0.5 * theta);
     let b = dt * dt * 0.5 * half * half;
     let c = dt * dt * dt * theta_minus_sin_over_cube(theta);
     let phi11 = Matrix3::identity() - w * a + w2 * b;
@@ -120,8 +129,13 @@ pub fn transition(omega: &Vector3<f64>, dt: f64) -> (Matrix3<f64>, Matrix3<f64>)
 /// `[ω/|ω| sin(|ω|dt/2), cos(|ω|dt/2)] ⊗ q`.
 pub fn rotate(q: &Quat, omega: &Vector3<f64>, dt: f64) -> Quat {
     let half = 0.5 * omega.norm() * dt;
+    rotate_parts(q, omega, dt, half, sinc(half))
+}
+
+/// [`rotate`] given the half angle `|ω| dt / 2` and its sinc.
+fn rotate_parts(q: &Quat, omega: &Vector3<f64>, dt: f64, half: f64, sinc_half: f64) -> Quat {
     let dq = Quat {
-        v: omega * (0.5 * dt * sinc(half)),
+        v: omega * (0.5 * dt * sinc_half),
         s: half.cos(),
     };
     (dq * *q).normalized()
@@ -188,7 +202,20 @@ impl Mekf {
     /// Propagate over `dt` \[s\] with the gyro reading `u` \[rad/s\], the mean rate over it.
     pub fn propagate(&mut self, u: &Vector3<f64>, dt: f64) {
         let omega = self.rate(u);
-        self.q = rotate(&self.q, &omega, dt);
+        // The attitude step and Φ both need |ω| and sinc of the half angle: the step's
+        // `0.5·|ω|·dt` and Φ's `0.5·(|ω|·dt)` are the same number (halving is exact) unless
+        // `0.5·|ω|` is subnormal, so the sinc is shared when their bits agree.
+        let norm = omega.norm();
+        let half = 0.5 * norm * dt;
+        let sinc_half = sinc(half);
+        self.q = rotate_parts(&self.q, &omega, dt, half, sinc_half);
+        let theta = norm * dt;
+        let theta_half = 0.5 * theta;
+        let sinc_theta_half = if theta_half.to_bits() == half.to_bits() {
+            sinc_half
+        } else {
+            sinc(theta_half)
+        };
         if dt != self.q_dt {
             let (sv2, su2) = (
                 self.config.arw_rad_per_sqrt_s.powi(2),
@@ -199,7 +226,7 @@ impl Mekf {
             self.q22 = su2 * dt;
             self.q_dt = dt;
         }
-        let (phi11, phi12) = transition(&omega, dt);
+        let (phi11, phi12) = transition_parts(&omega, dt, theta, sinc_theta_half);
         let paa = self.p.fixed_view::<3, 3>(0, 0).into_owned();
         let pab = self.p.fixed_view::<3, 3>(0, 3).into_owned();
         let pbb = self.p.fixed_view::<3, 3>(3, 3).into_owned();
