@@ -117,6 +117,13 @@ pub(super) fn geometry(
     // Whether satellite i is named and has its line of sight drawn.
     let named = |i: usize| !large || plotted.binary_search(&i).is_ok();
     let marker = if large { 4 } else { 9 };
+    // Satellite i's colour: its own in a small formation; in a large one the chosen satellites'
+    // (by their place among the plotted, as in the other figures) and grey for the rest.
+    let tint = |i: usize| match plotted.binary_search(&i) {
+        Ok(j) if large => color(j),
+        _ if large => GREY,
+        _ => color(i),
+    };
     let centroid = plan.formation.centroid_h_m;
     // The view: every position and path, and the target if it is near.
     let mut pts: Vec<Vector3<f64>> = start.iter().chain(&after).copied().collect();
@@ -189,7 +196,7 @@ pub(super) fn geometry(
                         piece,
                         8,
                         6,
-                        ShapeStyle::from(&color(i).mix(0.8)).stroke_width(2),
+                        ShapeStyle::from(&tint(i).mix(0.8)).stroke_width(2),
                     ))
                     .map_err(err)?;
             }
@@ -198,12 +205,12 @@ pub(super) fn geometry(
             chart
                 .draw_series(LineSeries::new(
                     path.iter().map(p2),
-                    ShapeStyle::from(&color(plotted[j]).mix(0.6)).stroke_width(2),
+                    ShapeStyle::from(&tint(plotted[j]).mix(0.6)).stroke_width(2),
                 ))
                 .map_err(err)?;
         }
         for (i, ((r0, r1), rf)) in start.iter().zip(&after).zip(&finals).enumerate() {
-            let c = color(i);
+            let c = tint(i);
             chart
                 .draw_series([
                     Circle::new(p2(r0), marker, ShapeStyle::from(&c).stroke_width(3)),
@@ -354,7 +361,7 @@ pub(super) fn geometry(
                 plan.satellites[i].gamma_rad.to_degrees(),
                 plan.satellites[i].slew_rad.to_degrees()
             ),
-            Some(("dot", color(i))),
+            Some(("dot", tint(i))),
         ));
     }
     let (_, h) = info.dim_in_pixel();
