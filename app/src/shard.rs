@@ -79,7 +79,7 @@ pub struct Nominal {
 /// A shard's file ([`FILE`]).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ShardFile {
-    /// [`FORMAT`].
+    /// The format tag, `boresight-shard-1`.
     pub format: String,
     /// The mission as run (after `--duration` and `--seed`).
     pub mission: Mission,
