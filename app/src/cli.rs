@@ -338,6 +338,8 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
         shard: a.shard,
     });
     let runs = monte_carlo.map_or(1, |m| m.runs().len()) as u64;
+    // Ctrl-C is handled from here on: after the note below, too.
+    let interrupt = Interrupt::install();
     let bytes = report::estimated_bytes(&scenario);
     if !a.quiet && bytes > COSTLY_BYTES && std::io::stderr().is_terminal() {
         to_stderr(&format!(
@@ -354,7 +356,7 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
     );
     let watch = BatchWatch {
         progress: &progress,
-        interrupt: Interrupt::install(),
+        interrupt,
     };
     let out = a.out;
     let written = report::write_report(

@@ -302,8 +302,8 @@ fn a_batch_run_that_writes_more_than_a_gigabyte_says_so_first() {
     let mut all: Vec<&std::ffi::OsStr> = args.to_vec();
     all.push(out.as_os_str());
     let mut s = Session::start_with(&all);
-    s.screen.wait_for("the size note", |t| {
-        t.contains("note: this run will write about 1.3 GB into")
+    s.screen.wait_for("the size note, then the run", |t| {
+        t.contains("note: this run will write about 1.3 GB into") && t.contains("t = ")
     });
     s.send("\x03");
     assert_eq!(s.exit_code(), 130);
