@@ -36,8 +36,9 @@ pub struct ReportInput<'a> {
     pub scenario: &'a Scenario,
     /// Every satellite's end-of-run figures, in mission order.
     pub summaries: &'a [SatelliteSummary],
-    /// The satellites (indices in the mission, ascending) with their own figures and time
-    /// series: the plan and results tables of a large formation list only these.
+    /// The satellites (indices in the mission, ascending) the plan and results tables list:
+    /// every one of a small formation, those with their own figures of a large one (the
+    /// satellites the multi-satellite figures draw).
     pub shown: &'a [usize],
     /// Why the files are incomplete (Ctrl-C), in one sentence; `None` for a whole run.
     pub interruption: Option<&'a str>,
@@ -225,11 +226,7 @@ pub fn markdown(r: &ReportInput) -> String {
         sci(f.radius_m)
     );
     let large = boresight_core::scenario::PerSatellite::formation_level(spec.satellites.len());
-    let listed: Vec<usize> = if large {
-        r.shown.to_vec()
-    } else {
-        (0..spec.satellites.len()).collect()
-    };
+    let listed = r.shown;
     if large && listed.len() < spec.satellites.len() {
         let _ = writeln!(
             md,
@@ -241,7 +238,7 @@ pub fn markdown(r: &ReportInput) -> String {
         md,
         "| satellite | start [m] | planned [m] | γ [deg] | slew [deg] | q_cmd (q1, q2, q3, q4) |\n|---|---|---|---:|---:|---|"
     );
-    for &i in &listed {
+    for &i in listed {
         let (s, p) = (&spec.satellites[i], &plan.satellites[i]);
         let q = p.q_bh_cmd.to_array();
         let _ = writeln!(

@@ -136,22 +136,31 @@ pub struct Written {
     pub simulated_s: f64,
 }
 
-/// The satellites (indices in the mission) that get their own figures and time series: every
-/// one, or the `k` with the largest final pointing error, worst first broken by mission order
-/// and returned in mission order.
-pub fn chosen(summaries: &[SatelliteSummary], worst: Option<usize>) -> Vec<usize> {
+/// Every satellite (index in the mission) from the largest final pointing error to the
+/// smallest, ties in mission order: what "worst" means in a report.
+pub fn worst_first(summaries: &[SatelliteSummary]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..summaries.len()).collect();
-    if let Some(k) = worst {
-        order.sort_by(|&a, &b| {
-            summaries[b]
-                .final_pointing_error_arcsec
-                .total_cmp(&summaries[a].final_pointing_error_arcsec)
-                .then(a.cmp(&b))
-        });
-        order.truncate(k);
-        order.sort_unstable();
-    }
+    order.sort_by(|&a, &b| {
+        summaries[b]
+            .final_pointing_error_arcsec
+            .total_cmp(&summaries[a].final_pointing_error_arcsec)
+            .then(a.cmp(&b))
+    });
     order
+}
+
+/// The satellites (indices in the mission) that get their own figures and time series: every
+/// one, or the `k` [`worst_first`], in mission order.
+pub fn chosen(summaries: &[SatelliteSummary], worst: Option<usize>) -> Vec<usize> {
+    match worst {
+        None => (0..summaries.len()).collect(),
+        Some(k) => {
+            let mut order = worst_first(summaries);
+            order.truncate(k);
+            order.sort_unstable();
+            order
+        }
+    }
 }
 
 /// Bytes a CSV number takes on average, with its comma (about 17.5 measured on a run with
@@ -397,7 +406,7 @@ pub fn write_report(
         mission_file: job.mission_file,
         scenario: sc,
         summaries: &nominal.summaries,
-        shown: &chosen,
+        shown: &plotted,
         interruption: interruption.as_deref(),
         simulated_s: nominal.simulated_s,
         figures: &figures,
@@ -475,13 +484,8 @@ pub fn report(scenario: &Scenario, summaries: &[SatelliteSummary], simulated_s: 
         spec.sim.seed
     );
     let listed: Vec<&SatelliteSummary> = if summaries.len() > TABLE_ROWS {
-        let mut worst = chosen(summaries, Some(TABLE_ROWS));
-        worst.sort_by(|&a, &b| {
-            summaries[b]
-                .final_pointing_error_arcsec
-                .total_cmp(&summaries[a].final_pointing_error_arcsec)
-                .then(a.cmp(&b))
-        });
+        let mut worst = worst_first(summaries);
+        worst.truncate(TABLE_ROWS);
         let mut p: Vec<f64> = summaries
             .iter()
             .map(|s| s.final_pointing_error_arcsec)
