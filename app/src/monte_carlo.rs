@@ -226,21 +226,11 @@ impl Recorder for Both<'_> {
     }
 }
 
-/// The outcome of an ensemble.
-pub struct Ensembled {
-    /// Run 0's outcome (cut short if interrupted).
-    pub nominal: Outcome,
-    /// Every run that reached its end, reduced, in run order.
-    pub runs: Vec<Run>,
-    /// How many runs were asked for.
-    pub requested: usize,
-}
-
 /// Runs the runs `runs` (0-based numbers, each with seed `sim.seed + i`) of the checked,
 /// planned `nominal` scenario in parallel (each a clone with its own seed), telling `watch`
 /// how far they got and stopping when it says so; run 0, if among them, also feeds `recorder`.
 /// Returns run 0's outcome (if run) and every completed run reduced, in run order.
-pub fn run_some(
+pub fn run(
     nominal: &Scenario,
     runs: &[usize],
     watch: &(impl Watch + Sync),
@@ -286,30 +276,6 @@ pub fn run_some(
         done.extend(reduced);
     }
     Ok((nominal, done))
-}
-
-/// Runs `runs ≥ 1` seeds of `nominal` ([`run_some`] of runs `0..runs`), run 0 feeding
-/// `recorder`.
-pub fn run(
-    nominal: &Scenario,
-    runs: usize,
-    watch: &(impl Watch + Sync),
-    recorder: &mut (dyn Recorder + Send),
-) -> Result<Ensembled, MonteCarloError> {
-    let all: Vec<usize> = (0..runs).collect();
-    let (outcome, done) = run_some(nominal, &all, watch, recorder)?;
-    // Run 0 always exists (runs ≥ 1).
-    let nominal = outcome.unwrap_or(Outcome {
-        summaries: Vec::new(),
-        complete: false,
-        simulated_s: 0.0,
-        steps: 0,
-    });
-    Ok(Ensembled {
-        nominal,
-        runs: done,
-        requested: runs,
-    })
 }
 
 /// The percentile bands of the completed runs (see the module docs) for the satellites

@@ -233,8 +233,8 @@ pub fn write_report(
         && !m.runs().contains(&0)
     {
         // A shard without run 0: its runs reduced, nothing else.
-        let (_, runs) = monte_carlo::run_some(sc, &m.runs(), watch, &mut ())
-            .map_err(|e| diverged(e.to_string()))?;
+        let (_, runs) =
+            monte_carlo::run(sc, &m.runs(), watch, &mut ()).map_err(|e| diverged(e.to_string()))?;
         let file = ShardFile::new(spec, job.mission_file, m.count, s, runs, None);
         out_dir.write(shard::FILE, file.to_json().map_err(io)?.as_bytes())?;
         let requested = m.runs().len();
@@ -260,7 +260,7 @@ pub fn write_report(
         }
         Some(m) => {
             let list = m.runs();
-            let (nominal, runs) = monte_carlo::run_some(sc, &list, watch, &mut first)
+            let (nominal, runs) = monte_carlo::run(sc, &list, watch, &mut first)
                 .map_err(|e| diverged(e.to_string()))?;
             // Run 0 is among the runs (a shard without it returned above).
             let nominal = nominal.unwrap_or(run::Outcome {
