@@ -160,11 +160,6 @@ impl Store {
         }
         out
     }
-
-    /// Rows pushed so far.
-    pub fn pushed(&self) -> usize {
-        self.pushed
-    }
 }
 
 /// Numbers per sample in a [`SampleStore`] row, before the thrusts.

@@ -156,11 +156,6 @@ impl Simulation {
         &self.scenario
     }
 
-    /// The simulated satellites' indices in the mission, ascending.
-    pub fn satellites(&self) -> &[usize] {
-        &self.satellites
-    }
-
     /// Fraction of the run done, in [0, 1].
     pub fn progress(&self) -> f64 {
         let total = self.scenario.total_ticks();
@@ -169,11 +164,6 @@ impl Simulation {
         } else {
             self.tick as f64 / total as f64
         }
-    }
-
-    /// Ticks processed so far.
-    pub fn ticks_done(&self) -> u64 {
-        self.tick
     }
 
     /// The time of the last sample taken \[s\] (0 before the first): how far a run cut short

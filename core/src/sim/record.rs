@@ -218,15 +218,6 @@ impl SimRecord {
             summaries: Vec::new(),
         }
     }
-
-    /// The time of the last recorded sample \[s\]: how far a (possibly cut short) run got.
-    pub fn last_sample_s(&self) -> f64 {
-        self.series
-            .iter()
-            .filter_map(|s| s.last())
-            .map(|s| s.t_s)
-            .fold(0.0, f64::max)
-    }
 }
 
 impl Recorder for SimRecord {
