@@ -17,6 +17,7 @@ use crate::report::{self, DEFAULT_OUT};
 use crate::run::Stopwatch;
 use crate::shard::Shard;
 use boresight_core::planner;
+use boresight_core::target::TargetKind;
 use boresight_core::scenario::{FieldPath, Scenario, ScenarioError};
 use clap::{Parser, Subcommand};
 use std::io::{IsTerminal, Write};
@@ -178,19 +179,27 @@ angle kappa about l so that S points at the target, then turns each satellite by
 boresight (body +z) passes exactly through the target. The slew is the rotation from the
 satellite's current attitude_q to the commanded q_cmd.
 
+The plan is for the target where it is --at T seconds after the mission's epoch (default 0); a
+target fixed in LVLH is the same at every T.
+
 By default a table is printed. With --json exactly one JSON object is printed on stdout:
-  mission, quaternion_convention, centroid_m, normal, kappa_deg, rotation_axis, target_m,
-  reference_satellite, formation_radius_m,
+  mission, quaternion_convention, centroid_m, normal, kappa_deg, rotation_axis, t_s, target_m
+  (null for a star), target_direction (a star only), reference_satellite, formation_radius_m,
   satellites: [{name, position_m, position_after_m, gamma_deg, q_cmd, boresight_lvlh, slew_deg,
-                slew_axis_body, attitude_q, range_to_target_m}]
-Units: metres, degrees, unit vectors in LVLH (slew_axis_body in body axes; zero when no slew is
-needed). Errors go to stderr; exit code 2 for unusable input, 1 for any other failure.")]
+                slew_axis_body, attitude_q, range_to_target_m (null for a star)}],
+  passes (a ground target only): [{aos_s, los_s, max_elevation_deg, min_range_m}] over
+  sim.duration_s, seen from the chief
+Units: metres, seconds, degrees, unit vectors in LVLH (slew_axis_body in body axes; zero when no
+slew is needed). Errors go to stderr; exit code 2 for unusable input, 1 for any other failure.")]
     Plan {
         /// Mission file (RON), e.g. missions/kr0865904.ron.
         mission: PathBuf,
         /// Print one JSON object on stdout instead of the table.
         #[arg(long)]
         json: bool,
+        /// Plan for the target's position T seconds after the epoch.
+        #[arg(long, value_name = "T", default_value_t = 0.0, value_parser = parse_instant)]
+        at: f64,
     },
     /// Combine the shard directories of a sharded Monte Carlo run (`--monte-carlo N --shard I/K`)
     /// into the ensemble files of one unsharded run.
@@ -247,18 +256,39 @@ fn write_out(text: &str) -> Result<(), Failure> {
     }
 }
 
-fn plan_command(path: &std::path::Path, json: bool) -> Result<(), Failure> {
+/// `--at T`: a finite number of seconds.
+fn parse_instant(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(t) if t.is_finite() => Ok(t),
+        _ => Err(format!("expected a finite number of seconds, got \"{text}\"")),
+    }
+}
+
+fn plan_command(path: &std::path::Path, json: bool, at_s: f64) -> Result<(), Failure> {
     let mission = mission::load(path).map_err(|e| Failure::input(format!("error: {e}")))?;
-    let plan =
-        planner::plan_any(&mission.satellite_specs(), &mission.target_h_m()).map_err(|e| {
-            Failure::input(format!(
-                "error: {}: degenerate geometry ({}): {e}",
-                path.display(),
-                e.case()
-            ))
-        })?;
+    let duration_s = mission.sim.duration_s;
+    let located = |e: ScenarioError| match e {
+        ScenarioError::Geometry(e) => Failure::input(format!(
+            "error: {}: degenerate geometry ({}): {e}",
+            path.display(),
+            e.case()
+        )),
+        e => Failure::input(format!("error: {}: {e}", path.display())),
+    };
+    let motion = mission
+        .target_motion(duration_s.max(at_s))
+        .map_err(&located)?;
+    let aim = motion.aim(at_s);
+    let plan = planner::plan_any_towards(&mission.satellite_specs(), &aim)
+        .map_err(|e| located(ScenarioError::Geometry(e)))?;
+    let passes = (motion.kind() == TargetKind::Ground).then(|| motion.passes(duration_s));
+    let at = plan_output::PlanInstant {
+        t_s: at_s,
+        aim,
+        passes: passes.as_deref(),
+    };
     if json {
-        let value = plan_output::to_json(&mission, &plan);
+        let value = plan_output::to_json(&mission, &plan, &at);
         let text = serde_json::to_string(&value)
             .map_err(|e| Failure::other(format!("error: cannot encode JSON: {e}")))?;
         write_out(&(text + "\n"))
@@ -267,6 +297,7 @@ fn plan_command(path: &std::path::Path, json: bool) -> Result<(), Failure> {
             &mission,
             &path.display().to_string(),
             &plan,
+            &at,
         ))
     }
 }
@@ -500,7 +531,7 @@ where
         }
     };
     let result = match (&cli.command, &cli.mission) {
-        (Some(Command::Plan { mission, json }), _) => plan_command(mission, *json),
+        (Some(Command::Plan { mission, json, at }), _) => plan_command(mission, *json, *at),
         (Some(Command::Merge { shards, out }), _) => {
             merge_command(shards, out.as_deref().unwrap_or(Path::new(DEFAULT_OUT)))
         }

@@ -5,7 +5,8 @@
 //! written at full round-trip precision.
 
 use crate::mission::Mission;
-use boresight_core::planner::Plan;
+use boresight_core::planner::{Aim, Plan};
+use boresight_core::target::Pass;
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -27,14 +28,61 @@ pub struct PlanJson {
     pub kappa_deg: f64,
     /// Unit rotation axis l.
     pub rotation_axis: [f64; 3],
-    /// Target position \[m\].
-    pub target_m: [f64; 3],
+    /// The instant planned for, seconds after the epoch \[s\].
+    pub t_s: f64,
+    /// Target position at `t_s` \[m\]; null for a star.
+    pub target_m: Option<[f64; 3]>,
+    /// A star's unit direction at `t_s` (only for a star).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_direction: Option<[f64; 3]>,
     /// Name of the satellite that set the structure's y axis.
     pub reference_satellite: String,
     /// Largest distance of a satellite from the centroid \[m\].
     pub formation_radius_m: f64,
     /// One entry per satellite, in file order.
     pub satellites: Vec<SatelliteJson>,
+    /// The passes over a ground target during `sim.duration_s` (only for a ground target).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub passes: Option<Vec<PassJson>>,
+}
+
+/// One pass over a ground target, seen from the chief (in `plan --json` and summary.json).
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct PassJson {
+    /// Acquisition of signal \[s\] (0 when the run starts inside the pass).
+    pub aos_s: f64,
+    /// Loss of signal \[s\] (the run's end when it ends inside the pass).
+    pub los_s: f64,
+    /// Highest elevation \[deg\].
+    pub max_elevation_deg: f64,
+    /// Shortest range from the site to the chief \[m\].
+    pub min_range_m: f64,
+}
+
+impl PassJson {
+    /// The JSON entries of `passes`.
+    pub fn all(passes: &[Pass]) -> Vec<PassJson> {
+        passes
+            .iter()
+            .map(|p| PassJson {
+                aos_s: p.aos_s,
+                los_s: p.los_s,
+                max_elevation_deg: p.max_elevation_rad.to_degrees(),
+                min_range_m: p.min_range_m,
+            })
+            .collect()
+    }
+}
+
+/// Where the plan is taken: the instant, the target there, and the run's passes (a ground
+/// target only).
+pub struct PlanInstant<'a> {
+    /// Seconds after the epoch \[s\].
+    pub t_s: f64,
+    /// The target at `t_s`.
+    pub aim: Aim,
+    /// The passes over `sim.duration_s`, for a ground target.
+    pub passes: Option<&'a [Pass]>,
 }
 
 /// One satellite of [`PlanJson`].
@@ -58,14 +106,17 @@ pub struct SatelliteJson {
     pub slew_axis_body: [f64; 3],
     /// Current attitude the slew starts from, LVLH → body.
     pub attitude_q: [f64; 4],
-    /// Distance from the rotated position to the target \[m\].
-    pub range_to_target_m: f64,
+    /// Distance from the rotated position to the target \[m\]; null for a star.
+    pub range_to_target_m: Option<f64>,
 }
 
-/// Builds the JSON report of a plan.
-pub fn to_json(mission: &Mission, plan: &Plan) -> PlanJson {
+/// Builds the JSON report of a plan taken at `at`.
+pub fn to_json(mission: &Mission, plan: &Plan, at: &PlanInstant) -> PlanJson {
     let f = &plan.formation;
-    let target = mission.target_h_m();
+    let (target_m, target_direction) = match at.aim {
+        Aim::Point(p) => (Some(p.into()), None),
+        Aim::Direction(d) => (None, Some(d.into())),
+    };
     PlanJson {
         mission: mission.name.clone(),
         quaternion_convention: QUATERNION_CONVENTION,
@@ -73,7 +124,9 @@ pub fn to_json(mission: &Mission, plan: &Plan) -> PlanJson {
         normal: f.normal_h.into(),
         kappa_deg: f.kappa_rad.to_degrees(),
         rotation_axis: f.rotation_axis_h.into(),
-        target_m: target.into(),
+        t_s: at.t_s,
+        target_m,
+        target_direction,
         reference_satellite: mission.satellites[f.reference_index].name.clone(),
         formation_radius_m: f.radius_m,
         satellites: mission
@@ -90,9 +143,13 @@ pub fn to_json(mission: &Mission, plan: &Plan) -> PlanJson {
                 slew_deg: s.slew_rad.to_degrees(),
                 slew_axis_body: s.slew_axis_b.into(),
                 attitude_q: m.attitude_q,
-                range_to_target_m: (target - s.r_after_h_m).norm(),
+                range_to_target_m: match at.aim {
+                    Aim::Point(p) => Some((p - s.r_after_h_m).norm()),
+                    Aim::Direction(_) => None,
+                },
             })
             .collect(),
+        passes: at.passes.map(PassJson::all),
     }
 }
 
@@ -112,8 +169,8 @@ fn vec_fmt(v: &[f64], width: usize, prec: usize) -> String {
 }
 
 /// The human-readable table of a plan.
-pub fn to_table(mission: &Mission, source: &str, plan: &Plan) -> String {
-    let j = to_json(mission, plan);
+pub fn to_table(mission: &Mission, source: &str, plan: &Plan, at: &PlanInstant) -> String {
+    let j = to_json(mission, plan, at);
     let mut out = String::new();
     let name_w = j
         .satellites
@@ -141,13 +198,25 @@ pub fn to_table(mission: &Mission, source: &str, plan: &Plan) -> String {
     );
     let _ = writeln!(out, "  centroid X      {} m", vec_fmt(&j.centroid_m, 10, 3));
     let _ = writeln!(out, "  normal S/|S|    {}", vec_fmt(&j.normal, 10, 6));
-    let _ = writeln!(
-        out,
-        "  target T        {} m, {:.3} m from X   (\"{}\")",
-        vec_fmt(&j.target_m, 10, 3),
-        (mission.target_h_m() - plan.formation.centroid_h_m).norm(),
-        mission.target.name
-    );
+    let name = &mission.target.name;
+    let when = if at.t_s == 0.0 {
+        String::new()
+    } else {
+        format!(", at t = {} s", at.t_s)
+    };
+    let _ = match at.aim {
+        Aim::Point(p) => writeln!(
+            out,
+            "  target T        {} m, {:.3} m from X   (\"{name}\"{when})",
+            vec_fmt(p.as_slice(), 10, 3),
+            (p - plan.formation.centroid_h_m).norm(),
+        ),
+        Aim::Direction(d) => writeln!(
+            out,
+            "  target T        direction {}, at infinite range   (\"{name}\"{when})",
+            vec_fmt(d.as_slice(), 10, 6),
+        ),
+    };
     let _ = writeln!(
         out,
         "  rotation κ      {:.7}° about l = {}   (structure y axis from \"{}\")",
@@ -191,6 +260,25 @@ pub fn to_table(mission: &Mission, source: &str, plan: &Plan) -> String {
             s.slew_deg,
             axis
         );
+    }
+    if let Some(passes) = &j.passes {
+        let _ = writeln!(out);
+        let _ = writeln!(
+            out,
+            "Passes over \"{name}\" in {} s (elevation ≥ {}°, seen from the chief)",
+            mission.sim.duration_s,
+            mission.target.mask_deg()
+        );
+        if passes.is_empty() {
+            let _ = writeln!(out, "  none");
+        }
+        for p in passes {
+            let _ = writeln!(
+                out,
+                "  AOS {:>10.3} s   LOS {:>10.3} s   max elevation {:>6.2}°   min range {:>10.0} m",
+                p.aos_s, p.los_s, p.max_elevation_deg, p.min_range_m
+            );
+        }
     }
     // No line ends in padding.
     out.lines()

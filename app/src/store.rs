@@ -23,6 +23,7 @@
 //! in the first or last row of its bucket. Rows past `expected` go to the last bucket.
 
 use boresight_core::attitude::Quat;
+use boresight_core::planner::Aim;
 use boresight_core::sim::{Sample, ThrustSeries};
 use nalgebra::Vector3;
 
@@ -163,7 +164,7 @@ impl Store {
 }
 
 /// Numbers per sample in a [`SampleStore`] row, before the thrusts.
-const SAMPLE_WIDTH: usize = 44;
+const SAMPLE_WIDTH: usize = 50;
 
 /// One satellite's bounded store: its samples and the thrust of each of its thrusters.
 #[derive(Clone, Debug)]
@@ -210,6 +211,14 @@ impl SampleStore {
             s.delta_v_m_s,
             s.propellant_kg,
         ]);
+        self.row.extend_from_slice(s.target.vector().as_slice());
+        // Flags as numbers: a direction (a star) and an elevation (a ground target).
+        let direction = matches!(s.target, Aim::Direction(_));
+        self.row.extend_from_slice(&[
+            f64::from(u8::from(direction)),
+            s.target_elevation_rad.unwrap_or(0.0),
+            f64::from(u8::from(s.target_elevation_rad.is_some())),
+        ]);
         debug_assert_eq!(self.row.len(), SAMPLE_WIDTH);
         self.row.extend_from_slice(thrusts_n);
         self.store.push(&self.row);
@@ -253,6 +262,15 @@ impl SampleStore {
                     lyapunov: r[41],
                     delta_v_m_s: r[42],
                     propellant_kg: r[43],
+                    target: {
+                        let t = Vector3::new(r[44], r[45], r[46]);
+                        if r[47] != 0.0 {
+                            Aim::Direction(t)
+                        } else {
+                            Aim::Point(t)
+                        }
+                    },
+                    target_elevation_rad: (r[49] != 0.0).then_some(r[48]),
                 }
             })
             .collect();
@@ -371,6 +389,8 @@ mod tests {
             lyapunov: 33.5,
             delta_v_m_s: 34.5,
             propellant_kg: 35.5,
+            target: Aim::Direction(Vector3::new(0.0, 0.6, 0.8)),
+            target_elevation_rad: Some(0.25),
         };
         let mut store = SampleStore::new(2, 10);
         store.push(&s, &[0.25, 0.75]);

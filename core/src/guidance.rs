@@ -22,8 +22,24 @@
 //! desired inertial rate is `ω_d = Dᵀ(ω_h + n ẑ)` and its body-axis derivative
 //! `α_d = Ḋᵀ(ω_h + n ẑ) + Dᵀ α_h`.
 //!
-//! From `t = T_m` on, guidance returns the planner's values exactly (`P_i'`, `q_d`), with zero
-//! rate and acceleration relative to LVLH. With `T_m = 0` the command is a step to them.
+//! From `t = T_m` on, for a target fixed in LVLH, guidance returns the planner's values exactly
+//! (`P_i'`, `q_d`), with zero rate and acceleration relative to LVLH. With `T_m = 0` the
+//! command is a step to them.
+//!
+//! **A moving target** (DESIGN.md §8: a ground site, a star) enters as its LVLH position `T(t)`
+//! (or unit direction `d(t)`, with `u_i = d`) and its first two derivatives, so the rate and
+//! acceleration feed-forward see the line of sight's motion. Two ways to fly the structure
+//! ([`Structure`]):
+//!
+//! * `FixedAt(t_s)`: `X, l, κ` are the plan for the target at `t_s`, the manoeuvre above ends
+//!   there and the structure is then held (`R = R2`); only the attitudes track, γ_i(t) live.
+//! * `Track`: the structure's normal follows the target. With the initial normal `S` and
+//!   `w = unit(XT(t))`, the rotation vector `φ = κ v/|v|`, `v = S × w`, `κ = atan2(|v|, S·w)`
+//!   turns `S` onto `w` by the minimal rotation (the planner's R2 at every instant); the
+//!   structure turns by `s(τ) φ(t)` during the manoeuvre and by `φ(t)` after it:
+//!   `R = I + a [sφ×] + b [sφ×]²`, `a = sin θ/θ`, `b = (1 − cos θ)/θ²`, `θ = |sφ|` (each with
+//!   its series near 0, so κ = 0 is regular). κ = π is singular; the scenario refuses a run
+//!   that comes near it ([`crate::scenario`]).
 //!
 //! **Limits.** If a satellite's line of sight turns exactly opposite to `z'` during the
 //! manoeuvre (γ = 180°), the minimal rotation has no unique axis: guidance then turns by 180°
@@ -33,7 +49,48 @@ use crate::attitude::Quat;
 use crate::chain::{Stage, Tick};
 use crate::jet::{self, JMat, JVec, Jet};
 use crate::planner::Plan;
+use crate::target::TargetState;
 use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// How the virtual structure follows a moving target (mission field `guidance.structure`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum Structure {
+    /// The structure keeps turning so that its normal follows the target (the positions move).
+    #[default]
+    Track,
+    /// The structure is planned for the target at `t_s` \[s\] and then held; only the attitudes
+    /// track.
+    FixedAt {
+        /// The instant planned for \[s\], ≥ 0.
+        t_s: f64,
+    },
+}
+
+/// How one satellite's guidance moves, from the target and [`Structure`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Motion {
+    /// The target is fixed in LVLH: the manoeuvre, then the plan exactly.
+    Still,
+    /// The target moves; the structure is held after the manoeuvre (`FixedAt`).
+    Held,
+    /// The target moves; the structure's normal follows it (`Track`).
+    Tracking,
+}
+
+/// What guidance reads at each instant: the LVLH frame's attitude and the target.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// The LVLH attitude relative to inertial space.
+    pub q_hn: Quat,
+    /// The target in LVLH, with its rate and acceleration.
+    pub target: TargetState,
+}
+
+/// Below this `|S × w|²` the tracking rotation uses its series (κ near 0).
+const SMALL_SINE2: f64 = 1e-12;
+/// Below this θ² the Rodrigues coefficients use their series.
+const SMALL_ANGLE2: f64 = 1e-8;
 
 /// Below this `1 + cos γ` the targeting rotation counts as 180° (see the module limits).
 const ANTIPARALLEL: f64 = 1e-12;
@@ -79,7 +136,11 @@ impl Desired {
 pub struct SatGuidance {
     centroid_h_m: Vector3<f64>,
     kappa_rad: f64,
-    target_h_m: Vector3<f64>,
+    motion: Motion,
+    /// The structure's normal before the manoeuvre, S/|S|, as jets (`Tracking`).
+    normal_h: JVec,
+    /// The plan's R2 as jets (`Held`, after the manoeuvre).
+    rot2_h: JMat,
     offset_h_m: Vector3<f64>,
     final_r_h_m: Vector3<f64>,
     final_q_bh: Quat,
@@ -93,13 +154,14 @@ pub struct SatGuidance {
 }
 
 impl SatGuidance {
-    /// Guidance for satellite `index` of `plan`, which was made from `initial_r_h_m` and
-    /// `target_h_m`; the manoeuvre takes `maneuver_s ≥ 0` seconds; `n` is the orbit rate.
+    /// Guidance for satellite `index` of `plan`, which was made from `initial_r_h_m` (for the
+    /// target at the instant `FixedAt` names, or at t = 0); the manoeuvre takes
+    /// `maneuver_s ≥ 0` seconds; `n` is the orbit rate.
     pub fn new(
         plan: &Plan,
         index: usize,
         initial_r_h_m: &Vector3<f64>,
-        target_h_m: &Vector3<f64>,
+        motion: Motion,
         maneuver_s: f64,
         mean_motion_rad_s: f64,
     ) -> Self {
@@ -109,7 +171,9 @@ impl SatGuidance {
         SatGuidance {
             centroid_h_m: f.centroid_h_m,
             kappa_rad: f.kappa_rad,
-            target_h_m: *target_h_m,
+            motion,
+            normal_h: jet::jvec(&f.normal_h),
+            rot2_h: jet::jmat(&f.rot2_h),
             offset_h_m: initial_r_h_m - f.centroid_h_m,
             final_r_h_m: s.r_after_h_m,
             final_q_bh: s.q_bh_cmd,
@@ -122,10 +186,10 @@ impl SatGuidance {
     }
 
     /// The desired state at `t_s` (seconds from the start of the manoeuvre); `q_hn` is the LVLH
-    /// attitude relative to inertial space at that instant.
-    pub fn desired(&self, t_s: f64, q_hn: &Quat) -> Desired {
+    /// attitude relative to inertial space at that instant and `target` the target then.
+    pub fn desired(&self, t_s: f64, q_hn: &Quat, target: &TargetState) -> Desired {
         let n_h = Vector3::new(0.0, 0.0, self.mean_motion_rad_s);
-        if t_s >= self.maneuver_s {
+        if t_s >= self.maneuver_s && self.motion == Motion::Still {
             let q_bh = self.final_q_bh;
             return Desired {
                 r_h_m: self.final_r_h_m,
@@ -137,7 +201,7 @@ impl SatGuidance {
                 alpha_bn_b: Vector3::zeros(),
             };
         }
-        let (r, dcm_hb) = self.structure_jets(t_s.max(0.0));
+        let (r, dcm_hb) = self.structure_jets(t_s.max(0.0), target);
         let (r_h_m, v_h_m_s, a_h_m_s2) = jet::split_vec(&r);
         let (d, d_dot, d_ddot) = jet::split_mat(&dcm_hb);
         let omega_h = vee(&(d_dot * d.transpose()));
@@ -155,27 +219,101 @@ impl SatGuidance {
         }
     }
 
-    /// Desired position and body → LVLH matrix during the manoeuvre, as jets in time.
-    fn structure_jets(&self, t_s: f64) -> (JVec, JMat) {
+    /// The manoeuvre's profile `s(τ)` at `t_s`, as a jet (1 from `T_m` on).
+    fn profile(&self, t_s: f64) -> Jet {
+        if t_s >= self.maneuver_s {
+            return Jet::ONE;
+        }
         let inv_t = 1.0 / self.maneuver_s;
         let tau = Jet::new(t_s * inv_t, inv_t, 0.0);
         let tau3 = tau * tau * tau;
         // s = τ³(10 − 15τ + 6τ²)
-        let s = tau3 * (Jet::constant(10.0) + tau.scale(-15.0) + (tau * tau).scale(6.0));
-        let (sin_phi, cos_phi) = s.scale(self.kappa_rad).sin_cos();
-        let rot = jet::rodrigues_of(
-            &self.axis_skew,
-            &self.axis_skew2,
-            sin_phi,
-            Jet::ONE - cos_phi,
-        );
+        tau3 * (Jet::constant(10.0) + tau.scale(-15.0) + (tau * tau).scale(6.0))
+    }
+
+    /// The structure's rotation at `t_s`, as jets.
+    fn rotation(&self, t_s: f64, target: &TargetState) -> JMat {
+        match self.motion {
+            Motion::Tracking => self.tracking_rotation(self.profile(t_s), target),
+            Motion::Held if t_s >= self.maneuver_s => self.rot2_h,
+            Motion::Still | Motion::Held => {
+                let (sin_phi, cos_phi) = self.profile(t_s).scale(self.kappa_rad).sin_cos();
+                jet::rodrigues_of(
+                    &self.axis_skew,
+                    &self.axis_skew2,
+                    sin_phi,
+                    Jet::ONE - cos_phi,
+                )
+            }
+        }
+    }
+
+    /// `Track`'s rotation by `s φ(t)`, φ turning the initial normal onto the target's
+    /// direction from the centroid by the minimal rotation (module docs).
+    fn tracking_rotation(&self, s: Jet, target: &TargetState) -> JMat {
+        let xt = if target.direction {
+            target.jet
+        } else {
+            jet::sub(&target.jet, &jet::jvec(&self.centroid_h_m))
+        };
+        let w = jet::scale(&xt, jet::dot(&xt, &xt).sqrt().recip());
+        let v = jet::cross(&self.normal_h, &w);
+        let c = jet::dot(&self.normal_h, &w);
+        let sin2 = jet::dot(&v, &v);
+        // κ/|v|: atan2(|v|, c)/|v|, or its series atan(x)/x = 1 − x²/3 + x⁴/5 (x = |v|/c).
+        let kappa_per_sine = if sin2.v > SMALL_SINE2 || c.v <= 0.0 {
+            let sine = sin2.sqrt();
+            sine.atan2(c) * sine.recip()
+        } else {
+            let c_inv = c.recip();
+            let x2 = sin2 * c_inv * c_inv;
+            c_inv * (Jet::ONE - x2.scale(1.0 / 3.0) + (x2 * x2).scale(0.2))
+        };
+        let phi = jet::scale(&v, kappa_per_sine * s);
+        let theta2 = jet::dot(&phi, &phi);
+        let (a, b) = if theta2.v > SMALL_ANGLE2 {
+            let theta = theta2.sqrt();
+            let (sin_t, cos_t) = theta.sin_cos();
+            (sin_t * theta.recip(), (Jet::ONE - cos_t) * theta2.recip())
+        } else {
+            let t4 = theta2 * theta2;
+            (
+                Jet::ONE - theta2.scale(1.0 / 6.0) + t4.scale(1.0 / 120.0),
+                Jet::constant(0.5) - theta2.scale(1.0 / 24.0) + t4.scale(1.0 / 720.0),
+            )
+        };
+        jet::rodrigues(&phi, a, b)
+    }
+
+    /// Desired position and the rotated structure's frame `R R1` (V → LVLH), as jets.
+    fn placed(&self, t_s: f64, target: &TargetState) -> (JVec, JMat) {
+        let rot = self.rotation(t_s, target);
         let r = jet::add(
             &jet::jvec(&self.centroid_h_m),
             &jet::mat_vec(&rot, &jet::jvec(&self.offset_h_m)),
         );
-        let structure = jet::mat_mat(&rot, &self.dcm_hv);
+        (r, jet::mat_mat(&rot, &self.dcm_hv))
+    }
+
+    /// The desired position \[m\] and the rotated structure's normal `z'` (unit) at `t_s`, in
+    /// LVLH: the geometry whose singular cases the scenario looks for.
+    pub(crate) fn placement(&self, t_s: f64, target: &TargetState) -> (Vector3<f64>, Vector3<f64>) {
+        let (r, structure) = self.placed(t_s.max(0.0), target);
+        (
+            jet::split_vec(&r).0,
+            Vector3::new(structure[0][2].v, structure[1][2].v, structure[2][2].v),
+        )
+    }
+
+    /// Desired position and body → LVLH matrix, as jets in time.
+    fn structure_jets(&self, t_s: f64, target: &TargetState) -> (JVec, JMat) {
+        let (r, structure) = self.placed(t_s, target);
         let z_after = [structure[0][2], structure[1][2], structure[2][2]];
-        let los = jet::sub(&jet::jvec(&self.target_h_m), &r);
+        let los = if target.direction {
+            target.jet
+        } else {
+            jet::sub(&target.jet, &r)
+        };
         let u = jet::scale(&los, jet::dot(&los, &los).sqrt().recip());
         let c = jet::dot(&z_after, &u);
         let targeting = if 1.0 + c.v > ANTIPARALLEL {
@@ -199,10 +337,10 @@ fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
 }
 
 impl Stage for SatGuidance {
-    type Input = Quat;
+    type Input = Frame;
     type Output = Desired;
-    fn step(&mut self, tick: Tick, q_hn: &Quat) -> Desired {
-        self.desired(tick.t_s, q_hn)
+    fn step(&mut self, tick: Tick, frame: &Frame) -> Desired {
+        self.desired(tick.t_s, &frame.q_hn, &frame.target)
     }
 }
 
@@ -235,8 +373,12 @@ mod tests {
     const TM: f64 = 600.0;
 
     fn guidance(i: usize) -> SatGuidance {
-        let (pl, p, t) = patent();
-        SatGuidance::new(&pl, i, &p[i], &t, TM, N)
+        let (pl, p, _) = patent();
+        SatGuidance::new(&pl, i, &p[i], Motion::Still, TM, N)
+    }
+
+    fn still() -> TargetState {
+        TargetState::fixed(&crate::planner::Aim::Point(patent().2))
     }
 
     #[test]
@@ -244,15 +386,15 @@ mod tests {
         let (pl, p, _) = patent();
         for (i, p_i) in p.iter().enumerate() {
             let g = guidance(i);
-            let start = g.desired(0.0, &Quat::IDENTITY);
+            let start = g.desired(0.0, &Quat::IDENTITY, &still());
             assert!((start.r_h_m - p_i).norm() < 1e-12);
             assert!(start.v_h_m_s.norm() < 1e-15 && start.a_h_m_s2.norm() < 1e-15);
             // Just before the end, continuity with the planner's values (quintic: error ~ ε³).
-            let end = g.desired(TM - 1e-3, &Quat::IDENTITY);
+            let end = g.desired(TM - 1e-3, &Quat::IDENTITY, &still());
             let q_end = pl.satellites[i].q_bh_cmd;
             assert!((end.r_h_m - pl.satellites[i].r_after_h_m).norm() < 1e-9);
             assert!(crate::planner::slew(&end.q_bh, &q_end).0 < 1e-9);
-            let at = g.desired(TM, &Quat::IDENTITY);
+            let at = g.desired(TM, &Quat::IDENTITY, &still());
             assert_eq!(at.q_bh, q_end);
             assert_eq!(at.r_h_m, pl.satellites[i].r_after_h_m);
         }
@@ -264,7 +406,7 @@ mod tests {
         for i in 0..3 {
             let g = guidance(i);
             for k in 0..=60 {
-                let d = g.desired(k as f64 * 10.0, &Quat::IDENTITY);
+                let d = g.desired(k as f64 * 10.0, &Quat::IDENTITY, &still());
                 let bore = d.q_bh.transform_inverse(&Vector3::z());
                 let los = (t - d.r_h_m).normalize();
                 assert!(crate::attitude::angle_between(&bore, &los) < 1e-14);
@@ -280,10 +422,10 @@ mod tests {
         for i in 0..3 {
             let g = guidance(i);
             for t in [37.0, 200.0, 300.0, 555.5] {
-                let d = g.desired(t, &q_hn(t));
+                let d = g.desired(t, &q_hn(t), &still());
                 let (dm, dp) = (
-                    g.desired(t - h, &q_hn(t - h)),
-                    g.desired(t + h, &q_hn(t + h)),
+                    g.desired(t - h, &q_hn(t - h), &still()),
+                    g.desired(t + h, &q_hn(t + h), &still()),
                 );
                 let v_fd = (dp.r_h_m - dm.r_h_m) / (2.0 * h);
                 let a_fd = (dp.r_h_m - 2.0 * d.r_h_m + dm.r_h_m) / (h * h);
@@ -306,7 +448,7 @@ mod tests {
     #[test]
     fn after_the_manoeuvre_the_satellite_holds_lvlh() {
         let g = guidance(2);
-        let d = g.desired(TM + 100.0, &Quat::IDENTITY);
+        let d = g.desired(TM + 100.0, &Quat::IDENTITY, &still());
         assert_eq!(d.v_h_m_s, Vector3::zeros());
         assert!(
             (d.q_bh.transform_inverse(&d.omega_bn_b) - Vector3::new(0.0, 0.0, N)).norm() < 1e-18

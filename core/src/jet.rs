@@ -43,6 +43,16 @@ impl Jet {
         Jet::new(s, d, (0.5 * self.dd - d * d) / s)
     }
 
+    /// `atan2(self, x)`: the angle of the point `(x, self)`.
+    pub fn atan2(self, x: Jet) -> Jet {
+        let y = self;
+        let d = x.v * x.v + y.v * y.v;
+        let n = x.v * y.d - y.v * x.d;
+        let n_dot = x.v * y.dd - y.v * x.dd;
+        let d_dot = 2.0 * (x.v * x.d + y.v * y.d);
+        Jet::new(y.v.atan2(x.v), n / d, (n_dot * d - n * d_dot) / (d * d))
+    }
+
     pub fn sin_cos(self) -> (Jet, Jet) {
         let (s, c) = self.v.sin_cos();
         let d2 = self.d * self.d;
@@ -219,10 +229,11 @@ mod tests {
         let jf = |x: Jet| {
             let (s, c) = (x * x + Jet::constant(0.3)).sin_cos();
             (s * c.recip() + (x * x * x + Jet::ONE).sqrt()).scale(2.0) - x
+                + (x * x).atan2(Jet::ONE - x * x * x)
         };
         let ff = |t: f64| {
             let (s, c) = (t * t + 0.3).sin_cos();
-            2.0 * (s / c + (t * t * t + 1.0).sqrt()) - t
+            2.0 * (s / c + (t * t * t + 1.0).sqrt()) - t + (t * t).atan2(1.0 - t * t * t)
         };
         let j = jf(x);
         let (d, dd) = fd(ff, t, 1e-4);

@@ -38,6 +38,7 @@ pub mod attitude;
 pub mod chain;
 pub mod control;
 pub mod dynamics;
+pub mod earth;
 pub mod estimator;
 pub mod guidance;
 mod jet;
@@ -48,6 +49,7 @@ pub mod rng;
 pub mod scenario;
 pub mod sensors;
 pub mod sim;
+pub mod target;
 pub mod units;
 
 pub use attitude::Quat;

@@ -21,6 +21,7 @@
 //! Earth; no J2, drag or third bodies.
 
 use crate::attitude::Quat;
+use crate::jet::{self, JVec, Jet};
 use nalgebra::{Matrix3, Vector3};
 
 /// Earth's gravitational parameter μ [m³/s²] (EGM96 / WGS-84).
@@ -125,6 +126,19 @@ impl CircularOrbit {
         // v = ω_hn × r = n ẑ × (ℜ ŷ) = −n ℜ x̂.
         let v = dcm.column(0) * (-self.mean_motion_rad_s * self.radius_m);
         (r, v)
+    }
+
+    /// The LVLH axes `x̂, ŷ, ẑ` in N components at `t_s`, with their first two time
+    /// derivatives (jets in time).
+    pub(crate) fn axes_jets(&self, t_s: f64) -> [JVec; 3] {
+        let n = self.mean_motion_rad_s;
+        let (su, cu) = Jet::new(self.arg_latitude0_rad + n * t_s, n, 0.0).sin_cos();
+        let p = &self.dcm_n_plane;
+        let y: JVec = std::array::from_fn(|i| {
+            cu.scale(p[(i, 0)]) + su.scale(p[(i, 1)])
+        });
+        let z = jet::jvec(&p.column(2).into_owned());
+        [jet::cross(&y, &z), y, z]
     }
 
     /// LVLH's rate relative to N, in H components: (0, 0, n).

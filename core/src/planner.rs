@@ -396,6 +396,41 @@ fn degenerate_normal(satellites: &[SatelliteSpec], x: &Vector3<f64>, radius_m: f
 /// # Ok::<(), boresight_core::PlanError>(())
 /// ```
 pub fn plan(satellites: &[SatelliteSpec], target_h_m: &Vector3<f64>) -> Result<Plan, PlanError> {
+    plan_towards(satellites, &Aim::Point(*target_h_m))
+}
+
+/// What the boresights point at, in LVLH: a point (a target at finite range) or a direction
+/// (a target at infinite range, such as a star).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Aim {
+    /// A point \[m\].
+    Point(Vector3<f64>),
+    /// A unit direction: every line of sight is parallel to it.
+    Direction(Vector3<f64>),
+}
+
+impl Aim {
+    /// The line of sight from `from_h_m` (not normalised for a point; the unit direction for a
+    /// direction).
+    pub fn line_of_sight(&self, from_h_m: &Vector3<f64>) -> Vector3<f64> {
+        match self {
+            Aim::Point(t) => t - from_h_m,
+            Aim::Direction(d) => *d,
+        }
+    }
+
+    /// The point or the direction.
+    pub fn vector(&self) -> &Vector3<f64> {
+        match self {
+            Aim::Point(v) | Aim::Direction(v) => v,
+        }
+    }
+}
+
+/// [`plan`] towards a point or a direction ([`Aim`]). For a direction, `XT` is the direction
+/// itself and every `u_i` equals it, so every γ_i is 0.
+pub fn plan_towards(satellites: &[SatelliteSpec], aim: &Aim) -> Result<Plan, PlanError> {
+    let target_h_m = aim.vector();
     check_inputs(satellites, target_h_m, 3)?;
     let n = satellites.len();
 
@@ -447,12 +482,12 @@ pub fn plan(satellites: &[SatelliteSpec], target_h_m: &Vector3<f64>) -> Result<P
     let dcm_hv = Matrix3::from_columns(&[v_x, v_y, v_z]);
 
     // Step 3: rotation of the structure normal onto XT (eq 9, 14, 15).
-    let xt = target_h_m - x;
+    let xt = aim.line_of_sight(&x);
     let xt_norm = xt.norm();
     if !xt_norm.is_finite() {
         return Err(PlanError::Overflow { radius_m });
     }
-    if xt_norm <= tol {
+    if matches!(aim, Aim::Point(_)) && xt_norm <= tol {
         return Err(PlanError::TargetAtCentroid {
             distance_m: xt_norm,
             radius_m,
@@ -475,7 +510,7 @@ pub fn plan(satellites: &[SatelliteSpec], target_h_m: &Vector3<f64>) -> Result<P
     };
 
     // Steps 4–7 per satellite.
-    let plans = target_each(satellites, target_h_m, &x, &rot2_h, &(rot2_h * dcm_hv), tol)?;
+    let plans = target_each(satellites, aim, &x, &rot2_h, &(rot2_h * dcm_hv), tol)?;
 
     let formation = FormationPlan {
         centroid_h_m: x,
@@ -507,13 +542,18 @@ pub fn plan_any(
     satellites: &[SatelliteSpec],
     target_h_m: &Vector3<f64>,
 ) -> Result<Plan, PlanError> {
+    plan_any_towards(satellites, &Aim::Point(*target_h_m))
+}
+
+/// [`plan_any`] towards a point or a direction ([`Aim`]).
+pub fn plan_any_towards(satellites: &[SatelliteSpec], aim: &Aim) -> Result<Plan, PlanError> {
     if satellites.len() != 1 {
-        return plan(satellites, target_h_m);
+        return plan_towards(satellites, aim);
     }
-    check_inputs(satellites, target_h_m, 1)?;
+    check_inputs(satellites, aim.vector(), 1)?;
     // The lone satellite is its own centroid, and the formation has no extent.
     let (x, radius_m) = (satellites[0].r_h_m, 0.0);
-    let scale = (target_h_m - x).norm();
+    let scale = aim.line_of_sight(&x).norm();
     if !scale.is_finite() {
         return Err(PlanError::Overflow { radius_m: scale });
     }
@@ -524,7 +564,7 @@ pub fn plan_any(
         .attitude_matrix()
         .transpose();
     let rot2_h = Matrix3::identity();
-    let plans = target_each(satellites, target_h_m, &x, &rot2_h, &dcm_hv, tol)?;
+    let plans = target_each(satellites, aim, &x, &rot2_h, &dcm_hv, tol)?;
     Ok(Plan {
         formation: FormationPlan {
             centroid_h_m: x,
@@ -545,7 +585,7 @@ pub fn plan_any(
 /// structure frame `structure = R2 R1`.
 fn target_each(
     satellites: &[SatelliteSpec],
-    target_h_m: &Vector3<f64>,
+    aim: &Aim,
     x: &Vector3<f64>,
     rot2_h: &Matrix3<f64>,
     structure: &Matrix3<f64>,
@@ -556,9 +596,9 @@ fn target_each(
     let mut plans = Vec::with_capacity(satellites.len());
     for sat in satellites {
         let r_after_h_m = x + rot2_h * (sat.r_h_m - x);
-        let los = target_h_m - r_after_h_m;
+        let los = aim.line_of_sight(&r_after_h_m);
         let los_norm = los.norm();
-        if los_norm <= tol {
+        if matches!(aim, Aim::Point(_)) && los_norm <= tol {
             return Err(PlanError::SatelliteOnTarget {
                 name: sat.name.clone(),
                 distance_m: los_norm,

@@ -21,7 +21,7 @@ fn every_mission_loads_through_the_library() {
     for path in missions() {
         let m = boresight::mission::load(&path)
             .unwrap_or_else(|e| panic!("{} does not load: {e}", path.display()));
-        boresight_core::planner::plan_any(&m.satellite_specs(), &m.target_h_m())
+        m.plan_at(0.0)
             .unwrap_or_else(|e| panic!("{} does not plan: {e}", path.display()));
     }
 }

@@ -12,6 +12,7 @@ use super::engine::{
 };
 use boresight_core::scenario::Scenario;
 use boresight_core::sim::SatelliteSummary;
+use boresight_core::planner::Aim;
 use nalgebra::Vector3;
 use plotters::prelude::*;
 
@@ -98,7 +99,13 @@ pub(super) fn geometry(
 ) -> DrawResult {
     let spec = sc.mission();
     let plan = sc.plan();
-    let target = spec.target_h_m();
+    // A moving target is drawn where it is at t = 0 (a star as a far point along it).
+    let target = match sc.target().aim(0.0) {
+        Aim::Point(p) => p,
+        Aim::Direction(d) => {
+            plan.formation.centroid_h_m + d * (1e3 * plan.formation.radius_m.max(1.0))
+        }
+    };
     let start: Vec<Vector3<f64>> = spec
         .satellites
         .iter()

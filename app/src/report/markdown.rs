@@ -61,6 +61,39 @@ fn q9(v: f64) -> String {
     }
 }
 
+/// The mission table's target row: the point in LVLH, the site or the star.
+fn target_row(sc: &Scenario) -> (&'static str, String) {
+    let t = &sc.mission().target;
+    if let Some(g) = &t.ground {
+        let passes = sc.passes().len();
+        return (
+            "target (ground site)",
+            format!(
+                "\"{}\": latitude {}°, longitude {}°, altitude {} m (WGS-84); elevation mask {}°; {passes} pass{} in the run",
+                t.name,
+                g.latitude_deg,
+                g.longitude_deg,
+                g.altitude_m,
+                t.mask_deg(),
+                if passes == 1 { "" } else { "es" },
+            ),
+        );
+    }
+    if let Some(c) = &t.celestial {
+        return (
+            "target (celestial)",
+            format!(
+                "\"{}\": right ascension {}°, declination {}° (GCRS direction, infinite range)",
+                t.name, c.ra_deg, c.dec_deg
+            ),
+        );
+    }
+    (
+        "target (LVLH)",
+        format!("{} m", vec3(sc.target().aim(0.0).vector())),
+    )
+}
+
 fn vec3(v: &nalgebra::Vector3<f64>) -> String {
     format!("({}, {}, {})", sci(v.x), sci(v.y), sci(v.z))
 }
@@ -164,7 +197,7 @@ pub fn markdown(r: &ReportInput) -> String {
                 sci(spec.orbit.inclination_deg)
             ),
         ),
-        ("target (LVLH)", format!("{} m", vec3(&spec.target_h_m()))),
+        target_row(r.scenario),
         ("satellites", spec.satellites.len().to_string()),
         (
             "simulated",

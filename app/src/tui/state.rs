@@ -13,7 +13,7 @@
 use crate::mission::{Mission, Satellite};
 pub use crate::plots::Projection;
 use boresight_core::control;
-use boresight_core::planner::{self, Plan};
+use boresight_core::planner::{self, Aim, Plan};
 use boresight_core::scenario::{Scenario, ScenarioError};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::cell::Cell;
@@ -357,6 +357,8 @@ impl ResultsTable {
 pub struct Preview {
     /// The plan, or why the geometry has none (inline error).
     pub plan: Result<Plan, String>,
+    /// The target at the preview instant, if the orbit and the target are usable.
+    pub aim: Option<Aim>,
     /// Field problems that would stop a run (for example an invalid inertia).
     pub problem: Option<String>,
     /// Warnings: eq 40 failing for the gains and a satellite's inertia.
@@ -366,8 +368,14 @@ pub struct Preview {
 impl Preview {
     /// Plans `mission` and checks its gains; never fails.
     pub fn of(mission: &Mission) -> Preview {
-        let plan = planner::plan_any(&mission.satellite_specs(), &mission.target_h_m())
-            .map_err(|e| format!("degenerate geometry ({}): {e}", e.case()));
+        let t_s = 0.0;
+        let aim = mission.target_motion(t_s).map(|m| m.aim(t_s));
+        let plan = match &aim {
+            Ok(aim) => planner::plan_any_towards(&mission.satellite_specs(), aim)
+                .map_err(|e| format!("degenerate geometry ({}): {e}", e.case())),
+            Err(e) => Err(e.to_string()),
+        };
+        let aim = aim.ok();
         let problem = match mission.check() {
             Err(ScenarioError::Field { field, message }) => Some(format!("{field}: {message}")),
             _ => None,
@@ -391,6 +399,7 @@ impl Preview {
         };
         Preview {
             plan,
+            aim,
             problem,
             warnings,
         }
@@ -586,8 +595,13 @@ impl App {
     /// Whether the target is more than [`FAR_TARGET`] formation radii from the centroid.
     fn target_is_far(&self) -> bool {
         self.preview.plan.as_ref().is_ok_and(|p| {
-            let d = (self.mission.target_h_m() - p.formation.centroid_h_m).norm();
-            d > FAR_TARGET * p.formation.radius_m
+            match self.preview.aim {
+                Some(Aim::Point(t)) => {
+                    (t - p.formation.centroid_h_m).norm() > FAR_TARGET * p.formation.radius_m
+                }
+                Some(Aim::Direction(_)) => true,
+                None => false,
+            }
         })
     }
 
@@ -651,7 +665,7 @@ impl App {
     fn selected_position(&self) -> [f64; 3] {
         match self.mission.satellites.get(self.selected) {
             Some(s) => s.position_m,
-            None => self.mission.target.position_m,
+            None => self.mission.target.position_m.unwrap_or_default(),
         }
     }
 
@@ -688,7 +702,11 @@ impl App {
         let i = self.selected;
         self.edit(|m| match m.satellites.get_mut(i) {
             Some(s) => s.position_m = p,
-            None => m.target.position_m = p,
+            None => {
+                if m.target.position_m.is_some() {
+                    m.target.position_m = Some(p);
+                }
+            }
         });
     }
 

@@ -16,6 +16,7 @@ use super::state::{
 };
 use boresight_core::control::slew_time_at_torque_limit;
 use boresight_core::planner::Plan;
+use nalgebra::Vector3;
 use ratatui::Frame;
 use ratatui::layout::{Alignment, Constraint, Layout, Rect};
 use ratatui::style::{Color, Style, Stylize};
@@ -312,7 +313,7 @@ fn satellite_table(app: &App, frame: &mut Frame, area: Rect) {
         .collect();
     let t = &app.mission.target;
     let mut target = vec![Cell::from(format!("⊕ {}", t.name)).fg(TARGET_COLOR)];
-    target.extend(t.position_m.iter().map(|v| num(*v)));
+    target.extend(t.position_m.unwrap_or_default().iter().map(|v| num(*v)));
     rows.push(Row::new(target));
     let header = Row::new([
         "name", "x [m]", "y [m]", "z [m]", "x' [m]", "y' [m]", "z' [m]",
@@ -463,7 +464,11 @@ fn target_lines<'a>(
     lines: &mut Vec<Line<'a>>,
     label: &dyn Fn(&str) -> Span<'a>,
 ) {
-    let t = app.mission.target_h_m();
+    let t = app
+        .preview
+        .aim
+        .map(|a| a.line_of_sight(&Vector3::zeros()))
+        .unwrap_or_default();
     lines.push(Line::from(vec![
         label("target"),
         Span::raw(format!("\"{}\"", app.mission.target.name)).fg(TARGET_COLOR),
@@ -499,7 +504,7 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
     let block = panel(title, app.focus == Focus::Geometry);
     let inner = block.inner(area);
     let project = |v: &[f64]| (v[across], v[up]);
-    let target = app.mission.target.position_m;
+    let target: [f64; 3] = app.preview.aim.map(|a| (*a.vector()).into()).unwrap_or_default();
     let before: Vec<(f64, f64)> = app
         .mission
         .satellites
@@ -522,7 +527,7 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
     // A target outside the view is labelled where its line of sight leaves it.
     let from = centroid.unwrap_or(((xb[0] + xb[1]) / 2.0, (yb[0] + yb[1]) / 2.0));
     let t_label_at = edge_point(from, t, xb, yb);
-    let t_distance = plan.map(|p| (app.mission.target_h_m() - p.formation.centroid_h_m).norm());
+    let t_distance = plan.map(|p| (Vector3::from(target) - p.formation.centroid_h_m).norm());
     let selected = app.selected;
     let n = before.len();
     // Beyond this many satellites only the selected one is named and highlighted.

@@ -13,7 +13,8 @@
 //! ([`crate::planner::plan_any`]); what is valid but unwise (eq 40, sampled-loop stability) is a
 //! warning ([`super::warnings`]).
 
-use super::schema::{Mission, Sensing, Sensors};
+use super::schema::{Mission, Sensing, Sensors, Structure};
+use crate::earth::Epoch;
 use crate::allocation::{self, AllocatorError, Thruster};
 use crate::attitude::Quat;
 use crate::planner::PlanError;
@@ -25,6 +26,9 @@ pub const MAX_SAMPLES: u64 = 10_000_000;
 
 /// Most ticks a run may take.
 pub const MAX_TICKS: u64 = 4_000_000_000;
+
+/// The lowest height a ground site may have \[m\].
+pub const MIN_SITE_ALTITUDE_M: f64 = -11_000.0;
 
 /// Relative slack when checking that an interval is a whole number of steps.
 const MULTIPLE_TOLERANCE: f64 = 1e-9;
@@ -254,6 +258,102 @@ pub struct Schedule {
 }
 
 impl Mission {
+    /// The orbit (with its epoch) and the target: what placing the target at a time needs.
+    pub(crate) fn check_orbit_and_target(&self) -> Result<(), ScenarioError> {
+        let root = FieldPath::root();
+        let orbit = root.key("orbit");
+        positive(&orbit.key("radius_m"), self.orbit.radius_m, "m")?;
+        finite(&orbit.key("inclination_deg"), self.orbit.inclination_deg)?;
+        finite(&orbit.key("raan_deg"), self.orbit.raan_deg)?;
+        finite(&orbit.key("arg_latitude_deg"), self.orbit.arg_latitude_deg)?;
+
+        let ut1 = finite(&orbit.key("ut1_minus_utc_s"), self.orbit.ut1_minus_utc_s)?;
+        if ut1.abs() > 1.0 {
+            return Err(bad(
+                &orbit.key("ut1_minus_utc_s"),
+                format!("expected UT1 − UTC between -1 and 1 s (leap seconds keep it so), got {ut1}"),
+            ));
+        }
+        Epoch::parse(&self.orbit.epoch_utc, ut1)
+            .map_err(|e| bad(&orbit.key("epoch_utc"), e.to_string()))?;
+        self.check_target()?;
+        Ok(())
+    }
+
+    /// The target: its name, exactly one kind, and that kind's coordinates.
+    fn check_target(&self) -> Result<(), ScenarioError> {
+        let target = FieldPath::field("target");
+        let t = &self.target;
+        name(&target.key("name"), &t.name)?;
+        let kinds: Vec<&str> = [
+            ("position_m", t.position_m.is_some()),
+            ("ground", t.ground.is_some()),
+            ("celestial", t.celestial.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(k, given)| given.then_some(k))
+        .collect();
+        match kinds.len() {
+            1 => {}
+            0 => {
+                return Err(bad(
+                    &target,
+                    "expected one kind of target: position_m (fixed in LVLH), ground (a site) or celestial (a star), got none",
+                ));
+            }
+            _ => {
+                return Err(bad(
+                    &target,
+                    format!(
+                        "expected exactly one kind of target, got {} at once",
+                        kinds.join(" and ")
+                    ),
+                ));
+            }
+        }
+        if let Some(p) = &t.position_m {
+            finite3(&target.key("position_m"), p)?;
+        }
+        let angle_within = |field: &FieldPath, v: f64, what: &str| {
+            if v.is_finite() && (-90.0..=90.0).contains(&v) {
+                Ok(v)
+            } else {
+                Err(bad(
+                    field,
+                    format!("expected {what} between -90 and 90 degrees, got {v}"),
+                ))
+            }
+        };
+        if let Some(g) = &t.ground {
+            let ground = target.key("ground");
+            angle_within(&ground.key("latitude_deg"), g.latitude_deg, "a latitude")?;
+            finite(&ground.key("longitude_deg"), g.longitude_deg)?;
+            let h = finite(&ground.key("altitude_m"), g.altitude_m)?;
+            if h < MIN_SITE_ALTITUDE_M {
+                return Err(bad(
+                    &ground.key("altitude_m"),
+                    format!("expected a height above {MIN_SITE_ALTITUDE_M} m (the deepest ocean), got {h}"),
+                ));
+            }
+        }
+        if let Some(c) = &t.celestial {
+            let celestial = target.key("celestial");
+            finite(&celestial.key("ra_deg"), c.ra_deg)?;
+            angle_within(&celestial.key("dec_deg"), c.dec_deg, "a declination")?;
+        }
+        if let Some(mask) = t.elevation_mask_deg {
+            let field = target.key("elevation_mask_deg");
+            if t.ground.is_none() {
+                return Err(bad(
+                    &field,
+                    format!("an elevation mask applies only to a ground target, got {mask} for a target that is not one"),
+                ));
+            }
+            angle_within(&field, mask, "an elevation")?;
+        }
+        Ok(())
+    }
+
     /// Checks every field without planning the geometry: the first unusable field is an error
     /// naming its path and its value in the file's unit.
     pub fn check(&self) -> Result<(), ScenarioError> {
@@ -266,15 +366,11 @@ impl Mission {
         plain_text(&root.key("name"), &self.name)?;
         plain_text(&root.key("description"), &self.description)?;
 
-        let orbit = root.key("orbit");
-        positive(&orbit.key("radius_m"), self.orbit.radius_m, "m")?;
-        finite(&orbit.key("inclination_deg"), self.orbit.inclination_deg)?;
-        finite(&orbit.key("raan_deg"), self.orbit.raan_deg)?;
-        finite(&orbit.key("arg_latitude_deg"), self.orbit.arg_latitude_deg)?;
-
-        let target = root.key("target");
-        finite3(&target.key("position_m"), &self.target.position_m)?;
-        name(&target.key("name"), &self.target.name)?;
+        self.check_orbit_and_target()?;
+        if let Structure::FixedAt { t_s } = self.guidance.structure {
+            let at = root.key("guidance").key("structure").key("t_s");
+            non_negative(&at, t_s, "s")?;
+        }
 
         self.check_satellites()?;
         non_negative(&root.key("maneuver_s"), self.maneuver_s, "s")?;

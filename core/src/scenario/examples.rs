@@ -23,17 +23,17 @@ impl Mission {
                 inclination_deg: 0.0,
                 raan_deg: 0.0,
                 arg_latitude_deg: 0.0,
+                epoch_utc: crate::earth::DEFAULT_EPOCH_UTC.into(),
+                ut1_minus_utc_s: 0.0,
             },
-            target: Target {
-                position_m: [100.0, -100.0, 100.0],
-                name: super::schema::DEFAULT_TARGET_NAME.into(),
-            },
+            target: Target::lvlh(super::schema::DEFAULT_TARGET_NAME, [100.0, -100.0, 100.0]),
             satellites: vec![
                 Satellite::at("A", [50.0 * r3, 0.0, -50.0]),
                 Satellite::at("B", [-50.0 * r3, 0.0, -50.0]),
                 Satellite::at("C", [0.0, 0.0, 100.0]),
             ],
             maneuver_s: super::schema::DEFAULT_MANEUVER_S,
+            guidance: Default::default(),
             sim: SimSettings::default(),
             control: ControlSettings::default(),
             sensing: None,
@@ -84,7 +84,7 @@ impl Mission {
             .map(|o| o.mean_motion_rad_s())
             .unwrap_or_default();
         m.name = "Seed 2: gyro and two star trackers, MEKF".into();
-        m.target.position_m = [0.0, 0.0, 1000.0];
+        m.target.position_m = Some([0.0, 0.0, 1000.0]);
         let mut sc = Satellite::at("SC", [0.0; 3]);
         sc.angular_velocity_rad_s = [0.0, 0.0, 0.00106 - n];
         m.satellites = vec![sc];

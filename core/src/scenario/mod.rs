@@ -13,27 +13,34 @@
 //! gets [`allocation::default_layout`]; `sensing` left out is `Estimated` with sensors,
 //! `Ideal` without. Every other field is SI already and is read as written.
 //!
-//! **Limits.** One circular chief orbit and one target fixed in LVLH. The seed can be changed
+//! **Limits.** One circular chief orbit and one target (fixed in LVLH, a ground site or a
+//! star, [`crate::target`]); a run that brings a moving target near a singular geometry is
+//! refused when it is loaded (`clearance`). The seed can be changed
 //! on a valid scenario ([`Scenario::with_seed`]) without checking again; any other change means
 //! building a new one.
 
 pub mod check;
+mod clearance;
 pub mod examples;
 pub mod schema;
 pub mod warnings;
 
 pub use check::{FieldPath, MAX_SAMPLES, MAX_TICKS, ScenarioError, Schedule, Segment};
 pub use schema::{
-    ControlSettings, DEFAULT_INERTIA_KG_M2, DEFAULT_MANEUVER_S, DEFAULT_MASS_KG, Estimator, Gyro,
-    Mission, Orbit, PerSatellite, ReportSettings, Satellite, Sensing, Sensors, SimSettings,
-    StarTracker, Target, Thruster,
+    Celestial, ControlSettings, DEFAULT_ELEVATION_MASK_DEG, DEFAULT_INERTIA_KG_M2,
+    DEFAULT_MANEUVER_S, DEFAULT_MASS_KG, Estimator, GroundSite, GuidanceSettings, Gyro, Mission,
+    Orbit, PerSatellite, ReportSettings, Satellite, Sensing, Sensors, SimSettings, StarTracker,
+    Structure, Target, Thruster,
 };
 
 use crate::allocation::{self, Thruster as ThrusterConfig};
 use crate::attitude::Quat;
+use crate::earth::{self, EarthOrientation, Epoch};
+use crate::guidance::{Motion, SatGuidance};
 use crate::navigation::{FilterStart, NavigationConfig};
 use crate::orbit::CircularOrbit;
 use crate::planner::{self, Plan, SatelliteSpec};
+use crate::target::{Pass, TargetMotion, TargetPlace};
 use crate::sensors::{GyroConfig, StarTrackerConfig};
 use crate::units::{RAD_PER_ARCSEC, RAD_S_PER_DEG_H};
 use nalgebra::Vector3;
@@ -51,9 +58,72 @@ impl Mission {
             .collect()
     }
 
-    /// The target position in LVLH \[m\].
-    pub fn target_h_m(&self) -> Vector3<f64> {
-        Vector3::from(self.target.position_m)
+    /// The chief's orbit, placed in GCRS.
+    pub fn circular_orbit(&self) -> Result<CircularOrbit, ScenarioError> {
+        let o = &self.orbit;
+        CircularOrbit::new(
+            o.radius_m,
+            o.inclination_deg.to_radians(),
+            o.raan_deg.to_radians(),
+            o.arg_latitude_deg.to_radians(),
+        )
+        .map_err(|e| ScenarioError::Field {
+            field: FieldPath::field("orbit"),
+            message: e.to_string(),
+        })
+    }
+
+    /// The target in SI: degrees → radians, a site through WGS-84 to ITRS, a star's right
+    /// ascension and declination to its GCRS unit direction.
+    fn target_place(&self) -> Result<TargetPlace, ScenarioError> {
+        let t = &self.target;
+        if let Some(g) = &t.ground {
+            let (site_itrs_m, up_itrs) =
+                earth::site_itrs(g.latitude_deg, g.longitude_deg, g.altitude_m).map_err(|e| {
+                    ScenarioError::Field {
+                        field: FieldPath::field("target").key("ground"),
+                        message: e.to_string(),
+                    }
+                })?;
+            return Ok(TargetPlace::Ground {
+                site_itrs_m,
+                up_itrs,
+                mask_rad: t.mask_deg().to_radians(),
+            });
+        }
+        if let Some(c) = &t.celestial {
+            let (sa, ca) = c.ra_deg.to_radians().sin_cos();
+            let (sd, cd) = c.dec_deg.to_radians().sin_cos();
+            return Ok(TargetPlace::Celestial(Vector3::new(cd * ca, cd * sa, sd)));
+        }
+        Ok(TargetPlace::Lvlh(Vector3::from(
+            t.position_m.unwrap_or_default(),
+        )))
+    }
+
+    /// The target's motion, with the Earth's orientation ready for `0 ≤ t ≤ span_s`. Checks
+    /// the orbit, the epoch and the target first.
+    pub fn target_motion(&self, span_s: f64) -> Result<TargetMotion, ScenarioError> {
+        self.check_orbit_and_target()?;
+        let epoch = Epoch::parse(&self.orbit.epoch_utc, self.orbit.ut1_minus_utc_s).map_err(
+            |e| ScenarioError::Field {
+                field: FieldPath::field("orbit").key("epoch_utc"),
+                message: e.to_string(),
+            },
+        )?;
+        Ok(TargetMotion::new(
+            self.target_place()?,
+            self.circular_orbit()?,
+            EarthOrientation::new(epoch, span_s),
+        ))
+    }
+
+    /// The plan for the target where it is `t_s` seconds after the epoch (what `plan --at`
+    /// shows). Checks the orbit and the target, not the rest of the mission.
+    pub fn plan_at(&self, t_s: f64) -> Result<Plan, ScenarioError> {
+        let motion = self.target_motion(t_s)?;
+        planner::plan_any_towards(&self.satellite_specs(), &motion.aim(t_s))
+            .map_err(ScenarioError::Geometry)
     }
 
     /// What the controllers use: as written, or `Estimated` exactly when there are sensors.
@@ -92,6 +162,11 @@ impl Satellite {
 pub struct Scenario {
     mission: Mission,
     orbit: CircularOrbit,
+    target: TargetMotion,
+    passes: Vec<Pass>,
+    motion: Motion,
+    /// The plan guidance flies to (the plan at `FixedAt`'s instant, else `plan`).
+    flown: Plan,
     plan: Plan,
     schedule: Schedule,
     thrusters: Vec<Vec<ThrusterConfig>>,
@@ -104,19 +179,44 @@ impl Scenario {
     /// An unusable field or a degenerate formation is an error.
     pub fn new(mission: Mission) -> Result<Scenario, ScenarioError> {
         let schedule = mission.schedule()?;
-        let o = &mission.orbit;
-        let orbit = CircularOrbit::new(
-            o.radius_m,
-            o.inclination_deg.to_radians(),
-            o.raan_deg.to_radians(),
-            o.arg_latitude_deg.to_radians(),
-        )
-        .map_err(|e| ScenarioError::Field {
-            field: FieldPath::field("orbit"),
-            message: e.to_string(),
-        })?;
-        let plan = planner::plan_any(&mission.satellite_specs(), &mission.target_h_m())
-            .map_err(ScenarioError::Geometry)?;
+        let orbit = mission.circular_orbit()?;
+        let fixed_at = match mission.guidance.structure {
+            Structure::FixedAt { t_s } => Some(t_s),
+            Structure::Track => None,
+        };
+        let duration_s = mission.sim.duration_s;
+        let target = mission.target_motion(duration_s.max(fixed_at.unwrap_or(0.0)))?;
+        let specs = mission.satellite_specs();
+        let plan_for = |t_s: f64| {
+            planner::plan_any_towards(&specs, &target.aim(t_s)).map_err(ScenarioError::Geometry)
+        };
+        let plan = plan_for(0.0)?;
+        let (motion, flown) = match (target.moves(), fixed_at) {
+            (false, _) => (Motion::Still, plan.clone()),
+            (true, Some(t_s)) => (Motion::Held, plan_for(t_s)?),
+            // A lone satellite has no structure to turn: its boresight alone tracks.
+            (true, None) if specs.len() == 1 => (Motion::Held, plan.clone()),
+            (true, None) => (Motion::Tracking, plan.clone()),
+        };
+        let passes = target.passes(duration_s);
+        let scenario_guidance = |i: usize| {
+            SatGuidance::new(
+                &flown,
+                i,
+                &specs[i].r_h_m,
+                motion,
+                mission.maneuver_s,
+                orbit.mean_motion_rad_s(),
+            )
+        };
+        clearance::check(
+            &mission,
+            &target,
+            &flown,
+            &scenario_guidance,
+            motion,
+            duration_s,
+        )?;
         let thrusters: Vec<_> = mission
             .satellites
             .iter()
@@ -130,6 +230,10 @@ impl Scenario {
         Ok(Scenario {
             mission,
             orbit,
+            target,
+            passes,
+            motion,
+            flown,
             plan,
             schedule,
             thrusters,
@@ -155,9 +259,42 @@ impl Scenario {
         &self.orbit
     }
 
-    /// The planner's result for the initial placement.
+    /// The planner's result for the initial placement and the target at t = 0.
     pub fn plan(&self) -> &Plan {
         &self.plan
+    }
+
+    /// The plan guidance flies the structure to: the target at `FixedAt`'s instant, else the
+    /// same as [`Scenario::plan`].
+    pub fn flown_plan(&self) -> &Plan {
+        &self.flown
+    }
+
+    /// How guidance moves (a still target; held or tracking structure).
+    pub fn motion(&self) -> Motion {
+        self.motion
+    }
+
+    /// The target and how it moves.
+    pub fn target(&self) -> &TargetMotion {
+        &self.target
+    }
+
+    /// The passes over a ground target during the run (none for other targets).
+    pub fn passes(&self) -> &[Pass] {
+        &self.passes
+    }
+
+    /// Satellite `i`'s guidance.
+    pub fn guidance(&self, i: usize) -> SatGuidance {
+        SatGuidance::new(
+            &self.flown,
+            i,
+            &Vector3::from(self.mission.satellites[i].position_m),
+            self.motion,
+            self.mission.maneuver_s,
+            self.orbit.mean_motion_rad_s(),
+        )
     }
 
     /// The run's clock.

@@ -19,7 +19,9 @@
 //! the application's job.
 
 use crate::allocation::{self, AllocationWeights, AttitudeActuator};
+use crate::earth::DEFAULT_EPOCH_UTC;
 use crate::estimator;
+pub use crate::guidance::Structure;
 use crate::navigation::InitialErrors;
 use serde::{Deserialize, Serialize};
 
@@ -35,13 +37,16 @@ pub struct Mission {
     pub description: String,
     /// The chief's circular orbit.
     pub orbit: Orbit,
-    /// The common target.
+    /// The common target: fixed in LVLH, a ground site or a star.
     pub target: Target,
     /// The formation: at least three satellites, or a lone one; names unique.
     pub satellites: Vec<Satellite>,
     /// Duration of the virtual-structure manoeuvre \[s\], ≥ 0. Default 1800.
     #[serde(default = "default_maneuver_s")]
     pub maneuver_s: f64,
+    /// How guidance follows a moving target. Default: [`GuidanceSettings::default`].
+    #[serde(default, skip_serializing_if = "GuidanceSettings::is_default")]
+    pub guidance: GuidanceSettings,
     /// Scheduler settings.
     #[serde(default)]
     pub sim: SimSettings,
@@ -64,6 +69,23 @@ pub struct Mission {
     /// What the batch report writes. Default: [`ReportSettings::default`].
     #[serde(default, skip_serializing_if = "ReportSettings::is_default")]
     pub report: ReportSettings,
+}
+
+/// Mission field `guidance`: how the structure follows a moving target.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GuidanceSettings {
+    /// `Track` (default): the structure's normal follows the target; `FixedAt(t_s: …)`: the
+    /// structure is planned for the target at `t_s` and held, only the attitudes track. The
+    /// same for a target fixed in LVLH.
+    pub structure: Structure,
+}
+
+impl GuidanceSettings {
+    /// Whether every field has its default (the field is then left out of a saved file).
+    pub fn is_default(&self) -> bool {
+        *self == GuidanceSettings::default()
+    }
 }
 
 /// Mission field `report`: what the batch report writes.
@@ -147,20 +169,94 @@ pub struct Orbit {
     /// Right ascension of the ascending node \[deg\]. Default 0.
     #[serde(default)]
     pub raan_deg: f64,
-    /// Argument of latitude of the chief at t = 0 \[deg\]. Default 0.
+    /// Argument of latitude of the chief at the epoch \[deg\] (GCRS elements). Default 0.
     #[serde(default)]
     pub arg_latitude_deg: f64,
+    /// The instant t = 0, ISO 8601 UTC. Default [`DEFAULT_EPOCH_UTC`].
+    #[serde(default = "default_epoch", skip_serializing_if = "is_default_epoch")]
+    pub epoch_utc: String,
+    /// UT1 − UTC \[s\], |·| ≤ 1. Default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub ut1_minus_utc_s: f64,
 }
 
-/// The point every boresight aims at (mission field `target`).
+fn default_epoch() -> String {
+    DEFAULT_EPOCH_UTC.to_string()
+}
+
+fn is_default_epoch(s: &str) -> bool {
+    s == DEFAULT_EPOCH_UTC
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+/// The common target (mission field `target`): exactly one of `position_m` (fixed in LVLH),
+/// `ground` (a site on the turning Earth) and `celestial` (a star).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Target {
     /// Target position in LVLH \[m\].
-    pub position_m: [f64; 3],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_m: Option<[f64; 3]>,
     /// Name used in reports. Default: `"target"`.
     #[serde(default = "default_target_name")]
     pub name: String,
+    /// A geodetic WGS-84 site.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundSite>,
+    /// A direction fixed in GCRS (ICRS right ascension and declination), at infinite range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub celestial: Option<Celestial>,
+    /// Elevation above which the chief is in a pass \[deg\] (ground sites only). Default
+    /// [`DEFAULT_ELEVATION_MASK_DEG`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub elevation_mask_deg: Option<f64>,
+}
+
+impl Target {
+    /// A target fixed in LVLH at `position_m`.
+    pub fn lvlh(name: &str, position_m: [f64; 3]) -> Target {
+        Target {
+            position_m: Some(position_m),
+            name: name.to_string(),
+            ground: None,
+            celestial: None,
+            elevation_mask_deg: None,
+        }
+    }
+
+    /// The elevation mask \[deg\], as written or the default.
+    pub fn mask_deg(&self) -> f64 {
+        self.elevation_mask_deg.unwrap_or(DEFAULT_ELEVATION_MASK_DEG)
+    }
+}
+
+/// The default elevation mask of a ground site \[deg\].
+pub const DEFAULT_ELEVATION_MASK_DEG: f64 = 10.0;
+
+/// Mission field `target.ground`: a geodetic WGS-84 site.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroundSite {
+    /// Geodetic latitude \[deg\], in [−90, 90].
+    pub latitude_deg: f64,
+    /// Longitude, east positive \[deg\].
+    pub longitude_deg: f64,
+    /// Height above the WGS-84 ellipsoid \[m\]. Default 0.
+    #[serde(default)]
+    pub altitude_m: f64,
+}
+
+/// Mission field `target.celestial`: a star's ICRS coordinates.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Celestial {
+    /// Right ascension \[deg\].
+    pub ra_deg: f64,
+    /// Declination \[deg\], in [−90, 90].
+    pub dec_deg: f64,
 }
 
 fn default_target_name() -> String {

@@ -46,15 +46,14 @@ pub use record::{
 };
 
 use crate::allocation::Allocator;
-use crate::attitude::Quat;
 use crate::control::AttitudeLaw;
 use crate::dynamics::{RelativeOrbit, SatState};
-use crate::guidance::SatGuidance;
+use crate::guidance::Frame;
 use crate::navigation::Navigation;
 use crate::scenario::Scenario;
 use nalgebra::Vector3;
 use rayon::prelude::*;
-use satellite::{Clock, SatChain, Shared};
+use satellite::{Clock, Instant, SatChain, Shared};
 
 /// The most samples a satellite buffers between two hand-overs to the recorder.
 pub const BLOCK_SAMPLES: u64 = 32;
@@ -68,8 +67,8 @@ pub struct Simulation {
     /// The simulated satellites' indices in the mission, ascending.
     satellites: Vec<usize>,
     chains: Vec<SatChain>,
-    /// The LVLH attitude `q_hn` at each tick of the current block that needs it.
-    q_hn: Vec<Option<Quat>>,
+    /// The LVLH attitude and the target at each tick of the current block that needs them.
+    instants: Vec<Option<Instant>>,
     tick: u64,
     finished: bool,
 }
@@ -95,7 +94,6 @@ impl Simulation {
         let orbit = scenario.orbit();
         let n = orbit.mean_motion_rad_s();
         let q_hn0 = orbit.q_hn(0.0);
-        let target_h_m = m.target_h_m();
         let chains = satellites
             .iter()
             .map(|&i| {
@@ -115,7 +113,7 @@ impl Simulation {
                 SatChain::new(
                     state,
                     navigation,
-                    SatGuidance::new(scenario.plan(), i, &r_h_m, &target_h_m, m.maneuver_s, n),
+                    scenario.guidance(i),
                     Allocator::new(scenario.thrusters(i), &m.allocation)
                         .expect("thrusters and weights are validated with the scenario"),
                     s.inertia_kg_m2,
@@ -140,11 +138,10 @@ impl Simulation {
                 dt_s: m.sim.dt_s,
                 settle_pointing_arcsec: m.sim.settle_pointing_arcsec,
                 settle_position_m: m.sim.settle_position_m,
-                target_h_m,
             },
             satellites,
             chains,
-            q_hn: Vec::new(),
+            instants: Vec::new(),
             tick: 0,
             finished: false,
             scenario: scenario.clone(),
@@ -200,9 +197,9 @@ impl Simulation {
             // Ticks k0..=k1 are processed; k1 is the block's last or the run's last.
             let k1 = (k0 + (steps - done).min(block) - 1).min(clock.total_ticks);
             self.prepare_block(k0, k1);
-            let (shared, q_hn) = (&self.shared, &self.q_hn);
+            let (shared, instants) = (&self.shared, &self.instants);
             let run = |(j, chain): (usize, &mut SatChain)| {
-                chain.run_block(shared, q_hn, k0, k1).err().map(|k| (k, j))
+                chain.run_block(shared, instants, k0, k1).err().map(|k| (k, j))
             };
             let earliest = |d: &Option<(u64, usize)>| d.unwrap_or((u64::MAX, usize::MAX));
             // One thread: on this one, without handing the block to the pool.
@@ -241,18 +238,27 @@ impl Simulation {
         Ok(done)
     }
 
-    /// `q_hn` at the ticks of `k0..=k1` where a chain runs or a sample is taken, computed once
-    /// for every satellite.
+    /// `q_hn` and the target at the ticks of `k0..=k1` where a chain runs or a sample is
+    /// taken (and the target's elevation at samples), computed once for every satellite.
     fn prepare_block(&mut self, k0: u64, k1: u64) {
         let clock = self.shared.clock;
         let orbit = self.scenario.orbit();
+        let target = self.scenario.target();
         let dt = self.shared.dt_s;
-        self.q_hn.clear();
-        self.q_hn.extend((k0..=k1).map(|k| {
-            let needed = k.is_multiple_of(clock.control_ticks)
-                || k.is_multiple_of(clock.output_ticks)
-                || k == clock.total_ticks;
-            needed.then(|| orbit.q_hn(k as f64 * dt))
+        self.instants.clear();
+        self.instants.extend((k0..=k1).map(|k| {
+            let output = k.is_multiple_of(clock.output_ticks);
+            let needed = k.is_multiple_of(clock.control_ticks) || output || k == clock.total_ticks;
+            needed.then(|| {
+                let t = k as f64 * dt;
+                Instant {
+                    frame: Frame {
+                        q_hn: orbit.q_hn(t),
+                        target: target.state(t),
+                    },
+                    elevation_rad: if output { target.elevation_rad(t) } else { None },
+                }
+            })
         }));
     }
 

@@ -10,6 +10,7 @@
 //! what it needs: a report streams them to files, a Monte Carlo run reduces them, and
 //! [`SimRecord`] keeps every one (its memory grows with the run: for tests and short runs).
 
+use crate::planner::Aim;
 use crate::allocation::AllocationStats;
 use crate::attitude::Quat;
 use crate::navigation::EstimationSummary;
@@ -139,6 +140,12 @@ pub struct Sample {
     pub delta_v_m_s: f64,
     /// Propellant burned from t = 0 to this instant \[kg\].
     pub propellant_kg: f64,
+    /// Where the target is at this instant: its LVLH position \[m\], or its unit direction
+    /// for a star.
+    pub target: Aim,
+    /// The chief's elevation above a ground target's horizon \[rad\]; `None` for other
+    /// targets.
+    pub target_elevation_rad: Option<f64>,
 }
 
 /// End-of-run figures for one satellite.

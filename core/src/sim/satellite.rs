@@ -17,7 +17,8 @@
 //! held over the period; the inertia is not changed).
 //!
 //! **Metrics:** pointing error, the angle between the true boresight `A(q_bh)ᵀ e_z` and the
-//! unit line of sight from the true position to the target \[arcsec\]; position error
+//! unit line of sight from the true position to the target at that instant (for a star, its
+//! direction) \[arcsec\]; position error
 //! `|r − X_d(t)|` \[m\]; Δv `Σ |a| · hold` [m/s]; settle time, the first evaluation after which
 //! every later one is within the bands of the loops that are on.
 
@@ -30,7 +31,8 @@ use crate::chain::{
 };
 use crate::control::{self, AttitudeLaw};
 use crate::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
-use crate::guidance::{Desired, SatGuidance};
+use crate::guidance::{Desired, Frame, SatGuidance};
+use crate::planner::Aim;
 use crate::navigation::Navigation;
 use crate::scenario::{ControlSettings, Schedule, Sensing};
 use crate::units::ARCSEC_PER_RAD;
@@ -67,7 +69,14 @@ pub(super) struct Shared {
     pub(super) dt_s: f64,
     pub(super) settle_pointing_arcsec: f64,
     pub(super) settle_position_m: f64,
-    pub(super) target_h_m: Vector3<f64>,
+}
+
+/// What a tick's chains read of the formation's world: the frame and the target, and at an
+/// output tick the target's elevation.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Instant {
+    pub(super) frame: Frame,
+    pub(super) elevation_rad: Option<f64>,
 }
 
 /// The running chain of one satellite.
@@ -142,13 +151,13 @@ impl SatChain {
     }
 
     /// Processes ticks `k0..=k1` (see the scheduler's order within a tick), buffering the
-    /// samples; `q_hn[k − k0]` is the LVLH attitude at every tick that runs the chain or takes
-    /// a sample. Integrates to the next tick after each but the run's last. Returns the tick at
-    /// which the state stopped being finite, if it did.
+    /// samples; `instants[k − k0]` is the LVLH attitude and the target at every tick that runs
+    /// the chain or takes a sample. Integrates to the next tick after each but the run's last.
+    /// Returns the tick at which the state stopped being finite, if it did.
     pub(super) fn run_block(
         &mut self,
         shared: &Shared,
-        q_hn: &[Option<Quat>],
+        instants: &[Option<Instant>],
         k0: u64,
         k1: u64,
     ) -> Result<(), u64> {
@@ -162,21 +171,25 @@ impl SatChain {
             if clock.gyro_ticks > 0 && k.is_multiple_of(clock.gyro_ticks) {
                 self.navigate(tick);
             }
-            if let Some(q_hn) = &q_hn[(k - k0) as usize] {
+            if let Some(instant) = &instants[(k - k0) as usize] {
+                let q_hn = &instant.frame.q_hn;
                 let control_tick = k.is_multiple_of(clock.control_ticks);
                 let output_tick = k.is_multiple_of(clock.output_ticks);
                 let held_ticks = clock.control_ticks.min(clock.total_ticks - k);
-                let desired = self.guidance.step(tick, q_hn);
+                let desired = self.guidance.step(tick, &instant.frame);
                 let q_bh_true = self.state.q_bn * q_hn.conjugate();
                 if control_tick {
                     self.control(shared, tick, &desired, q_hn, q_bh_true, held_ticks);
                 }
-                let errors = self.errors(&q_bh_true, &desired, &shared.target_h_m);
+                let aim = instant.frame.target.aim();
+                let errors = self.errors(&q_bh_true, &desired, &aim);
                 if control_tick || last {
                     self.evaluate(shared, k, errors.0, errors.1);
                 }
                 if output_tick {
-                    let sample = self.sample(shared, tick.t_s, &q_bh_true, &desired, errors);
+                    let mut sample = self.sample(shared, tick.t_s, &q_bh_true, &desired, errors);
+                    sample.target = aim;
+                    sample.target_elevation_rad = instant.elevation_rad;
                     self.samples.push(sample);
                     self.sample_thrusts_n
                         .extend_from_slice(self.allocator.thrusts());
@@ -332,15 +345,10 @@ impl SatChain {
 
     /// Pointing error \[arcsec\] and position error \[m\] of the true state (attitude `q_bh`
     /// relative to LVLH) against `desired`.
-    pub(super) fn errors(
-        &self,
-        q_bh: &Quat,
-        desired: &Desired,
-        target_h_m: &Vector3<f64>,
-    ) -> (f64, f64) {
+    pub(super) fn errors(&self, q_bh: &Quat, desired: &Desired, target: &Aim) -> (f64, f64) {
         let boresight_h = q_bh.transform_inverse(&Vector3::z());
-        let pointing =
-            angle_between(&boresight_h, &(target_h_m - self.state.r_h_m)) * ARCSEC_PER_RAD;
+        let pointing = angle_between(&boresight_h, &target.line_of_sight(&self.state.r_h_m))
+            * ARCSEC_PER_RAD;
         (pointing, (self.state.r_h_m - desired.r_h_m).norm())
     }
 
@@ -402,6 +410,8 @@ impl SatChain {
             ),
             delta_v_m_s: dv0 + self.hold_rates[0] * into_hold,
             propellant_kg: prop0 + self.hold_rates[1] * into_hold,
+            target: Aim::Point(Vector3::zeros()),
+            target_elevation_rad: None,
         }
     }
 
