@@ -17,8 +17,8 @@ use crate::report::{self, DEFAULT_OUT};
 use crate::run::Stopwatch;
 use crate::shard::Shard;
 use boresight_core::planner;
-use boresight_core::target::TargetKind;
 use boresight_core::scenario::{FieldPath, Scenario, ScenarioError};
+use boresight_core::target::TargetKind;
 use clap::{Parser, Subcommand};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -260,7 +260,9 @@ fn write_out(text: &str) -> Result<(), Failure> {
 fn parse_instant(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(t) if t.is_finite() => Ok(t),
-        _ => Err(format!("expected a finite number of seconds, got \"{text}\"")),
+        _ => Err(format!(
+            "expected a finite number of seconds, got \"{text}\""
+        )),
     }
 }
 

@@ -11,12 +11,13 @@
 //! **Memory.** A few buffers per file and the bounded stores: nothing grows with the duration.
 
 use super::atomic::CsvStream;
-use super::columns::csv_header;
+use super::columns::{Column, csv_header, target_columns};
 use super::formation::{self, FormationRow};
 use super::timeseries::{write_row, write_values};
 use crate::store::{SampleStore, Store};
 use boresight_core::scenario::Scenario;
 use boresight_core::sim::{Block, Recorded, Recorder, SatelliteBlock};
+use boresight_core::target::Pass;
 use std::path::Path;
 
 /// One satellite's outputs.
@@ -24,13 +25,35 @@ use std::path::Path;
 struct Outputs {
     csv: Option<CsvStream>,
     store: Option<SampleStore>,
+    /// The target's columns of its CSV rows.
+    target_columns: &'static [Column],
 }
 
 impl Outputs {
-    fn none() -> Outputs {
+    fn none(target_columns: &'static [Column]) -> Outputs {
         Outputs {
             csv: None,
             store: None,
+            target_columns,
+        }
+    }
+}
+
+/// Every satellite's pointing errors at the samples inside a pass over a ground target after
+/// the manoeuvre, for summary.json's `pointing_in_pass_arcsec`.
+#[derive(Debug)]
+struct InPass {
+    passes: Vec<Pass>,
+    from_s: f64,
+    /// By the satellite's index in the mission.
+    values: Vec<Vec<f64>>,
+}
+
+impl InPass {
+    fn record(&mut self, r: &Recorded<'_>) {
+        let t = r.sample.t_s;
+        if t >= self.from_s && self.passes.iter().any(|p| p.contains(t)) {
+            self.values[r.satellite].push(r.sample.pointing_error_arcsec);
         }
     }
 }
@@ -49,6 +72,7 @@ pub struct Collector {
     /// By the satellite's index in the mission; `None` for a satellite not kept.
     satellites: Vec<Option<Outputs>>,
     formation: Option<FormationOutputs>,
+    in_pass: Option<InPass>,
 }
 
 /// What a [`Collector`] kept, once its files are committed.
@@ -58,6 +82,9 @@ pub struct Collected {
     pub stores: Vec<(usize, SampleStore)>,
     /// The formation's rows ([`formation::COLUMNS`]), for a large formation.
     pub formation: Option<Store>,
+    /// Every satellite's nearest-rank p50, p95 and maximum pointing error \[arcsec\] inside
+    /// passes after the manoeuvre (`None` without such a sample); empty without passes.
+    pub in_pass: Vec<Option<[f64; 3]>>,
 }
 
 impl Collector {
@@ -77,15 +104,23 @@ impl Collector {
             CsvStream::create(&p, header).map_err(|e| format!("cannot write {}: {e}", p.display()))
         };
         let mut satellites: Vec<Option<Outputs>> = (0..n).map(|_| None).collect();
+        let kind = scenario.target().kind();
+        let none = || Outputs::none(target_columns(kind));
         for &(i, file) in csv {
             let thrusters = scenario.thrusters(i).len();
-            let stream = create(file, &csv_header(thrusters))?;
-            satellites[i].get_or_insert_with(Outputs::none).csv = Some(stream);
+            let stream = create(file, &csv_header(thrusters, kind))?;
+            satellites[i].get_or_insert_with(none).csv = Some(stream);
         }
         for &i in stored {
-            satellites[i].get_or_insert_with(Outputs::none).store =
+            satellites[i].get_or_insert_with(none).store =
                 Some(SampleStore::new(scenario.thrusters(i).len(), samples));
         }
+        let passes = scenario.passes();
+        let in_pass = (!passes.is_empty()).then(|| InPass {
+            passes: passes.to_vec(),
+            from_s: scenario.mission().maneuver_s,
+            values: vec![Vec::new(); n],
+        });
         let formation = if formation {
             Some(FormationOutputs {
                 csv: create(formation::FILE, &formation::COLUMNS.join(","))?,
@@ -98,6 +133,7 @@ impl Collector {
         Ok(Collector {
             satellites,
             formation,
+            in_pass,
         })
     }
 
@@ -125,7 +161,17 @@ impl Collector {
         });
         // Each file synced before its rename: in parallel, so the syncs overlap.
         commits.into_par_iter().try_for_each(CsvStream::commit)?;
-        Ok(Collected { stores, formation })
+        let in_pass = self.in_pass.map_or_else(Vec::new, |p| {
+            p.values
+                .into_iter()
+                .map(|mut v| (!v.is_empty()).then(|| formation::p50_p95_max(&mut v)))
+                .collect()
+        });
+        Ok(Collected {
+            stores,
+            formation,
+            in_pass,
+        })
     }
 }
 
@@ -133,7 +179,7 @@ impl Outputs {
     /// Writes one sample's row and stores it.
     fn record(&mut self, r: &Recorded<'_>) {
         if let Some(csv) = &mut self.csv {
-            write_row(csv.line(), r.sample, r.thrusts_n);
+            write_row(csv.line(), r.sample, self.target_columns, r.thrusts_n);
             csv.end_line();
         }
         if let Some(store) = &mut self.store {
@@ -157,6 +203,9 @@ impl Recorder for Collector {
         for r in samples {
             if let Some(Some(o)) = self.satellites.get_mut(r.satellite) {
                 o.record(r);
+            }
+            if let Some(p) = &mut self.in_pass {
+                p.record(r);
             }
         }
         if let Some(f) = &mut self.formation {
@@ -186,6 +235,13 @@ impl Recorder for Collector {
                 o.record(&b.recorded(k));
             }
         });
+        if let Some(p) = &mut self.in_pass {
+            for b in &block.satellites {
+                for k in 0..b.samples.len() {
+                    p.record(&b.recorded(k));
+                }
+            }
+        }
         if let Some(f) = &mut self.formation {
             let mut at = Vec::with_capacity(block.satellites.len());
             for k in 0..block.instants() {

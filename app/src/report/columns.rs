@@ -17,11 +17,17 @@
 //! wheels hold the attitude), and `thr_0_n … thr_{m−1}_n` ([`THRUSTER_COLUMN`]) the thrust of
 //! each of the satellite's `m` thrusters in layout order, all as held at the row's time.
 //!
+//! `target_x_m..target_z_m` is the target's LVLH position at the row's time (for a star,
+//! `target_dir_x..target_dir_z`, its unit direction), and `target_elevation_deg` the chief's
+//! elevation above a ground target's horizon.
+//!
 //! **Limits.** The fixed columns come first, in the order the issues fixed (the simulation's 22,
-//! the estimation's 9, the allocation's 6); a reader may rely on that order. The thrust columns
+//! the estimation's 9, the allocation's 6); a reader may rely on that order. Then the target's
+//! 3 or 4 ([`target_columns`]: they depend on the target's kind), then the thrust columns, which
 //! are not rows of [`COLUMNS`]: their number depends on the satellite.
 
 use boresight_core::sim::Sample;
+use boresight_core::target::TargetKind;
 use boresight_core::units::{ARCSEC_PER_RAD, DEG_H_PER_RAD_S};
 
 /// One fixed column of the time series.
@@ -255,6 +261,61 @@ pub const COLUMNS: [Column; 37] = [
     ),
 ];
 
+/// The target's columns, after the [`COLUMNS`]: its LVLH position at the row's time (a point
+/// fixed in LVLH or a ground site), and for a ground site the chief's elevation above its
+/// horizon. [`target_columns`] picks them by kind.
+pub const TARGET_POINT_COLUMNS: [Column; 4] = [
+    col(
+        "target_x_m",
+        "m",
+        "target position at the row's time, LVLH x",
+        |s| s.target.vector().x,
+    ),
+    col("target_y_m", "m", "target position, LVLH y", |s| {
+        s.target.vector().y
+    }),
+    col("target_z_m", "m", "target position, LVLH z", |s| {
+        s.target.vector().z
+    }),
+    col(
+        "target_elevation_deg",
+        "deg",
+        "the chief's elevation above a ground target's horizon (ground targets only)",
+        |s| s.target_elevation_rad.unwrap_or(0.0).to_degrees(),
+    ),
+];
+
+/// A star's columns instead of the position: its unit direction in LVLH at the row's time.
+pub const TARGET_DIRECTION_COLUMNS: [Column; 3] = [
+    col(
+        "target_dir_x",
+        "-",
+        "a star target's unit direction at the row's time, LVLH x (instead of target_x_m)",
+        |s| s.target.vector().x,
+    ),
+    col(
+        "target_dir_y",
+        "-",
+        "a star's unit direction, LVLH y",
+        |s| s.target.vector().y,
+    ),
+    col(
+        "target_dir_z",
+        "-",
+        "a star's unit direction, LVLH z",
+        |s| s.target.vector().z,
+    ),
+];
+
+/// The target's columns of a mission whose target is of `kind`.
+pub fn target_columns(kind: TargetKind) -> &'static [Column] {
+    match kind {
+        TargetKind::Lvlh => &TARGET_POINT_COLUMNS[..3],
+        TargetKind::Ground => &TARGET_POINT_COLUMNS,
+        TargetKind::Celestial => &TARGET_DIRECTION_COLUMNS,
+    }
+}
+
 /// The per-thruster column: its name pattern (`<j>` is the thruster's 0-based index in layout
 /// order), unit and description.
 pub const THRUSTER_COLUMN: (&str, &str, &str) = (
@@ -263,10 +324,15 @@ pub const THRUSTER_COLUMN: (&str, &str, &str) = (
     "thrust of thruster j, one column per thruster in layout order",
 );
 
-/// The header of a satellite with `thrusters` thrusters: the [`COLUMNS`], then one `thr_<j>_n`
-/// per thruster.
-pub fn csv_header(thrusters: usize) -> String {
-    let mut h = COLUMNS.map(|c| c.name).join(",");
+/// The header of a satellite with `thrusters` thrusters pointing at a target of `kind`: the
+/// [`COLUMNS`], the [`target_columns`], then one `thr_<j>_n` per thruster.
+pub fn csv_header(thrusters: usize, kind: TargetKind) -> String {
+    let mut h = COLUMNS
+        .iter()
+        .chain(target_columns(kind))
+        .map(|c| c.name)
+        .collect::<Vec<_>>()
+        .join(",");
     for j in 0..thrusters {
         h.push_str(&format!(",thr_{j}_n"));
     }
@@ -293,6 +359,8 @@ pub fn help(indent: usize) -> String {
     let pad = " ".repeat(indent);
     let width = COLUMNS
         .iter()
+        .chain(&TARGET_POINT_COLUMNS)
+        .chain(&TARGET_DIRECTION_COLUMNS)
         .map(|c| c.name.len() + c.unit.len())
         .chain([THRUSTER_COLUMN.0.len() + THRUSTER_COLUMN.1.len()])
         .max()
@@ -300,6 +368,8 @@ pub fn help(indent: usize) -> String {
         + 3;
     let rows = COLUMNS
         .iter()
+        .chain(&TARGET_POINT_COLUMNS)
+        .chain(&TARGET_DIRECTION_COLUMNS)
         .map(|c| (c.name, c.unit, c.description))
         .chain([THRUSTER_COLUMN]);
     let mut out = String::new();
@@ -343,7 +413,7 @@ mod tests {
     #[test]
     fn help_lists_every_column() {
         let h = help(4);
-        assert_eq!(h.lines().count(), COLUMNS.len() + 1);
+        assert_eq!(h.lines().count(), COLUMNS.len() + 4 + 3 + 1);
         for c in &COLUMNS {
             assert!(
                 h.contains(&format!("    {} [{}] ", c.name, c.unit)),

@@ -177,8 +177,9 @@ pub fn estimated_bytes(scenario: &Scenario) -> u64 {
     let rows = scenario.samples_per_satellite() as u64;
     let chosen = spec.report.per_satellite.worst(n).unwrap_or(n);
     // The widest satellites, to stay on the safe side.
+    let target = columns::target_columns(scenario.target().kind()).len();
     let mut widths: Vec<u64> = (0..n)
-        .map(|i| (columns::COLUMNS.len() + scenario.thrusters(i).len()) as u64)
+        .map(|i| (columns::COLUMNS.len() + target + scenario.thrusters(i).len()) as u64)
         .collect();
     widths.sort_unstable_by(|a, b| b.cmp(a));
     let per_row: u64 = widths.iter().take(chosen).sum::<u64>()
@@ -284,7 +285,7 @@ pub fn write_report(
         out.display()
     ));
     let chosen = chosen(&nominal.summaries, worst);
-    let (mut stores, formation) = if replay {
+    let (mut stores, formation, in_pass) = if replay {
         let csv: Vec<(usize, &str)> = chosen.iter().map(|&i| (i, csv_files[i].as_str())).collect();
         let mut again = Collector::new(out, sc, &csv, &chosen, false).map_err(io)?;
         run::simulate(
@@ -295,12 +296,19 @@ pub fn write_report(
         )
         .map_err(|e| diverged(e.to_string()))?;
         let stores = again.finish(|_| true).map_err(io)?.stores;
-        (stores, first.finish(|_| true).map_err(io)?.formation)
+        let Collected {
+            formation, in_pass, ..
+        } = first.finish(|_| true).map_err(io)?;
+        (stores, formation, in_pass)
     } else {
-        let Collected { stores, formation } = first
+        let Collected {
+            stores,
+            formation,
+            in_pass,
+        } = first
             .finish(|i| chosen.binary_search(&i).is_ok())
             .map_err(io)?;
-        (stores, formation)
+        (stores, formation, in_pass)
     };
     // The satellites the multi-satellite figures draw: all of a small formation, the chosen of
     // a large one.
@@ -343,6 +351,7 @@ pub fn write_report(
         sc,
         &nominal.summaries,
         &timeseries,
+        &in_pass,
         complete,
         nominal.simulated_s,
     );

@@ -4,8 +4,10 @@
 //! **Shape.** [`Summary`]: `{"mission", "mission_file", "duration_s", "seed", "dt_s",
 //! "control_dt_s", "output_interval_s", "maneuver_s", "quaternion_convention",
 //! "settle_pointing_arcsec", "settle_position_m", "sensing", "estimation_window_start_s",
-//! "attitude_actuator", "satellites": [`SatelliteJson`], "warnings", "complete",
-//! "simulated_s"}`; `--monte-carlo` adds `"monte_carlo"` ([`MonteCarloSummary`]), and the
+//! "attitude_actuator", "epoch_utc", "guidance_structure", "target": [`TargetJson`] `{name,
+//! kind, passes: [{aos_s, los_s, max_elevation_deg, min_range_m}]}`, "satellites":
+//! [`SatelliteJson`] (each with `pointing_in_pass_arcsec: {p50, p95, max}` or null), "warnings",
+//! "complete", "simulated_s"}`; `--monte-carlo` adds `"monte_carlo"` ([`MonteCarloSummary`]), and the
 //! writer adds `"wall_clock"` ([`WallClock`]) last: the only fields that change between two
 //! runs of one mission and seed.
 //!
@@ -18,9 +20,10 @@
 //! satellite that never settled).
 
 use crate::monte_carlo::{self, Run};
+use crate::plan_output::PassJson;
 use boresight_core::allocation::{AllocationStats, AllocationWeights, Thruster};
 use boresight_core::navigation::EstimationSummary;
-use boresight_core::scenario::{Mission, Satellite, Scenario};
+use boresight_core::scenario::{Mission, Satellite, Scenario, Structure};
 use boresight_core::sim::SatelliteSummary;
 use boresight_core::units::{ARCSEC_PER_RAD, DEG_H_PER_RAD_S};
 use serde::Serialize;
@@ -56,6 +59,12 @@ pub struct Summary {
     pub estimation_window_start_s: f64,
     /// Attitude actuator (`Wheels` or `Thrusters`).
     pub attitude_actuator: String,
+    /// The epoch t = 0, as the mission writes it (ISO 8601 UTC).
+    pub epoch_utc: String,
+    /// How the structure follows a moving target: `Track` or `FixedAt(t_s)`.
+    pub guidance_structure: String,
+    /// The target: its name, kind and passes.
+    pub target: TargetJson,
     /// One entry per satellite, in mission order.
     pub satellites: Vec<SatelliteJson>,
     /// The scenario's warnings.
@@ -72,6 +81,29 @@ pub struct Summary {
     pub wall_clock: Option<WallClock>,
 }
 
+/// The `target` object.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TargetJson {
+    /// The target's name.
+    pub name: String,
+    /// `"lvlh"`, `"ground"` or `"celestial"`.
+    pub kind: &'static str,
+    /// The passes over a ground target during the run, seen from the chief (empty for other
+    /// kinds).
+    pub passes: Vec<PassJson>,
+}
+
+/// Nearest-rank p50 and p95 and the maximum of a set of values.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Percentiles {
+    /// Median.
+    pub p50: f64,
+    /// 95th percentile.
+    pub p95: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
 /// One satellite's entry.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SatelliteJson {
@@ -79,6 +111,9 @@ pub struct SatelliteJson {
     pub name: String,
     /// Pointing error at the end \[arcsec\].
     pub final_pointing_error_arcsec: f64,
+    /// Pointing error of the samples inside passes after the manoeuvre \[arcsec\]; `None`
+    /// (null) when no sample is in one (no pass, or a target that is not a ground site).
+    pub pointing_in_pass_arcsec: Option<Percentiles>,
     /// Position error at the end \[m\].
     pub final_position_error_m: f64,
     /// Δv spent [m/s].
@@ -228,10 +263,12 @@ fn satellite_json(
     q_cmd: [f64; 4],
     file: Option<&String>,
     weights: &AllocationWeights,
+    in_pass: Option<[f64; 3]>,
 ) -> SatelliteJson {
     SatelliteJson {
         name: s.name.clone(),
         final_pointing_error_arcsec: s.final_pointing_error_arcsec,
+        pointing_in_pass_arcsec: in_pass.map(|[p50, p95, max]| Percentiles { p50, p95, max }),
         final_position_error_m: s.final_position_error_m,
         delta_v_m_s: s.delta_v_m_s,
         settle_time_s: s.settle_time_s,
@@ -296,13 +333,15 @@ fn estimation_json(e: &EstimationSummary) -> EstimationJson {
 impl Summary {
     /// The summary of a run of `scenario` read from `mission_file` that ended with
     /// `summaries` (every satellite's), whose time series went to `csv_files` (`None` for a
-    /// satellite without); `complete` and `simulated_s` as the run ended, without
-    /// `monte_carlo` and `wall_clock`.
+    /// satellite without) and whose in-pass pointing was `in_pass` (p50, p95, max per
+    /// satellite); `complete` and `simulated_s` as the run ended, without `monte_carlo` and
+    /// `wall_clock`.
     pub fn new(
         mission_file: &str,
         scenario: &Scenario,
         summaries: &[SatelliteSummary],
         csv_files: &[Option<String>],
+        in_pass: &[Option<[f64; 3]>],
         complete: bool,
         simulated_s: f64,
     ) -> Summary {
@@ -321,9 +360,14 @@ impl Summary {
                     p.q_bh_cmd.to_array(),
                     f.as_ref(),
                     &spec.allocation,
+                    in_pass.get(i).copied().flatten(),
                 )
             })
             .collect();
+        let structure = match spec.guidance.structure {
+            Structure::Track => "Track".to_string(),
+            Structure::FixedAt { t_s } => format!("FixedAt({t_s})"),
+        };
         Summary {
             mission: spec.name.clone(),
             mission_file: mission_file.to_string(),
@@ -339,6 +383,13 @@ impl Summary {
             sensing: format!("{:?}", spec.sensing_mode()),
             estimation_window_start_s: spec.sim.estimation_window_start_s,
             attitude_actuator: format!("{:?}", spec.control.attitude_actuator),
+            epoch_utc: spec.orbit.epoch_utc.clone(),
+            guidance_structure: structure,
+            target: TargetJson {
+                name: spec.target.name.clone(),
+                kind: scenario.target().kind().name(),
+                passes: PassJson::all(scenario.passes()),
+            },
             satellites,
             warnings: scenario.warnings().to_vec(),
             complete,

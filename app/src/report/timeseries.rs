@@ -13,7 +13,7 @@
 //! reader gets back every bit; a non-finite value is written as `NaN`, `inf` or `-inf`. Every
 //! field is a number, so nothing is quoted.
 
-use super::columns::COLUMNS;
+use super::columns::{COLUMNS, Column};
 use boresight_core::scenario::Scenario;
 use boresight_core::sim::Sample;
 
@@ -59,9 +59,10 @@ pub fn scenario_csv_names(scenario: &Scenario) -> Result<Vec<String>, String> {
     csv_names(&names)
 }
 
-/// Appends one row (without its newline): the [`COLUMNS`] of `sample`, then `thrusts_n`.
-pub fn write_row(line: &mut String, sample: &Sample, thrusts_n: &[f64]) {
-    let values = COLUMNS.iter().map(|c| (c.value)(sample));
+/// Appends one row (without its newline): the [`COLUMNS`] of `sample`, the `target` columns
+/// ([`super::columns::target_columns`]), then `thrusts_n`.
+pub fn write_row(line: &mut String, sample: &Sample, target: &[Column], thrusts_n: &[f64]) {
+    let values = COLUMNS.iter().chain(target).map(|c| (c.value)(sample));
     write_values(line, values.chain(thrusts_n.iter().copied()));
 }
 
@@ -81,6 +82,7 @@ pub fn write_values(line: &mut String, values: impl Iterator<Item = f64>) {
 mod tests {
     use super::*;
     use crate::report::columns::csv_header;
+    use boresight_core::target::TargetKind;
 
     #[test]
     fn names_map_to_safe_unique_files() {
@@ -98,16 +100,25 @@ mod tests {
 
     #[test]
     fn header_has_the_issue_columns() {
-        let csv_header_fixed = csv_header(0);
-        assert_eq!(csv_header_fixed.split(',').count(), 37);
+        let csv_header_fixed = csv_header(0, TargetKind::Lvlh);
+        assert_eq!(csv_header_fixed.split(',').count(), 40);
         // The simulation issue's 22 columns first, then the estimation issue's 9, then the
         // allocation issue's 6 and one per thruster.
         assert!(csv_header_fixed.starts_with("t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,"));
+        // Then the moving-targets issue's target columns, by kind.
         assert!(csv_header_fixed.ends_with(
-            ",bias_err_z_deg_h,fbx_cmd_n,fby_cmd_n,fbz_cmd_n,tbx_cmd_nm,tby_cmd_nm,tbz_cmd_nm"
+            ",bias_err_z_deg_h,fbx_cmd_n,fby_cmd_n,fbz_cmd_n,tbx_cmd_nm,tby_cmd_nm,tbz_cmd_nm,target_x_m,target_y_m,target_z_m"
         ));
+        assert!(
+            csv_header(0, TargetKind::Ground)
+                .ends_with(",tbz_cmd_nm,target_x_m,target_y_m,target_z_m,target_elevation_deg")
+        );
+        assert!(
+            csv_header(0, TargetKind::Celestial)
+                .ends_with(",tbz_cmd_nm,target_dir_x,target_dir_y,target_dir_z")
+        );
         assert_eq!(
-            csv_header(3),
+            csv_header(3, TargetKind::Lvlh),
             format!("{csv_header_fixed},thr_0_n,thr_1_n,thr_2_n")
         );
         let mut line = String::new();
