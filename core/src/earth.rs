@@ -69,7 +69,9 @@ pub struct Epoch {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum EpochError {
     /// The text is not an ISO 8601 UTC instant.
-    #[error("expected an ISO 8601 UTC instant such as \"2027-03-21T12:00:00Z\", got \"{text}\" ({reason})")]
+    #[error(
+        "expected an ISO 8601 UTC instant such as \"2027-03-21T12:00:00Z\", got \"{text}\" ({reason})"
+    )]
     Malformed {
         /// The text as given.
         text: String,
@@ -95,8 +97,8 @@ impl Epoch {
         if body.contains(' ') && !body.ends_with("UTC") {
             return Err(malformed("only UTC instants are accepted".into()));
         }
-        let epoch = hifitime::Epoch::from_gregorian_str(text)
-            .map_err(|e| malformed(e.to_string()))?;
+        let epoch =
+            hifitime::Epoch::from_gregorian_str(text).map_err(|e| malformed(e.to_string()))?;
         let (year, ..) = epoch.to_gregorian_utc();
         if !(1900..=2100).contains(&year) {
             return Err(EpochError::OutOfRange(iso_utc.to_string()));
@@ -276,7 +278,11 @@ mod tests {
             let sofa = from_rows(&sofars::pnp::c2t06a(tt.0, tt.1, ut.0, ut.1, 0.0, 0.0));
             let ours = earth.dcm_itrs_gcrs(t);
             // 1.6e-10 rad is 1 mm at the Earth's radius.
-            assert!((sofa - ours).norm() < 1.6e-10, "{t}: {}", (sofa - ours).norm());
+            assert!(
+                (sofa - ours).norm() < 1.6e-10,
+                "{t}: {}",
+                (sofa - ours).norm()
+            );
         }
     }
 }

@@ -134,9 +134,7 @@ impl CircularOrbit {
         let n = self.mean_motion_rad_s;
         let (su, cu) = Jet::new(self.arg_latitude0_rad + n * t_s, n, 0.0).sin_cos();
         let p = &self.dcm_n_plane;
-        let y: JVec = std::array::from_fn(|i| {
-            cu.scale(p[(i, 0)]) + su.scale(p[(i, 1)])
-        });
+        let y: JVec = std::array::from_fn(|i| cu.scale(p[(i, 0)]) + su.scale(p[(i, 1)]));
         let z = jet::jvec(&p.column(2).into_owned());
         [jet::cross(&y, &z), y, z]
     }

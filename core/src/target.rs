@@ -218,7 +218,9 @@ impl TargetMotion {
         let (s, c) = Jet::new(theta, EARTH_ROTATION_RAD_S, 0.0).sin_cos();
         let (x, y) = (Jet::constant(r_itrs.x), Jet::constant(r_itrs.y));
         let q = [c * x - s * y, s * x + c * y, Jet::constant(r_itrs.z)];
-        std::array::from_fn(|i| q[0].scale(rc2i[(0, i)]) + q[1].scale(rc2i[(1, i)]) + q[2].scale(rc2i[(2, i)]))
+        std::array::from_fn(|i| {
+            q[0].scale(rc2i[(0, i)]) + q[1].scale(rc2i[(1, i)]) + q[2].scale(rc2i[(2, i)])
+        })
     }
 
     /// A site's GCRS position at `t_s` \[m\].

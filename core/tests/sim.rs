@@ -328,7 +328,10 @@ fn the_patent_mission_closes() {
         assert!((last.r_h_m - plan.satellites[i].r_after_h_m).norm() < 1e-3);
         let bore = last.q_bh.transform_inverse(&Vector3::z());
         assert!(
-            angle_between(&bore, &scenario.target().aim(last.t_s).line_of_sight(&last.r_h_m)) * ARCSEC_PER_RAD
+            angle_between(
+                &bore,
+                &scenario.target().aim(last.t_s).line_of_sight(&last.r_h_m)
+            ) * ARCSEC_PER_RAD
                 < 1.0
         );
     }

@@ -14,9 +14,9 @@
 //! warning ([`super::warnings`]).
 
 use super::schema::{Mission, Sensing, Sensors, Structure};
-use crate::earth::Epoch;
 use crate::allocation::{self, AllocatorError, Thruster};
 use crate::attitude::Quat;
+use crate::earth::Epoch;
 use crate::planner::PlanError;
 use std::collections::HashMap;
 use std::fmt;
@@ -271,7 +271,9 @@ impl Mission {
         if ut1.abs() > 1.0 {
             return Err(bad(
                 &orbit.key("ut1_minus_utc_s"),
-                format!("expected UT1 − UTC between -1 and 1 s (leap seconds keep it so), got {ut1}"),
+                format!(
+                    "expected UT1 − UTC between -1 and 1 s (leap seconds keep it so), got {ut1}"
+                ),
             ));
         }
         Epoch::parse(&self.orbit.epoch_utc, ut1)
@@ -332,7 +334,9 @@ impl Mission {
             if h < MIN_SITE_ALTITUDE_M {
                 return Err(bad(
                     &ground.key("altitude_m"),
-                    format!("expected a height above {MIN_SITE_ALTITUDE_M} m (the deepest ocean), got {h}"),
+                    format!(
+                        "expected a height above {MIN_SITE_ALTITUDE_M} m (the deepest ocean), got {h}"
+                    ),
                 ));
             }
         }
@@ -346,7 +350,9 @@ impl Mission {
             if t.ground.is_none() {
                 return Err(bad(
                     &field,
-                    format!("an elevation mask applies only to a ground target, got {mask} for a target that is not one"),
+                    format!(
+                        "an elevation mask applies only to a ground target, got {mask} for a target that is not one"
+                    ),
                 ));
             }
             angle_within(&field, mask, "an elevation")?;

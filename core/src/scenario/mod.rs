@@ -40,8 +40,8 @@ use crate::guidance::{Motion, SatGuidance};
 use crate::navigation::{FilterStart, NavigationConfig};
 use crate::orbit::CircularOrbit;
 use crate::planner::{self, Plan, SatelliteSpec};
-use crate::target::{Pass, TargetMotion, TargetPlace};
 use crate::sensors::{GyroConfig, StarTrackerConfig};
+use crate::target::{Pass, TargetMotion, TargetPlace};
 use crate::units::{RAD_PER_ARCSEC, RAD_S_PER_DEG_H};
 use nalgebra::Vector3;
 
@@ -105,12 +105,13 @@ impl Mission {
     /// the orbit, the epoch and the target first.
     pub fn target_motion(&self, span_s: f64) -> Result<TargetMotion, ScenarioError> {
         self.check_orbit_and_target()?;
-        let epoch = Epoch::parse(&self.orbit.epoch_utc, self.orbit.ut1_minus_utc_s).map_err(
-            |e| ScenarioError::Field {
-                field: FieldPath::field("orbit").key("epoch_utc"),
-                message: e.to_string(),
-            },
-        )?;
+        let epoch =
+            Epoch::parse(&self.orbit.epoch_utc, self.orbit.ut1_minus_utc_s).map_err(|e| {
+                ScenarioError::Field {
+                    field: FieldPath::field("orbit").key("epoch_utc"),
+                    message: e.to_string(),
+                }
+            })?;
         Ok(TargetMotion::new(
             self.target_place()?,
             self.circular_orbit()?,

@@ -229,7 +229,8 @@ impl Target {
 
     /// The elevation mask \[deg\], as written or the default.
     pub fn mask_deg(&self) -> f64 {
-        self.elevation_mask_deg.unwrap_or(DEFAULT_ELEVATION_MASK_DEG)
+        self.elevation_mask_deg
+            .unwrap_or(DEFAULT_ELEVATION_MASK_DEG)
     }
 }
 

@@ -199,7 +199,10 @@ impl Simulation {
             self.prepare_block(k0, k1);
             let (shared, instants) = (&self.shared, &self.instants);
             let run = |(j, chain): (usize, &mut SatChain)| {
-                chain.run_block(shared, instants, k0, k1).err().map(|k| (k, j))
+                chain
+                    .run_block(shared, instants, k0, k1)
+                    .err()
+                    .map(|k| (k, j))
             };
             let earliest = |d: &Option<(u64, usize)>| d.unwrap_or((u64::MAX, usize::MAX));
             // One thread: on this one, without handing the block to the pool.
@@ -256,7 +259,11 @@ impl Simulation {
                         q_hn: orbit.q_hn(t),
                         target: target.state(t),
                     },
-                    elevation_rad: if output { target.elevation_rad(t) } else { None },
+                    elevation_rad: if output {
+                        target.elevation_rad(t)
+                    } else {
+                        None
+                    },
                 }
             })
         }));

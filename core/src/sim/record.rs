@@ -10,10 +10,10 @@
 //! what it needs: a report streams them to files, a Monte Carlo run reduces them, and
 //! [`SimRecord`] keeps every one (its memory grows with the run: for tests and short runs).
 
-use crate::planner::Aim;
 use crate::allocation::AllocationStats;
 use crate::attitude::Quat;
 use crate::navigation::EstimationSummary;
+use crate::planner::Aim;
 use crate::scenario::Scenario;
 use nalgebra::Vector3;
 

@@ -32,8 +32,8 @@ use crate::chain::{
 use crate::control::{self, AttitudeLaw};
 use crate::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
 use crate::guidance::{Desired, Frame, SatGuidance};
-use crate::planner::Aim;
 use crate::navigation::Navigation;
+use crate::planner::Aim;
 use crate::scenario::{ControlSettings, Schedule, Sensing};
 use crate::units::ARCSEC_PER_RAD;
 use nalgebra::Vector3;
@@ -347,8 +347,8 @@ impl SatChain {
     /// relative to LVLH) against `desired`.
     pub(super) fn errors(&self, q_bh: &Quat, desired: &Desired, target: &Aim) -> (f64, f64) {
         let boresight_h = q_bh.transform_inverse(&Vector3::z());
-        let pointing = angle_between(&boresight_h, &target.line_of_sight(&self.state.r_h_m))
-            * ARCSEC_PER_RAD;
+        let pointing =
+            angle_between(&boresight_h, &target.line_of_sight(&self.state.r_h_m)) * ARCSEC_PER_RAD;
         (pointing, (self.state.r_h_m - desired.r_h_m).norm())
     }
 
