@@ -23,7 +23,8 @@
 
 use super::summary::{MonteCarloSummary, json_text};
 use crate::plots::{Figure, short_number as sci};
-use boresight_core::scenario::Scenario;
+use boresight_core::scenario::{Scenario, Structure};
+use boresight_core::target::TargetKind;
 use boresight_core::sim::SatelliteSummary;
 use boresight_core::units::{ARCSEC_PER_RAD, DEG_H_PER_RAD_S};
 use std::fmt::Write as _;
@@ -50,6 +51,9 @@ pub struct ReportInput<'a> {
     pub data_files: &'a [String],
     /// summary.json's `monte_carlo` object, with `--monte-carlo`.
     pub monte_carlo: Option<&'a MonteCarloSummary>,
+    /// Every satellite's pointing error p50, p95 and maximum inside passes after the manoeuvre
+    /// \[arcsec\] (`None` without such a sample); empty without passes.
+    pub in_pass: &'a [Option<[f64; 3]>],
 }
 
 /// A quaternion component to 9 decimals, with rounding noise at zero shown as 0.
@@ -59,6 +63,58 @@ fn q9(v: f64) -> String {
     } else {
         format!("{v:.9}")
     }
+}
+
+/// The passes over a ground target and the satellites' pointing inside them.
+fn passes_section(md: &mut String, r: &ReportInput, listed: &[usize]) {
+    let sc = r.scenario;
+    let spec = sc.mission();
+    let _ = writeln!(
+        md,
+        "\n### Passes over {} (elevation ≥ {}°, seen from the chief)\n",
+        escape(&spec.target.name),
+        spec.target.mask_deg()
+    );
+    if sc.passes().is_empty() {
+        let _ = writeln!(md, "No pass in the run.");
+    } else {
+        let _ = writeln!(
+            md,
+            "| AOS [s] | LOS [s] | duration [s] | max elevation [°] | min range [km] |\n|---:|---:|---:|---:|---:|"
+        );
+        for p in sc.passes() {
+            let _ = writeln!(
+                md,
+                "| {:.3} | {:.3} | {:.1} | {:.2} | {:.3} |",
+                p.aos_s,
+                p.los_s,
+                p.los_s - p.aos_s,
+                p.max_elevation_rad.to_degrees(),
+                p.min_range_m / 1e3
+            );
+        }
+        let _ = writeln!(
+            md,
+            "\n| satellite | pointing in passes p50 / p95 / max [arcsec] | Δv [m/s] |\n|---|---:|---:|"
+        );
+        for &i in listed {
+            let stats = r.in_pass.get(i).copied().flatten().map_or_else(
+                || "no sample".to_string(),
+                |[a, b, c]| format!("{} / {} / {}", sci(a), sci(b), sci(c)),
+            );
+            let _ = writeln!(
+                md,
+                "| {} | {stats} | {} |",
+                escape(&r.summaries[i].name),
+                sci(r.summaries[i].delta_v_m_s)
+            );
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\nThe pointing statistics in passes count the samples inside a pass from the end of the manoeuvre (t ≥ {} s). Outside passes the formation keeps pointing at the site, through the Earth.",
+        spec.maneuver_s
+    );
 }
 
 /// The mission table's target row: the point in LVLH, the site or the star.
@@ -187,7 +243,7 @@ pub fn markdown(r: &ReportInput) -> String {
     let c = &spec.control;
     let _ = writeln!(md, "## Mission\n");
     let _ = writeln!(md, "| | |\n|---|---|");
-    let rows: Vec<(&str, String)> = vec![
+    let mut rows: Vec<(&str, String)> = vec![
         ("mission file", code_span(r.mission_file)),
         (
             "orbit",
@@ -243,6 +299,24 @@ pub fn markdown(r: &ReportInput) -> String {
                 .to_string(),
         ),
     ];
+    if sc.target().moves() {
+        // Only a moving target depends on the epoch and on how the structure follows it.
+        rows.insert(2, ("epoch", format!("{} (UTC; GCRS elements)", spec.orbit.epoch_utc)));
+        rows.insert(
+            4,
+            (
+                "guidance",
+                match spec.guidance.structure {
+                    Structure::Track => {
+                        "Track: the structure's normal follows the target".to_string()
+                    }
+                    Structure::FixedAt { t_s } => format!(
+                        "FixedAt({t_s} s): the structure is planned for the target then and held; the attitudes track"
+                    ),
+                },
+            ),
+        );
+    }
     for (k, v) in rows {
         let _ = writeln!(md, "| {k} | {} |", cell(&v));
     }
@@ -325,6 +399,9 @@ pub fn markdown(r: &ReportInput) -> String {
         "\nSettled means pointing within {} arcsec and position within {} m from then on.",
         spec.sim.settle_pointing_arcsec, spec.sim.settle_position_m
     );
+    if sc.target().kind() == TargetKind::Ground {
+        passes_section(&mut md, r, &listed);
+    }
     if spec.sensors.is_some() {
         let _ = writeln!(
             md,
@@ -547,6 +624,7 @@ mod tests {
             figures: &figures,
             data_files: &[],
             monte_carlo: None,
+            in_pass: &[],
         })
     }
 

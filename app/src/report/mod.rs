@@ -421,6 +421,7 @@ pub fn write_report(
         figures: &figures,
         data_files: &data_files,
         monte_carlo: summary.monte_carlo.as_ref(),
+        in_pass: &in_pass,
     });
     // Each file synced before its rename: in parallel, so the syncs overlap.
     {
