@@ -275,11 +275,16 @@ fn plan_command(path: &std::path::Path, json: bool, at_s: f64) -> Result<(), Fai
             path.display(),
             e.case()
         )),
-        e => Failure::input(format!("error: {}: {e}", path.display())),
+        ScenarioError::Field { field, message } => Failure::input(format!(
+            "error: {}: {field}: {message}",
+            mission::located(path, &field)
+        )),
     };
     let motion = mission
         .target_motion(duration_s.max(at_s))
         .map_err(&located)?;
+    // What the run would refuse (a moving target that meets a singular geometry), refused here.
+    Scenario::new(mission.clone()).map_err(&located)?;
     let aim = motion.aim(at_s);
     let plan = planner::plan_any_towards(&mission.satellite_specs(), &aim)
         .map_err(|e| located(ScenarioError::Geometry(e)))?;
@@ -345,6 +350,10 @@ fn batch_command(a: &BatchArgs) -> Result<(), Failure> {
                 "error: {label}: {field}: {message} (with --duration {})",
                 a.duration.unwrap_or_default()
             ),
+            ScenarioError::Field { field, message } if a.mission.is_some() => {
+                let at = a.mission.map(|p| mission::located(p, &field));
+                format!("error: {}: {field}: {message}", at.unwrap_or_default())
+            }
             other => format!("error: {label}: {other}"),
         })
     })?;

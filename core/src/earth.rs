@@ -92,13 +92,15 @@ impl Epoch {
             text: iso_utc.to_string(),
             reason,
         };
-        // hifitime reads a zone suffix other than UTC as a time scale; only UTC is meant here.
-        let body = text.strip_suffix('Z').unwrap_or(text);
-        if body.contains(' ') && !body.ends_with("UTC") {
-            return Err(malformed("only UTC instants are accepted".into()));
-        }
         let epoch =
             hifitime::Epoch::from_gregorian_str(text).map_err(|e| malformed(e.to_string()))?;
+        // hifitime reads a suffix such as ` TAI` or ` GPST` as a time scale; only UTC is meant.
+        if epoch.time_scale != hifitime::TimeScale::UTC {
+            return Err(malformed(format!(
+                "it is in {}, and only UTC instants are accepted",
+                epoch.time_scale
+            )));
+        }
         let (year, ..) = epoch.to_gregorian_utc();
         if !(1900..=2100).contains(&year) {
             return Err(EpochError::OutOfRange(iso_utc.to_string()));
@@ -267,6 +269,8 @@ mod tests {
         assert!(Epoch::parse("2027-13-21T12:00:00Z", 0.0).is_err());
         assert!(Epoch::parse("yesterday", 0.0).is_err());
         assert!(Epoch::parse("1800-01-01T00:00:00Z", 0.0).is_err());
+        assert!(Epoch::parse("2027-03-21T12:00:00 TAI", 0.0).is_err());
+        assert!(Epoch::parse("2027-03-21T12:00:00", 0.0).is_ok());
     }
 
     #[test]

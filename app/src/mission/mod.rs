@@ -26,7 +26,7 @@ pub mod spans;
 
 pub use boresight_core::scenario::schema::*;
 
-use boresight_core::scenario::ScenarioError;
+use boresight_core::scenario::{FieldPath, ScenarioError};
 use std::path::Path;
 
 /// A mission file that could not be used: unreadable, or malformed at a known place.
@@ -121,6 +121,19 @@ pub fn parse(text: &str, label: &str) -> Result<Mission, MissionError> {
         }
         // The check looks at fields only; geometry is the planner's.
         Err(ScenarioError::Geometry(_)) => Ok(mission),
+    }
+}
+
+/// `path:line:col` of `field` in the mission file at `path` (its enclosing field if it is not
+/// written), for an error found after loading (the scenario's scan of a moving target); the
+/// path alone if the file cannot be read again.
+pub fn located(path: &Path, field: &FieldPath) -> String {
+    match std::fs::read_to_string(path) {
+        Ok(text) => {
+            let pos = spans::locate(&text, &field.to_string());
+            format!("{}:{}:{}", path.display(), pos.line, pos.col)
+        }
+        Err(_) => path.display().to_string(),
     }
 }
 

@@ -67,6 +67,31 @@ pub fn stderr(o: &Output) -> String {
 /// Malformed or degenerate files in `tests/fixtures/bad/` and what their error must say.
 pub const BAD: &[(&str, &[&str])] = &[
     (
+        "latitude_out_of_range.ron",
+        &[
+            "latitude_out_of_range.ron:4:",
+            "target.ground.latitude_deg",
+            "between -90 and 90 degrees, got 95",
+        ],
+    ),
+    (
+        "malformed_epoch.ron",
+        &[
+            "malformed_epoch.ron:3:",
+            "orbit.epoch_utc",
+            "ISO 8601",
+            "\"2027-03-21 at noon\"",
+        ],
+    ),
+    (
+        "two_target_kinds.ron",
+        &[
+            "two_target_kinds.ron:4:5:",
+            "target:",
+            "exactly one kind of target, got position_m and celestial at once",
+        ],
+    ),
+    (
         "unknown_field.ron",
         &[
             "unknown_field.ron:7:54:",
