@@ -24,8 +24,8 @@
 use super::summary::{MonteCarloSummary, json_text};
 use crate::plots::{Figure, short_number as sci};
 use boresight_core::scenario::{Scenario, Structure};
-use boresight_core::target::TargetKind;
 use boresight_core::sim::SatelliteSummary;
+use boresight_core::target::TargetKind;
 use boresight_core::units::{ARCSEC_PER_RAD, DEG_H_PER_RAD_S};
 use std::fmt::Write as _;
 
@@ -301,7 +301,13 @@ pub fn markdown(r: &ReportInput) -> String {
     ];
     if sc.target().moves() {
         // Only a moving target depends on the epoch and on how the structure follows it.
-        rows.insert(2, ("epoch", format!("{} (UTC; GCRS elements)", spec.orbit.epoch_utc)));
+        rows.insert(
+            2,
+            (
+                "epoch",
+                format!("{} (UTC; GCRS elements)", spec.orbit.epoch_utc),
+            ),
+        );
         rows.insert(
             4,
             (
