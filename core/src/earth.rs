@@ -262,9 +262,9 @@ mod tests {
     #[test]
     fn epoch_parses_utc_and_refuses_garbage() {
         let e = Epoch::parse("2027-03-21T12:00:00Z", 0.0).unwrap();
-        // 37 leap seconds + 32.184 s.
+        // 2027-03-21 12:00 UTC is JD 2461486.0 (noon); TT is 37 leap seconds + 32.184 s later.
         let (a, b) = e.tt_jd(0.0);
-        assert_eq!(a, 2_461_485.0);
+        assert_eq!(a, 2_461_485.5);
         assert!((b - (0.5 + 69.184 / DAY_S)).abs() < 1e-15);
         assert!(Epoch::parse("2027-13-21T12:00:00Z", 0.0).is_err());
         assert!(Epoch::parse("yesterday", 0.0).is_err());

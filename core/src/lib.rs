@@ -19,6 +19,10 @@
 //!   validation pass, its warnings, and the checked, planned, SI [`scenario::Scenario`].
 //! * [`planner`]: the virtual-structure pointing geometry of patent KR 10-0865904, claims 1–4.
 //! * [`orbit`]: the chief's circular orbit and the LVLH frame in inertial space.
+//! * [`earth`]: the epoch and the turning Earth (IAU 2006/2000A through SOFA), WGS-84 sites,
+//!   the Sun.
+//! * [`target`]: the target fixed in LVLH, on the ground or among the stars, in LVLH at any
+//!   time, and a ground site's passes.
 //! * [`chain`]: the stage interface of the GN&C chain and its ideal stages.
 //! * [`guidance`]: the virtual-structure manoeuvre and each satellite's desired motion.
 //! * [`control`]: the feedback-linearising position law (eq 36) and quaternion feedback

@@ -84,6 +84,14 @@ pub const BAD: &[(&str, &[&str])] = &[
         ],
     ),
     (
+        "target_crosses_satellite.ron",
+        &[
+            "target_crosses_satellite.ron:6:5:",
+            "target: at t = 2260.",
+            "satellite \"Lone\"",
+        ],
+    ),
+    (
         "two_target_kinds.ron",
         &[
             "two_target_kinds.ron:4:5:",
