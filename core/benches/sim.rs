@@ -10,8 +10,16 @@
 //!   the patent's target, seed 2's sensors on every satellite and the attitude law on the
 //!   MEKF's estimate), 900 s: the cost per satellite-step at scale is the median / (100 × 1800).
 //!   Run with `RAYON_NUM_THREADS=1` for one thread; the default uses every core.
+//! * `sim/ground_track_3sat_3000s` and `sim/ground_fixedat_3sat_3000s`: the patent formation on
+//!   a 500 km sun-synchronous orbit over a ground site with an overhead pass (dt = control_dt =
+//!   0.1 s, samples every 1 s), `Track` and `FixedAt`: the cost of a moving target (its LVLH
+//!   position and derivatives at every tick, guidance's jets after the manoeuvre).
+//! * `scenario/ground_new_3000s`: building that scenario (the plan, the passes and the
+//!   load-time scan of the target's clearance).
 
-use boresight_core::scenario::{Mission, Scenario, Sensing, SimSettings};
+use boresight_core::scenario::{
+    GroundSite, Mission, Orbit, Scenario, Sensing, SimSettings, Structure, Target,
+};
 use boresight_core::sim::Simulation;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -45,10 +53,64 @@ fn bench(c: &mut Criterion) {
         b.iter(|| Simulation::new(black_box(&estimated)).run().expect("runs"))
     });
 
+    for (name, structure) in [
+        ("sim/ground_track_3sat_3000s", Structure::Track),
+        (
+            "sim/ground_fixedat_3sat_3000s",
+            Structure::FixedAt { t_s: 2260.0 },
+        ),
+    ] {
+        let mut spec = ground();
+        spec.guidance.structure = structure;
+        let sc = Scenario::new(spec).expect("the ground pass is valid");
+        c.bench_function(name, |b| {
+            b.iter(|| Simulation::new(black_box(&sc)).run().expect("runs"))
+        });
+    }
+    c.bench_function("scenario/ground_new_3000s", |b| {
+        b.iter(|| Scenario::new(black_box(ground())).expect("valid"))
+    });
+
     let ring = Scenario::new(ring100()).expect("the ring is valid");
     c.bench_function("sim/ring100_estimated_900s", |b| {
         b.iter(|| Simulation::new(black_box(&ring)).run().expect("runs"))
     });
+}
+
+/// The patent formation on a 500 km sun-synchronous orbit pointing at Daejeon, with an
+/// overhead pass from about 2040 s to 2480 s.
+fn ground() -> Mission {
+    let mut spec = Mission::patent_example();
+    spec.orbit = Orbit {
+        radius_m: 6_878_137.0,
+        inclination_deg: 97.4,
+        raan_deg: 310.0,
+        arg_latitude_deg: 0.0,
+        epoch_utc: "2027-03-21T12:00:00Z".into(),
+        ut1_minus_utc_s: 0.0,
+    };
+    spec.target = Target {
+        name: "Daejeon".into(),
+        position_m: None,
+        ground: Some(GroundSite {
+            latitude_deg: 36.37,
+            longitude_deg: 127.36,
+            altitude_m: 80.0,
+        }),
+        celestial: None,
+        elevation_mask_deg: None,
+    };
+    spec.maneuver_s = 600.0;
+    spec.sim = SimSettings {
+        duration_s: 3000.0,
+        dt_s: 0.1,
+        control_dt_s: 0.1,
+        output_interval_s: 1.0,
+        ..SimSettings::default()
+    };
+    spec.control.kq = [1.0; 3];
+    spec.control.kw = [4.0; 3];
+    spec
 }
 
 /// [`Mission::ring_example`] of 100, 900 s.
