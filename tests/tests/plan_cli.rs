@@ -55,7 +55,11 @@ fn every_mission_plans_as_a_table_and_as_json() {
         ] {
             assert!(v.get(key).is_some(), "{p}: JSON lacks {key}");
         }
-        let target = vec3(&v["target_m"]);
+        // A point (`target_m`), or a star's direction (`target_m` null, `target_direction`).
+        let (target, direction) = match v["target_m"] {
+            Value::Null => (vec3(&v["target_direction"]), true),
+            ref t => (vec3(t), false),
+        };
         for s in v["satellites"].as_array().unwrap() {
             for key in [
                 "name",
@@ -71,7 +75,15 @@ fn every_mission_plans_as_a_table_and_as_json() {
             }
             let after = vec3(&s["position_after_m"]);
             let b = vec3(&s["boresight_lvlh"]);
-            let los: Vec<f64> = (0..3).map(|i| target[i] - after[i]).collect();
+            let los: Vec<f64> = (0..3)
+                .map(|i| {
+                    if direction {
+                        target[i]
+                    } else {
+                        target[i] - after[i]
+                    }
+                })
+                .collect();
             let n = los.iter().map(|x| x * x).sum::<f64>().sqrt();
             let cross = [
                 b[1] * los[2] - b[2] * los[1],
