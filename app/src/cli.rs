@@ -128,14 +128,19 @@ patent's worked example, missions/kr0865904.ron, built in):
     satellites adds formation_errors and formation_histograms;
   summary.json: {mission, mission_file, duration_s, seed, dt_s, control_dt_s, output_interval_s,
     maneuver_s, quaternion_convention, settle_pointing_arcsec, settle_position_m, sensing,
-    estimation_window_start_s,
-    satellites: [{name, final_pointing_error_arcsec, final_position_error_m, delta_v_m_s,
+    estimation_window_start_s, attitude_actuator, epoch_utc, guidance_structure (Track or
+    FixedAt(t_s)), target: {name, kind (lvlh, ground or celestial), passes: [{aos_s, los_s,
+    max_elevation_deg, min_range_m}] (a ground target's, seen from the chief)},
+    satellites: [{name, final_pointing_error_arcsec, pointing_in_pass_arcsec ({p50, p95, max}
+    of the samples inside passes after the manoeuvre; null without), final_position_error_m,
+    delta_v_m_s,
     settle_time_s (null if never), torque_saturated_s, final_q, q_cmd, timeseries,
     estimation (null without sensors): {rms_attitude_error_arcsec, mean_3sigma_arcsec,
     nees_mean, rms_bias_error_deg_per_h, rejected_measurements, accepted_measurements,
     window_epochs}}], warnings, monte_carlo (with --monte-carlo)}
   timeseries_<satellite>.csv: one row every sim.output_interval_s from t = 0, numbers at full
-    round-trip precision, written as the run goes; its columns, in order:
+    round-trip precision, written as the run goes; its columns, in order (the target's: x, y, z
+    for a point in LVLH or a ground site, which adds its elevation; dir x, y, z for a star):
 {columns}
 Which satellites get their own figures and time series is the mission's
 report: (per_satellite: Auto | All | Worst(k)); Auto is every satellite up to 12, else the 3

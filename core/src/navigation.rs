@@ -12,6 +12,9 @@
 //!
 //! **The estimate** ([`Navigation::estimate`]): between epochs, `q̂` is carried forward to the
 //! asked instant with `ω̂ = u − b̂` (seed 2 eq 33); positions and velocities are the truth.
+//! `ω̂` is a mean over the gyro's last interval, so it is [`Navigation::rate_age_s`] old: with
+//! `control.compensate_gyro_lag` the controller carries it forward with guidance's desired
+//! angular acceleration ([`crate::sim`]).
 //!
 //! **Frames and units.** Attitude inertial → body, rates in body axes \[rad/s\], errors in body
 //! axes \[rad\], time \[s\].
@@ -136,6 +139,8 @@ pub struct Navigation {
     filter: Mekf,
     last_u: Vector3<f64>,
     epoch_t_s: f64,
+    /// The gyro's sample interval \[s\].
+    gyro_dt_s: f64,
     epoch_q_bn: Quat,
     errors: EpochErrors,
     sums: WindowSums,
@@ -187,6 +192,7 @@ impl Navigation {
             ),
             last_u: Vector3::zeros(),
             epoch_t_s: 0.0,
+            gyro_dt_s: g.dt_s,
             epoch_q_bn: *q_bn0,
             errors: EpochErrors::default(),
             sums: WindowSums::default(),
@@ -214,6 +220,18 @@ impl Navigation {
             q_bn: q,
             omega_bn_b: omega,
         }
+    }
+
+    /// How old the rate estimate `ω̂ = u − b̂` is at `t_s` \[s\]: the last reading is the mean
+    /// rate over the gyro's interval before its epoch, so it stands for the rate half an
+    /// interval before it (the first reading, at t = 0, is the rate then).
+    pub fn rate_age_s(&self, t_s: f64) -> f64 {
+        let mid = if self.epoch_t_s > 0.0 {
+            self.epoch_t_s - 0.5 * self.gyro_dt_s
+        } else {
+            self.epoch_t_s
+        };
+        t_s - mid
     }
 
     /// The window statistics and measurement counts so far.

@@ -285,8 +285,8 @@ fn the_formation_tracks_the_site_through_the_pass_with_ideal_sensing() {
     // Tolerance: the p95 (nearest rank, every satellite's samples inside the pass, all after
     // the manoeuvre) is at most 5 arcsec. What is left is the attitude law's zero-order hold:
     // its torque, computed at the start of each 0.1 s control period, lags the changing
-    // feed-forward by about J·(jerk of the line of sight)·control_dt/K_q, ≈ 5 arcsec at the
-    // top of the pass (see the mission's header).
+    // feed-forward by about J·(jerk of the line of sight)·control_dt/K_q, ≈ 1 arcsec at the
+    // top of the pass with the mission's gains (see its header).
     let (ground, t_top) = ground_pass();
     for (label, structure) in [
         ("ideal, Track", Structure::Track),
@@ -310,12 +310,13 @@ fn the_formation_tracks_the_site_through_the_pass_with_ideal_sensing() {
 }
 
 #[test]
-#[ignore = "fails: the attitude law reads the gyro's mean rate over the last 0.5 s interval, held until the next reading; through the pass the body's angular acceleration (~1.3e-4 rad/s²) makes that rate ~6e-5 rad/s stale, which K_ω turns into ~250 arcsec of pointing error while the estimate itself is within ~3 arcsec"]
 fn the_formation_tracks_the_site_through_the_pass_on_the_estimate() {
     // Truth: as above. Tolerance: with seed 2's sensors (gyro every 0.5 s, two star trackers
     // every 30 s) and the attitude law on the estimate, the in-pass p95 is at most twice the
     // p95 of the estimation error |δθ| over the same samples: the loop adds no more than the
-    // estimate's own error again.
+    // estimate's own error again. The mission carries the gyro's rate forward to the control
+    // instant (`compensate_gyro_lag`); without it the rate, a mean over the last 0.5 s, is
+    // stale by ~6e-5 rad/s through the pass and K_ω turns that into ~200 arcsec.
     let (ground, t_top) = ground_pass();
     let mut failures = Vec::new();
     for (label, structure) in [

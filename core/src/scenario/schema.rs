@@ -401,6 +401,15 @@ pub struct ControlSettings {
     pub max_torque_nm: f64,
     /// What delivers the attitude torque: `Wheels` (default) or `Thrusters`.
     pub attitude_actuator: AttitudeActuator,
+    /// With the estimate: carry the gyro's rate (a mean over its last interval, so half an
+    /// interval and more old) forward to the control instant with guidance's desired angular
+    /// acceleration, `ω̂ + α_d · age`. Default off (the rate as read).
+    #[serde(skip_serializing_if = "is_false")]
+    pub compensate_gyro_lag: bool,
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 impl Default for ControlSettings {
@@ -415,6 +424,7 @@ impl Default for ControlSettings {
             kw: [2.0; 3],
             max_torque_nm: 0.1,
             attitude_actuator: AttitudeActuator::Wheels,
+            compensate_gyro_lag: false,
         }
     }
 }

@@ -260,7 +260,13 @@ impl SatChain {
         let c = &shared.control;
         // Read: what the controllers see.
         let nav = match (&self.navigation, shared.sensing) {
-            (Some(n), Sensing::Estimated) => n.estimate(&self.state, tick.t_s),
+            (Some(n), Sensing::Estimated) => {
+                let mut e = n.estimate(&self.state, tick.t_s);
+                if c.compensate_gyro_lag {
+                    e.omega_bn_b += desired.alpha_bn_b * n.rate_age_s(tick.t_s);
+                }
+                e
+            }
             _ => {
                 let meas = self.sensors.step(tick, &self.state);
                 self.estimator.step(tick, &meas)
