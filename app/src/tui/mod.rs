@@ -11,11 +11,14 @@
 //! +x = y × z), quaternions Shuster scalar-last LVLH → body with `q4 ≥ 0`, angles in degrees
 //! on screen.
 //!
-//! **What it computes.** Every edit re-plans the formation with
-//! [`boresight_core::planner::plan_any`] (patent claims 1–4, eq 7–34 as corrected in
-//! DESIGN.md §2) and checks eq 40 for each satellite; the command panel adds the slew time at
-//! the torque limit ([`boresight_core::control::slew_time_at_torque_limit`]). `r` runs the
-//! closed-loop simulation of [`boresight_core::sim`]; `e` writes the `--batch` report.
+//! **What it computes.** Every edit, and every step of the preview time, re-plans the formation
+//! for the target where it is at that time ([`boresight_core::planner::plan_any_towards`], as
+//! `Mission::plan_at`; patent claims 1–4, eq 7–34 as corrected in DESIGN.md §2) and checks
+//! eq 40 for each satellite; the target's motion, a ground site's passes and the target's path
+//! are computed again only when the orbit, the target or the duration change ([`track`]). The
+//! command panel adds the slew time at the torque limit
+//! ([`boresight_core::control::slew_time_at_torque_limit`]). `r` runs the closed-loop
+//! simulation of [`boresight_core::sim`]; `e` writes the `--batch` report.
 //!
 //! **Terminal.** `ratatui::try_init` enters raw mode and the alternate screen and installs a
 //! panic hook that restores the terminal; every exit path calls `ratatui::restore`. SIGTERM,
@@ -29,6 +32,7 @@
 //! keeps its previous content as `FILE.bak`).
 
 pub mod state;
+pub mod track;
 pub mod view;
 pub mod worker;
 

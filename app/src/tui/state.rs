@@ -8,13 +8,16 @@
 //! terminal).
 //!
 //! **Units.** Positions are LVLH metres (+y radial out, +z orbit normal, +x = y × z); the nudge
-//! step is in metres; gains as in the mission file (K_q in N·m, inertia in kg·m²).
+//! step is in metres; gains as in the mission file (K_q in N·m, inertia in kg·m²); a site's
+//! latitude, longitude and mask and a star's RA and Dec in degrees; the preview time in seconds
+//! from the epoch, within `[0, sim.duration_s]` (it is not part of the mission).
 
-use crate::mission::{Mission, Satellite};
+use super::track::{self, Kind, Remembered, Track};
+use crate::mission::{Celestial, GroundSite, Mission, Satellite};
 pub use crate::plots::Projection;
 use boresight_core::control;
 use boresight_core::planner::{self, Aim, Plan};
-use boresight_core::scenario::{Scenario, ScenarioError};
+use boresight_core::scenario::{DEFAULT_ELEVATION_MASK_DEG, Scenario, ScenarioError};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::cell::Cell;
 use std::path::PathBuf;
@@ -32,6 +35,12 @@ pub const FAR_TARGET: f64 = 20.0;
 
 /// How many edits undo remembers.
 pub const UNDO_DEPTH: usize = 500;
+
+/// The preview time's step when the mission's output interval is not usable \[s\].
+pub const DEFAULT_TIME_STEP_S: f64 = 10.0;
+
+/// How many small steps `<` and `>` take at once.
+pub const LARGE_TIME_STEPS: f64 = 10.0;
 
 /// The panel that arrows and `hjkl` act on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -69,8 +78,15 @@ pub enum Screen {
 /// What a text prompt asks for.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum PromptKind {
-    /// The selection's position `x, y, z` \[m\].
+    /// The selection's position `x, y, z` \[m\] (a satellite, or a target fixed in LVLH).
     Coordinates,
+    /// A ground target's `latitude, longitude, altitude[, elevation mask]` \[deg, deg, m,
+    /// deg\].
+    Site,
+    /// A star target's `right ascension, declination` \[deg\].
+    Star,
+    /// The preview time \[s\] (or a pass's AOS, maximum or LOS: `a2`, `m2`, `l2`).
+    Time,
     /// The selected satellite's new name.
     Rename,
     /// The attitude gains K_q `kq1, kq2, kq3` \[N·m\] (mission-wide).
@@ -352,13 +368,19 @@ impl ResultsTable {
     }
 }
 
-/// The planner's answer for the mission being edited, recomputed after every change.
+/// The planner's answer for the mission being edited at the preview time, recomputed after
+/// every change and every step of the time.
 #[derive(Clone, Debug)]
 pub struct Preview {
-    /// The plan, or why the geometry has none (inline error).
+    /// The plan for the target where it is at the preview time (`Mission::plan_at`), or why
+    /// there is none (inline error).
     pub plan: Result<Plan, String>,
-    /// The target at the preview instant, if the orbit and the target are usable.
+    /// The target at the preview time, if the orbit and the target are usable.
     pub aim: Option<Aim>,
+    /// A ground site's elevation of the chief at the preview time \[rad\].
+    pub elevation_rad: Option<f64>,
+    /// The range from a site (or an LVLH point) to the chief at the preview time \[m\].
+    pub range_m: Option<f64>,
     /// Field problems that would stop a run (for example an invalid inertia).
     pub problem: Option<String>,
     /// Warnings: eq 40 failing for the gains and a satellite's inertia.
@@ -366,16 +388,19 @@ pub struct Preview {
 }
 
 impl Preview {
-    /// Plans `mission` and checks its gains; never fails.
-    pub fn of(mission: &Mission) -> Preview {
-        let t_s = 0.0;
-        let aim = mission.target_motion(t_s).map(|m| m.aim(t_s));
+    /// Plans `mission` for its target at `t_s` on `track` (the target's motion, built for the
+    /// mission's orbit and target) and checks its gains; never fails.
+    pub fn of(mission: &Mission, track: &Track, t_s: f64) -> Preview {
+        let motion = track.motion.as_ref();
+        let aim = motion.map(|m| m.aim(t_s));
         let plan = match &aim {
             Ok(aim) => planner::plan_any_towards(&mission.satellite_specs(), aim)
                 .map_err(|e| format!("degenerate geometry ({}): {e}", e.case())),
-            Err(e) => Err(e.to_string()),
+            Err(e) => Err((*e).clone()),
         };
         let aim = aim.ok();
+        let elevation_rad = motion.ok().and_then(|m| m.elevation_rad(t_s));
+        let range_m = motion.ok().and_then(|m| m.range_m(t_s));
         let problem = match mission.check() {
             Err(ScenarioError::Field { field, message }) => Some(format!("{field}: {message}")),
             _ => None,
@@ -400,6 +425,8 @@ impl Preview {
         Preview {
             plan,
             aim,
+            elevation_rad,
+            range_m,
             problem,
             warnings,
         }
@@ -475,8 +502,19 @@ pub enum Msg {
     NextProjection,
     /// Zoom the geometry view on the formation, or take in the target too.
     ToggleFit,
-    /// Prompt for the selection's coordinates.
+    /// Prompt for the selection's coordinates (a site's or a star's for such a target).
     EditCoordinates,
+    /// Switch the selected target's kind: LVLH point → ground site → star.
+    NextTargetKind,
+    /// Move the preview time by `sign` steps (the output interval; ten of them if `large`).
+    StepTime {
+        /// +1 or −1.
+        sign: f64,
+        /// Ten steps at once.
+        large: bool,
+    },
+    /// Prompt for the preview time.
+    EditTime,
     /// Prompt for the selected satellite's name.
     Rename,
     /// Prompt for K_q.
@@ -543,8 +581,14 @@ pub struct App {
     pub saved: Mission,
     /// The file it came from or was last saved to; `None` for the built-in example.
     pub path: Option<PathBuf>,
-    /// The planner's answer for `mission`.
+    /// The planner's answer for `mission` at [`App::preview_t_s`].
     pub preview: Preview,
+    /// The instant previewed, in `[0, sim.duration_s]` \[s\].
+    pub preview_t_s: f64,
+    /// The target's motion, passes and path for `mission`.
+    pub track: Track,
+    /// Each kind's coordinates last seen, for switching back.
+    pub remembered: Remembered,
     /// Earlier versions, newest last.
     pub undo: Vec<Mission>,
     /// Undone versions, newest last.
@@ -594,20 +638,27 @@ impl App {
 
     /// Whether the target is more than [`FAR_TARGET`] formation radii from the centroid.
     fn target_is_far(&self) -> bool {
-        self.preview.plan.as_ref().is_ok_and(|p| {
-            match self.preview.aim {
+        self.preview
+            .plan
+            .as_ref()
+            .is_ok_and(|p| match self.preview.aim {
                 Some(Aim::Point(t)) => {
                     (t - p.formation.centroid_h_m).norm() > FAR_TARGET * p.formation.radius_m
                 }
                 Some(Aim::Direction(_)) => true,
                 None => false,
-            }
-        })
+            })
     }
 
     fn blank(mission: Mission, path: Option<PathBuf>) -> App {
+        let track = Track::of(&mission);
+        let mut remembered = Remembered::default();
+        remembered.keep(&mission.target);
         App {
-            preview: Preview::of(&mission),
+            preview: Preview::of(&mission, &track, 0.0),
+            preview_t_s: 0.0,
+            track,
+            remembered,
             saved: mission.clone(),
             mission,
             path,
@@ -692,13 +743,192 @@ impl App {
         self.refresh();
     }
 
-    /// Recomputes the preview and keeps the selection in range.
+    /// Recomputes the preview (and the target's track if its fields changed), and keeps the
+    /// selection and the preview time in range.
     fn refresh(&mut self) {
         self.selected = self.selected.min(self.mission.satellites.len());
-        self.preview = Preview::of(&self.mission);
+        self.track.update(&self.mission);
+        self.remembered.keep(&self.mission.target);
+        self.preview_t_s = self.clamped_time(self.preview_t_s);
+        self.preview = Preview::of(&self.mission, &self.track, self.preview_t_s);
+    }
+
+    /// The target's kind.
+    pub fn target_kind(&self) -> Kind {
+        Kind::of(&self.mission.target)
+    }
+
+    /// `t_s` within the run, `[0, sim.duration_s]`.
+    fn clamped_time(&self, t_s: f64) -> f64 {
+        let end = self.mission.sim.duration_s;
+        let end = if end.is_finite() && end > 0.0 {
+            end
+        } else {
+            0.0
+        };
+        if t_s.is_nan() {
+            0.0
+        } else {
+            t_s.clamp(0.0, end)
+        }
+    }
+
+    /// The preview time's step \[s\]: the output interval (or [`DEFAULT_TIME_STEP_S`]), ten
+    /// of them if `large`.
+    pub fn time_step_s(&self, large: bool) -> f64 {
+        let dt = self.mission.sim.output_interval_s;
+        let step = if dt.is_finite() && dt > 0.0 {
+            dt
+        } else {
+            DEFAULT_TIME_STEP_S
+        };
+        if large { step * LARGE_TIME_STEPS } else { step }
+    }
+
+    /// Moves the preview to `t_s` (clamped to the run) and tells where the target is then.
+    fn set_time(&mut self, t_s: f64) {
+        let t = self.clamped_time(t_s);
+        self.preview_t_s = t;
+        self.preview = Preview::of(&self.mission, &self.track, t);
+        let mut text = format!("preview t = {}", seconds(t));
+        if t_s > t {
+            text.push_str(" (the end of the run)");
+        } else if t_s < t {
+            text.push_str(" (the start of the run)");
+        }
+        match (self.target_kind(), self.preview.elevation_rad) {
+            (Kind::Ground, Some(el)) => {
+                text.push_str(&format!(" · elevation {:.2}°", el.to_degrees()));
+                if let Some(r) = self.preview.range_m {
+                    text.push_str(&format!(", range {:.1} km", r / 1000.0));
+                }
+                match self.track.pass_at(t) {
+                    Some(k) => text.push_str(&format!(" · in pass {}", k + 1)),
+                    None => text.push_str(" · no pass"),
+                }
+            }
+            (Kind::Lvlh, _) => {
+                text.push_str(" · the target is fixed in LVLH: the plan is the same at every t")
+            }
+            _ => {}
+        }
+        self.info(text);
+    }
+
+    /// The satellites' centroid in LVLH \[m\] (the planner's X).
+    fn centroid_h_m(&self) -> nalgebra::Vector3<f64> {
+        let n = self.mission.satellites.len().max(1) as f64;
+        self.mission
+            .satellites
+            .iter()
+            .map(|s| nalgebra::Vector3::from(s.position_m))
+            .sum::<nalgebra::Vector3<f64>>()
+            / n
+    }
+
+    /// Switches the target to the next kind, from the coordinates it had before in this
+    /// session or from where it is at the preview time.
+    fn next_target_kind(&mut self) {
+        if !self.target_selected() {
+            return self.error("K switches the target's kind: select the target first (t)");
+        }
+        let kind = self.target_kind().next();
+        let t = self.preview_t_s;
+        let (target, origin) = track::switched(
+            &self.mission,
+            &self.track,
+            &self.remembered,
+            kind,
+            t,
+            &self.centroid_h_m(),
+        );
+        let whence = match origin {
+            track::Origin::Remembered => "as it was earlier".to_string(),
+            track::Origin::Derived => match kind {
+                Kind::Lvlh => format!("where it was at t = {}", seconds(t)),
+                Kind::Ground => format!("the chief's sub-satellite point at t = {}", seconds(t)),
+                Kind::Star => format!("along the line of sight at t = {}", seconds(t)),
+            },
+            track::Origin::Fixed => "a default".to_string(),
+        };
+        let what = target_text(&target);
+        self.edit(|m| m.target = target);
+        // The view starts over as on opening: zoomed on the formation if the target is far.
+        self.fit_target = !self.target_is_far();
+        self.info(format!(
+            "target: {} {what} ({whence}) · c edits · u undoes",
+            kind.name()
+        ));
+    }
+
+    /// Whether the run can start: the plan at t = 0 (what the run starts from), which is the
+    /// preview's at t = 0 and otherwise planned again.
+    pub(super) fn start_plan(&self) -> Result<(), String> {
+        if self.preview_t_s == 0.0 {
+            return self.preview.plan.as_ref().map(drop).map_err(Clone::clone);
+        }
+        Preview::of(&self.mission, &self.track, 0.0).plan.map(drop)
+    }
+
+    /// A typed preview time: seconds (a trailing `s` allowed), or `aN`, `mN`, `lN` for pass
+    /// N's AOS, maximum elevation or LOS.
+    fn parse_time(&self, text: &str) -> Result<f64, String> {
+        let text = text.trim();
+        let lower = text.to_ascii_lowercase();
+        if let Some((which, n)) = lower
+            .char_indices()
+            .next()
+            .filter(|(_, c)| "aml".contains(*c))
+            .and_then(|(_, c)| lower[1..].trim().parse::<usize>().ok().map(|n| (c, n)))
+        {
+            let passes = &self.track.passes;
+            let pass = n
+                .checked_sub(1)
+                .and_then(|k| passes.get(k))
+                .ok_or_else(|| match passes.len() {
+                    0 => "there is no pass during the run".to_string(),
+                    count => format!("expected a pass between 1 and {count}, got {n}"),
+                })?;
+            return Ok(match which {
+                'a' => pass.aos_s,
+                'm' => pass.max_elevation_s,
+                _ => pass.los_s,
+            });
+        }
+        let number = text.strip_suffix('s').unwrap_or(text).trim();
+        match number.parse::<f64>() {
+            Ok(t) if t.is_finite() => Ok(t),
+            _ => Err(format!(
+                "\"{text}\" is not a time: type seconds from the epoch, or a2 / m2 / l2 for pass 2's AOS, maximum elevation or LOS"
+            )),
+        }
+    }
+
+    /// Applies `target` if the core's check accepts it; `Err` is the check's message.
+    fn set_target(&mut self, target: crate::mission::Target) -> Result<(), String> {
+        let mut candidate = self.mission.clone();
+        candidate.target = target;
+        // The orbit and the target only: two Earth-orientation nodes, no pass search.
+        if let Err(e) = candidate.target_motion(0.0)
+            && matches!(&e, ScenarioError::Field { field, .. } if field.to_string().starts_with("target"))
+        {
+            return Err(e.to_string());
+        }
+        let text = target_text(&candidate.target);
+        self.edit(|m| m.target = candidate.target);
+        self.info(format!("target: {text}"));
+        Ok(())
     }
 
     fn set_position(&mut self, p: [f64; 3]) {
+        if self.target_selected() && self.target_kind() != Kind::Lvlh {
+            return self.error(match self.target_kind() {
+                Kind::Ground => {
+                    "the target is a ground site: c types its latitude, longitude and altitude (K switches its kind)"
+                }
+                _ => "the target is a star: c types its right ascension and declination (K switches its kind)",
+            });
+        }
         let i = self.selected;
         self.edit(|m| match m.satellites.get_mut(i) {
             Some(s) => s.position_m = p,
@@ -711,11 +941,33 @@ impl App {
     }
 
     fn open_prompt(&mut self, kind: PromptKind) {
+        // The target's coordinates are asked in its own kind's terms.
+        let kind = match (kind, self.target_selected(), self.target_kind()) {
+            (PromptKind::Coordinates, true, Kind::Ground) => PromptKind::Site,
+            (PromptKind::Coordinates, true, Kind::Star) => PromptKind::Star,
+            (kind, ..) => kind,
+        };
+        let t = &self.mission.target;
         let input = match &kind {
             PromptKind::Coordinates => {
                 let p = self.selected_position();
                 format!("{}, {}, {}", p[0], p[1], p[2])
             }
+            PromptKind::Site => match t.ground {
+                Some(g) => format!(
+                    "{}, {}, {}, {}",
+                    g.latitude_deg,
+                    g.longitude_deg,
+                    g.altitude_m,
+                    t.mask_deg()
+                ),
+                None => return self.error("the target is not a ground site (K switches its kind)"),
+            },
+            PromptKind::Star => match t.celestial {
+                Some(c) => format!("{}, {}", c.ra_deg, c.dec_deg),
+                None => return self.error("the target is not a star (K switches its kind)"),
+            },
+            PromptKind::Time => number_text(self.preview_t_s),
             PromptKind::Rename => match self.mission.satellites.get(self.selected) {
                 Some(s) => s.name.clone(),
                 None => {
@@ -751,6 +1003,51 @@ impl App {
             PromptKind::Coordinates => {
                 let p = parse_triple(text, "coordinates", |_| true, "finite")?;
                 self.set_position(p);
+                Ok(None)
+            }
+            PromptKind::Site => {
+                let v = parse_numbers(
+                    text,
+                    "site",
+                    3..=4,
+                    "latitude, longitude, altitude and optionally the elevation mask",
+                )?;
+                let t = &self.mission.target;
+                let mask = match v.get(3) {
+                    // The default is left unwritten unless the file wrote it.
+                    Some(&m)
+                        if t.elevation_mask_deg.is_some() || m != DEFAULT_ELEVATION_MASK_DEG =>
+                    {
+                        Some(m)
+                    }
+                    Some(_) => None,
+                    None => t.elevation_mask_deg,
+                };
+                let target = crate::mission::Target {
+                    ground: Some(GroundSite {
+                        latitude_deg: v[0],
+                        longitude_deg: v[1],
+                        altitude_m: v[2],
+                    }),
+                    elevation_mask_deg: mask,
+                    ..t.clone()
+                };
+                self.set_target(target).map(|()| None)
+            }
+            PromptKind::Star => {
+                let v = parse_numbers(text, "star", 2..=2, "right ascension and declination")?;
+                let target = crate::mission::Target {
+                    celestial: Some(Celestial {
+                        ra_deg: v[0],
+                        dec_deg: v[1],
+                    }),
+                    ..self.mission.target.clone()
+                };
+                self.set_target(target).map(|()| None)
+            }
+            PromptKind::Time => {
+                let t = self.parse_time(text)?;
+                self.set_time(t);
                 Ok(None)
             }
             PromptKind::Rename => {
@@ -899,6 +1196,86 @@ fn triple_text(v: [f64; 3]) -> String {
     format!("{}, {}, {}", v[0], v[1], v[2])
 }
 
+/// `v` as the prompts show it: the shortest text that reads back to it.
+fn number_text(v: f64) -> String {
+    format!("{v}")
+}
+
+/// A time for the screen: `130 s`, `13620.516 s` (to the millisecond).
+pub fn seconds(t_s: f64) -> String {
+    format!("{} s", short(t_s, 3))
+}
+
+/// How the status line names a target's coordinates.
+fn target_text(t: &crate::mission::Target) -> String {
+    match (t.position_m, t.ground, t.celestial) {
+        (_, Some(g), _) => format!(
+            "\"{}\" at {} · mask {}°",
+            t.name,
+            site_text(&g),
+            t.mask_deg()
+        ),
+        (_, _, Some(c)) => format!("\"{}\" at RA {}°, Dec {}°", t.name, c.ra_deg, c.dec_deg),
+        (Some(p), ..) => format!("\"{}\" at ({}, {}, {}) m", t.name, p[0], p[1], p[2]),
+        _ => format!("\"{}\"", t.name),
+    }
+}
+
+/// A site as `36.37° N, 127.36° E, 80 m`.
+pub fn site_text(g: &GroundSite) -> String {
+    let ns = if g.latitude_deg < 0.0 { 'S' } else { 'N' };
+    let ew = if g.longitude_deg < 0.0 { 'W' } else { 'E' };
+    format!(
+        "{}° {ns}, {}° {ew}, {} m",
+        short(g.latitude_deg.abs(), 6),
+        short(g.longitude_deg.abs(), 6),
+        short(g.altitude_m, 3)
+    )
+}
+
+/// `v` to at most `decimals` decimals, without trailing zeros.
+pub fn short(v: f64, decimals: usize) -> String {
+    let text = format!("{v:.decimals$}");
+    let text = if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &text
+    };
+    // No "-0".
+    if text == "-0" {
+        "0".to_string()
+    } else {
+        text.to_string()
+    }
+}
+
+/// Numbers separated by commas or spaces, as many as `count` allows, each finite.
+fn parse_numbers(
+    text: &str,
+    field: &str,
+    count: std::ops::RangeInclusive<usize>,
+    what: &str,
+) -> Result<Vec<f64>, String> {
+    let parts: Vec<&str> = text
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|p| !p.is_empty())
+        .collect();
+    if !count.contains(&parts.len()) {
+        return Err(format!(
+            "{field}: expected the {what}, separated by commas; got {} numbers in \"{text}\"",
+            parts.len()
+        ));
+    }
+    parts
+        .iter()
+        .map(|p| match p.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            Ok(v) => Err(format!("{field}: {v} is not finite")),
+            Err(_) => Err(format!("{field}: \"{p}\" is not a number")),
+        })
+        .collect()
+}
+
 /// Three numbers separated by commas or spaces, each accepted by `ok`.
 fn parse_triple(
     text: &str,
@@ -996,6 +1373,8 @@ pub fn key_message(app: &App, key: KeyEvent) -> Option<Msg> {
         }
     }
     let arrows_nudge = app.screen == Screen::Editor && app.focus == Focus::Geometry;
+    // A terminal that reports Shift with `,` and `.` (rather than `<` and `>`).
+    let shift = key.modifiers.contains(KeyModifiers::SHIFT);
     let nudge = |view_axis, sign| Some(Msg::NudgeView { view_axis, sign });
     match key.code {
         KeyCode::Char('q') => Some(Msg::Quit),
@@ -1036,6 +1415,24 @@ pub fn key_message(app: &App, key: KeyEvent) -> Option<Msg> {
         KeyCode::Char('f') => Some(Msg::ToggleFit),
         KeyCode::Char('t') => Some(Msg::SelectTarget),
         KeyCode::Char('c') | KeyCode::Enter => Some(Msg::EditCoordinates),
+        KeyCode::Char('K') => Some(Msg::NextTargetKind),
+        KeyCode::Char(',') => Some(Msg::StepTime {
+            sign: -1.0,
+            large: shift,
+        }),
+        KeyCode::Char('.') => Some(Msg::StepTime {
+            sign: 1.0,
+            large: shift,
+        }),
+        KeyCode::Char('<') => Some(Msg::StepTime {
+            sign: -1.0,
+            large: true,
+        }),
+        KeyCode::Char('>') => Some(Msg::StepTime {
+            sign: 1.0,
+            large: true,
+        }),
+        KeyCode::Char('T') => Some(Msg::EditTime),
         KeyCode::Char('n') => Some(Msg::Rename),
         KeyCode::Char('g') => Some(Msg::EditGains),
         KeyCode::Char('i') => Some(Msg::EditInertia),
@@ -1117,6 +1514,12 @@ pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
             });
         }
         Msg::EditCoordinates => app.open_prompt(PromptKind::Coordinates),
+        Msg::NextTargetKind => app.next_target_kind(),
+        Msg::StepTime { sign, large } => {
+            let t = app.preview_t_s + sign * app.time_step_s(large);
+            app.set_time(t);
+        }
+        Msg::EditTime => app.open_prompt(PromptKind::Time),
         Msg::Rename => app.open_prompt(PromptKind::Rename),
         Msg::EditGains => app.open_prompt(PromptKind::Gains),
         Msg::EditInertia => app.open_prompt(PromptKind::Inertia),
@@ -1155,8 +1558,7 @@ pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
         Msg::Run => {
             if matches!(app.run, RunStatus::Running { .. }) {
                 app.error("a run is already in progress (Esc cancels it)");
-            } else if let Err(e) = &app.preview.plan {
-                let e = e.clone();
+            } else if let Err(e) = app.start_plan() {
                 app.error(format!("cannot run: {e}"));
             } else if let Some(p) = &app.preview.problem {
                 let p = p.clone();
@@ -1282,6 +1684,8 @@ pub fn update(app: &mut App, msg: Msg) -> Option<Effect> {
             app.screen = Screen::Editor;
             app.results = None;
             app.results_table = ResultsTable::default();
+            app.preview_t_s = 0.0;
+            app.remembered = Remembered::default();
             app.refresh();
             app.fit_target = !app.target_is_far();
             app.info(format!("opened {}", path.display()));

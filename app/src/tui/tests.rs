@@ -8,6 +8,7 @@
 use super::state::{Focus, Overlay, Pending, PromptKind, Screen};
 use super::*;
 use crate::mission;
+use boresight_core::planner;
 use boresight_core::scenario::Scenario;
 use boresight_core::sim::Simulation;
 use ratatui::backend::TestBackend;
@@ -764,4 +765,381 @@ fn snapshot_too_small() {
     let text = screen(&patent(), 80, 24);
     assert!(text.contains("Terminal too small"));
     insta::assert_snapshot!(text);
+}
+
+// Moving targets: the kind, the site's and the star's coordinates, the preview time, passes.
+
+/// The patent's formation on a 500 km sun-synchronous orbit with a pass over Daejeon: AOS at
+/// t ≈ 1476.5 s, the highest elevation 89.8° at t ≈ 1699.8 s, LOS at t ≈ 1919.9 s.
+const GROUND: &str = r#"Mission(
+    name: "Ground pass",
+    orbit: (radius_m: 6878137.0, inclination_deg: 97.4, raan_deg: 149.6, arg_latitude_deg: 35.8,
+            epoch_utc: "2027-03-21T01:30:00Z"),
+    target: (name: "Daejeon", ground: (latitude_deg: 36.37, longitude_deg: 127.36, altitude_m: 80.0)),
+    satellites: [
+        (name: "A", position_m: (86.60254037844386, 0.0, -50.0)),
+        (name: "B", position_m: (-86.60254037844386, 0.0, -50.0)),
+        (name: "C", position_m: (0.0, 0.0, 100.0)),
+    ],
+    maneuver_s: 600.0,
+    sim: (duration_s: 3000.0, output_interval_s: 10.0),
+)"#;
+
+fn ground() -> App {
+    App::new(
+        mission::parse(GROUND, "ground").expect("ground mission"),
+        None,
+    )
+}
+
+fn q_d(app: &App, i: usize) -> [f64; 4] {
+    app.preview.plan.as_ref().expect("plan").satellites[i]
+        .q_bh_cmd
+        .to_array()
+}
+
+#[test]
+fn switching_the_target_s_kind_starts_from_where_it_is_and_undoes() {
+    let mut app = patent();
+    let mut rt = Runtime::default();
+    let original = app.mission.clone();
+    // Only with the target selected.
+    press(&mut app, &mut rt, "K");
+    assert_eq!(app.mission, original);
+    assert!(
+        app.message
+            .as_ref()
+            .is_some_and(|m| m.1.contains("select the target"))
+    );
+    // LVLH → ground: the chief's sub-satellite point at the preview time, on the ellipsoid
+    // (near the equator: the orbit is equatorial in GCRS, whose equator is 0.15° from the
+    // Earth's equator of 2027 by precession).
+    press(&mut app, &mut rt, "tK");
+    let t = &app.mission.target;
+    let g = t.ground.expect("a ground site");
+    assert!(t.position_m.is_none() && t.celestial.is_none() && t.elevation_mask_deg.is_none());
+    assert!(g.latitude_deg.abs() < 0.2 && g.altitude_m == 0.0, "{g:?}");
+    assert_eq!(app.target_kind(), track::Kind::Ground);
+    app.mission.check().expect("a valid mission");
+    let text = screen(&app, 120, 40);
+    assert!(text.contains("ground site · K switches the kind"), "{text}");
+    assert!(text.contains("Passes over target"), "{text}");
+    // The site is straight below the chief: the target at t = 0 is ℜ − |r_site| below it.
+    match app.preview.aim {
+        Some(planner::Aim::Point(p)) => {
+            assert!(
+                p.y < -800e3 && p.x.abs().max(p.z.abs()) < 1e-3 * p.y.abs(),
+                "{p}"
+            )
+        }
+        other => panic!("{other:?}"),
+    }
+    // Ground → star: along the line of sight from the centroid at the preview time, so the
+    // direction in LVLH is the same.
+    let los = app
+        .preview
+        .aim
+        .expect("aim")
+        .line_of_sight(&nalgebra::Vector3::zeros());
+    press(&mut app, &mut rt, "K");
+    let c = app.mission.target.celestial.expect("a star");
+    assert!((-90.0..=90.0).contains(&c.dec_deg) && (0.0..360.0).contains(&c.ra_deg));
+    match app.preview.aim {
+        // Rounded to 1e-4° in the mission.
+        Some(planner::Aim::Direction(d)) => assert!((d - los.normalize()).norm() < 1e-5, "{d}"),
+        other => panic!("{other:?}"),
+    }
+    assert!(screen(&app, 120, 40).contains("star · K switches the kind"));
+    // Star → LVLH: back to the point the target had.
+    press(&mut app, &mut rt, "K");
+    assert_eq!(app.mission.target, original.target);
+    // Each switch is one edit: undo walks back through them, redo forward.
+    press(&mut app, &mut rt, "uu");
+    assert!(app.mission.target.celestial.is_none() && app.mission.target.ground.is_some());
+    press(&mut app, &mut rt, "u");
+    assert_eq!(app.mission, original);
+    assert!(!app.is_modified());
+    press(&mut app, &mut rt, "U");
+    assert!(app.mission.target.ground.is_some());
+    // Around the three kinds, the ground site is the one it was.
+    press(&mut app, &mut rt, "KKK");
+    assert_eq!(app.mission.target.ground, Some(g));
+    // A site and a star are saved and read back like any other field.
+    let dir = tempfile::tempdir().expect("tempdir");
+    for kind in ["site", "star"] {
+        let path = dir.path().join(format!("{kind}.ron"));
+        answer(&mut app, &mut rt, "S", &path.display().to_string());
+        assert!(!app.is_modified(), "{:?}", app.message);
+        assert_eq!(mission::load(&path).expect("saved file loads"), app.mission);
+        press(&mut app, &mut rt, "K");
+    }
+}
+
+#[test]
+fn typing_a_latitude_replans_and_updates_the_passes() {
+    let mut app = ground();
+    let mut rt = Runtime::default();
+    let before = q_d(&app, 0);
+    let aos = app.track.passes[0].aos_s;
+    // The prompt asks for the site in its own terms, prefilled with the mask too.
+    press(&mut app, &mut rt, "tc");
+    match &app.overlay {
+        Overlay::Prompt(p) => {
+            assert_eq!(p.kind, PromptKind::Site);
+            assert_eq!(p.input, "36.37, 127.36, 80, 10");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        screen(&app, 120, 40)
+            .contains("longitude (east +) in degrees, altitude in m; a 4th: the mask")
+    );
+    press_code(&mut app, &mut rt, KeyCode::Esc);
+    answer(&mut app, &mut rt, "c", "40, 127.36, 80");
+    let g = app.mission.target.ground.expect("site");
+    assert_eq!(
+        (g.latitude_deg, g.longitude_deg, g.altitude_m),
+        (40.0, 127.36, 80.0)
+    );
+    // The default mask stays unwritten.
+    assert_eq!(app.mission.target.elevation_mask_deg, None);
+    assert_ne!(q_d(&app, 0), before);
+    let text = screen(&app, 120, 40);
+    assert!(text.contains("40° N, 127.36° E, 80 m"), "{text}");
+    assert_ne!(app.track.passes[0].aos_s, aos);
+    // A site is not nudged in LVLH: the keys say what to do instead.
+    let edited = app.mission.clone();
+    press(&mut app, &mut rt, "xZ");
+    assert_eq!(app.mission, edited);
+    assert!(
+        app.message
+            .as_ref()
+            .is_some_and(|m| m.1.contains("c types its latitude, longitude and altitude"))
+    );
+    // A fourth number is the mask: 30° shortens the pass.
+    answer(&mut app, &mut rt, "c", "40, 127.36, 80, 30");
+    assert_eq!(app.mission.target.elevation_mask_deg, Some(30.0));
+    assert!(screen(&app, 120, 40).contains("mask 30°"));
+    let p = app.track.passes[0];
+    assert!(p.los_s - p.aos_s < 300.0, "{p:?}");
+    press(&mut app, &mut rt, "uu");
+    assert!(!app.is_modified());
+    assert_eq!(q_d(&app, 0), before);
+}
+
+#[test]
+fn a_bad_latitude_is_the_core_check_s_error_in_the_prompt() {
+    let mut app = ground();
+    let mut rt = Runtime::default();
+    let original = app.mission.clone();
+    answer(&mut app, &mut rt, "tc", "95, 127.36, 80");
+    match &app.overlay {
+        Overlay::Prompt(p) => assert_eq!(
+            p.error.as_deref(),
+            Some(
+                "target.ground.latitude_deg: expected a latitude between -90 and 90 degrees, got 95"
+            )
+        ),
+        other => panic!("prompt closed: {other:?}"),
+    }
+    assert!(
+        screen(&app, 120, 40).contains("expected a latitude between -90 and 90 degrees, got 95")
+    );
+    assert_eq!(app.mission, original);
+    press_code(&mut app, &mut rt, KeyCode::Esc);
+    // Too few numbers, a mask beyond 90° and a site under the ocean floor are refused too.
+    for (bad, why) in [
+        ("36", "got 1 numbers"),
+        ("36, 127, 80, 91", "elevation_mask_deg"),
+        ("36, 127, -20000", "altitude_m"),
+    ] {
+        answer(&mut app, &mut rt, "c", bad);
+        match &app.overlay {
+            Overlay::Prompt(p) => assert!(
+                p.error.as_deref().is_some_and(|e| e.contains(why)),
+                "{bad}: {p:?}"
+            ),
+            other => panic!("{bad}: prompt closed: {other:?}"),
+        }
+        press_code(&mut app, &mut rt, KeyCode::Esc);
+    }
+    assert_eq!(app.mission, original);
+    // A star's declination the same way.
+    press(&mut app, &mut rt, "K");
+    answer(&mut app, &mut rt, "c", "279.23473, 95");
+    assert!(
+        matches!(&app.overlay, Overlay::Prompt(p) if p.kind == PromptKind::Star
+        && p.error.as_deref().is_some_and(|e| e.contains("target.celestial.dec_deg")))
+    );
+    press_code(&mut app, &mut rt, KeyCode::Esc);
+    answer(&mut app, &mut rt, "c", "279.23473, 38.78369");
+    let c = app.mission.target.celestial.expect("star");
+    assert_eq!((c.ra_deg, c.dec_deg), (279.23473, 38.78369));
+    assert!(screen(&app, 120, 40).contains("RA 279.23473°, Dec +38.78369°"));
+}
+
+#[test]
+fn the_preview_time_steps_and_the_plan_follows_a_ground_target() {
+    let mut app = ground();
+    let mut rt = Runtime::default();
+    assert_eq!(app.preview_t_s, 0.0);
+    let at_start = q_d(&app, 0);
+    // `.` a step forward (the output interval), `,` back, clamped at the start.
+    press(&mut app, &mut rt, ".");
+    assert_eq!(app.preview_t_s, 10.0);
+    let later = q_d(&app, 0);
+    assert_ne!(later, at_start);
+    assert!(screen(&app, 120, 40).contains("Command · A · step 1 m · t = 10 s"));
+    press(&mut app, &mut rt, ",,");
+    assert_eq!(app.preview_t_s, 0.0);
+    assert_eq!(q_d(&app, 0), at_start);
+    assert!(
+        app.message
+            .as_ref()
+            .is_some_and(|m| m.1.contains("the start of the run"))
+    );
+    // `<` and `>` ten steps; Shift with `.` too.
+    press(&mut app, &mut rt, ">>");
+    assert_eq!(app.preview_t_s, 200.0);
+    let shifted = KeyEvent::new(KeyCode::Char('.'), KeyModifiers::SHIFT);
+    let msg = key_message(&app, shifted).expect("shift-.");
+    rt.dispatch(&mut app, msg);
+    assert_eq!(app.preview_t_s, 300.0);
+    press(&mut app, &mut rt, "<");
+    assert_eq!(app.preview_t_s, 200.0);
+    // Typed: the top of pass 1, where the plan is the core's plan_at that instant.
+    answer(&mut app, &mut rt, "T", "m1");
+    let top = app.track.passes[0].max_elevation_s;
+    assert_eq!(app.preview_t_s, top);
+    assert!((top - 1699.8).abs() < 0.1, "{top}");
+    let core = app.mission.plan_at(top).expect("plan_at");
+    assert_eq!(app.preview.plan.as_ref().expect("plan"), &core);
+    let (_, status) = app.message.clone().expect("status");
+    assert!(
+        status.contains("in pass 1") && status.contains("elevation 89.8"),
+        "{status}"
+    );
+    let text = screen(&app, 120, 40);
+    assert!(
+        text.contains(&format!("t = {}", state::seconds(top))),
+        "{text}"
+    );
+    assert!(text.contains("in pass 1"), "{text}");
+    // Seconds, clamped to the run; garbage is refused in the prompt.
+    answer(&mut app, &mut rt, "T", "1500 s");
+    assert_eq!(app.preview_t_s, 1500.0);
+    answer(&mut app, &mut rt, "T", "99999");
+    assert_eq!(app.preview_t_s, 3000.0);
+    assert!(
+        app.message
+            .as_ref()
+            .is_some_and(|m| m.1.contains("the end of the run"))
+    );
+    press(&mut app, &mut rt, ".");
+    assert_eq!(app.preview_t_s, 3000.0);
+    for bad in ["soon", "m7", "nan"] {
+        answer(&mut app, &mut rt, "T", bad);
+        assert!(
+            matches!(&app.overlay, Overlay::Prompt(p) if p.error.is_some()),
+            "{bad}"
+        );
+        press_code(&mut app, &mut rt, KeyCode::Esc);
+    }
+    // The time is not part of the mission.
+    assert!(!app.is_modified());
+    // A run starts from t = 0 whatever is previewed.
+    assert_eq!(app.start_plan(), Ok(()));
+}
+
+#[test]
+fn a_ground_target_s_passes_are_listed() {
+    let mut app = ground();
+    let mut rt = Runtime::default();
+    assert_eq!(app.track.passes.len(), 1);
+    let p = app.track.passes[0];
+    let text = screen(&app, 120, 40);
+    assert!(
+        text.contains("Passes over Daejeon · mask 10° · 1 in 0–3000 s"),
+        "{text}"
+    );
+    let row = format!(
+        "{:>9.1} {:>9.1} {:>7.1} {:>7.2}° {:>9.1} {:>9.1} km",
+        p.aos_s,
+        p.los_s,
+        p.los_s - p.aos_s,
+        p.max_elevation_rad.to_degrees(),
+        p.max_elevation_s,
+        p.min_range_m / 1000.0
+    );
+    assert!(text.contains(&row), "{row}\n{text}");
+    assert!(text.contains("  1476.5") && text.contains("89.8"), "{text}");
+    // The next pass is marked before it, the one under way while it is.
+    assert!(text.contains("›1"), "{text}");
+    answer(&mut app, &mut rt, "T", "1600");
+    assert!(screen(&app, 120, 40).contains("▶1"));
+    // Fits the smallest screen.
+    assert!(screen(&app, 100, 30).contains("Passes over Daejeon"));
+    // A shorter run ends before the pass: none, said so.
+    let mut m = app.mission.clone();
+    m.sim.duration_s = 1000.0;
+    let short = App::new(m, None);
+    assert!(short.track.passes.is_empty());
+    assert!(
+        screen(&short, 120, 40)
+            .contains("No pass: the chief stays below the 10° mask in 0–1000 s.")
+    );
+    // An LVLH target has no pass list.
+    assert!(!screen(&patent(), 120, 40).contains("Passes over"));
+}
+
+#[test]
+fn the_geometry_view_draws_the_target_s_path() {
+    let mut app = ground();
+    let mut rt = Runtime::default();
+    // 3000 s is about half an orbit: at least 128 samples over the run, starting at t = 0.
+    let path = &app.track.path;
+    assert!(path.len() >= 128);
+    assert_eq!(path[0].0, 0.0);
+    assert_eq!(path.last().expect("sample").0, 3000.0);
+    // Zoomed on the formation at first (the site is far); f takes in the whole path.
+    assert!(!app.fit_target);
+    press(&mut app, &mut rt, "f");
+    let text = screen(&app, 120, 40);
+    let view: String = text
+        .lines()
+        .map(|l| l.chars().skip(73).collect::<String>())
+        .collect();
+    assert!(view.contains("⊕ Daejeon"), "{text}");
+    assert!(view.contains("t = 0 s"), "{text}");
+    assert!(view.contains("path in pass"), "{text}");
+    // A star is drawn on the sky around the centroid and labelled.
+    press(&mut app, &mut rt, "tK");
+    assert!(screen(&app, 120, 40).contains("⊕ Daejeon (star)"));
+}
+
+#[test]
+fn snapshot_editor_ground_target_at_the_top_of_the_pass() {
+    let mut app = ground();
+    let mut rt = Runtime::default();
+    answer(&mut app, &mut rt, "tT", "m1");
+    press(&mut app, &mut rt, "f");
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
+
+#[test]
+fn snapshot_editor_ground_target_minimum_size() {
+    let mut app = ground();
+    let mut rt = Runtime::default();
+    answer(&mut app, &mut rt, "T", "1600");
+    insta::assert_snapshot!(screen(&app, 100, 30));
+}
+
+#[test]
+fn snapshot_editor_star_target() {
+    let mut app = ground();
+    let mut rt = Runtime::default();
+    press(&mut app, &mut rt, "tK");
+    answer(&mut app, &mut rt, "c", "279.23473, 38.78369");
+    press(&mut app, &mut rt, ">>");
+    insta::assert_snapshot!(screen(&app, 120, 40));
 }

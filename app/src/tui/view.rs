@@ -1,9 +1,13 @@
 //! Drawing: every screen is a function of `&App` and nothing else.
 //!
 //! Editor: a title line; the satellite table (LVLH positions before and after the structure
-//! rotation, metres); the command panel for the selection (q_d, slew angle and eigen-axis, γ,
-//! displacement, slew time at the torque limit, κ, warnings); the geometry view (a Canvas in
-//! an orthogonal projection at equal scale on both axes); the message line and the key line.
+//! rotation, metres; the target where it is at the preview time); the command panel for the
+//! selection at the preview time (q_d, slew angle and eigen-axis, γ, displacement, slew time at
+//! the torque limit, κ, warnings; for the target its kind, its coordinates, its elevation and
+//! ranges); a ground site's passes (AOS, LOS, highest elevation and when, shortest range); the
+//! geometry view (a Canvas in an orthogonal projection at equal scale on both axes, with the
+//! target's path over the run: a point's positions, with the Earth's outline for a site; a
+//! star's directions from the centroid); the message line and the key line.
 //! Results: charts of the pointing and estimation errors per satellite on log axes (arcsec) and
 //! the summary figures, a table of one row per satellite that scrolls and sorts worst first when
 //! it is longer than the panel. Overlays: help, prompts and dialogs.
@@ -12,10 +16,13 @@
 //! whether every row fits), kept in cells of [`super::state::ResultsTable`].
 
 use super::state::{
-    App, Focus, Level, Overlay, Pending, PromptKind, RunStatus, STEPS_M, Screen, SortKey,
+    App, Focus, Level, Overlay, Pending, PromptKind, RunStatus, STEPS_M, Screen, SortKey, seconds,
+    short, site_text,
 };
+use super::track::Kind;
+use crate::mission::Structure;
 use boresight_core::control::slew_time_at_torque_limit;
-use boresight_core::planner::Plan;
+use boresight_core::planner::{Aim, Plan};
 use nalgebra::Vector3;
 use ratatui::Frame;
 use ratatui::layout::{Alignment, Constraint, Layout, Rect};
@@ -49,6 +56,17 @@ const PALETTE: [Color; 8] = [
 
 const TARGET_COLOR: Color = Color::LightRed;
 
+/// The target's path in the geometry view, outside and inside a pass.
+const PATH_COLOR: Color = Color::Red;
+/// See [`PATH_COLOR`].
+const PASS_COLOR: Color = Color::LightYellow;
+
+/// The Earth's outline in the geometry view.
+const EARTH_COLOR: Color = Color::Blue;
+
+/// The WGS-84 equatorial radius, the Earth's outline in the geometry view \[m\].
+const EARTH_RADIUS_M: f64 = 6_378_137.0;
+
 /// Above this many satellites the geometry view names only the selected one.
 const CROWDED: usize = 12;
 
@@ -76,7 +94,7 @@ pub fn draw(app: &App, frame: &mut Frame) {
             Screen::Results => results(app, frame, body),
         }
         message_line(app, frame, message);
-        frame.render_widget(key_line(app), keys);
+        frame.render_widget(key_line(app, keys.width), keys);
     }
     match &app.overlay {
         Overlay::None => {}
@@ -208,24 +226,37 @@ fn message_line(app: &App, frame: &mut Frame, area: Rect) {
     frame.render_widget(line, area);
 }
 
-fn key_line(app: &App) -> Line<'static> {
-    let keys: &[(&str, &str)] = match app.screen {
-        Screen::Editor => &[
+/// The key line: the keys of the screen and the selection, the less needed ones left out
+/// (focus, select, step, save, in that order) when they do not fit in `width`.
+fn key_line(app: &App, width: u16) -> Line<'static> {
+    let editor_keys = || {
+        let mut keys: Vec<(&str, &str)> = vec![
             ("?", "help"),
             ("q", "quit"),
             ("Tab", "focus"),
             ("↑↓", "select"),
-            ("xX yY zZ", "nudge"),
-            ("[ ]", "step"),
-            ("c", "coords"),
-            ("u", "undo"),
-            ("r", "run"),
-            ("s", "save"),
-        ],
+        ];
+        let kind = app.target_kind();
+        match (app.target_selected(), kind) {
+            (true, Kind::Ground) => keys.extend([("c", "site"), ("K", "kind")]),
+            (true, Kind::Star) => keys.extend([("c", "star"), ("K", "kind")]),
+            (true, Kind::Lvlh) => keys.extend([
+                ("xX yY zZ", "nudge"),
+                ("[ ]", "step"),
+                ("c", "coords"),
+                ("K", "kind"),
+            ]),
+            (false, _) => keys.extend([("xX yY zZ", "nudge"), ("[ ]", "step"), ("c", "coords")]),
+        }
+        keys.extend([(", .", "time"), ("u", "undo"), ("r", "run"), ("s", "save")]);
+        keys
+    };
+    let keys: Vec<(&str, &str)> = match app.screen {
+        Screen::Editor => editor_keys(),
         // The table's keys when it has more rows than it shows (read after the body is
         // drawn, which records that), with a shorter export hint so that the line still
         // fits the narrowest screen.
-        Screen::Results if !app.results_table.fits.get() => &[
+        Screen::Results if !app.results_table.fits.get() => vec![
             ("?", "help"),
             ("q", "quit"),
             ("v/Esc", "editor"),
@@ -235,7 +266,7 @@ fn key_line(app: &App) -> Line<'static> {
             ("r", "run again"),
             ("s", "save mission"),
         ],
-        Screen::Results => &[
+        Screen::Results => vec![
             ("?", "help"),
             ("q", "quit"),
             ("v/Esc", "editor"),
@@ -244,6 +275,18 @@ fn key_line(app: &App) -> Line<'static> {
             ("s", "save mission"),
         ],
     };
+    let cost = |keys: &[(&str, &str)]| -> usize {
+        keys.iter()
+            .map(|(k, what)| k.chars().count() + what.chars().count() + 3)
+            .sum()
+    };
+    let mut keys = keys;
+    for drop in ["Tab", "↑↓", "[ ]", "s"] {
+        if cost(&keys) <= usize::from(width) {
+            break;
+        }
+        keys.retain(|(k, _)| *k != drop);
+    }
     let mut spans = Vec::new();
     for (k, what) in keys {
         spans.push(Span::raw(format!(" {k}")).bold().fg(Color::Cyan));
@@ -267,14 +310,122 @@ fn editor(app: &App, frame: &mut Frame, area: Rect) {
     let [left, right] =
         Layout::horizontal([Constraint::Length(LEFT_WIDTH), Constraint::Min(20)]).areas(area);
     let rows_wanted = app.mission.satellites.len() as u16 + 1 + 3;
-    let [table_area, command_area] = Layout::vertical([
+    // A ground target's passes under the command panel: every pass, or a quarter of the
+    // column.
+    let passes_height = if app.target_kind() == Kind::Ground {
+        let rows = app.track.passes.len().max(1) as u16;
+        let header = u16::from(!app.track.passes.is_empty());
+        (rows + header + 2).min((left.height / 4).max(5))
+    } else {
+        0
+    };
+    let [table_area, command_area, passes_area] = Layout::vertical([
         Constraint::Length(rows_wanted.min(left.height / 2).max(5)),
         Constraint::Min(8),
+        Constraint::Length(passes_height),
     ])
     .areas(left);
     satellite_table(app, frame, table_area);
     command_panel(app, frame, command_area);
+    if passes_height > 0 {
+        passes_panel(app, frame, passes_area);
+    }
     geometry(app, frame, right);
+}
+
+/// A ground target's passes over the scanned run: AOS, LOS, duration, the highest elevation
+/// and when, the shortest range. The pass under way at the preview time is highlighted; the
+/// rows shown follow it (or the next pass).
+fn passes_panel(app: &App, frame: &mut Frame, area: Rect) {
+    let track = &app.track;
+    let t = app.preview_t_s;
+    let mask = app.mission.target.mask_deg();
+    let span = if track.scanned_s < app.mission.sim.duration_s {
+        format!("the first {}", seconds(track.scanned_s))
+    } else {
+        format!("0–{}", seconds(track.scanned_s))
+    };
+    let elevation = app.preview.elevation_rad.map_or(String::new(), |e| {
+        format!(" · el(t) {:.2}°", e.to_degrees())
+    });
+    let n = track.passes.len();
+    let title = format!(
+        " Passes over {} · mask {}° · {n} in {span}{elevation} ",
+        app.mission.target.name,
+        short(mask, 3)
+    );
+    let block = panel(title, false);
+    if n == 0 {
+        let text = match &track.motion {
+            Err(e) => format!("✖ {e}"),
+            Ok(_) => format!(
+                "No pass: the chief stays below the {}° mask in {span}.",
+                short(mask, 3)
+            ),
+        };
+        frame.render_widget(
+            Paragraph::new(text).wrap(Wrap { trim: true }).block(block),
+            area,
+        );
+        return;
+    }
+    let page = usize::from(area.height.saturating_sub(3)).max(1);
+    let current = track.pass_at(t);
+    let near = track.pass_near(t).unwrap_or(0);
+    let first = near.saturating_sub(page / 2).min(n.saturating_sub(page));
+    let rows = track.passes[first..(first + page).min(n)]
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let i = first + k;
+            let mark = if Some(i) == current {
+                "▶"
+            } else if i == near && p.aos_s > t {
+                "›"
+            } else {
+                " "
+            };
+            Row::new([
+                Cell::from(format!("{mark}{}", i + 1)),
+                Cell::from(format!("{:>9.1}", p.aos_s)),
+                Cell::from(format!("{:>9.1}", p.los_s)),
+                Cell::from(format!("{:>7.1}", p.los_s - p.aos_s)),
+                Cell::from(format!("{:>7.2}°", p.max_elevation_rad.to_degrees())),
+                Cell::from(format!("{:>9.1}", p.max_elevation_s)),
+                Cell::from(format!("{:>9.1} km", p.min_range_m / 1000.0)),
+            ])
+            .style(if Some(i) == current {
+                Style::new().fg(PASS_COLOR).bold()
+            } else {
+                Style::new()
+            })
+        });
+    let header = Row::new([
+        " #",
+        "  AOS [s]",
+        "  LOS [s]",
+        "dur [s]",
+        " max el",
+        "   at [s]",
+        "   min range",
+    ])
+    .style(Style::new().bold().underlined());
+    let widths = [
+        Constraint::Length(4),
+        Constraint::Length(9),
+        Constraint::Length(9),
+        Constraint::Length(7),
+        Constraint::Length(8),
+        Constraint::Length(9),
+        Constraint::Length(12),
+    ];
+    frame.render_widget(
+        Table::new(rows, widths)
+            .header(header)
+            .column_spacing(1)
+            .block(block),
+        area,
+    );
 }
 
 /// [`crate::plan_output::num`] (no sign on a value that rounds to zero), in exponent form when
@@ -311,9 +462,19 @@ fn satellite_table(app: &App, frame: &mut Frame, area: Rect) {
             Row::new(cells)
         })
         .collect();
+    // The target where it is at the preview time: a point [m], or a star's unit direction.
     let t = &app.mission.target;
     let mut target = vec![Cell::from(format!("⊕ {}", t.name)).fg(TARGET_COLOR)];
-    target.extend(t.position_m.unwrap_or_default().iter().map(|v| num(*v)));
+    match app.preview.aim {
+        Some(Aim::Point(p)) => target.extend(p.iter().map(|v| num(*v))),
+        Some(Aim::Direction(d)) => target.extend(d.iter().map(|v| Cell::from(fixed(*v, 9, 5)))),
+        None => target.extend(t.position_m.unwrap_or_default().iter().map(|v| num(*v))),
+    }
+    match app.target_kind() {
+        Kind::Lvlh => {}
+        Kind::Ground => target.push(Cell::from("← at t").dim()),
+        Kind::Star => target.push(Cell::from("← dir(t)").dim()),
+    }
     rows.push(Row::new(target));
     let header = Row::new([
         "name", "x [m]", "y [m]", "z [m]", "x' [m]", "y' [m]", "z' [m]",
@@ -385,9 +546,10 @@ fn command_panel(app: &App, frame: &mut Frame, area: Rect) {
             .wrap(Wrap { trim: false })
             .block(panel(
                 format!(
-                    " Command · {} · step {} m ",
+                    " Command · {} · step {} m · t = {} ",
                     app.selected_name(),
-                    STEPS_M[app.step]
+                    STEPS_M[app.step],
+                    seconds(app.preview_t_s)
                 ),
                 app.focus == Focus::Command,
             )),
@@ -464,31 +626,115 @@ fn target_lines<'a>(
     lines: &mut Vec<Line<'a>>,
     label: &dyn Fn(&str) -> Span<'a>,
 ) {
-    let t = app
-        .preview
-        .aim
-        .map(|a| a.line_of_sight(&Vector3::zeros()))
-        .unwrap_or_default();
+    let target = &app.mission.target;
+    let kind = app.target_kind();
     lines.push(Line::from(vec![
         label("target"),
-        Span::raw(format!("\"{}\"", app.mission.target.name)).fg(TARGET_COLOR),
+        Span::raw(format!("\"{}\"", target.name)).fg(TARGET_COLOR),
+        Span::raw(format!(" · {}", kind.name())).bold(),
+        Span::raw(" · K switches the kind").dim(),
     ]));
-    lines.push(Line::from(vec![
-        label("position"),
-        Span::raw(format!("{} m", vector(t.as_slice(), 12, 6))),
-    ]));
-    lines.push(Line::from(vec![
-        label("from centroid"),
-        Span::raw(format!("{:.6} m", (t - plan.formation.centroid_h_m).norm())),
-    ]));
-    for (s, sp) in app.mission.satellites.iter().zip(&plan.satellites) {
-        lines.push(Line::from(vec![
-            label(&format!("range {}", s.name)),
-            Span::raw(format!("{:.6} m", (t - sp.r_after_h_m).norm())),
-        ]));
-        if lines.len() > 8 {
-            break;
+    let edits = Span::raw(" · c edits").dim();
+    match (kind, target.ground, target.celestial) {
+        (Kind::Ground, Some(g), _) => lines.push(Line::from(vec![
+            label("site"),
+            Span::raw(site_text(&g)).bold(),
+            Span::raw(format!(" · mask {}°", short(target.mask_deg(), 3))),
+            edits,
+        ])),
+        (Kind::Star, _, Some(c)) => lines.push(Line::from(vec![
+            label("star"),
+            Span::raw(format!(
+                "RA {}°, Dec {}{}°",
+                short(c.ra_deg, 6),
+                if c.dec_deg < 0.0 { "" } else { "+" },
+                short(c.dec_deg, 6)
+            ))
+            .bold(),
+            Span::raw(" ICRS"),
+            edits,
+        ])),
+        _ => lines.push(Line::from(vec![
+            label("position"),
+            Span::raw(format!(
+                "{} m",
+                vector(&target.position_m.unwrap_or_default(), 12, 6)
+            )),
+            edits,
+        ])),
+    }
+    let centroid = plan.formation.centroid_h_m;
+    match app.preview.aim {
+        Some(Aim::Direction(d)) => {
+            lines.push(Line::from(vec![
+                label("direction"),
+                Span::raw(vector(d.as_slice(), 10, 7)),
+                Span::raw(" LVLH at t").dim(),
+            ]));
+            lines.push(Line::from(vec![
+                label(""),
+                Span::raw("at infinity: every line of sight is parallel (γ = 0)").dim(),
+            ]));
         }
+        Some(Aim::Point(p)) => {
+            if kind != Kind::Lvlh {
+                lines.push(Line::from(vec![
+                    label("LVLH at t"),
+                    Span::raw(format!("{} m", vector(p.as_slice(), 12, 1))),
+                ]));
+            }
+            if let (Some(el), Some(r)) = (app.preview.elevation_rad, app.preview.range_m) {
+                let pass = match app.track.pass_at(app.preview_t_s) {
+                    Some(k) => Span::raw(format!(" · in pass {}", k + 1)).fg(PASS_COLOR),
+                    None => Span::raw(format!(
+                        " · below the {}° mask",
+                        short(target.mask_deg(), 3)
+                    ))
+                    .dim(),
+                };
+                lines.push(Line::from(vec![
+                    label("elevation"),
+                    Span::raw(format!("{:.4}°", el.to_degrees())).bold(),
+                    Span::raw(format!(" · range to the chief {}", distance_precise(r))),
+                    pass,
+                ]));
+            }
+            lines.push(Line::from(vec![
+                label("from centroid"),
+                Span::raw(distance_precise((p - centroid).norm())),
+            ]));
+            for (s, sp) in app.mission.satellites.iter().zip(&plan.satellites) {
+                if lines.len() > 9 {
+                    break;
+                }
+                lines.push(Line::from(vec![
+                    label(&format!("range {}", s.name)),
+                    Span::raw(distance_precise((p - sp.r_after_h_m).norm())),
+                ]));
+            }
+        }
+        None => {}
+    }
+    if kind != Kind::Lvlh
+        && let Structure::FixedAt { t_s } = app.mission.guidance.structure
+    {
+        lines.push(Line::from(vec![
+            label("guidance"),
+            Span::raw(format!(
+                "FixedAt: the run holds the structure planned at t = {}",
+                seconds(t_s)
+            ))
+            .fg(Color::Yellow),
+        ]));
+    }
+}
+
+/// A distance in metres to the micrometre, or in kilometres to the millimetre beyond 10 km.
+fn distance_precise(m: f64) -> String {
+    if m >= 10_000.0 {
+        format!("{:.6} km", m / 1000.0)
+    } else {
+        format!("{m:.6} m")
     }
 }
 
@@ -504,7 +750,6 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
     let block = panel(title, app.focus == Focus::Geometry);
     let inner = block.inner(area);
     let project = |v: &[f64]| (v[across], v[up]);
-    let target: [f64; 3] = app.preview.aim.map(|a| (*a.vector()).into()).unwrap_or_default();
     let before: Vec<(f64, f64)> = app
         .mission
         .satellites
@@ -521,13 +766,69 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
         })
         .unwrap_or_default();
     let centroid = plan.map(|p| project(p.formation.centroid_h_m.as_slice()));
-    let t = project(&target);
-    let fitted = if app.fit_target { Some(&t) } else { None };
-    let (xb, yb) = bounds(before.iter().chain(&after).chain(fitted).copied(), inner);
+    let kind = app.target_kind();
+    // The target at the preview time: a point, or a star's direction.
+    let aim = app.preview.aim.unwrap_or(Aim::Point(Vector3::from(
+        app.mission.target.position_m.unwrap_or_default(),
+    )));
+    let direction = matches!(aim, Aim::Direction(_));
+    let aim_p = project(aim.vector().as_slice());
+    // Where it goes during the run, each sample marked if it is inside a pass.
+    let path: Vec<((f64, f64), bool)> = app
+        .track
+        .path
+        .iter()
+        .map(|(t, a)| {
+            (
+                project(a.vector().as_slice()),
+                app.track.pass_at(*t).is_some(),
+            )
+        })
+        .collect();
+    // Taking in the target takes in its path too; a star has nothing to take in.
+    let fitted: Vec<(f64, f64)> = if app.fit_target && !direction {
+        std::iter::once(aim_p)
+            .chain(path.iter().map(|(p, _)| *p))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let (xb, yb) = bounds(before.iter().chain(&after).chain(&fitted).copied(), inner);
+    let middle = centroid.unwrap_or(((xb[0] + xb[1]) / 2.0, (yb[0] + yb[1]) / 2.0));
+    // A star's directions are drawn from the centroid, 0.4 of the view long; its lines of
+    // sight run parallel out of the view.
+    let sky = 0.4 * (xb[1] - xb[0]).min(yb[1] - yb[0]);
+    let on_sky = |d: (f64, f64)| (middle.0 + d.0 * sky, middle.1 + d.1 * sky);
+    let (t, path) = if direction {
+        (
+            on_sky(aim_p),
+            path.into_iter().map(|(d, k)| (on_sky(d), k)).collect(),
+        )
+    } else {
+        (aim_p, path)
+    };
+    let far = 4.0 * ((xb[1] - xb[0]) + (yb[1] - yb[0]));
+    let sight_end = move |p: (f64, f64)| {
+        if direction {
+            (p.0 + aim_p.0 * far, p.1 + aim_p.1 * far)
+        } else {
+            t
+        }
+    };
     // A target outside the view is labelled where its line of sight leaves it.
-    let from = centroid.unwrap_or(((xb[0] + xb[1]) / 2.0, (yb[0] + yb[1]) / 2.0));
-    let t_label_at = edge_point(from, t, xb, yb);
-    let t_distance = plan.map(|p| (Vector3::from(target) - p.formation.centroid_h_m).norm());
+    let t_label_at = if direction {
+        t
+    } else {
+        edge_point(middle, t, xb, yb)
+    };
+    let t_distance = match (direction, plan) {
+        (false, Some(p)) => Some((aim.vector() - p.formation.centroid_h_m).norm()),
+        _ => None,
+    };
+    // The Earth's outline for a ground site: its centre is ℜ below the chief.
+    let earth = (kind == Kind::Ground).then(|| project(&[0.0, -app.mission.orbit.radius_m, 0.0]));
+    let moves = kind != Kind::Lvlh;
+    let time = seconds(app.preview_t_s);
     let selected = app.selected;
     let n = before.len();
     // Beyond this many satellites only the selected one is named and highlighted.
@@ -544,6 +845,29 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
         .x_bounds(xb)
         .y_bounds(yb)
         .paint(move |ctx| {
+            // Underneath: the Earth and the target's path (brighter inside a pass).
+            if let Some(c) = earth {
+                let at = |k: usize| {
+                    let a = k as f64 * std::f64::consts::TAU / 360.0;
+                    (
+                        c.0 + EARTH_RADIUS_M * a.cos(),
+                        c.1 + EARTH_RADIUS_M * a.sin(),
+                    )
+                };
+                for k in 0..360 {
+                    let (a, b) = (at(k), at(k + 1));
+                    ctx.draw(&CanvasLine::new(a.0, a.1, b.0, b.1, EARTH_COLOR));
+                }
+            }
+            for w in path.windows(2) {
+                let ((a, in_a), (b, in_b)) = (w[0], w[1]);
+                let c = if in_a && in_b { PASS_COLOR } else { PATH_COLOR };
+                ctx.draw(&CanvasLine::new(a.0, a.1, b.0, b.1, c));
+            }
+            if moves {
+                ctx.print(xb[0], yb[1], Span::raw(format!("t = {time}")).dim());
+            }
+            ctx.layer();
             // The structure before (dim) and after the rotation, as closed outlines.
             for (pts, c) in [(&before, Color::DarkGray), (&after, Color::Gray)] {
                 if pts.len() >= 3 {
@@ -561,11 +885,13 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
                 } else {
                     color(i)
                 };
-                ctx.draw(&CanvasLine::new(p.0, p.1, t.0, t.1, c));
+                let e = sight_end(*p);
+                ctx.draw(&CanvasLine::new(p.0, p.1, e.0, e.1, c));
             }
             if let Some(p) = after.get(selected).filter(|_| crowded) {
                 ctx.layer();
-                ctx.draw(&CanvasLine::new(p.0, p.1, t.0, t.1, color(selected)));
+                let e = sight_end(*p);
+                ctx.draw(&CanvasLine::new(p.0, p.1, e.0, e.1, color(selected)));
             }
             ctx.layer();
             ctx.draw(&Points {
@@ -598,8 +924,11 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
                 };
                 ctx.print(fit(p.0, &span.content), p.1, span);
             }
-            let t_name = match (t_label_at == t, t_distance) {
-                (false, Some(d)) => format!("⊕ {} ({} away)", app.mission.target.name, distance(d)),
+            let t_name = match (t_label_at == t, t_distance, direction) {
+                (_, _, true) => format!("⊕ {} (star)", app.mission.target.name),
+                (false, Some(d), _) => {
+                    format!("⊕ {} ({} away)", app.mission.target.name, distance(d))
+                }
                 _ => format!("⊕ {}", app.mission.target.name),
             };
             let t_span = if selected == n {
@@ -613,9 +942,10 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
             ctx.print(fit(t_label_at.0, &t_span.content), t_label_at.1, t_span);
         });
     frame.render_widget(canvas, area);
-    // The depth axis and the legend, over the bottom border.
+    // The depth axis and the legend, over the bottom border (the target's path first: the
+    // line is cut at the panel's width).
     if inner.height > 2 {
-        let legend = Line::from(vec![
+        let mut legend = vec![
             Span::raw(format!(
                 " {}{} out of screen ",
                 if app.projection.depth_sign() > 0.0 {
@@ -626,13 +956,27 @@ fn geometry(app: &App, frame: &mut Frame, area: Rect) {
                 names[depth]
             ))
             .dim(),
+        ];
+        match kind {
+            Kind::Ground => legend.extend([
+                Span::raw("· path ").fg(PATH_COLOR),
+                Span::raw("in pass ").fg(PASS_COLOR),
+                Span::raw("· Earth ").fg(EARTH_COLOR),
+            ]),
+            Kind::Star => legend.push(Span::raw("· sky path ").fg(PATH_COLOR)),
+            Kind::Lvlh => {}
+        }
+        legend.extend([
             Span::raw("· before ").fg(Color::DarkGray),
             Span::raw("· after ").fg(Color::Gray),
             Span::raw("+ centroid ").fg(Color::White),
             Span::raw("— line of sight ").fg(Color::Cyan),
         ]);
         let y = area.y + area.height - 1;
-        frame.render_widget(legend, Rect::new(area.x + 1, y, area.width - 2, 1));
+        frame.render_widget(
+            Line::from(legend),
+            Rect::new(area.x + 1, y, area.width - 2, 1),
+        );
     }
 }
 
@@ -996,6 +1340,22 @@ fn prompt_text(app: &App, kind: &PromptKind) -> (String, String) {
             format!(" Position of {name} "),
             "x, y, z in LVLH metres (+y radial out, +z orbit normal)".into(),
         ),
+        PromptKind::Site => (
+            format!(" Site of {name} "),
+            "latitude, longitude (east +) in degrees, altitude in m; a 4th: the mask in degrees"
+                .into(),
+        ),
+        PromptKind::Star => (
+            format!(" Star {name} "),
+            "right ascension and declination (−90 … 90) in degrees, ICRS".into(),
+        ),
+        PromptKind::Time => (
+            " Preview time ".into(),
+            format!(
+                "seconds from the epoch, 0 … {}; or a2 / m2 / l2: pass 2's AOS, top, LOS",
+                short(app.mission.sim.duration_s, 3)
+            ),
+        ),
         PromptKind::Rename => (format!(" Rename {name} "), "a new, unique name".into()),
         PromptKind::Gains => (
             " Attitude gains K_q ".into(),
@@ -1035,7 +1395,17 @@ fn dialog(frame: &mut Frame, area: Rect, title: &str, lines: Vec<Line>) {
 
 /// `lines` in a double-bordered box of `width` columns centred over `area`.
 fn overlay_box(frame: &mut Frame, area: Rect, title: &str, lines: Vec<Line>, width: u16, c: Color) {
-    let height = lines.len() as u16 + 2;
+    // A line longer than the box wraps (a long error message): room for its rows too (word
+    // wrapping may take one more row than the characters need).
+    let inner = usize::from(width.min(area.width).saturating_sub(2)).max(1);
+    let rows: usize = lines
+        .iter()
+        .map(|l| match l.width() {
+            w if w <= inner => 1,
+            w => w.div_ceil(inner) + 1,
+        })
+        .sum();
+    let height = u16::try_from(rows).unwrap_or(u16::MAX).saturating_add(2);
     let rect = centered(area, width, height);
     frame.render_widget(Clear, rect);
     frame.render_widget(
@@ -1081,15 +1451,25 @@ pub const KEYS: &[(&str, &str)] = &[
     ),
     ("[ ]  - +", "smaller / larger step (1 mm … 1 km)"),
     ("t", "select the target"),
-    ("c  Enter", "type the selection's exact coordinates"),
+    (
+        "c  Enter",
+        "type exact coordinates (a site: lat, lon, alt, mask; a star: RA, Dec)",
+    ),
+    (
+        "K",
+        "target selected: switch its kind, LVLH point → ground site → star",
+    ),
+    (
+        ", .  < >  T",
+        "preview time −/+ one output interval, < > ten at once; T types it",
+    ),
     (
         "a  Insert",
         "add a satellite (a copy of the selected one, on the formation's circle)",
     ),
     ("d  Delete", "delete the selected satellite"),
-    ("n", "rename the selected satellite"),
+    ("n  i", "rename the selected satellite; edit its inertia"),
     ("g", "edit the attitude gains K_q (checked against eq 40)"),
-    ("i", "edit the selected satellite's inertia"),
     ("u  U  Ctrl-R", "undo; redo"),
     (
         "p",
@@ -1109,10 +1489,9 @@ pub const KEYS: &[(&str, &str)] = &[
         "export the PNG report of the last run (asks for the directory)",
     ),
     (
-        "s  Ctrl-S",
-        "save (atomically) to the opened file, or ask for a name",
+        "s  Ctrl-S  S",
+        "save (atomically) to the opened file, or ask for a name; S: save as",
     ),
-    ("S", "save as"),
     ("o", "open a mission file"),
     ("Esc", "close a prompt; cancel a run; leave the results"),
 ];
