@@ -20,13 +20,23 @@ fn rows(path: &Path) -> Vec<Vec<f64>> {
     let mut lines = text.lines();
     let header = lines.next().unwrap();
     let thrusters = header.matches(",thr_").count();
-    let expected: String =
-        (0..thrusters).fold(HEADER.to_string(), |h, j| h + &format!(",thr_{j}_n"));
+    // The target's columns by its kind: a star's direction, a site's position and elevation,
+    // or a point fixed in LVLH.
+    let target = if header.contains(",target_dir_x,") {
+        ",target_dir_x,target_dir_y,target_dir_z"
+    } else if header.contains(",target_elevation_deg") {
+        ",target_x_m,target_y_m,target_z_m,target_elevation_deg"
+    } else {
+        ",target_x_m,target_y_m,target_z_m"
+    };
+    let expected: String = (0..thrusters).fold(HEADER.to_string() + target, |h, j| {
+        h + &format!(",thr_{j}_n")
+    });
     assert_eq!(header, expected, "{}", path.display());
     lines
         .map(|l| {
             let r: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
-            assert_eq!(r.len(), 37 + thrusters);
+            assert_eq!(r.len(), 37 + target.matches(',').count() + thrusters);
             assert!(r.iter().all(|v| v.is_finite()), "{l}");
             r
         })

@@ -262,13 +262,14 @@ fn ctrl_c_keeps_what_was_simulated_marked_incomplete() {
     // The CSV ends where the summary says, every row whole.
     let csv = std::fs::read_to_string(out.join("timeseries_A.csv")).unwrap();
     let last = csv.lines().last().unwrap();
-    assert_eq!(last.split(',').count(), 37 + 12);
+    // The fixed columns, the LVLH target's three, the 12 thrusters.
+    assert_eq!(last.split(',').count(), 37 + 3 + 12);
     // Streamed as the run went: every sample up to the stop, one every 10 s from t = 0.
     assert_eq!(csv.lines().count() - 1, (reached / 10.0) as usize + 1);
     assert!(
         csv.lines()
             .skip(1)
-            .all(|l| l.split(',').count() == 37 + 12
+            .all(|l| l.split(',').count() == 37 + 3 + 12
                 && l.split(',').all(|v| v.parse::<f64>().is_ok()))
     );
     assert_eq!(

@@ -287,7 +287,7 @@ fn a_terminal_that_hangs_up_ends_the_workbench_and_keeps_unsaved_edits() {
 
 #[test]
 fn a_batch_run_that_writes_more_than_a_gigabyte_says_so_first() {
-    // 5e6 s of the patent mission, a row every 10 s for each of its 3 satellites: 1.3 GB
+    // 5e6 s of the patent mission, a row every 10 s for each of its 3 satellites: 1.4 GB
     // of CSV. On a terminal the run says so before it starts; Ctrl-C then stops it (exit 130).
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
@@ -303,7 +303,7 @@ fn a_batch_run_that_writes_more_than_a_gigabyte_says_so_first() {
     all.push(out.as_os_str());
     let mut s = Session::start_with(&all);
     s.screen.wait_for("the size note, then the run", |t| {
-        t.contains("note: this run will write about 1.3 GB into") && t.contains("t = ")
+        t.contains("note: this run will write about 1.4 GB into") && t.contains("t = ")
     });
     s.send("\x03");
     assert_eq!(s.exit_code(), 130);

@@ -406,7 +406,7 @@ pub fn markdown(r: &ReportInput) -> String {
         spec.sim.settle_pointing_arcsec, spec.sim.settle_position_m
     );
     if sc.target().kind() == TargetKind::Ground {
-        passes_section(&mut md, r, &listed);
+        passes_section(&mut md, r, listed);
     }
     if spec.sensors.is_some() {
         let _ = writeln!(
