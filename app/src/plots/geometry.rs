@@ -10,9 +10,9 @@ use super::engine::{
     Area, DrawResult, GREY, axis_label, bold_style, clip_polyline, color, err, heading,
     short_number, text_style,
 };
+use boresight_core::planner::Aim;
 use boresight_core::scenario::Scenario;
 use boresight_core::sim::SatelliteSummary;
-use boresight_core::planner::Aim;
 use nalgebra::Vector3;
 use plotters::prelude::*;
 
