@@ -19,6 +19,7 @@ use super::engine::{
 };
 use super::formation::formation_jobs;
 use super::geometry::geometry;
+use super::target::target_job;
 use crate::monte_carlo::Ensemble;
 use crate::report::columns::{axis_label, column};
 use crate::report::timeseries::file_stem;
@@ -99,6 +100,7 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
         HEIGHT,
         move |a| geometry(a, sc, input_summaries, sats, paths),
     )];
+    jobs.extend(target_job(sc, t));
     if let Some(rows) = input.formation {
         jobs.extend(formation_jobs(sc, input_summaries, rows, t));
     }

@@ -111,6 +111,8 @@ pub(super) struct Panel {
     pub(super) vlines: Vec<(f64, String)>,
     /// A fixed y range; otherwise from the data.
     pub(super) y_range: Option<(f64, f64)>,
+    /// The width of the lines \[px\]; otherwise 3, dashed 2.
+    pub(super) line_width: Option<u32>,
 }
 
 impl Panel {
@@ -124,6 +126,7 @@ impl Panel {
             hlines: Vec::new(),
             vlines: Vec::new(),
             y_range: None,
+            line_width: None,
         }
     }
 
@@ -442,11 +445,14 @@ where
                 .collect();
         poly.extend(b.x.iter().zip(&b.lower).rev().map(|(x, l)| (*x, floor(*l))));
         let fill = b.color.mix(0.25).filled();
-        chart
+        let anno = chart
             .draw_series(std::iter::once(Polygon::new(poly, fill)))
-            .map_err(err)?
-            .label(&b.label)
-            .legend(move |(x, y)| Rectangle::new([(x, y - 7), (x + 24, y + 7)], fill));
+            .map_err(err)?;
+        // A band without a label (the second and later of one kind) has no legend entry.
+        if !b.label.is_empty() {
+            anno.label(&b.label)
+                .legend(move |(x, y)| Rectangle::new([(x, y - 7), (x + 24, y + 7)], fill));
+        }
     }
     for (v, label) in &p.hlines {
         let style = ShapeStyle::from(&GREY).stroke_width(2);
@@ -475,7 +481,8 @@ where
     let from_axis = |v: f64| if log { v.exp() } else { v };
     let view = [t.0, t.1, to_axis(y_lo), to_axis(y_hi)];
     for l in &p.lines {
-        let style = ShapeStyle::from(&l.color).stroke_width(if l.dashed { 2 } else { 3 });
+        let width = p.line_width.unwrap_or(if l.dashed { 2 } else { 3 });
+        let style = ShapeStyle::from(&l.color).stroke_width(width);
         let axis_pts: Vec<(f64, f64)> = l
             .points
             .iter()
@@ -501,8 +508,8 @@ where
     }
     if legend
         && (p.lines.iter().any(|l| !l.label.is_empty())
-            || !p.bands.is_empty()
-            || !p.hlines.is_empty())
+            || p.bands.iter().any(|b| !b.label.is_empty())
+            || p.hlines.iter().any(|h| !h.1.is_empty()))
     {
         chart
             .configure_series_labels()

@@ -34,6 +34,7 @@ mod catalogue;
 mod engine;
 mod formation;
 mod geometry;
+mod target;
 
 pub use catalogue::PlotInput;
 pub use geometry::Projection;
