@@ -1,7 +1,8 @@
 //! The figure catalogue: which figures a report has, in report order, each with its file name,
-//! caption, size and what it draws (only what the mission has: position plots with position
-//! control, torque and Lyapunov plots with attitude control, thruster, Δv and propellant plots
-//! when thrusters fire, estimation plots with sensors, the Monte Carlo bands with an ensemble).
+//! caption, size and what it draws (only what the mission has: the target figure for a ground
+//! target, position plots with position control, torque and Lyapunov plots with attitude
+//! control, thruster, Δv and propellant plots when thrusters fire, estimation plots with
+//! sensors, the Monte Carlo bands with an ensemble).
 //!
 //! **Frames and units.** Positions are LVLH metres; attitudes are LVLH → body quaternions,
 //! scalar last, `q4 ≥ 0`; rates [deg/s], torques [N·m] and estimation errors \[arcsec\] are in

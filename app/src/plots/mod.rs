@@ -4,21 +4,25 @@
 //! * `engine`: panels, axes, legends, clipping, fonts and PNG encoding;
 //! * `catalogue`: which figures a mission gets, and what each draws;
 //! * `geometry`: the formation geometry figure;
+//! * `target`: the ground-target figure (elevation, range, passes and ground track);
 //! * `bands`: the Monte Carlo percentile bands.
 //!
 //! **Frames and units.** Positions are LVLH metres (x along-track, y radial out, z orbit
 //! normal); attitudes are LVLH → body quaternions, scalar last, `q4 ≥ 0`; rates, torques and
-//! estimation errors are in body axes. Time is simulated seconds from t = 0. Every axis names
-//! its unit.
+//! estimation errors are in body axes. The ground-target figure has the elevation above the
+//! site's horizon \[deg\], the range \[km\] and the chief's geodetic latitude and longitude
+//! \[deg\]. Time is simulated seconds from t = 0. Every axis names its unit.
 //!
-//! **What is drawn** (each only when the mission has it, see [`figures`]): the formation
-//! geometry in three orthogonal views, for a formation of more than 12 satellites the
-//! formation's pointing and position errors (median, 95th percentile and maximum over the
-//! satellites against time) and histograms of the final pointing error and Δv, the pointing error (log scale), the position tracking
-//! error (log scale), each satellite's attitude quaternion against guidance's commanded one, the
-//! body rates, the applied torques, each satellite's thruster forces, the cumulative Δv and
-//! propellant, each satellite's attitude estimation error with the filter's ±3σ envelope, the
-//! eq 41 Lyapunov function (log scale), and with `--monte-carlo` percentile bands over the runs.
+//! **What is drawn** (each only when the mission has it, see [`figures`]): the formation geometry
+//! in three orthogonal views, for a ground target the chief's elevation and range seen from the
+//! site with its passes and the chief's ground track, for a formation of more than 12 satellites
+//! the formation's pointing and position errors (median, 95th percentile and maximum over the
+//! satellites against time) and histograms of the final pointing error and Δv, the pointing error
+//! (log scale), the position tracking error (log scale), each satellite's attitude quaternion
+//! against guidance's commanded one, the body rates, the applied torques, each satellite's thruster
+//! forces, the cumulative Δv and propellant, each satellite's attitude estimation error with the
+//! filter's ±3σ envelope, the eq 41 Lyapunov function (log scale), and with `--monte-carlo`
+//! percentile bands over the runs.
 //!
 //! The per-satellite figures are drawn for the satellites `report.per_satellite` chooses; the
 //! multi-satellite ones (pointing error, body rates, …) for every satellite of a formation of up
