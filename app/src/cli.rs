@@ -125,7 +125,8 @@ patent's worked example, missions/kr0865904.ron, built in):
     body_rates, torques, thrusters_<sat>, delta_v, estimation_<sat>, lyapunov, and with
     --monte-carlo mc_pointing_error and mc_estimation_error; each only when the mission has
     it (no estimation plot for ideal sensing, for example); a formation of more than 12
-    satellites adds formation_errors and formation_histograms;
+    satellites adds formation_errors and formation_histograms, and a ground target adds target
+    (the chief's elevation and range seen from the site, the passes, the ground track);
   summary.json: {mission, mission_file, duration_s, seed, dt_s, control_dt_s, output_interval_s,
     maneuver_s, quaternion_convention, settle_pointing_arcsec, settle_position_m, sensing,
     estimation_window_start_s, attitude_actuator, epoch_utc, guidance_structure (Track or
