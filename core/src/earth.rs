@@ -274,6 +274,36 @@ mod tests {
     }
 
     #[test]
+    fn the_sun_matches_the_almanac_low_precision_formula() {
+        // Truth: the Astronomical Almanac's low-precision Sun (section C, good to 0.01° from
+        // 1950 to 2050): mean longitude L and anomaly g from n = JD − 2451545.0, ecliptic
+        // longitude λ = L + 1.915° sin g + 0.020° sin 2g of the equinox of date, taken back to
+        // J2000 by the general precession (50.29″ a year), then to right ascension and
+        // declination with the J2000 obliquity 23.4393°. Tolerance 0.02°.
+        for (iso, jd) in [
+            ("2027-03-20T14:25:00Z", 2_461_485.100_694_4),
+            ("2027-06-21T08:11:00Z", 2_461_577.840_972_2),
+            ("2030-11-05T00:00:00Z", 2_462_810.5),
+        ] {
+            let n: f64 = jd - 2_451_545.0;
+            let l = 280.460 + 0.985_647_4 * n;
+            let g = (357.528 + 0.985_600_3 * n).to_radians();
+            let lambda = l + 1.915 * g.sin() + 0.020 * (2.0 * g).sin();
+            let lambda = (lambda - 50.29 / 3600.0 * n / 365.25).to_radians();
+            let eps = 23.4393_f64.to_radians();
+            let expected = Vector3::new(
+                lambda.cos(),
+                eps.cos() * lambda.sin(),
+                eps.sin() * lambda.sin(),
+            );
+            let sun = Epoch::parse(iso, 0.0).unwrap().sun_direction_n(0.0);
+            let angle = sun.angle(&expected).to_degrees();
+            assert!(angle < 0.02, "{iso}: {angle}°");
+            assert!((sun.norm() - 1.0).abs() < 1e-15);
+        }
+    }
+
+    #[test]
     fn interpolated_orientation_matches_sofa_to_a_millimetre() {
         let e = Epoch::parse("2027-03-21T12:00:00Z", 0.2).unwrap();
         let earth = EarthOrientation::new(e.clone(), 7200.0);
