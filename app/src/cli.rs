@@ -274,7 +274,6 @@ fn parse_instant(text: &str) -> Result<f64, String> {
 
 fn plan_command(path: &std::path::Path, json: bool, at_s: f64) -> Result<(), Failure> {
     let mission = mission::load(path).map_err(|e| Failure::input(format!("error: {e}")))?;
-    let duration_s = mission.sim.duration_s;
     let located = |e: ScenarioError| match e {
         ScenarioError::Geometry(e) => Failure::input(format!(
             "error: {}: degenerate geometry ({}): {e}",
@@ -286,19 +285,17 @@ fn plan_command(path: &std::path::Path, json: bool, at_s: f64) -> Result<(), Fai
             mission::located(path, &field)
         )),
     };
-    let motion = mission
-        .target_motion(duration_s.max(at_s))
-        .map_err(&located)?;
-    // What the run would refuse (a moving target that meets a singular geometry), refused here.
-    Scenario::new(mission.clone()).map_err(&located)?;
-    let aim = motion.aim(at_s);
+    // What the run would refuse (a moving target that meets a singular geometry) is refused
+    // here too; the scenario holds the target's motion and the run's passes.
+    let scenario = Scenario::new(mission.clone()).map_err(&located)?;
+    let target = scenario.target();
+    let aim = target.aim(at_s);
     let plan = planner::plan_any_towards(&mission.satellite_specs(), &aim)
         .map_err(|e| located(ScenarioError::Geometry(e)))?;
-    let passes = (motion.kind() == TargetKind::Ground).then(|| motion.passes(duration_s));
     let at = plan_output::PlanInstant {
         t_s: at_s,
         aim,
-        passes: passes.as_deref(),
+        passes: (target.kind() == TargetKind::Ground).then(|| scenario.passes()),
     };
     if json {
         let value = plan_output::to_json(&mission, &plan, &at);

@@ -357,19 +357,20 @@ pub fn axis_label(name: &str) -> &'static str {
 /// indented by `indent` spaces.
 pub fn help(indent: usize) -> String {
     let pad = " ".repeat(indent);
-    let width = COLUMNS
-        .iter()
-        .chain(&TARGET_POINT_COLUMNS)
-        .chain(&TARGET_DIRECTION_COLUMNS)
+    // Every row a file may have: the fixed columns and each kind's target columns.
+    let all = || {
+        COLUMNS
+            .iter()
+            .chain(&TARGET_POINT_COLUMNS)
+            .chain(&TARGET_DIRECTION_COLUMNS)
+    };
+    let width = all()
         .map(|c| c.name.len() + c.unit.len())
         .chain([THRUSTER_COLUMN.0.len() + THRUSTER_COLUMN.1.len()])
         .max()
         .unwrap_or(0)
         + 3;
-    let rows = COLUMNS
-        .iter()
-        .chain(&TARGET_POINT_COLUMNS)
-        .chain(&TARGET_DIRECTION_COLUMNS)
+    let rows = all()
         .map(|c| (c.name, c.unit, c.description))
         .chain([THRUSTER_COLUMN]);
     let mut out = String::new();

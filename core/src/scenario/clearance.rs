@@ -44,22 +44,22 @@ pub const MAX_STEP_S: f64 = 60.0;
 /// Within this many formation radii of the centroid, every satellite is checked at every step.
 const NEAR_RADII: f64 = 10.0;
 
-/// Scans the run for a singular geometry (module docs); the first is an error on `target`
-/// naming the time and the satellite.
+/// Scans the run of `mission` for a singular geometry (module docs), with `target` moving as
+/// it does, the structure flown to `flown`, and each satellite's guidance; the first is an
+/// error on `target` naming the time and the satellite.
 pub(super) fn check(
     mission: &Mission,
     target: &TargetMotion,
     flown: &Plan,
-    guidance_of: &dyn Fn(usize) -> SatGuidance,
+    guidances: &[SatGuidance],
     motion: Motion,
-    duration_s: f64,
 ) -> Result<(), ScenarioError> {
     if motion == Motion::Still {
         return Ok(());
     }
+    let duration_s = mission.sim.duration_s;
     let pi = std::f64::consts::PI;
     let margin = SINGULAR_MARGIN_DEG.to_radians();
-    let guidances: Vec<SatGuidance> = (0..mission.satellites.len()).map(guidance_of).collect();
     let f = &flown.formation;
     let radius = f.radius_m;
     let clearance_m = (CLEARANCE * radius).max(MIN_CLEARANCE_M);

@@ -200,24 +200,6 @@ impl Scenario {
             (true, None) => (Motion::Tracking, plan.clone()),
         };
         let passes = target.passes(duration_s);
-        let scenario_guidance = |i: usize| {
-            SatGuidance::new(
-                &flown,
-                i,
-                &specs[i].r_h_m,
-                motion,
-                mission.maneuver_s,
-                orbit.mean_motion_rad_s(),
-            )
-        };
-        clearance::check(
-            &mission,
-            &target,
-            &flown,
-            &scenario_guidance,
-            motion,
-            duration_s,
-        )?;
         let thrusters: Vec<_> = mission
             .satellites
             .iter()
@@ -228,7 +210,7 @@ impl Scenario {
             .as_ref()
             .map(|sensors| navigation_config(&mission, sensors, &schedule));
         let warnings = warnings::warnings(&mission, &thrusters);
-        Ok(Scenario {
+        let scenario = Scenario {
             mission,
             orbit,
             target,
@@ -240,7 +222,18 @@ impl Scenario {
             thrusters,
             navigation,
             warnings,
-        })
+        };
+        let guidances: Vec<SatGuidance> = (0..scenario.mission.satellites.len())
+            .map(|i| scenario.guidance(i))
+            .collect();
+        clearance::check(
+            &scenario.mission,
+            &scenario.target,
+            &scenario.flown,
+            &guidances,
+            scenario.motion,
+        )?;
+        Ok(scenario)
     }
 
     /// The same scenario with every random source seeded from `seed` (`sim.seed`).
