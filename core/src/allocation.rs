@@ -206,6 +206,20 @@ pub enum AttitudeActuator {
     Thrusters,
 }
 
+/// What the reaction wheels must still deliver once the thrusters' torque `B_τ f` is added:
+/// per body axis `i`, `min_b_nm[i] ≤ command_b_nm[i] − (B_τ f)[i] ≤ max_b_nm[i]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WheelTorque {
+    /// The attitude law's torque command, body axes [N·m].
+    pub command_b_nm: Vector3<f64>,
+    /// The least torque each axis's wheel can deliver now [N·m] (−τ_max, or 0 for a wheel
+    /// full in the negative direction).
+    pub min_b_nm: Vector3<f64>,
+    /// The most torque each axis's wheel can deliver now [N·m] (τ_max, or 0 for a wheel full
+    /// in the positive direction).
+    pub max_b_nm: Vector3<f64>,
+}
+
 /// The outcome of one allocation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AllocationStatus {
@@ -793,6 +807,17 @@ impl Allocator {
         self.allocate_with(force_b_n, torque_b_nm, true)
     }
 
+    /// [`Allocator::allocate`] with the wheels' constraint when `wheels` is given
+    /// (torque-first allocation). Not yet constrained.
+    pub fn allocate_with_wheels(
+        &mut self,
+        force_b_n: &Vector3<f64>,
+        torque_b_nm: &Vector3<f64>,
+        _wheels: Option<&WheelTorque>,
+    ) -> AllocationResult {
+        self.allocate_with(force_b_n, torque_b_nm, true)
+    }
+
     /// [`Allocator::allocate`] without the fast path: Clarabel solves every time (for checks
     /// and benchmarks).
     pub fn allocate_with_clarabel(
@@ -1114,6 +1139,6 @@ impl Stage for Allocator {
     type Input = Demand;
     type Output = AllocationResult;
     fn step(&mut self, _tick: Tick, demand: &Demand) -> AllocationResult {
-        self.allocate(&demand.force_b_n, &demand.torque_b_nm)
+        self.allocate_with_wheels(&demand.force_b_n, &demand.torque_b_nm, demand.wheels.as_ref())
     }
 }

@@ -18,6 +18,7 @@
 //! inertial-to-body attitude `q_bn`, body rate relative to inertial in body axes [rad/s], forces
 //! \[N\], torques [N·m].
 
+use crate::allocation::WheelTorque;
 use crate::attitude::Quat;
 use crate::dynamics::{Actuation, SatState};
 use nalgebra::Vector3;
@@ -95,8 +96,11 @@ impl Stage for IdealEstimator {
 pub struct Demand {
     /// Force, body axes \[N\].
     pub force_b_n: Vector3<f64>,
-    /// Torque, body axes [N·m].
+    /// Torque, body axes [N·m], asked of the thrusters.
     pub torque_b_nm: Vector3<f64>,
+    /// With reaction wheels: the torque they are commanded and what they can deliver now;
+    /// the thrusters' torque must leave them able to (torque-first allocation).
+    pub wheels: Option<WheelTorque>,
 }
 
 /// What the actuators will deliver over the next control period, in body axes: the

@@ -281,6 +281,7 @@ impl SatChain {
         self.demand = Demand {
             force_b_n: cmd.force_b_n,
             torque_b_nm: cmd.torque_b_nm - wheels,
+            wheels: None,
         };
         let thrust = self.allocator.step(tick, &self.demand);
         self.held = self.actuators.step(
@@ -345,6 +346,7 @@ impl SatChain {
         let demand = Demand {
             force_b_n: q_bh_est.transform(&force_h),
             torque_b_nm: torque,
+            wheels: None,
         };
         (demand, saturated)
     }
