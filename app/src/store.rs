@@ -164,7 +164,7 @@ impl Store {
 }
 
 /// Numbers per sample in a [`SampleStore`] row, before the thrusts.
-const SAMPLE_WIDTH: usize = 50;
+const SAMPLE_WIDTH: usize = 53;
 
 /// One satellite's bounded store: its samples and the thrust of each of its thrusters.
 #[derive(Clone, Debug)]
@@ -219,6 +219,8 @@ impl SampleStore {
             s.target_elevation_rad.unwrap_or(0.0),
             f64::from(u8::from(s.target_elevation_rad.is_some())),
         ]);
+        self.row
+            .extend_from_slice(s.wheel_momentum_b_nms.as_slice());
         debug_assert_eq!(self.row.len(), SAMPLE_WIDTH);
         self.row.extend_from_slice(thrusts_n);
         self.store.push(&self.row);
@@ -271,6 +273,7 @@ impl SampleStore {
                         }
                     },
                     target_elevation_rad: (r[49] != 0.0).then_some(r[48]),
+                    wheel_momentum_b_nms: Vector3::new(r[50], r[51], r[52]),
                 }
             })
             .collect();
@@ -391,6 +394,7 @@ mod tests {
             propellant_kg: 35.5,
             target: Aim::Direction(Vector3::new(0.0, 0.6, 0.8)),
             target_elevation_rad: Some(0.25),
+            wheel_momentum_b_nms: Vector3::new(36.0, 37.0, 38.0),
         };
         let mut store = SampleStore::new(2, 10);
         store.push(&s, &[0.25, 0.75]);

@@ -87,7 +87,7 @@ fn ground() -> Mission {
         raan_deg: 310.0,
         arg_latitude_deg: 0.0,
         epoch_utc: "2027-03-21T12:00:00Z".into(),
-        ut1_minus_utc_s: 0.0,
+        ..spec.orbit
     };
     spec.target = Target {
         name: "Daejeon".into(),

@@ -9,10 +9,12 @@
 //! Every stage is a [`Stage`]: a validated configuration, private state, and
 //! `step(tick, &Input) -> Output` over small `Copy` structs. The scheduler in [`crate::sim`]
 //! calls them in that order. Here are the *ideal* stages — sensors that report the true state
-//! and an estimator that passes it on — and the actuators. A mission with sensors replaces the
+//! and an estimator that passes it on. A mission with sensors replaces the
 //! first two for the attitude by the gyro and star trackers of [`crate::sensors`] (also
 //! [`Stage`]s) and the MEKF of [`crate::estimator`], which the scheduler steps on the gyro's
-//! own clock. The allocation stage is the thrust-allocation QP of [`crate::allocation`].
+//! own clock. The allocation stage is the thrust-allocation QP of [`crate::allocation`]; the
+//! actuators (body-fixed thrusters, proportional or pulsed, and momentum-limited wheels) are
+//! the satellite's own, in [`crate::sim`].
 //!
 //! **Frames and units.** As in [`crate::dynamics`]: LVLH `H` positions \[m\] and velocities [m/s],
 //! inertial-to-body attitude `q_bn`, body rate relative to inertial in body axes [rad/s], forces
@@ -20,7 +22,7 @@
 
 use crate::allocation::WheelTorque;
 use crate::attitude::Quat;
-use crate::dynamics::{Actuation, SatState};
+use crate::dynamics::SatState;
 use nalgebra::Vector3;
 
 /// One scheduler tick: `t_s = index · dt` exactly (no accumulated time).
@@ -103,43 +105,3 @@ pub struct Demand {
     pub wheels: Option<WheelTorque>,
 }
 
-/// What the actuators will deliver over the next control period, in body axes: the
-/// thrusters' force, and their torque plus the wheels'.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Allocation {
-    /// Force, body axes \[N\].
-    pub force_b_n: Vector3<f64>,
-    /// Torque, body axes [N·m].
-    pub torque_b_nm: Vector3<f64>,
-}
-
-/// What the actuators act on: the allocation, the *true* attitude relative to LVLH and the
-/// current mass.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ActuatorInput {
-    /// The force and torque delivered (thrusters and wheels).
-    pub allocation: Allocation,
-    /// The true attitude, LVLH → body, at the control instant.
-    pub q_bh_true: Quat,
-    /// The satellite's mass at the control instant \[kg\], > 0.
-    pub mass_kg: f64,
-}
-
-/// Body-fixed actuators: the body force becomes an LVLH acceleration through the true attitude;
-/// both are held until the next control instant.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Actuators;
-
-impl Stage for Actuators {
-    type Input = ActuatorInput;
-    type Output = Actuation;
-    fn step(&mut self, _tick: Tick, input: &ActuatorInput) -> Actuation {
-        Actuation {
-            accel_h_m_s2: input
-                .q_bh_true
-                .transform_inverse(&input.allocation.force_b_n)
-                / input.mass_kg,
-            torque_b_nm: input.allocation.torque_b_nm,
-        }
-    }
-}

@@ -206,7 +206,14 @@ mod tests {
     /// body must turn by `angle` and end at rest. Truth: the rigid-body equations, not the
     /// closed form.
     fn integrate_bang_bang(axis: Vector3<f64>, angle: f64, j: [f64; 3], tau: f64) -> (f64, f64) {
-        use crate::dynamics::{Actuation, SatState, rk4_step};
+        use crate::dynamics::{Actuation, SatState, World, rk4_step};
+        let test_chief = || {
+            crate::chief::ChiefModel::new(
+                crate::orbit::CircularOrbit::new(7.2e6, 0.0, 0.0, 0.0).unwrap(),
+                Default::default(),
+                0.0,
+            )
+        };
         let t = slew_time_at_torque_limit(angle, &axis, &j, tau);
         let orbit = RelativeOrbit::new(7.2e6, 1e-3);
         let inertia = Inertia::new(j);
@@ -224,10 +231,10 @@ mod tests {
         for k in 0..steps {
             let sign = if k < steps / 2 { 1.0 } else { -1.0 };
             let u = Actuation {
-                accel_h_m_s2: Vector3::zeros(),
                 torque_b_nm: torque * sign,
+                ..Default::default()
             };
-            state = rk4_step(&orbit, &inertia, &state, &u, dt);
+            state = rk4_step(&World::new(&orbit, &test_chief(), &inertia), &state, &u, 0.0, dt);
         }
         (state.q_bn.angle_rad(), state.omega_bn_b.norm())
     }

@@ -28,6 +28,8 @@
 //! **Limits.** Point-mass Earth, circular chief orbit; no disturbance torques or forces.
 
 use crate::attitude::Quat;
+use crate::chief::{ChiefModel, ChiefState};
+use crate::perturbations::gravity_gradient_torque;
 use nalgebra::{SVector, Vector3};
 
 /// The full truth state of one satellite.
@@ -46,10 +48,27 @@ pub struct SatState {
 /// Inputs held over one integration step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Actuation {
-    /// Thrust acceleration, LVLH [m/s²].
-    pub accel_h_m_s2: Vector3<f64>,
-    /// Torque, body axes [N·m].
+    /// The thrusters' force, body axes \[N\]: it turns with the body.
+    pub force_b_n: Vector3<f64>,
+    /// 1/mass \[1/kg\] (0 with no thrust).
+    pub inv_mass_kg: f64,
+    /// Torque of the thrusters and the wheels, body axes [N·m].
     pub torque_b_nm: Vector3<f64>,
+}
+
+/// What one satellite's truth reads of the world during a step.
+#[derive(Clone, Copy, Debug)]
+pub struct World<'a> {
+    /// The relative-orbit equations of the circular chief (without J2 or drag).
+    pub relative: &'a RelativeOrbit,
+    /// The chief: circular, or integrated under the perturbations.
+    pub chief: &'a ChiefModel,
+    /// The satellite's inertia.
+    pub inertia: &'a Inertia,
+    /// Whether the gravity-gradient torque acts.
+    pub gravity_gradient: bool,
+    /// The satellite's `c_d a / m` [m²/kg] (drag, when on).
+    pub ballistic_m2_kg: f64,
 }
 
 /// The constants of the relative-orbit equations for one chief orbit.
@@ -133,6 +152,7 @@ pub fn quat_rate(q: &Quat, w: &Vector3<f64>) -> Quat {
 }
 
 type State13 = SVector<f64, 13>;
+type State19 = SVector<f64, 19>;
 
 fn pack(s: &SatState) -> State13 {
     let mut x = State13::zeros();
@@ -144,52 +164,171 @@ fn pack(s: &SatState) -> State13 {
     x
 }
 
-#[inline]
-fn derivative(orbit: &RelativeOrbit, inertia: &Inertia, u: &Actuation, x: &State13) -> State13 {
-    let r: Vector3<f64> = x.fixed_rows::<3>(0).into_owned();
-    let v: Vector3<f64> = x.fixed_rows::<3>(3).into_owned();
-    let q = Quat {
-        v: x.fixed_rows::<3>(6).into_owned(),
-        s: x[9],
-    };
-    let w: Vector3<f64> = x.fixed_rows::<3>(10).into_owned();
-    let a = orbit.gravity_h(&r, &v) + u.accel_h_m_s2;
-    let q_dot = quat_rate(&q, &w);
-    let w_dot = inertia.euler(&w, &u.torque_b_nm);
-    let mut d = State13::zeros();
-    d.fixed_rows_mut::<3>(0).copy_from(&v);
-    d.fixed_rows_mut::<3>(3).copy_from(&a);
-    d.fixed_rows_mut::<3>(6).copy_from(&q_dot.v);
-    d[9] = q_dot.s;
-    d.fixed_rows_mut::<3>(10).copy_from(&w_dot);
-    d
+fn vec3<const N: usize>(x: &SVector<f64, N>, at: usize) -> Vector3<f64> {
+    x.fixed_rows::<3>(at).into_owned()
 }
 
-/// One RK4 step of `dt_s` with `u` held; the quaternion is renormalised afterwards.
-pub fn rk4_step(
-    orbit: &RelativeOrbit,
-    inertia: &Inertia,
+fn quat_at<const N: usize>(x: &SVector<f64, N>, at: usize) -> Quat {
+    Quat {
+        v: vec3(x, at),
+        s: x[at + 3],
+    }
+}
+
+/// The attitude part of the derivative (q̇, ω̇) into `d` from `at`, under `torque` and, when
+/// on, the gravity gradient at the geocentric position `r_n` (N).
+#[inline]
+fn attitude_rate<const N: usize>(
+    world: &World,
+    x: &SVector<f64, N>,
+    at: usize,
+    torque: &Vector3<f64>,
+    r_n: Option<&Vector3<f64>>,
+    d: &mut SVector<f64, N>,
+) {
+    let q = quat_at(x, at);
+    let w = vec3(x, at + 4);
+    let q_dot = quat_rate(&q, &w);
+    let w_dot = match r_n {
+        Some(r) => {
+            let gg = gravity_gradient_torque(&world.inertia.moments(), &q.transform(r));
+            world.inertia.euler(&w, &(torque + gg))
+        }
+        None => world.inertia.euler(&w, torque),
+    };
+    d.fixed_rows_mut::<3>(at).copy_from(&q_dot.v);
+    d[at + 3] = q_dot.s;
+    d.fixed_rows_mut::<3>(at + 4).copy_from(&w_dot);
+}
+
+/// One classical RK4 step of `h` from `x`; `f(i, x)` is the derivative at the stage time
+/// `i·h/2` into the step (`i` = 0, 1, 2).
+#[inline]
+fn rk4<const N: usize>(
+    x: &SVector<f64, N>,
+    h: f64,
+    f: impl Fn(usize, &SVector<f64, N>) -> SVector<f64, N>,
+) -> SVector<f64, N> {
+    let k1 = f(0, x);
+    let k2 = f(1, &(x + k1 * (0.5 * h)));
+    let k3 = f(1, &(x + k2 * (0.5 * h)));
+    let k4 = f(2, &(x + k3 * h));
+    x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
+}
+
+/// The gravity difference `g(r_c + δr) − g(r_c)` of the point-mass Earth [m/s²], without
+/// cancellation (module docs): `−(μ/R³)(δr(1 + f) + r_c f)`.
+#[inline]
+pub fn gravity_difference(r_c: &Vector3<f64>, dr: &Vector3<f64>) -> Vector3<f64> {
+    let big_r2 = r_c.norm_squared();
+    let rho = (2.0 * r_c.dot(dr) + dr.norm_squared()) / big_r2;
+    let s = (1.0 + rho).sqrt();
+    let f = -rho * (s + 1.0 / (s + 1.0)) / ((1.0 + rho) * s);
+    (dr * (1.0 + f) + r_c * f) * (-crate::orbit::MU_EARTH_M3_S2 / (big_r2 * big_r2.sqrt()))
+}
+
+impl<'a> World<'a> {
+    /// A world of `relative` and `chief` for a body of `inertia`, with no gravity gradient and
+    /// no drag on the satellite.
+    pub fn new(relative: &'a RelativeOrbit, chief: &'a ChiefModel, inertia: &'a Inertia) -> Self {
+        World {
+            relative,
+            chief,
+            inertia,
+            gravity_gradient: false,
+            ballistic_m2_kg: 0.0,
+        }
+    }
+}
+
+/// One RK4 step of `h_s` from `t0_s` with `u` held, for the circular chief (relative state in
+/// H, eq 1–3); the quaternion is renormalised afterwards. The body-fixed force and the
+/// gravity gradient read LVLH's attitude at each stage, `dcm_nh(t)` of the circular orbit.
+pub fn rk4_step(world: &World, state: &SatState, u: &Actuation, t0_s: f64, h_s: f64) -> SatState {
+    let x = pack(state);
+    let orbit = world.chief.orbit();
+    let thrust = u.force_b_n != Vector3::zeros();
+    let frames = (thrust || world.gravity_gradient)
+        .then(|| [orbit.dcm_nh(t0_s), orbit.dcm_nh(t0_s + 0.5 * h_s), orbit.dcm_nh(t0_s + h_s)]);
+    let radius = orbit.radius_m();
+    let y = rk4(&x, h_s, |stage, x| {
+        let r = vec3(x, 0);
+        let v = vec3(x, 3);
+        let mut a = world.relative.gravity_h(&r, &v);
+        let dcm_nh = frames.as_ref().map(|f| &f[stage]);
+        if thrust && let Some(dcm) = dcm_nh {
+            let q = quat_at(x, 6);
+            a += dcm.transpose() * q.transform_inverse(&u.force_b_n) * u.inv_mass_kg;
+        }
+        let mut d = State13::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&v);
+        d.fixed_rows_mut::<3>(3).copy_from(&a);
+        let r_n = match dcm_nh {
+            Some(dcm) if world.gravity_gradient => Some(dcm * (r + Vector3::new(0.0, radius, 0.0))),
+            _ => None,
+        };
+        attitude_rate(world, x, 6, &u.torque_b_nm, r_n.as_ref(), &mut d);
+        d
+    });
+    SatState {
+        r_h_m: vec3(&y, 0),
+        v_h_m_s: vec3(&y, 3),
+        q_bn: quat_at(&y, 6).normalized(),
+        omega_bn_b: vec3(&y, 10),
+    }
+}
+
+/// A satellite's offset from the chief in N: position and velocity differences [m, m/s].
+pub type InertialOffset = [Vector3<f64>; 2];
+
+/// One RK4 step of `h_s` with `u` held, for the integrated chief (J2 or drag): the chief
+/// (from `chief`) and the satellite's offset `offset` from it, both in N, are integrated
+/// together, `δr̈ = g(r_c + δr) − g(r_c) + a_p(sat) − a_p(chief) + A(q)ᵀF/m`; the attitude
+/// beside them. Returns the chief, the offset and the attitude and rate after the step (the
+/// quaternion renormalised).
+pub fn rk4_step_perturbed(
+    world: &World,
+    chief: &ChiefState,
+    offset: &InertialOffset,
     state: &SatState,
     u: &Actuation,
-    dt_s: f64,
-) -> SatState {
-    let x = pack(state);
-    let f = |x: &State13| derivative(orbit, inertia, u, x);
-    let k1 = f(&x);
-    let k2 = f(&(x + k1 * (0.5 * dt_s)));
-    let k3 = f(&(x + k2 * (0.5 * dt_s)));
-    let k4 = f(&(x + k3 * dt_s));
-    let y = x + (k1 + (k2 + k3) * 2.0 + k4) * (dt_s / 6.0);
-    SatState {
-        r_h_m: y.fixed_rows::<3>(0).into_owned(),
-        v_h_m_s: y.fixed_rows::<3>(3).into_owned(),
-        q_bn: Quat {
-            v: y.fixed_rows::<3>(6).into_owned(),
-            s: y[9],
+    h_s: f64,
+) -> (ChiefState, InertialOffset, Quat, Vector3<f64>) {
+    let mut x = State19::zeros();
+    x.fixed_rows_mut::<3>(0).copy_from(&chief.r_n_m);
+    x.fixed_rows_mut::<3>(3).copy_from(&chief.v_n_m_s);
+    x.fixed_rows_mut::<3>(6).copy_from(&offset[0]);
+    x.fixed_rows_mut::<3>(9).copy_from(&offset[1]);
+    x.fixed_rows_mut::<3>(12).copy_from(&state.q_bn.v);
+    x[15] = state.q_bn.s;
+    x.fixed_rows_mut::<3>(16).copy_from(&state.omega_bn_b);
+    let model = world.chief;
+    let p = model.perturbations();
+    let y = rk4(&x, h_s, |_, x| {
+        let (rc, vc, dr, dv) = (vec3(x, 0), vec3(x, 3), vec3(x, 6), vec3(x, 9));
+        let (r, v) = (rc + dr, vc + dv);
+        let mut a = gravity_difference(&rc, &dr) + p.acceleration(&r, &v, world.ballistic_m2_kg)
+            - p.acceleration(&rc, &vc, model.ballistic_m2_kg());
+        if u.inv_mass_kg != 0.0 {
+            a += quat_at(x, 12).transform_inverse(&u.force_b_n) * u.inv_mass_kg;
         }
-        .normalized(),
-        omega_bn_b: y.fixed_rows::<3>(10).into_owned(),
-    }
+        let mut d = State19::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&vc);
+        d.fixed_rows_mut::<3>(3).copy_from(&model.acceleration(&rc, &vc));
+        d.fixed_rows_mut::<3>(6).copy_from(&dv);
+        d.fixed_rows_mut::<3>(9).copy_from(&a);
+        attitude_rate(world, x, 12, &u.torque_b_nm, world.gravity_gradient.then_some(&r), &mut d);
+        d
+    });
+    (
+        ChiefState {
+            r_n_m: vec3(&y, 0),
+            v_n_m_s: vec3(&y, 3),
+        },
+        [vec3(&y, 6), vec3(&y, 9)],
+        quat_at(&y, 12).normalized(),
+        vec3(&y, 16),
+    )
 }
 
 impl SatState {

@@ -67,6 +67,17 @@ pub enum Structure {
     },
 }
 
+/// Where a satellite's boresight is aimed from (mission field `guidance.aim_from`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AimFrom {
+    /// From the satellite's navigated position, with its velocity and acceleration fed forward:
+    /// a satellite off its station still points.
+    #[default]
+    Position,
+    /// From where guidance places the satellite (the patent's construction).
+    Guidance,
+}
+
 /// How one satellite's guidance moves, from the target and [`Structure`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Motion {
@@ -188,7 +199,6 @@ impl SatGuidance {
     /// The desired state at `t_s` (seconds from the start of the manoeuvre); `q_hn` is the LVLH
     /// attitude relative to inertial space at that instant and `target` the target then.
     pub fn desired(&self, t_s: f64, q_hn: &Quat, target: &TargetState) -> Desired {
-        let n_h = Vector3::new(0.0, 0.0, self.mean_motion_rad_s);
         if t_s >= self.maneuver_s && self.motion == Motion::Still {
             let q_bh = self.final_q_bh;
             return Desired {
@@ -197,17 +207,47 @@ impl SatGuidance {
                 a_h_m_s2: Vector3::zeros(),
                 q_bh,
                 q_bn: q_bh * *q_hn,
-                omega_bn_b: q_bh.transform(&n_h),
+                omega_bn_b: q_bh.transform(&self.frame_rate_h()),
                 alpha_bn_b: Vector3::zeros(),
             };
         }
-        let (r, dcm_hb) = self.structure_jets(t_s.max(0.0), target);
+        self.desired_with(t_s, q_hn, target, None)
+    }
+
+    /// [`SatGuidance::desired`] with the boresight aimed from `from` = (position, velocity,
+    /// acceleration) in LVLH [m, m/s, m/s²] instead of guidance's position (`aim_from:
+    /// Position`): the line of sight `T − r` and its two derivatives come from it.
+    pub fn aimed_from(
+        &self,
+        t_s: f64,
+        q_hn: &Quat,
+        target: &TargetState,
+        from: &[Vector3<f64>; 3],
+    ) -> Desired {
+        let from: JVec =
+            std::array::from_fn(|i| Jet::new(from[0][i], from[1][i], from[2][i]));
+        self.desired_with(t_s, q_hn, target, Some(&from))
+    }
+
+    /// LVLH's rate relative to inertial space in the controllers' model, (0, 0, n).
+    fn frame_rate_h(&self) -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, self.mean_motion_rad_s)
+    }
+
+    fn desired_with(
+        &self,
+        t_s: f64,
+        q_hn: &Quat,
+        target: &TargetState,
+        from: Option<&JVec>,
+    ) -> Desired {
+        let (r, dcm_hb) = self.structure_jets(t_s.max(0.0), target, from);
         let (r_h_m, v_h_m_s, a_h_m_s2) = jet::split_vec(&r);
         let (d, d_dot, d_ddot) = jet::split_mat(&dcm_hb);
         let omega_h = vee(&(d_dot * d.transpose()));
         let alpha_h = vee(&(d_ddot * d.transpose()));
         let q_bh = Quat::from_attitude_matrix(&d.transpose());
-        let w = omega_h + n_h;
+        let w = omega_h + self.frame_rate_h();
         Desired {
             r_h_m,
             v_h_m_s,
@@ -305,14 +345,15 @@ impl SatGuidance {
         )
     }
 
-    /// Desired position and body → LVLH matrix, as jets in time.
-    fn structure_jets(&self, t_s: f64, target: &TargetState) -> (JVec, JMat) {
+    /// Desired position and body → LVLH matrix, as jets in time; the line of sight starts at
+    /// `from`, or at the desired position.
+    fn structure_jets(&self, t_s: f64, target: &TargetState, from: Option<&JVec>) -> (JVec, JMat) {
         let (r, structure) = self.placed(t_s, target);
         let z_after = [structure[0][2], structure[1][2], structure[2][2]];
         let los = if target.direction {
             target.jet
         } else {
-            jet::sub(&target.jet, &r)
+            jet::sub(&target.jet, from.unwrap_or(&r))
         };
         let u = jet::scale(&los, jet::dot(&los, &los).sqrt().recip());
         let c = jet::dot(&z_after, &u);

@@ -19,6 +19,9 @@
 //!   validation pass, its warnings, and the checked, planned, SI [`scenario::Scenario`].
 //! * [`planner`]: the virtual-structure pointing geometry of patent KR 10-0865904, claims 1–4.
 //! * [`orbit`]: the chief's circular orbit and the LVLH frame in inertial space.
+//! * [`perturbations`]: J2, drag and the gravity-gradient torque.
+//! * [`chief`]: the chief as the truth flies it (circular, or integrated under J2 and drag) and
+//!   the LVLH frame built from its state.
 //! * [`earth`]: the epoch and the turning Earth (IAU 2006/2000A through SOFA), WGS-84 sites,
 //!   the Sun.
 //! * [`target`]: the target fixed in LVLH, on the ground or among the stars, in LVLH at any
@@ -40,6 +43,7 @@
 pub mod allocation;
 pub mod attitude;
 pub mod chain;
+pub mod chief;
 pub mod control;
 pub mod dynamics;
 pub mod earth;
@@ -48,6 +52,7 @@ pub mod guidance;
 mod jet;
 pub mod navigation;
 pub mod orbit;
+pub mod perturbations;
 pub mod planner;
 pub mod rng;
 pub mod scenario;

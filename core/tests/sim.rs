@@ -3,7 +3,8 @@
 
 use boresight_core::attitude::{Quat, angle_between};
 use boresight_core::control::{self, AttitudeLaw};
-use boresight_core::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
+use boresight_core::chief::ChiefModel;
+use boresight_core::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState, World};
 use boresight_core::guidance::Desired;
 use boresight_core::orbit::{CircularOrbit, MU_EARTH_M3_S2};
 use boresight_core::scenario::{Mission, Scenario, ScenarioError};
@@ -93,7 +94,7 @@ fn relative_dynamics_match_two_body_motion_over_one_orbit() {
             for _ in 0..10 {
                 two_body_rk4(&mut x, &mut c, dt / 10.0);
             }
-            s = dynamics::rk4_step(&rel, &inertia, &s, &Actuation::default(), dt);
+            s = dynamics::rk4_step(&World::new(&rel, &test_chief(), &inertia), &s, &Actuation::default(), 0.0, dt);
             let t = k as f64 * dt;
             let (rc, vc) = orbit.chief_state_n(t);
             let dcm_hn = orbit.dcm_nh(t).transpose();
@@ -131,7 +132,7 @@ fn torque_free_body_conserves_energy_and_inertial_momentum() {
     let (e0, h0) = energy_and_momentum(&j, &s);
     let (mut worst_e, mut worst_h): (f64, f64) = (0.0, 0.0);
     for _ in 0..2000 {
-        s = dynamics::rk4_step(&rel, &j, &s, &Actuation::default(), 0.5);
+        s = dynamics::rk4_step(&World::new(&rel, &test_chief(), &j), &s, &Actuation::default(), 0.0, 0.5);
         let (e, h) = energy_and_momentum(&j, &s);
         worst_e = worst_e.max(((e - e0) / e0).abs());
         worst_h = worst_h.max((h - h0).norm() / h0.norm());
@@ -159,7 +160,7 @@ fn constant_rate_error(dt: f64) -> (f64, Quat, Quat) {
     let omega_q = dynamics::quat_rate(&q0, &w); // ½ Ω(ω) q0
     let mut worst: f64 = 0.0;
     for k in 1..=steps {
-        s = dynamics::rk4_step(&rel, &j, &s, &Actuation::default(), dt);
+        s = dynamics::rk4_step(&World::new(&rel, &test_chief(), &j), &s, &Actuation::default(), 0.0, dt);
         let t = k as f64 * dt;
         let (half_sin, half_cos) = (0.5 * w.norm() * t).sin_cos();
         let exact = Quat {
@@ -224,10 +225,10 @@ fn regulation_run(kq: [f64; 3], w0: Vector3<f64>, steps: usize) -> Vec<f64> {
         let t = law.torque(&j, &s.q_bn, &s.omega_bn_b, &desired);
         assert!(!t.saturated);
         let u = Actuation {
-            accel_h_m_s2: Vector3::zeros(),
             torque_b_nm: t.torque_b_nm,
+            ..Default::default()
         };
-        s = dynamics::rk4_step(&rel, &j, &s, &u, dt);
+        s = dynamics::rk4_step(&World::new(&rel, &test_chief(), &j), &s, &u, 0.0, dt);
     }
     l
 }
@@ -280,10 +281,10 @@ fn lyapunov_derivative_has_the_eq40_term_when_eq40_fails() {
     let step = |dt: f64| {
         let t = law.torque(&j, &s.q_bn, &s.omega_bn_b, &desired);
         let u = Actuation {
-            accel_h_m_s2: Vector3::zeros(),
             torque_b_nm: t.torque_b_nm,
+            ..Default::default()
         };
-        let s1 = dynamics::rk4_step(&rel, &j, &s, &u, dt);
+        let s1 = dynamics::rk4_step(&World::new(&rel, &test_chief(), &j), &s, &u, 0.0, dt);
         control::lyapunov(
             &jm,
             &kq,
@@ -558,4 +559,13 @@ fn advancing_in_any_steps_gives_the_same_samples() {
         assert_eq!(rec.series, whole.series, "{steps}");
         assert_eq!(sim.summaries(), whole.summaries);
     }
+}
+
+/// A circular chief for the truth's steps (thrust-free steps read nothing of it).
+fn test_chief() -> ChiefModel {
+    ChiefModel::new(
+        boresight_core::orbit::CircularOrbit::new(7.2e6, 0.0, 0.0, 0.0).unwrap(),
+        Default::default(),
+        0.0,
+    )
 }

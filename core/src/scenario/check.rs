@@ -415,6 +415,8 @@ impl Mission {
         positive_each(&control.key("kw"), &c.kw, "N·m·s")?;
         positive(&control.key("max_torque_nm"), c.max_torque_nm, "N·m")?;
 
+        self.check_world(control_ticks as f64 * dt)?;
+
         allocation::validate_weights(&self.allocation).map_err(|e| match e {
             AllocatorError::Weight { field, message } => {
                 bad(&root.key("allocation").key(field), message)
@@ -452,6 +454,63 @@ impl Mission {
             gyro_ticks,
             tracker_ticks,
         })
+    }
+
+    /// The perturbations, the chief's drag, the wheels and the pulses (`control_dt_s` the
+    /// control period \[s\]).
+    fn check_world(&self, control_dt_s: f64) -> Result<(), ScenarioError> {
+        let root = FieldPath::root();
+        let p = &self.perturbations;
+        if let Some(d) = &p.drag {
+            let at = root.key("perturbations").key("drag");
+            positive(&at.key("density_kg_m3"), d.density_kg_m3, "kg/m³")?;
+            finite(&at.key("reference_altitude_m"), d.reference_altitude_m)?;
+            positive(&at.key("scale_height_m"), d.scale_height_m, "m")?;
+        }
+        let orbit = root.key("orbit");
+        if let Some(area) = self.orbit.drag_area_m2 {
+            positive(&orbit.key("drag_area_m2"), area, "m²")?;
+            positive(&orbit.key("drag_coefficient"), self.orbit.drag_coefficient, "")?;
+            match self.orbit.mass_kg {
+                Some(m) => {
+                    positive(&orbit.key("mass_kg"), m, "kg")?;
+                }
+                None => {
+                    return Err(bad(
+                        &orbit.key("mass_kg"),
+                        "the chief's drag needs its mass: give orbit.mass_kg with orbit.drag_area_m2",
+                    ));
+                }
+            }
+        }
+        if (p.j2 || p.drag.is_some()) && self.target.position_m.is_none() {
+            return Err(bad(
+                &root.key("perturbations"),
+                "J2 and drag move the chief off the circular orbit that places a ground or celestial target; they need a target fixed in LVLH (`target: (position_m: …)`)",
+            ));
+        }
+        let wheels = root.key("wheels");
+        if let Some(t) = self.wheels.max_torque_nm {
+            positive(&wheels.key("max_torque_nm"), t, "N·m")?;
+        }
+        positive(
+            &wheels.key("max_momentum_nms"),
+            self.wheels.max_momentum_nms,
+            "N·m·s",
+        )?;
+        if let Some(pulse) = &self.thrusters_pulse {
+            let at = root.key("thrusters_pulse").key("min_on_s");
+            let t = positive(&at, pulse.min_on_s, "s")?;
+            if t > control_dt_s * (1.0 + 1e-12) {
+                return Err(bad(
+                    &at,
+                    format!(
+                        "a minimum on-time of {t} s is longer than the control period sim.control_dt_s = {control_dt_s} s"
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn check_satellites(&self) -> Result<(), ScenarioError> {
@@ -499,6 +558,18 @@ impl Mission {
                 ));
             }
             positive(&at.key("isp_s"), s.isp_s, "s")?;
+            let propellant = non_negative(&at.key("propellant_kg"), s.propellant(), "kg")?;
+            if propellant >= s.mass_kg {
+                return Err(bad(
+                    &at.key("propellant_kg"),
+                    format!(
+                        "{propellant} kg of propellant leaves no dry mass: expected less than mass_kg = {} kg",
+                        s.mass_kg
+                    ),
+                ));
+            }
+            non_negative(&at.key("drag_area_m2"), s.drag_area_m2, "m²")?;
+            positive(&at.key("drag_coefficient"), s.drag_coefficient, "")?;
             let thrusters: Vec<Thruster> = s.core_thrusters();
             allocation::validate_thrusters(&thrusters).map_err(|e| match e {
                 AllocatorError::Thruster {

@@ -25,6 +25,9 @@ impl Mission {
                 arg_latitude_deg: 0.0,
                 epoch_utc: crate::earth::DEFAULT_EPOCH_UTC.into(),
                 ut1_minus_utc_s: 0.0,
+                drag_area_m2: None,
+                drag_coefficient: super::schema::DEFAULT_DRAG_COEFFICIENT,
+                mass_kg: None,
             },
             target: Target::lvlh(super::schema::DEFAULT_TARGET_NAME, [100.0, -100.0, 100.0]),
             satellites: vec![
@@ -41,6 +44,9 @@ impl Mission {
             estimator: None,
             allocation: AllocationWeights::default(),
             report: Default::default(),
+            perturbations: Default::default(),
+            wheels: Default::default(),
+            thrusters_pulse: None,
         }
     }
 

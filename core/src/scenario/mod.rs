@@ -38,7 +38,9 @@ use crate::attitude::Quat;
 use crate::earth::{self, EarthOrientation, Epoch};
 use crate::guidance::{Motion, SatGuidance};
 use crate::navigation::{FilterStart, NavigationConfig};
+use crate::chief::ChiefModel;
 use crate::orbit::CircularOrbit;
+use crate::perturbations::{Atmosphere, Perturbations};
 use crate::planner::{self, Plan, SatelliteSpec};
 use crate::sensors::{GyroConfig, StarTrackerConfig};
 use crate::target::{Pass, TargetMotion, TargetPlace};
@@ -56,6 +58,27 @@ impl Mission {
                 q_bh: s.attitude(),
             })
             .collect()
+    }
+
+    /// The translational perturbations on, in SI.
+    pub fn perturbations(&self) -> Perturbations {
+        let p = &self.perturbations;
+        Perturbations {
+            j2: p.j2,
+            drag: p.drag.map(|d| Atmosphere {
+                density_kg_m3: d.density_kg_m3,
+                reference_altitude_m: d.reference_altitude_m,
+                scale_height_m: d.scale_height_m,
+            }),
+        }
+    }
+
+    /// The chief's `c_d a / m` [m²/kg]; 0 without `orbit.drag_area_m2`.
+    pub fn chief_ballistic_m2_kg(&self) -> f64 {
+        match (self.orbit.drag_area_m2, self.orbit.mass_kg) {
+            (Some(a), Some(m)) => self.orbit.drag_coefficient * a / m,
+            _ => 0.0,
+        }
     }
 
     /// The chief's orbit, placed in GCRS.
@@ -163,6 +186,7 @@ impl Satellite {
 pub struct Scenario {
     mission: Mission,
     orbit: CircularOrbit,
+    chief: ChiefModel,
     target: TargetMotion,
     passes: Vec<Pass>,
     motion: Motion,
@@ -210,9 +234,11 @@ impl Scenario {
             .as_ref()
             .map(|sensors| navigation_config(&mission, sensors, &schedule));
         let warnings = warnings::warnings(&mission, &thrusters);
+        let chief = ChiefModel::new(orbit, mission.perturbations(), mission.chief_ballistic_m2_kg());
         let scenario = Scenario {
             mission,
             orbit,
+            chief,
             target,
             passes,
             motion,
@@ -251,6 +277,11 @@ impl Scenario {
     /// The chief orbit.
     pub fn orbit(&self) -> &CircularOrbit {
         &self.orbit
+    }
+
+    /// The chief as the truth flies it: the circular orbit, or integrated under J2 and drag.
+    pub fn chief(&self) -> &ChiefModel {
+        &self.chief
     }
 
     /// The planner's result for the initial placement and the target at t = 0.

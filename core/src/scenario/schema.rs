@@ -21,7 +21,8 @@
 use crate::allocation::{self, AllocationWeights, AttitudeActuator};
 use crate::earth::DEFAULT_EPOCH_UTC;
 use crate::estimator;
-pub use crate::guidance::Structure;
+use crate::perturbations;
+pub use crate::guidance::{AimFrom, Structure};
 use crate::navigation::InitialErrors;
 use serde::{Deserialize, Serialize};
 
@@ -69,6 +70,109 @@ pub struct Mission {
     /// What the batch report writes. Default: [`ReportSettings::default`].
     #[serde(default, skip_serializing_if = "ReportSettings::is_default")]
     pub report: ReportSettings,
+    /// The forces and torques beyond the point-mass Earth (DESIGN.md §9). Default: all off.
+    #[serde(default, skip_serializing_if = "PerturbationSettings::is_default")]
+    pub perturbations: PerturbationSettings,
+    /// The reaction wheels of every satellite. Default: [`Wheels::default`].
+    #[serde(default, skip_serializing_if = "Wheels::is_default")]
+    pub wheels: Wheels,
+    /// On–off thrusters with a minimum on-time. Default: none (proportional thrust).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thrusters_pulse: Option<ThrusterPulse>,
+}
+
+/// Mission field `perturbations` (DESIGN.md §9); every field optional, all off by default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PerturbationSettings {
+    /// The Earth's J2 on the chief and every satellite. Default off.
+    pub j2: bool,
+    /// Drag in an exponential atmosphere on every satellite (and on the chief if
+    /// `orbit.drag_area_m2` is given). Default: none; `drag: ()` is the 500 km atmosphere.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drag: Option<Drag>,
+    /// The gravity-gradient torque on every satellite. Default off.
+    pub gravity_gradient: bool,
+}
+
+impl PerturbationSettings {
+    /// Whether every field has its default (the field is then left out of a saved file).
+    pub fn is_default(&self) -> bool {
+        *self == PerturbationSettings::default()
+    }
+}
+
+/// Mission field `perturbations.drag`: the exponential atmosphere ρ₀ exp(−(h − h₀)/H).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Drag {
+    /// ρ₀ at the reference altitude \[kg/m³\], > 0. Default 6.967e-13 (500 km).
+    pub density_kg_m3: f64,
+    /// h₀ above the equatorial radius \[m\]. Default 500 000.
+    pub reference_altitude_m: f64,
+    /// H \[m\], > 0. Default 63 822.
+    pub scale_height_m: f64,
+}
+
+impl Default for Drag {
+    fn default() -> Self {
+        Drag {
+            density_kg_m3: perturbations::DEFAULT_DENSITY_KG_M3,
+            reference_altitude_m: perturbations::DEFAULT_REFERENCE_ALTITUDE_M,
+            scale_height_m: perturbations::DEFAULT_SCALE_HEIGHT_M,
+        }
+    }
+}
+
+/// Mission field `wheels`: each satellite's reaction wheels, one per body axis.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Wheels {
+    /// Per-axis torque limit [N·m], > 0. Default: `control.max_torque_nm`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_torque_nm: Option<f64>,
+    /// Per-axis momentum limit [N·m·s], > 0; a full wheel delivers no torque that would fill
+    /// it further. Default 50, beyond what the shipped missions without this field reach.
+    pub max_momentum_nms: f64,
+}
+
+/// The default wheel momentum limit [N·m·s].
+pub const DEFAULT_MAX_WHEEL_MOMENTUM_NMS: f64 = 50.0;
+
+impl Default for Wheels {
+    fn default() -> Self {
+        Wheels {
+            max_torque_nm: None,
+            max_momentum_nms: DEFAULT_MAX_WHEEL_MOMENTUM_NMS,
+        }
+    }
+}
+
+impl Wheels {
+    /// Whether every field has its default (the field is then left out of a saved file).
+    pub fn is_default(&self) -> bool {
+        *self == Wheels::default()
+    }
+}
+
+/// Mission field `thrusters_pulse`: on–off thrusters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ThrusterPulse {
+    /// The minimum on-time, the quantum of every pulse \[s\], > 0 and ≤ `control_dt_s`.
+    /// Default 0.02.
+    pub min_on_s: f64,
+}
+
+/// The default minimum on-time \[s\].
+pub const DEFAULT_MIN_ON_S: f64 = 0.02;
+
+impl Default for ThrusterPulse {
+    fn default() -> Self {
+        ThrusterPulse {
+            min_on_s: DEFAULT_MIN_ON_S,
+        }
+    }
 }
 
 /// Mission field `guidance`: how the structure follows a moving target.
@@ -79,6 +183,9 @@ pub struct GuidanceSettings {
     /// structure is planned for the target at `t_s` and held, only the attitudes track. The
     /// same for a target fixed in LVLH.
     pub structure: Structure,
+    /// Where each boresight is aimed from: `Position` (default), the satellite's navigated
+    /// position, or `Guidance`, where guidance places it.
+    pub aim_from: AimFrom,
 }
 
 impl GuidanceSettings {
@@ -178,6 +285,39 @@ pub struct Orbit {
     /// UT1 − UTC \[s\], |·| ≤ 1. Default 0.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub ut1_minus_utc_s: f64,
+    /// The chief's drag area \[m²\], > 0: with `perturbations.drag`, the chief (the
+    /// formation's reference point) feels drag too. Default: none (no drag on the chief).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drag_area_m2: Option<f64>,
+    /// The chief's drag coefficient, > 0. Default 2.2.
+    #[serde(default = "default_drag_coefficient", skip_serializing_if = "is_default_drag_coefficient")]
+    pub drag_coefficient: f64,
+    /// The chief's mass \[kg\], > 0; needed with `drag_area_m2`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_kg: Option<f64>,
+}
+
+/// The default drag coefficient.
+pub const DEFAULT_DRAG_COEFFICIENT: f64 = 2.2;
+/// The default drag area of a satellite \[m²\].
+pub const DEFAULT_DRAG_AREA_M2: f64 = 0.5;
+/// The default propellant, as a fraction of `mass_kg`.
+pub const DEFAULT_PROPELLANT_FRACTION: f64 = 0.2;
+
+fn default_drag_coefficient() -> f64 {
+    DEFAULT_DRAG_COEFFICIENT
+}
+
+fn is_default_drag_coefficient(v: &f64) -> bool {
+    *v == DEFAULT_DRAG_COEFFICIENT
+}
+
+fn default_drag_area() -> f64 {
+    DEFAULT_DRAG_AREA_M2
+}
+
+fn is_default_drag_area(v: &f64) -> bool {
+    *v == DEFAULT_DRAG_AREA_M2
 }
 
 fn default_epoch() -> String {
@@ -295,6 +435,16 @@ pub struct Satellite {
     /// Specific impulse of the thrusters \[s\], > 0. Default 220.
     #[serde(default = "default_isp")]
     pub isp_s: f64,
+    /// Propellant on board \[kg\], 0 ≤ · < `mass_kg` (the rest is dry mass); the thrusters
+    /// stop when it is spent. Default: 20 % of `mass_kg`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub propellant_kg: Option<f64>,
+    /// Drag area \[m²\], ≥ 0 (with `perturbations.drag`). Default 0.5.
+    #[serde(default = "default_drag_area", skip_serializing_if = "is_default_drag_area")]
+    pub drag_area_m2: f64,
+    /// Drag coefficient, > 0. Default 2.2.
+    #[serde(default = "default_drag_coefficient", skip_serializing_if = "is_default_drag_coefficient")]
+    pub drag_coefficient: f64,
 }
 
 fn identity_q() -> [f64; 4] {
@@ -326,7 +476,16 @@ impl Satellite {
             inertia_kg_m2: DEFAULT_INERTIA_KG_M2,
             thrusters: None,
             isp_s: allocation::DEFAULT_ISP_S,
+            propellant_kg: None,
+            drag_area_m2: DEFAULT_DRAG_AREA_M2,
+            drag_coefficient: DEFAULT_DRAG_COEFFICIENT,
         }
+    }
+
+    /// The propellant on board \[kg\]: `propellant_kg`, or its default.
+    pub fn propellant(&self) -> f64 {
+        self.propellant_kg
+            .unwrap_or(DEFAULT_PROPELLANT_FRACTION * self.mass_kg)
     }
 }
 

@@ -41,12 +41,13 @@ pub mod record;
 mod satellite;
 
 pub use record::{
-    Block, Recorded, Recorder, Sample, SatelliteBlock, SatelliteSummary, SimError, SimRecord,
-    ThrustSeries,
+    Block, PulseCount, Recorded, Recorder, Sample, SatelliteBlock, SatelliteSummary, SimError,
+    SimRecord, ThrustSeries,
 };
 
 use crate::allocation::Allocator;
 use crate::control::AttitudeLaw;
+use crate::chief::ChiefState;
 use crate::dynamics::{RelativeOrbit, SatState};
 use crate::guidance::Frame;
 use crate::navigation::Navigation;
@@ -67,8 +68,11 @@ pub struct Simulation {
     /// The simulated satellites' indices in the mission, ascending.
     satellites: Vec<usize>,
     chains: Vec<SatChain>,
-    /// The LVLH attitude and the target at each tick of the current block that needs them.
+    /// The LVLH attitude and the target at each tick of the current block that needs them
+    /// (every tick with an integrated chief).
     instants: Vec<Option<Instant>>,
+    /// The chief at tick `tick` (used with an integrated chief).
+    chief: ChiefState,
     tick: u64,
     finished: bool,
 }
@@ -93,7 +97,10 @@ impl Simulation {
         satellites.dedup();
         let orbit = scenario.orbit();
         let n = orbit.mean_motion_rad_s();
-        let q_hn0 = orbit.q_hn(0.0);
+        let chief = scenario.chief();
+        let chief0 = chief.initial();
+        let lvlh0 = chief.lvlh(0.0, &chief0);
+        let q_hn0 = lvlh0.q_hn();
         let chains = satellites
             .iter()
             .map(|&i| {
@@ -105,8 +112,11 @@ impl Simulation {
                     v_h_m_s: Vector3::from(s.velocity_m_s),
                     q_bn: (q_bh * q_hn0).normalized(),
                     omega_bn_b: Vector3::from(s.angular_velocity_rad_s)
-                        + q_bh.transform(&orbit.omega_hn_h()),
+                        + q_bh.transform(&lvlh0.omega_hn_h),
                 };
+                let offset = chief
+                    .integrated()
+                    .then(|| lvlh0.to_inertial(&state.r_h_m, &state.v_h_m_s));
                 let navigation = scenario
                     .navigation()
                     .map(|c| Box::new(Navigation::new(c, m.sim.seed, i, &state.q_bn)));
@@ -119,6 +129,9 @@ impl Simulation {
                     s.inertia_kg_m2,
                     s.mass_kg,
                     s.isp_s,
+                    s.propellant(),
+                    s.drag_coefficient * s.drag_area_m2,
+                    offset,
                 )
             })
             .collect();
@@ -138,7 +151,15 @@ impl Simulation {
                 dt_s: m.sim.dt_s,
                 settle_pointing_arcsec: m.sim.settle_pointing_arcsec,
                 settle_position_m: m.sim.settle_position_m,
+                chief: *chief,
+                gravity_gradient: m.perturbations.gravity_gradient,
+                wheel_max_torque_nm: m.wheels.max_torque_nm.unwrap_or(c.max_torque_nm),
+                wheel_max_momentum_nms: m.wheels.max_momentum_nms,
+                min_on_s: m.thrusters_pulse.map(|p| p.min_on_s),
+                aim_from: m.guidance.aim_from,
+                maneuver_s: m.maneuver_s,
             },
+            chief: chief0,
             satellites,
             chains,
             instants: Vec::new(),
@@ -241,32 +262,43 @@ impl Simulation {
         Ok(done)
     }
 
-    /// `q_hn` and the target at the ticks of `k0..=k1` where a chain runs or a sample is
-    /// taken (and the target's elevation at samples), computed once for every satellite.
+    /// `q_hn`, the chief and the target at the ticks of `k0..=k1` where a chain runs or a
+    /// sample is taken, or at every tick with an integrated chief (and the target's elevation
+    /// at samples), computed once for every satellite. An integrated chief is stepped on to
+    /// tick `k1 + 1`.
     fn prepare_block(&mut self, k0: u64, k1: u64) {
         let clock = self.shared.clock;
-        let orbit = self.scenario.orbit();
+        let chief = self.shared.chief;
         let target = self.scenario.target();
         let dt = self.shared.dt_s;
+        let every = chief.integrated();
         self.instants.clear();
-        self.instants.extend((k0..=k1).map(|k| {
+        for k in k0..=k1 {
             let output = k.is_multiple_of(clock.output_ticks);
-            let needed = k.is_multiple_of(clock.control_ticks) || output || k == clock.total_ticks;
-            needed.then(|| {
-                let t = k as f64 * dt;
+            let needed = every
+                || k.is_multiple_of(clock.control_ticks)
+                || output
+                || k == clock.total_ticks;
+            let t = k as f64 * dt;
+            self.instants.push(needed.then(|| {
+                let lvlh = chief.lvlh(t, &self.chief);
                 Instant {
                     frame: Frame {
-                        q_hn: orbit.q_hn(t),
+                        q_hn: lvlh.q_hn(),
                         target: target.state(t),
                     },
+                    lvlh,
                     elevation_rad: if output {
                         target.elevation_rad(t)
                     } else {
                         None
                     },
                 }
-            })
-        }));
+            }));
+            if every && k < clock.total_ticks {
+                self.chief = chief.step(&self.chief, dt);
+            }
+        }
     }
 
     /// Hands the buffered samples to `recorder`, instant by instant, in mission order.
@@ -288,12 +320,18 @@ impl Simulation {
     /// Every satellite's end-of-run figures (so far, for a run cut short), in mission order.
     pub fn summaries(&self) -> Vec<SatelliteSummary> {
         let sc = &self.scenario;
-        let dt = self.shared.dt_s;
-        let q_hn_now = sc.orbit().q_hn(self.tick as f64 * dt);
+        let t_now = self.tick as f64 * self.shared.dt_s;
+        // The state is at `tick`: the block's last tick once finished, else the one after it.
+        let lvlh_now = match self.instants.last() {
+            Some(Some(i)) if self.finished => i.lvlh,
+            _ => self.shared.chief.lvlh(t_now, &self.chief),
+        };
         self.chains
             .iter()
             .zip(&self.satellites)
-            .map(|(chain, &i)| chain.summary(&sc.mission().satellites[i].name, dt, &q_hn_now))
+            .map(|(chain, &i)| {
+                chain.summary(&sc.mission().satellites[i].name, &self.shared, &lvlh_now)
+            })
             .collect()
     }
 

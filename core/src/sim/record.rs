@@ -146,6 +146,17 @@ pub struct Sample {
     /// The chief's elevation above a ground target's horizon \[rad\]; `None` for other
     /// targets.
     pub target_elevation_rad: Option<f64>,
+    /// The reaction wheels' stored momentum, body axes [N·m·s] (`ḣ_w = −τ_w`).
+    pub wheel_momentum_b_nms: Vector3<f64>,
+}
+
+/// One thruster's pulses over a run (`thrusters_pulse`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PulseCount {
+    /// Pulses fired (control periods with a non-zero on-time).
+    pub pulses: u64,
+    /// Total on-time \[s\].
+    pub on_time_s: f64,
 }
 
 /// End-of-run figures for one satellite.
@@ -173,6 +184,15 @@ pub struct SatelliteSummary {
     pub propellant_kg: f64,
     /// True position at the last tick, LVLH \[m\].
     pub final_r_h_m: Vector3<f64>,
+    /// Station-keeping Δv per orbit [m/s]: the Δv spent after the manoeuvre, per orbit
+    /// period of the circular orbit; `None` if the run ends before the manoeuvre does.
+    pub station_keeping_m_s_per_orbit: Option<f64>,
+    /// The largest wheel momentum on any axis over the run [N·m·s].
+    pub max_wheel_momentum_nms: f64,
+    /// When the propellant ran out \[s\]; `None` if it did not.
+    pub propellant_exhausted_s: Option<f64>,
+    /// Each thruster's pulses, in layout order, with `thrusters_pulse`; else empty.
+    pub pulses: Vec<PulseCount>,
 }
 
 /// Why a run stopped early.

@@ -7,14 +7,24 @@
 //! ticks), [`SatChain::evaluate`] (the metrics), [`SatChain::sample`] (the record) and
 //! [`SatChain::integrate`] (the truth, one RK4 step).
 //!
-//! **Thrust and propellant** (DESIGN.md §4): the force demand m·U (LVLH, eq 36, m the current
-//! mass) goes into body axes through the attitude the controllers use (the estimate with
-//! `sensing: Estimated`), with the torque demand — the attitude law's when
-//! `control.attitude_actuator` is `Thrusters`, zero when wheels deliver it. The allocator's
-//! thrusts are held for the control period; the truth gets their force `B_F f` through the
-//! *true* attitude, divided by the mass, and their torque `B_τ f` (plus the wheels'). Propellant
-//! `Σ f · hold / (I_sp g0)` per period is taken off the mass at the period's start (the mass is
-//! held over the period; the inertia is not changed).
+//! **Thrust and propellant** (DESIGN.md §4, §9): the force demand m·U (LVLH, eq 36, m the
+//! current mass) goes into body axes through the attitude the controllers use (the estimate
+//! with `sensing: Estimated`), with the torque demand — the attitude law's when
+//! `control.attitude_actuator` is `Thrusters`, zero when wheels deliver it; with wheels the
+//! allocator must leave them able to deliver the law's torque (torque-first). The thrusts are
+//! body-fixed: the truth turns their force with the true attitude inside every RK4 stage.
+//! Proportional thrusters hold `f` for the control period; with `thrusters_pulse` each fires
+//! `t_j = min(T, round(f_j T / F_max,j / t_min) t_min)` at full thrust from the period's start,
+//! and a tick that a pulse ends inside is integrated in pieces. Propellant `∫ Σ thrust / (I_sp
+//! g0)` is taken off the mass at the period's start (the mass is held over the period; the
+//! inertia is not changed); when `propellant_kg` is spent the thrust stops there, and every
+//! thruster stays off.
+//!
+//! **Wheels:** they deliver the law's torque less the thrusters' (mean) torque, per axis within
+//! `±τ_max` and so that `|h_w| ≤ h_max` (`ḣ_w = −τ_w`, limited at each step of `dt`).
+//!
+//! **Aim:** with `guidance.aim_from: Position` the desired attitude is aimed from the
+//! satellite's (true = navigated) position, velocity and model acceleration `F(X, Ẋ) + U`.
 //!
 //! **Metrics:** pointing error, the angle between the true boresight `A(q_bh)ᵀ e_z` and the
 //! unit line of sight from the true position to the target at that instant (for a star, its
@@ -22,16 +32,17 @@
 //! `|r − X_d(t)|` \[m\]; Δv `Σ |a| · hold` [m/s]; settle time, the first evaluation after which
 //! every later one is within the bands of the loops that are on.
 
-use super::record::{Sample, SatelliteBlock, SatelliteSummary};
-use crate::allocation::{Allocator, AttitudeActuator, G0_M_S2};
+use super::record::{PulseCount, Sample, SatelliteBlock, SatelliteSummary};
+use crate::allocation::{Allocator, AttitudeActuator, G0_M_S2, WheelTorque};
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{
-    ActuatorInput, Actuators, Allocation, Demand, IdealEstimator, IdealSensors, NavState, Stage,
+    Demand, IdealEstimator, IdealSensors, NavState, Stage,
     Tick,
 };
 use crate::control::{self, AttitudeLaw};
-use crate::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState};
-use crate::guidance::{Desired, Frame, SatGuidance};
+use crate::chief::{ChiefModel, Lvlh};
+use crate::dynamics::{self, Actuation, Inertia, InertialOffset, RelativeOrbit, SatState, World};
+use crate::guidance::{AimFrom, Desired, Frame, SatGuidance};
 use crate::navigation::Navigation;
 use crate::planner::Aim;
 use crate::scenario::{ControlSettings, Schedule, Sensing};
@@ -69,14 +80,33 @@ pub(super) struct Shared {
     pub(super) dt_s: f64,
     pub(super) settle_pointing_arcsec: f64,
     pub(super) settle_position_m: f64,
+    pub(super) chief: ChiefModel,
+    pub(super) gravity_gradient: bool,
+    pub(super) wheel_max_torque_nm: f64,
+    pub(super) wheel_max_momentum_nms: f64,
+    pub(super) min_on_s: Option<f64>,
+    pub(super) aim_from: AimFrom,
+    pub(super) maneuver_s: f64,
 }
 
-/// What a tick's chains read of the formation's world: the frame and the target, and at an
-/// output tick the target's elevation.
+/// What a tick's chains read of the formation's world: the frame and the target, the chief
+/// and its LVLH frame, and at an output tick the target's elevation.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Instant {
     pub(super) frame: Frame,
+    pub(super) lvlh: Lvlh,
     pub(super) elevation_rad: Option<f64>,
+}
+
+/// One piece of a control period's thrust: from the previous piece's end (or the period's
+/// start) until `until_s` into the period, these thrusters' force and torque and their
+/// propellant flow.
+#[derive(Clone, Copy, Debug, Default)]
+struct Burn {
+    until_s: f64,
+    force_b_n: Vector3<f64>,
+    torque_b_nm: Vector3<f64>,
+    flow_kg_s: f64,
 }
 
 /// The running chain of one satellite.
@@ -88,12 +118,32 @@ pub(super) struct SatChain {
     estimator: IdealEstimator,
     pub(super) guidance: SatGuidance,
     pub(super) allocator: Allocator,
-    actuators: Actuators,
     pub(super) inertia: Inertia,
     mass_kg: f64,
     exhaust_speed_m_s: f64,
+    /// Propellant burned so far, and on board at the start \[kg\].
     pub(super) propellant_kg: f64,
-    held: Actuation,
+    propellant_capacity_kg: f64,
+    propellant_exhausted_s: Option<f64>,
+    /// `c_d a` [m²] (divided by the mass for drag).
+    drag_area_m2: f64,
+    /// The offset from the chief in N, the truth of record with an integrated chief.
+    offset_n: Option<InertialOffset>,
+    /// The period's thrust, piece by piece; the wheels' torque and 1/mass over it.
+    burns: Vec<Burn>,
+    wheel_cmd_b_nm: Vector3<f64>,
+    inv_mass_kg: f64,
+    /// The torque applied at the period's start (thrusters' mean and wheels') [N·m].
+    applied_torque_b_nm: Vector3<f64>,
+    wheel_h_b_nms: Vector3<f64>,
+    max_wheel_h_nms: f64,
+    /// The acceleration U the position law commands, LVLH [m/s²] (held).
+    accel_cmd_h: Vector3<f64>,
+    /// The thrusts recorded at samples: the period's mean thrust of each thruster \[N\].
+    recorded_thrust_n: Vec<f64>,
+    pulses: Vec<PulseCount>,
+    /// Δv at the first control instant after the manoeuvre, and when [m/s, s].
+    delta_v_after_maneuver: Option<(f64, f64)>,
     force_cmd_h_n: Vector3<f64>,
     demand: Demand,
     pub(super) delta_v_m_s: f64,
@@ -101,11 +151,12 @@ pub(super) struct SatChain {
     /// their rates during it, so a sample inside it reads the totals at its own instant.
     hold_start_s: f64,
     hold_start_totals: [f64; 2],
-    hold_rates: [f64; 2],
     pub(super) saturated_ticks: u64,
     pub(super) settled_since: Option<u64>,
     pub(super) last_pointing_arcsec: f64,
     pub(super) last_position_m: f64,
+    /// The time of the last evaluation \[s\].
+    last_t_s: f64,
     /// The samples of the current block, and their thrusts (the thruster count per sample).
     samples: Vec<Sample>,
     sample_thrusts_n: Vec<f64>,
@@ -121,7 +172,11 @@ impl SatChain {
         inertia_kg_m2: [f64; 3],
         mass_kg: f64,
         isp_s: f64,
+        propellant_kg: f64,
+        drag_area_m2: f64,
+        offset_n: Option<InertialOffset>,
     ) -> SatChain {
+        let thrusters = allocator.thrusts().len();
         SatChain {
             state,
             navigation,
@@ -129,22 +184,34 @@ impl SatChain {
             estimator: IdealEstimator,
             guidance,
             allocator,
-            actuators: Actuators,
-            inertia: Inertia::new(inertia_kg_m2),
+                    inertia: Inertia::new(inertia_kg_m2),
             mass_kg,
             exhaust_speed_m_s: isp_s * G0_M_S2,
             propellant_kg: 0.0,
-            held: Actuation::default(),
+            propellant_capacity_kg: propellant_kg,
+            propellant_exhausted_s: None,
+            drag_area_m2,
+            offset_n,
+            burns: Vec::new(),
+            wheel_cmd_b_nm: Vector3::zeros(),
+            inv_mass_kg: 0.0,
+            applied_torque_b_nm: Vector3::zeros(),
+            wheel_h_b_nms: Vector3::zeros(),
+            max_wheel_h_nms: 0.0,
+            accel_cmd_h: Vector3::zeros(),
+            recorded_thrust_n: vec![0.0; thrusters],
+            pulses: Vec::new(),
+            delta_v_after_maneuver: None,
             force_cmd_h_n: Vector3::zeros(),
             demand: Demand::default(),
             delta_v_m_s: 0.0,
             hold_start_s: 0.0,
             hold_start_totals: [0.0; 2],
-            hold_rates: [0.0; 2],
             saturated_ticks: 0,
             settled_since: None,
             last_pointing_arcsec: 0.0,
             last_position_m: 0.0,
+            last_t_s: 0.0,
             samples: Vec::new(),
             sample_thrusts_n: Vec::new(),
         }
@@ -171,16 +238,22 @@ impl SatChain {
             if clock.gyro_ticks > 0 && k.is_multiple_of(clock.gyro_ticks) {
                 self.navigate(tick);
             }
-            if let Some(instant) = &instants[(k - k0) as usize] {
+            let instant = instants[(k - k0) as usize].as_ref();
+            if let (Some(offset), Some(i)) = (&self.offset_n, instant) {
+                [self.state.r_h_m, self.state.v_h_m_s] = i.lvlh.to_lvlh(&offset[0], &offset[1]);
+            }
+            let control_tick = k.is_multiple_of(clock.control_ticks);
+            let output_tick = k.is_multiple_of(clock.output_ticks);
+            if let Some(instant) = instant.filter(|_| control_tick || output_tick || last) {
                 let q_hn = &instant.frame.q_hn;
-                let control_tick = k.is_multiple_of(clock.control_ticks);
-                let output_tick = k.is_multiple_of(clock.output_ticks);
                 let held_ticks = clock.control_ticks.min(clock.total_ticks - k);
-                let desired = self.guidance.step(tick, &instant.frame);
+                let guided = self.guidance.step(tick, &instant.frame);
                 let q_bh_true = self.state.q_bn * q_hn.conjugate();
-                if control_tick {
-                    self.control(shared, tick, &desired, q_hn, q_bh_true, held_ticks);
-                }
+                let desired = if control_tick {
+                    self.control(shared, tick, &guided, &instant.frame, held_ticks)
+                } else {
+                    self.aim(shared, tick.t_s, &instant.frame, guided)
+                };
                 let aim = instant.frame.target.aim();
                 let errors = self.errors(&q_bh_true, &desired, &aim);
                 if control_tick || last {
@@ -192,13 +265,13 @@ impl SatChain {
                     sample.target_elevation_rad = instant.elevation_rad;
                     self.samples.push(sample);
                     self.sample_thrusts_n
-                        .extend_from_slice(self.allocator.thrusts());
+                        .extend_from_slice(&self.recorded_thrust_n);
                 }
             }
             if last {
                 break;
             }
-            if !self.integrate(shared) {
+            if !self.integrate(shared, tick.t_s, instant.map(|i| &i.lvlh)) {
                 return Err(k + 1);
             }
         }
@@ -223,7 +296,13 @@ impl SatChain {
     }
 
     /// The end-of-run figures (so far) of satellite `name`; `q_hn_now` is the LVLH attitude now.
-    pub(super) fn summary(&self, name: &str, dt_s: f64, q_hn_now: &Quat) -> SatelliteSummary {
+    pub(super) fn summary(&self, name: &str, shared: &Shared, lvlh_now: &Lvlh) -> SatelliteSummary {
+        let dt_s = shared.dt_s;
+        let q_hn_now = lvlh_now.q_hn();
+        let final_r_h_m = match &self.offset_n {
+            Some(o) => lvlh_now.to_lvlh(&o[0], &o[1])[0],
+            None => self.state.r_h_m,
+        };
         SatelliteSummary {
             name: name.to_string(),
             final_pointing_error_arcsec: self.last_pointing_arcsec,
@@ -235,8 +314,22 @@ impl SatChain {
             estimation: self.navigation.as_ref().map(|n| n.summary()),
             allocation: *self.allocator.stats(),
             propellant_kg: self.propellant_kg,
-            final_r_h_m: self.state.r_h_m,
+            final_r_h_m,
+            station_keeping_m_s_per_orbit: self.station_keeping(shared),
+            max_wheel_momentum_nms: self.max_wheel_h_nms,
+            propellant_exhausted_s: self.propellant_exhausted_s,
+            pulses: self.pulses.clone(),
         }
+    }
+
+    /// Δv spent after the manoeuvre per orbit period [m/s], from the first control instant
+    /// after it to the last instant processed.
+    fn station_keeping(&self, shared: &Shared) -> Option<f64> {
+        let (dv0, t0) = self.delta_v_after_maneuver?;
+        let t1 = self.last_t_s;
+        (t1 > t0).then(|| {
+            (self.delta_v_m_s - dv0) / (t1 - t0) * shared.chief.orbit().period_s()
+        })
     }
 
     /// Sensors and filter: one epoch, at a gyro tick.
@@ -247,23 +340,23 @@ impl SatChain {
     }
 
     /// One control period from `tick`, held for `held_ticks`: navigation estimate → position
-    /// and attitude laws → allocation → actuators, and the propellant and Δv it costs.
+    /// law → aim → attitude law → allocation → actuators, and the propellant and Δv it costs.
+    /// Returns the attitude command flown (aimed as `guidance.aim_from` says).
     pub(super) fn control(
         &mut self,
         shared: &Shared,
         tick: Tick,
-        desired: &Desired,
-        q_hn: &Quat,
-        q_bh_true: Quat,
+        guided: &Desired,
+        frame: &Frame,
         held_ticks: u64,
-    ) {
+    ) -> Desired {
         let c = &shared.control;
         // Read: what the controllers see.
         let nav = match (&self.navigation, shared.sensing) {
             (Some(n), Sensing::Estimated) => {
                 let mut e = n.estimate(&self.state, tick.t_s);
                 if c.compensate_gyro_lag {
-                    e.omega_bn_b += desired.alpha_bn_b * n.rate_age_s(tick.t_s);
+                    e.omega_bn_b += guided.alpha_bn_b * n.rate_age_s(tick.t_s);
                 }
                 e
             }
@@ -273,46 +366,196 @@ impl SatChain {
             }
         };
         // Compute: the laws, then the split between wheels and thrusters.
-        let (cmd, torque_saturated) = self.laws(shared, &nav, desired, q_hn);
-        let wheels = match c.attitude_actuator {
-            AttitudeActuator::Wheels => cmd.torque_b_nm,
-            AttitudeActuator::Thrusters => Vector3::zeros(),
+        self.accel_cmd_h = if c.position {
+            control::position_law(
+                &shared.relative,
+                c.k1,
+                c.k2,
+                &nav.r_h_m,
+                &nav.v_h_m_s,
+                guided,
+            )
+        } else {
+            Vector3::zeros()
         };
+        let desired = self.aim(shared, tick.t_s, frame, *guided);
+        let hold_s = held_ticks as f64 * shared.dt_s;
+        let (cmd, torque_saturated) = self.laws(shared, &nav, &desired, &frame.q_hn);
+        let wheels = (c.attitude_actuator == AttitudeActuator::Wheels).then(|| {
+            let (min, max) = self.wheel_range(shared, hold_s);
+            WheelTorque {
+                command_b_nm: cmd.torque_b_nm,
+                min_b_nm: min,
+                max_b_nm: max,
+            }
+        });
         self.demand = Demand {
             force_b_n: cmd.force_b_n,
-            torque_b_nm: cmd.torque_b_nm - wheels,
-            wheels: None,
+            torque_b_nm: if wheels.is_some() {
+                Vector3::zeros()
+            } else {
+                cmd.torque_b_nm
+            },
+            wheels,
         };
         let thrust = self.allocator.step(tick, &self.demand);
-        self.held = self.actuators.step(
-            tick,
-            &ActuatorInput {
-                allocation: Allocation {
-                    force_b_n: thrust.force_b_n,
-                    torque_b_nm: thrust.torque_b_nm + wheels,
-                },
-                q_bh_true,
-                mass_kg: self.mass_kg,
-            },
-        );
-        // Write: what the period costs. ṁ = −Σf / (Isp g0), the mass at the period's start held.
-        let hold_s = held_ticks as f64 * shared.dt_s;
-        let flow = self.allocator.thrusts().iter().sum::<f64>() / self.exhaust_speed_m_s;
-        self.hold_start_s = tick.t_s;
-        self.hold_start_totals = [self.delta_v_m_s, self.propellant_kg];
-        self.hold_rates = [self.held.accel_h_m_s2.norm(), flow];
-        self.delta_v_m_s += self.hold_rates[0] * hold_s;
-        let used = flow * hold_s;
-        self.propellant_kg += used;
-        self.mass_kg -= used;
+        self.wheel_cmd_b_nm = match &wheels {
+            Some(w) => (w.command_b_nm - thrust.torque_b_nm).zip_zip_map(
+                &w.min_b_nm,
+                &w.max_b_nm,
+                |t, lo, hi| t.clamp(lo, hi),
+            ),
+            None => Vector3::zeros(),
+        };
+        self.applied_torque_b_nm = thrust.torque_b_nm + self.wheel_cmd_b_nm;
+        // Write: the period's burns and what they cost.
+        self.plan_burns(shared, tick.t_s, hold_s);
         if torque_saturated {
             self.saturated_ticks += held_ticks;
         }
+        if self.delta_v_after_maneuver.is_none() && tick.t_s >= shared.maneuver_s {
+            self.delta_v_after_maneuver = Some((self.delta_v_m_s, tick.t_s));
+        }
+        desired
     }
 
-    /// Position and attitude laws: the demand in body axes (through the attitude the
-    /// controllers see) and whether the torque saturated; the LVLH force demand is kept for the
-    /// record.
+    /// The range each wheel can deliver over the next `hold_s`: `±τ_max`, and no more than
+    /// fills it to `±h_max` (`ḣ_w = −τ_w`).
+    fn wheel_range(&self, shared: &Shared, hold_s: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let (t, h_max) = (shared.wheel_max_torque_nm, shared.wheel_max_momentum_nms);
+        let h = &self.wheel_h_b_nms;
+        (
+            h.map(|h| ((h - h_max) / hold_s).clamp(-t, 0.0)),
+            h.map(|h| ((h + h_max) / hold_s).clamp(0.0, t)),
+        )
+    }
+
+    /// Guidance's command aimed as `guidance.aim_from` says: from the satellite's position,
+    /// velocity and model acceleration `F(X, Ẋ) + U`, or as guided.
+    fn aim(&self, shared: &Shared, t_s: f64, frame: &Frame, guided: Desired) -> Desired {
+        if shared.aim_from == AimFrom::Guidance || !shared.control.attitude {
+            return guided;
+        }
+        let (r, v) = (self.state.r_h_m, self.state.v_h_m_s);
+        let a = shared.relative.gravity_h(&r, &v) + self.accel_cmd_h;
+        self.guidance
+            .aimed_from(t_s, &frame.q_hn, &frame.target, &[r, v, a])
+    }
+
+    /// The period's burns from the allocated thrusts (proportional, or pulses of whole
+    /// `min_on_s`), cut where the propellant runs out, and their Δv and propellant.
+    fn plan_burns(&mut self, shared: &Shared, t_s: f64, hold_s: f64) {
+        let f = self.allocator.thrusts();
+        let thrusters = self.allocator.thrusters();
+        self.burns.clear();
+        match shared.min_on_s {
+            None => {
+                let mut burn = Burn {
+                    until_s: f64::INFINITY,
+                    ..Burn::default()
+                };
+                for (t, &fj) in thrusters.iter().zip(f) {
+                    burn.force_b_n += t.direction_b * fj;
+                    burn.torque_b_nm += t.position_b_m.cross(&t.direction_b) * fj;
+                    burn.flow_kg_s += fj;
+                }
+                burn.flow_kg_s /= self.exhaust_speed_m_s;
+                self.burns.push(burn);
+                self.recorded_thrust_n.copy_from_slice(f);
+            }
+            Some(t_min) => {
+                if self.pulses.is_empty() {
+                    self.pulses = vec![PulseCount::default(); f.len()];
+                }
+                // On-times, then the burns between consecutive distinct ends.
+                let mut on: Vec<(f64, usize)> = Vec::with_capacity(f.len());
+                for (j, (t, &fj)) in thrusters.iter().zip(f).enumerate() {
+                    let on_s = if t.max_thrust_n > 0.0 {
+                        ((fj * hold_s / t.max_thrust_n / t_min).round() * t_min).min(hold_s)
+                    } else {
+                        0.0
+                    };
+                    self.recorded_thrust_n[j] = t.max_thrust_n * on_s / hold_s;
+                    if on_s > 0.0 {
+                        on.push((on_s, j));
+                        self.pulses[j].pulses += 1;
+                        self.pulses[j].on_time_s += on_s;
+                    }
+                }
+                on.sort_by(|a, b| a.0.total_cmp(&b.0));
+                for (i, &(end, _)) in on.iter().enumerate() {
+                    if i > 0 && end == on[i - 1].0 {
+                        continue;
+                    }
+                    let mut burn = Burn {
+                        until_s: if end >= hold_s { f64::INFINITY } else { end },
+                        ..Burn::default()
+                    };
+                    for &(_, j) in &on[i..] {
+                        let t = &thrusters[j];
+                        burn.force_b_n += t.direction_b * t.max_thrust_n;
+                        burn.torque_b_nm += t.position_b_m.cross(&t.direction_b) * t.max_thrust_n;
+                        burn.flow_kg_s += t.max_thrust_n;
+                    }
+                    burn.flow_kg_s /= self.exhaust_speed_m_s;
+                    self.burns.push(burn);
+                }
+            }
+        }
+        // The tank: burns stop where the propellant on board is spent.
+        let mut left = self.propellant_capacity_kg - self.propellant_kg;
+        let mut from = 0.0;
+        let mut cut = None;
+        for (i, b) in self.burns.iter_mut().enumerate() {
+            let end = b.until_s.min(hold_s);
+            let need = b.flow_kg_s * (end - from);
+            if need > left {
+                b.until_s = from + left / b.flow_kg_s;
+                cut = Some(i + 1);
+                break;
+            }
+            left -= need;
+            from = end;
+        }
+        if let Some(n) = cut {
+            self.burns.truncate(n);
+            let at = self.burns[n - 1].until_s;
+            self.propellant_exhausted_s = Some(t_s + at);
+            for j in 0..self.allocator.thrusts().len() {
+                self.allocator
+                    .set_max_thrust(j, 0.0)
+                    .expect("a zero limit is valid");
+            }
+        }
+        self.inv_mass_kg = 1.0 / self.mass_kg;
+        self.hold_start_s = t_s;
+        self.hold_start_totals = [self.delta_v_m_s, self.propellant_kg];
+        let [dv, used] = self.spent(hold_s);
+        self.delta_v_m_s += dv;
+        self.propellant_kg += used;
+        self.mass_kg -= used;
+    }
+
+    /// The Δv [m/s] and propellant \[kg\] of the current period's burns over its first
+    /// `into_s` seconds.
+    fn spent(&self, into_s: f64) -> [f64; 2] {
+        let mut from = 0.0;
+        let mut totals = [0.0; 2];
+        for b in &self.burns {
+            let end = b.until_s.min(into_s);
+            if end <= from {
+                break;
+            }
+            totals[0] += b.force_b_n.norm() * self.inv_mass_kg * (end - from);
+            totals[1] += b.flow_kg_s * (end - from);
+            from = end;
+        }
+        totals
+    }
+
+    /// The attitude law: the demand in body axes (the force m·U through the attitude the
+    /// controllers see, and the law's torque) and whether the torque saturated; the LVLH force
+    /// demand is kept for the record.
     fn laws(
         &mut self,
         shared: &Shared,
@@ -321,18 +564,7 @@ impl SatChain {
         q_hn: &Quat,
     ) -> (Demand, bool) {
         let c = &shared.control;
-        let force_h = if c.position {
-            control::position_law(
-                &shared.relative,
-                c.k1,
-                c.k2,
-                &nav.r_h_m,
-                &nav.v_h_m_s,
-                desired,
-            ) * self.mass_kg
-        } else {
-            Vector3::zeros()
-        };
+        let force_h = self.accel_cmd_h * self.mass_kg;
         self.force_cmd_h_n = force_h;
         let (torque, saturated) = if c.attitude {
             let t = shared
@@ -366,6 +598,7 @@ impl SatChain {
         let c = &shared.control;
         self.last_pointing_arcsec = pointing;
         self.last_position_m = position;
+        self.last_t_s = k as f64 * shared.dt_s;
         let ok = (!c.attitude || pointing <= shared.settle_pointing_arcsec)
             && (!c.position || position <= shared.settle_position_m)
             && (c.attitude || c.position);
@@ -392,8 +625,8 @@ impl SatChain {
             .unwrap_or_default();
         let (q_e, _, w_e) =
             control::tracking_error(&self.state.q_bn, &self.state.omega_bn_b, desired);
-        let into_hold = t_s - self.hold_start_s;
         let [dv0, prop0] = self.hold_start_totals;
+        let [dv, prop] = self.spent(t_s - self.hold_start_s);
         Sample {
             t_s,
             r_h_m: self.state.r_h_m,
@@ -403,7 +636,7 @@ impl SatChain {
             pointing_error_arcsec: pointing,
             position_error_m: position,
             force_cmd_h_n: self.force_cmd_h_n,
-            torque_b_nm: self.held.torque_b_nm,
+            torque_b_nm: self.applied_torque_b_nm,
             force_cmd_b_n: self.demand.force_b_n,
             torque_cmd_b_nm: self.demand.torque_b_nm,
             est_err_b_rad: e.attitude_error_b_rad,
@@ -416,23 +649,83 @@ impl SatChain {
                 &q_e,
                 &w_e,
             ),
-            delta_v_m_s: dv0 + self.hold_rates[0] * into_hold,
-            propellant_kg: prop0 + self.hold_rates[1] * into_hold,
+            delta_v_m_s: dv0 + dv,
+            propellant_kg: prop0 + prop,
             target: Aim::Point(Vector3::zeros()),
             target_elevation_rad: None,
+            wheel_momentum_b_nms: self.wheel_h_b_nms,
         }
     }
 
-    /// The truth: one RK4 step of `dt` under the held actuation; false if it stopped being
-    /// finite.
-    pub(super) fn integrate(&mut self, shared: &Shared) -> bool {
-        self.state = dynamics::rk4_step(
-            &shared.relative,
-            &self.inertia,
-            &self.state,
-            &self.held,
-            shared.dt_s,
-        );
-        self.state.is_finite()
+    /// The truth from `t_s` to the next tick under the period's burns and the wheels' torque
+    /// (a tick a burn ends inside in pieces); `lvlh` is this tick's frame (needed with an
+    /// integrated chief). False if the state stopped being finite.
+    pub(super) fn integrate(&mut self, shared: &Shared, t_s: f64, lvlh: Option<&Lvlh>) -> bool {
+        let dt = shared.dt_s;
+        // The wheels' torque this step, within what fills them to ±h_max.
+        let h_max = shared.wheel_max_momentum_nms;
+        let wheel = self.wheel_cmd_b_nm.zip_map(&self.wheel_h_b_nms, |tau, h| {
+            tau.clamp((h - h_max) / dt, (h + h_max) / dt)
+        });
+        let into0 = t_s - self.hold_start_s;
+        let ballistic = self.drag_area_m2 / self.mass_kg;
+        let inertia = self.inertia;
+        let world = World {
+            relative: &shared.relative,
+            chief: &shared.chief,
+            inertia: &inertia,
+            gravity_gradient: shared.gravity_gradient,
+            ballistic_m2_kg: ballistic,
+        };
+        let mut chief = lvlh.map(|l| l.chief);
+        let mut from = 0.0;
+        let mut next = self.burns.iter().position(|b| b.until_s > into0);
+        while from < dt {
+            let burn = next.and_then(|i| self.burns.get(i)).copied();
+            next = next.map(|i| i + 1);
+            let to = burn.map_or(dt, |b| (b.until_s - into0).min(dt));
+            let h = to - from;
+            if h > 1e-9 * dt {
+                let u = match burn {
+                    Some(b) => Actuation {
+                        force_b_n: b.force_b_n,
+                        inv_mass_kg: self.inv_mass_kg,
+                        torque_b_nm: b.torque_b_nm + wheel,
+                    },
+                    None => Actuation {
+                        torque_b_nm: wheel,
+                        ..Actuation::default()
+                    },
+                };
+                self.step_truth(&world, chief.as_mut(), &u, t_s + from, h);
+            }
+            from = to;
+        }
+        self.wheel_h_b_nms -= wheel * dt;
+        self.max_wheel_h_nms = self.max_wheel_h_nms.max(self.wheel_h_b_nms.amax());
+        self.state.is_finite() && self.offset_n.is_none_or(|o| o.iter().all(|v| v.iter().all(|c| c.is_finite())))
+    }
+
+    /// One RK4 step of `h_s` from `t_s` under `u`: in LVLH for the circular chief, or with the
+    /// integrated `chief` (advanced in place) and the inertial offset.
+    fn step_truth(
+        &mut self,
+        world: &World,
+        chief: Option<&mut crate::chief::ChiefState>,
+        u: &Actuation,
+        t_s: f64,
+        h_s: f64,
+    ) {
+        match (chief, self.offset_n.as_mut()) {
+            (Some(chief), Some(offset)) => {
+                let (c, o, q, w) =
+                    dynamics::rk4_step_perturbed(world, chief, offset, &self.state, u, h_s);
+                *chief = c;
+                *offset = o;
+                self.state.q_bn = q;
+                self.state.omega_bn_b = w;
+            }
+            _ => self.state = dynamics::rk4_step(world, &self.state, u, t_s, h_s),
+        }
     }
 }
