@@ -104,4 +104,3 @@ pub struct Demand {
     /// the thrusters' torque must leave them able to (torque-first allocation).
     pub wheels: Option<WheelTorque>,
 }
-

@@ -185,7 +185,11 @@ mod tests {
         let h = 0.01;
         let after = chief.step(&s, h);
         let before = chief.step(&s, -h);
-        let (f0, f1, fm) = (chief.lvlh(0.0, &s), chief.lvlh(0.0, &after), chief.lvlh(0.0, &before));
+        let (f0, f1, fm) = (
+            chief.lvlh(0.0, &s),
+            chief.lvlh(0.0, &after),
+            chief.lvlh(0.0, &before),
+        );
         // ḋcm_nh = dcm_nh [ω×]
         let rate = (f1.dcm_nh - fm.dcm_nh) / (2.0 * h);
         let omega = vee(&(f0.dcm_nh.transpose() * rate));
@@ -197,7 +201,10 @@ mod tests {
         // The radial component is there (J2 turns the plane) and about 1e-6 rad/s.
         assert!(f0.omega_hn_h.y.abs() > 1e-8 && f0.omega_hn_h.y.abs() < 1e-5);
         // The round trip H → N → H.
-        let (r, v) = (Vector3::new(30.0, -100.0, 50.0), Vector3::new(0.1, 0.02, -0.3));
+        let (r, v) = (
+            Vector3::new(30.0, -100.0, 50.0),
+            Vector3::new(0.1, 0.02, -0.3),
+        );
         let [dr, dv] = f0.to_inertial(&r, &v);
         let [r2, v2] = f0.to_lvlh(&dr, &dv);
         assert!((r2 - r).norm() < 1e-12 && (v2 - v).norm() < 1e-15);

@@ -234,7 +234,13 @@ mod tests {
                 torque_b_nm: torque * sign,
                 ..Default::default()
             };
-            state = rk4_step(&World::new(&orbit, &test_chief(), &inertia), &state, &u, 0.0, dt);
+            state = rk4_step(
+                &World::new(&orbit, &test_chief(), &inertia),
+                &state,
+                &u,
+                0.0,
+                dt,
+            );
         }
         (state.q_bn.angle_rad(), state.omega_bn_b.norm())
     }

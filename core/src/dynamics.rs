@@ -248,8 +248,13 @@ pub fn rk4_step(world: &World, state: &SatState, u: &Actuation, t0_s: f64, h_s: 
     let x = pack(state);
     let orbit = world.chief.orbit();
     let thrust = u.force_b_n != Vector3::zeros();
-    let frames = (thrust || world.gravity_gradient)
-        .then(|| [orbit.dcm_nh(t0_s), orbit.dcm_nh(t0_s + 0.5 * h_s), orbit.dcm_nh(t0_s + h_s)]);
+    let frames = (thrust || world.gravity_gradient).then(|| {
+        [
+            orbit.dcm_nh(t0_s),
+            orbit.dcm_nh(t0_s + 0.5 * h_s),
+            orbit.dcm_nh(t0_s + h_s),
+        ]
+    });
     let radius = orbit.radius_m();
     let y = rk4(&x, h_s, |stage, x| {
         let r = vec3(x, 0);
@@ -314,10 +319,18 @@ pub fn rk4_step_perturbed(
         }
         let mut d = State19::zeros();
         d.fixed_rows_mut::<3>(0).copy_from(&vc);
-        d.fixed_rows_mut::<3>(3).copy_from(&model.acceleration(&rc, &vc));
+        d.fixed_rows_mut::<3>(3)
+            .copy_from(&model.acceleration(&rc, &vc));
         d.fixed_rows_mut::<3>(6).copy_from(&dv);
         d.fixed_rows_mut::<3>(9).copy_from(&a);
-        attitude_rate(world, x, 12, &u.torque_b_nm, world.gravity_gradient.then_some(&r), &mut d);
+        attitude_rate(
+            world,
+            x,
+            12,
+            &u.torque_b_nm,
+            world.gravity_gradient.then_some(&r),
+            &mut d,
+        );
         d
     });
     (

@@ -224,8 +224,7 @@ impl SatGuidance {
         target: &TargetState,
         from: &[Vector3<f64>; 3],
     ) -> Desired {
-        let from: JVec =
-            std::array::from_fn(|i| Jet::new(from[0][i], from[1][i], from[2][i]));
+        let from: JVec = std::array::from_fn(|i| Jet::new(from[0][i], from[1][i], from[2][i]));
         self.desired_with(t_s, q_hn, target, Some(&from))
     }
 

@@ -85,7 +85,12 @@ impl Perturbations {
     /// The perturbing acceleration [m/s²] at `r`, `v` (N) on a body of ballistic coefficient
     /// `c_d a / m` = `ballistic_m2_kg` (0: no drag).
     #[inline]
-    pub fn acceleration(&self, r: &Vector3<f64>, v: &Vector3<f64>, ballistic_m2_kg: f64) -> Vector3<f64> {
+    pub fn acceleration(
+        &self,
+        r: &Vector3<f64>,
+        v: &Vector3<f64>,
+        ballistic_m2_kg: f64,
+    ) -> Vector3<f64> {
         let mut a = Vector3::zeros();
         if self.j2 {
             a += j2_acceleration(r);
@@ -164,7 +169,9 @@ mod tests {
         let atm = Atmosphere::default();
         let r0 = EARTH_RADIUS_M + 500e3;
         assert_eq!(atm.density(r0), DEFAULT_DENSITY_KG_M3);
-        assert!((atm.density(r0 + 63.822e3) / DEFAULT_DENSITY_KG_M3 - (-1.0f64).exp()).abs() < 1e-15);
+        assert!(
+            (atm.density(r0 + 63.822e3) / DEFAULT_DENSITY_KG_M3 - (-1.0f64).exp()).abs() < 1e-15
+        );
         // Over the pole the atmosphere's own motion vanishes: a = −½ρ B v|v|.
         let r = Vector3::new(0.0, 0.0, r0);
         let v = Vector3::new(7600.0, 0.0, 0.0);
@@ -194,7 +201,10 @@ mod tests {
         let n2 = MU_EARTH_M3_S2 / r.powi(3);
         let tau = gravity_gradient_torque(&j, &rb);
         let expected = 3.0 * n2 * (j.z - j.y) * theta.cos() * (-theta.sin());
-        assert!((tau.x - expected).abs() < 1e-15 * 3.0 * n2 * 12.0, "{tau} {expected}");
+        assert!(
+            (tau.x - expected).abs() < 1e-15 * 3.0 * n2 * 12.0,
+            "{tau} {expected}"
+        );
         assert!(tau.y.abs() < 1e-25 && tau.z.abs() < 1e-25);
     }
 }

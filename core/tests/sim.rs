@@ -2,8 +2,8 @@
 //! form of constant-rate kinematics, the eq 41 Lyapunov function, and the patent mission.
 
 use boresight_core::attitude::{Quat, angle_between};
-use boresight_core::control::{self, AttitudeLaw};
 use boresight_core::chief::ChiefModel;
+use boresight_core::control::{self, AttitudeLaw};
 use boresight_core::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState, World};
 use boresight_core::guidance::Desired;
 use boresight_core::orbit::{CircularOrbit, MU_EARTH_M3_S2};
@@ -94,7 +94,13 @@ fn relative_dynamics_match_two_body_motion_over_one_orbit() {
             for _ in 0..10 {
                 two_body_rk4(&mut x, &mut c, dt / 10.0);
             }
-            s = dynamics::rk4_step(&World::new(&rel, &test_chief(), &inertia), &s, &Actuation::default(), 0.0, dt);
+            s = dynamics::rk4_step(
+                &World::new(&rel, &test_chief(), &inertia),
+                &s,
+                &Actuation::default(),
+                0.0,
+                dt,
+            );
             let t = k as f64 * dt;
             let (rc, vc) = orbit.chief_state_n(t);
             let dcm_hn = orbit.dcm_nh(t).transpose();
@@ -132,7 +138,13 @@ fn torque_free_body_conserves_energy_and_inertial_momentum() {
     let (e0, h0) = energy_and_momentum(&j, &s);
     let (mut worst_e, mut worst_h): (f64, f64) = (0.0, 0.0);
     for _ in 0..2000 {
-        s = dynamics::rk4_step(&World::new(&rel, &test_chief(), &j), &s, &Actuation::default(), 0.0, 0.5);
+        s = dynamics::rk4_step(
+            &World::new(&rel, &test_chief(), &j),
+            &s,
+            &Actuation::default(),
+            0.0,
+            0.5,
+        );
         let (e, h) = energy_and_momentum(&j, &s);
         worst_e = worst_e.max(((e - e0) / e0).abs());
         worst_h = worst_h.max((h - h0).norm() / h0.norm());
@@ -160,7 +172,13 @@ fn constant_rate_error(dt: f64) -> (f64, Quat, Quat) {
     let omega_q = dynamics::quat_rate(&q0, &w); // ½ Ω(ω) q0
     let mut worst: f64 = 0.0;
     for k in 1..=steps {
-        s = dynamics::rk4_step(&World::new(&rel, &test_chief(), &j), &s, &Actuation::default(), 0.0, dt);
+        s = dynamics::rk4_step(
+            &World::new(&rel, &test_chief(), &j),
+            &s,
+            &Actuation::default(),
+            0.0,
+            dt,
+        );
         let t = k as f64 * dt;
         let (half_sin, half_cos) = (0.5 * w.norm() * t).sin_cos();
         let exact = Quat {

@@ -470,7 +470,11 @@ impl Mission {
         let orbit = root.key("orbit");
         if let Some(area) = self.orbit.drag_area_m2 {
             positive(&orbit.key("drag_area_m2"), area, "m²")?;
-            positive(&orbit.key("drag_coefficient"), self.orbit.drag_coefficient, "")?;
+            positive(
+                &orbit.key("drag_coefficient"),
+                self.orbit.drag_coefficient,
+                "",
+            )?;
             match self.orbit.mass_kg {
                 Some(m) => {
                     positive(&orbit.key("mass_kg"), m, "kg")?;

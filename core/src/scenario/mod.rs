@@ -27,18 +27,20 @@ pub mod warnings;
 
 pub use check::{FieldPath, MAX_SAMPLES, MAX_TICKS, ScenarioError, Schedule, Segment};
 pub use schema::{
-    Celestial, ControlSettings, DEFAULT_ELEVATION_MASK_DEG, DEFAULT_INERTIA_KG_M2,
-    DEFAULT_MANEUVER_S, DEFAULT_MASS_KG, Estimator, GroundSite, GuidanceSettings, Gyro, Mission,
-    Orbit, PerSatellite, ReportSettings, Satellite, Sensing, Sensors, SimSettings, StarTracker,
-    Structure, Target, Thruster,
+    AimFrom, Celestial, ControlSettings, DEFAULT_DRAG_AREA_M2, DEFAULT_DRAG_COEFFICIENT,
+    DEFAULT_ELEVATION_MASK_DEG, DEFAULT_INERTIA_KG_M2, DEFAULT_MANEUVER_S, DEFAULT_MASS_KG,
+    DEFAULT_MAX_WHEEL_MOMENTUM_NMS, DEFAULT_MIN_ON_S, DEFAULT_PROPELLANT_FRACTION, Drag, Estimator,
+    GroundSite, GuidanceSettings, Gyro, Mission, Orbit, PerSatellite, PerturbationSettings,
+    ReportSettings, Satellite, Sensing, Sensors, SimSettings, StarTracker, Structure, Target,
+    Thruster, ThrusterPulse, Wheels,
 };
 
 use crate::allocation::{self, Thruster as ThrusterConfig};
 use crate::attitude::Quat;
+use crate::chief::ChiefModel;
 use crate::earth::{self, EarthOrientation, Epoch};
 use crate::guidance::{Motion, SatGuidance};
 use crate::navigation::{FilterStart, NavigationConfig};
-use crate::chief::ChiefModel;
 use crate::orbit::CircularOrbit;
 use crate::perturbations::{Atmosphere, Perturbations};
 use crate::planner::{self, Plan, SatelliteSpec};
@@ -234,7 +236,11 @@ impl Scenario {
             .as_ref()
             .map(|sensors| navigation_config(&mission, sensors, &schedule));
         let warnings = warnings::warnings(&mission, &thrusters);
-        let chief = ChiefModel::new(orbit, mission.perturbations(), mission.chief_ballistic_m2_kg());
+        let chief = ChiefModel::new(
+            orbit,
+            mission.perturbations(),
+            mission.chief_ballistic_m2_kg(),
+        );
         let scenario = Scenario {
             mission,
             orbit,

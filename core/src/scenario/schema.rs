@@ -21,9 +21,9 @@
 use crate::allocation::{self, AllocationWeights, AttitudeActuator};
 use crate::earth::DEFAULT_EPOCH_UTC;
 use crate::estimator;
-use crate::perturbations;
 pub use crate::guidance::{AimFrom, Structure};
 use crate::navigation::InitialErrors;
+use crate::perturbations;
 use serde::{Deserialize, Serialize};
 
 /// A mission: one formation (or a lone satellite), one target, and everything needed to
@@ -290,7 +290,10 @@ pub struct Orbit {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drag_area_m2: Option<f64>,
     /// The chief's drag coefficient, > 0. Default 2.2.
-    #[serde(default = "default_drag_coefficient", skip_serializing_if = "is_default_drag_coefficient")]
+    #[serde(
+        default = "default_drag_coefficient",
+        skip_serializing_if = "is_default_drag_coefficient"
+    )]
     pub drag_coefficient: f64,
     /// The chief's mass \[kg\], > 0; needed with `drag_area_m2`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -440,10 +443,16 @@ pub struct Satellite {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub propellant_kg: Option<f64>,
     /// Drag area \[m²\], ≥ 0 (with `perturbations.drag`). Default 0.5.
-    #[serde(default = "default_drag_area", skip_serializing_if = "is_default_drag_area")]
+    #[serde(
+        default = "default_drag_area",
+        skip_serializing_if = "is_default_drag_area"
+    )]
     pub drag_area_m2: f64,
     /// Drag coefficient, > 0. Default 2.2.
-    #[serde(default = "default_drag_coefficient", skip_serializing_if = "is_default_drag_coefficient")]
+    #[serde(
+        default = "default_drag_coefficient",
+        skip_serializing_if = "is_default_drag_coefficient"
+    )]
     pub drag_coefficient: f64,
 }
 

@@ -46,8 +46,8 @@ pub use record::{
 };
 
 use crate::allocation::Allocator;
-use crate::control::AttitudeLaw;
 use crate::chief::ChiefState;
+use crate::control::AttitudeLaw;
 use crate::dynamics::{RelativeOrbit, SatState};
 use crate::guidance::Frame;
 use crate::navigation::Navigation;
@@ -275,10 +275,8 @@ impl Simulation {
         self.instants.clear();
         for k in k0..=k1 {
             let output = k.is_multiple_of(clock.output_ticks);
-            let needed = every
-                || k.is_multiple_of(clock.control_ticks)
-                || output
-                || k == clock.total_ticks;
+            let needed =
+                every || k.is_multiple_of(clock.control_ticks) || output || k == clock.total_ticks;
             let t = k as f64 * dt;
             self.instants.push(needed.then(|| {
                 let lvlh = chief.lvlh(t, &self.chief);

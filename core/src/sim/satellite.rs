@@ -35,12 +35,9 @@
 use super::record::{PulseCount, Sample, SatelliteBlock, SatelliteSummary};
 use crate::allocation::{Allocator, AttitudeActuator, G0_M_S2, WheelTorque};
 use crate::attitude::{Quat, angle_between};
-use crate::chain::{
-    Demand, IdealEstimator, IdealSensors, NavState, Stage,
-    Tick,
-};
-use crate::control::{self, AttitudeLaw};
+use crate::chain::{Demand, IdealEstimator, IdealSensors, NavState, Stage, Tick};
 use crate::chief::{ChiefModel, Lvlh};
+use crate::control::{self, AttitudeLaw};
 use crate::dynamics::{self, Actuation, Inertia, InertialOffset, RelativeOrbit, SatState, World};
 use crate::guidance::{AimFrom, Desired, Frame, SatGuidance};
 use crate::navigation::Navigation;
@@ -184,7 +181,7 @@ impl SatChain {
             estimator: IdealEstimator,
             guidance,
             allocator,
-                    inertia: Inertia::new(inertia_kg_m2),
+            inertia: Inertia::new(inertia_kg_m2),
             mass_kg,
             exhaust_speed_m_s: isp_s * G0_M_S2,
             propellant_kg: 0.0,
@@ -327,9 +324,7 @@ impl SatChain {
     fn station_keeping(&self, shared: &Shared) -> Option<f64> {
         let (dv0, t0) = self.delta_v_after_maneuver?;
         let t1 = self.last_t_s;
-        (t1 > t0).then(|| {
-            (self.delta_v_m_s - dv0) / (t1 - t0) * shared.chief.orbit().period_s()
-        })
+        (t1 > t0).then(|| (self.delta_v_m_s - dv0) / (t1 - t0) * shared.chief.orbit().period_s())
     }
 
     /// Sensors and filter: one epoch, at a gyro tick.
@@ -424,6 +419,7 @@ impl SatChain {
     fn wheel_range(&self, shared: &Shared, hold_s: f64) -> (Vector3<f64>, Vector3<f64>) {
         let (t, h_max) = (shared.wheel_max_torque_nm, shared.wheel_max_momentum_nms);
         let h = &self.wheel_h_b_nms;
+        let hold_s = hold_s.max(shared.dt_s);
         (
             h.map(|h| ((h - h_max) / hold_s).clamp(-t, 0.0)),
             h.map(|h| ((h + h_max) / hold_s).clamp(0.0, t)),
@@ -448,7 +444,8 @@ impl SatChain {
         let f = self.allocator.thrusts();
         let thrusters = self.allocator.thrusters();
         self.burns.clear();
-        match shared.min_on_s {
+        // The run's last instant holds nothing: its thrusts are recorded as allocated.
+        match shared.min_on_s.filter(|_| hold_s > 0.0) {
             None => {
                 let mut burn = Burn {
                     until_s: f64::INFINITY,
@@ -509,7 +506,7 @@ impl SatChain {
         for (i, b) in self.burns.iter_mut().enumerate() {
             let end = b.until_s.min(hold_s);
             let need = b.flow_kg_s * (end - from);
-            if need > left {
+            if need > left && b.flow_kg_s > 0.0 {
                 b.until_s = from + left / b.flow_kg_s;
                 cut = Some(i + 1);
                 break;
@@ -517,7 +514,7 @@ impl SatChain {
             left -= need;
             from = end;
         }
-        if let Some(n) = cut {
+        if let Some(n) = cut.filter(|_| self.propellant_exhausted_s.is_none()) {
             self.burns.truncate(n);
             let at = self.burns[n - 1].until_s;
             self.propellant_exhausted_s = Some(t_s + at);
@@ -703,7 +700,10 @@ impl SatChain {
         }
         self.wheel_h_b_nms -= wheel * dt;
         self.max_wheel_h_nms = self.max_wheel_h_nms.max(self.wheel_h_b_nms.amax());
-        self.state.is_finite() && self.offset_n.is_none_or(|o| o.iter().all(|v| v.iter().all(|c| c.is_finite())))
+        self.state.is_finite()
+            && self
+                .offset_n
+                .is_none_or(|o| o.iter().all(|v| v.iter().all(|c| c.is_finite())))
     }
 
     /// One RK4 step of `h_s` from `t_s` under `u`: in LVLH for the circular chief, or with the
