@@ -18,6 +18,25 @@
 //! attitude ([`AttitudeActuator::Wheels`]): the thrusters are then asked for no torque at all.
 //! `ε > 0` makes `H` positive definite, so the minimiser is unique.
 //!
+//! **Torque-first allocation** (DESIGN.md §9 "Torque-first allocation",
+//! [`Allocator::allocate_with_wheels`]). With reaction wheels the thrusters' torque `B_τ f` is
+//! taken up by the wheels, which must still deliver the attitude law's command: given the
+//! command `τ_w` and what each axis's wheel can deliver now, `[τ_min, τ_max]`
+//! ([`WheelTorque`]), six linear inequalities join the bounds,
+//!
+//! ```text
+//! τ_min,i ≤ τ_w,i − (B_τ f)_i ≤ τ_max,i,   i = x, y, z,
+//! ```
+//!
+//! i.e. `C f ≤ c` with `C = [B_τ; −B_τ]`, `c = [τ_w − τ_min; τ_max − τ_w]` (the *torque rows*).
+//! The objective is unchanged, so the rows bind only when the optimum without them would
+//! overload a wheel; force (and the thrusters' torque demand) is then given up before pointing.
+//! When even `f = 0` violates a row (`τ_w` outside `[τ_min, τ_max]` on some axis: the wheels
+//! alone cannot deliver the command), the rows are dropped, the weighted problem without them
+//! is solved, and [`AllocationResult::wheels_overloaded`] says so. The optimum without the
+//! rows is always tried first, and if it meets them (to the tolerance below) it is the answer,
+//! bit for bit the same as without wheels.
+//!
 //! **Solvers.** Clarabel is the solver of record, in exactly DESIGN.md's form: `P` = upper
 //! triangle of `H`, `A = [−I; I]`, `b = [0; f_max]`, one `NonnegativeConeT(2m)`, presolve off.
 //! One solver per satellite is built once and reused: each period changes only `q = g`
@@ -25,7 +44,11 @@
 //! multiplied by a constant `σ = 10¹²/max(w_F, w_τ)` (same minimiser): Clarabel's gap and
 //! residual tests are absolute for costs below 1, and an allocation costs about `½ w_F |F|²`,
 //! 1e-4 for a 10 mN demand, so unscaled its tolerances would not see the fuel term at all. Its
-//! relative gap tolerance is 1e-10.
+//! relative gap tolerance is 1e-10. With the torque rows a second solver per satellite, built
+//! once at its first use (never per call), holds `A = [−I; I; B_τ; −B_τ]`,
+//! `b = [0; f_max; c]` and one `NonnegativeConeT(2m + 6)`, presolve off; each period changes
+//! `q` and, when the wheels' command or range (or a limit) changed, `b` (`update_b`). Keeping
+//! the first solver for the problem without the rows keeps its results exactly as they were.
 //!
 //! *Fast path.* Before Clarabel is called, the previous solution's active set (each thruster
 //! off, free or at its limit) is tried: the equality-constrained problem on the free
@@ -36,6 +59,23 @@
 //! the terms in `∇_j`. A point that passes is *the* optimum (the problem is strictly convex),
 //! so Clarabel is skipped.
 //!
+//! With the torque rows the fast path first tries the set above (today's problem); if its
+//! optimum meets the rows it is the answer. Otherwise the cached *constrained* set is tried:
+//! bounds fixed and the active torque rows `A` held as equalities, solved by the range-space
+//! method — `u = L⁻¹ r_F` with `L Lᵀ = H_FF`, `V = L⁻¹ C_AFᵀ`, `S = VᵀV` (Cholesky),
+//! `λ = S⁻¹(Vᵀu − d)`, `f_F = L⁻ᵀ(u − Vλ)` — plus one refinement of the rows (`e = d − C_AF f_F`,
+//! `δλ = −S⁻¹e`). The KKT check then covers every bound and every row: `∇ = Hf + g + C_Aᵀλ`
+//! with the bound conditions above; every row's multiplier `λ_r ≥ 0` (to `KKT_TOLERANCE`
+//! times the largest `∇` term over the row's largest coefficient; a row whose partner makes an
+//! equality, `τ_min = τ_max`, takes either sign); every row feasible, held rows met, each to
+//! `KKT_TOLERANCE` relative to the size of its terms (`Σ|C_rj f_j| + |τ_w| + |τ_lim|`, about
+//! 1e-13 N·m). A set that fails is changed by its worst violation, measured in units of its
+//! tolerance (a negative multiplier's bound or row released, a crossed bound or violated row
+//! held), up to 3 times — a few steps of an active-set method, each certified in full again —
+//! before Clarabel is called. For today's optimum to be kept bit for bit, Clarabel without the
+//! rows runs first unless the cached set already showed that optimum to overload a wheel; then
+//! Clarabel with the rows.
+//!
 //! *Polish.* After a Clarabel solve the same certified equality solve is run on the active set
 //! Clarabel's iterate indicates: bounds ordered by slack/multiplier (Tapia's indicator), the
 //! `k` most active taken as active, for the usual `k` (ratio < 1) first and then every other.
@@ -44,7 +84,13 @@
 //! between redundant thrusters when the fuel term is small). If none passes, Clarabel's iterate,
 //! clipped to the bounds, is used, provided Clarabel reported `Solved` or `AlmostSolved`.
 //! Otherwise the solver is rebuilt once around the demand at hand (Clarabel equilibrates its
-//! data only at set-up) and the solve repeated; the rebuilt solver is kept.
+//! data only at set-up) and the solve repeated; the rebuilt solver is kept. After Clarabel
+//! with the torque rows the polish orders the bounds and the rows (for each axis the one of its
+//! two rows with the smaller ratio) together by the same indicator; each candidate set may be
+//! repaired up to 6 times as in the fast path (two rows at `c = 0`, e.g. a wheel full in one
+//! direction with no command, rank alike in Clarabel's iterate though only one may be active).
+//! Without a certified set Clarabel's iterate, clipped to the bounds, is used as above; it meets
+//! the rows only to Clarabel's accuracy.
 //!
 //! *Conditioning.* `H` has eigenvalues from `ε` (the thrusters' null space) to about
 //! `4 max(w_F, w_τ)`; beyond a ratio of about [`MAX_CONDITIONING`] Clarabel stalls on some
@@ -69,6 +115,17 @@
 //! Clarabel gave up (iteration limit, numerical error) and nothing could be certified, or the
 //! demand was not finite; the thrust is zero for this period and the run goes on.
 //!
+//! With the torque rows the statuses keep their meaning against the force and torque demand:
+//! the second problem is solved with the rows too (the nearest wrench the thrusters can make
+//! without overloading a wheel), so a force that cannot be met without overloading the wheels is
+//! `Saturated`, with its residual. The Farkas certificate stays valid as it is: it proves that
+//! no thrust in the box meets the demand, so none within the rows does either.
+//! [`AllocationResult::wheel_limited`] marks a period whose optimum the rows changed
+//! ([`AllocationStats::wheel_limited`] counts them),
+//! [`AllocationResult::wheels_overloaded`] one solved without them
+//! ([`AllocationStats::wheel_limit_infeasible`]). A `WheelTorque` with a non-finite entry fails
+//! the period like a non-finite demand.
+//!
 //! **Reach of a layout.** [`unreachable_force_direction`] projects each of `±x, ±y, ±z` onto
 //! the cone `{B_F f : f ≥ 0}` of the healthy thrusters (Lawson–Hanson non-negative least
 //! squares). If one has a residual `r ≠ 0`, then `r·d_j ≤ 0` for every healthy thruster (the
@@ -78,7 +135,13 @@
 //!
 //! **Limits.** Continuous thrust (no minimum impulse bit, no pulse-width modulation); the
 //! thrusters' directions, positions and the centre of mass are fixed; at most
-//! [`MAX_THRUSTERS`] thrusters.
+//! [`MAX_THRUSTERS`] thrusters. The wheels' constraint is a per-period torque range only: the
+//! wheels' momentum enters through the range the caller gives (0 on a side for a full wheel);
+//! if `f = 0` already overloads a wheel the rows are dropped altogether rather than met as
+//! nearly as possible. With `w_τ = 0` the problem on the free thrusters is flat along
+//! directions of curvature `ε`, where the certified optimum is fixed only to about
+//! `KKT_TOLERANCE·|∇|/ε` (measured 3e-7 N against an independent method, 1e-13 N with the
+//! default weights).
 
 use crate::chain::{Demand, Stage, Tick};
 use clarabel::algebra::CscMatrix;
@@ -99,6 +162,11 @@ pub const ATTAINABLE_TOLERANCE: f64 = 1e-6;
 /// Relative tolerance of the KKT check that certifies a solution (10⁴ times the rounding
 /// of the gradient's terms).
 pub const KKT_TOLERANCE: f64 = 1e-12;
+
+/// Changes of the cached active set the constrained fast path may try (module docs).
+const FAST_REPAIRS: usize = 3;
+/// Changes of each candidate active set the constrained polish may try (module docs).
+const POLISH_REPAIRS: usize = 6;
 
 /// Above this `max(w_F, w_τ)/ε` the QP is too ill-conditioned for Clarabel to be reliable.
 pub const MAX_CONDITIONING: f64 = 1e10;
@@ -246,6 +314,13 @@ pub struct AllocationResult {
     pub torque_residual_nm: f64,
     /// Whether the fast path certified the answer (no Clarabel call for the objective).
     pub fast_path: bool,
+    /// With wheels: even `f = 0` overloads a wheel (its command is outside `[min, max]` on
+    /// some axis), so the wheels' constraint was dropped and the problem without it solved.
+    pub wheels_overloaded: bool,
+    /// With wheels: a torque row is active at the optimum (the optimum without the wheels'
+    /// constraint would overload a wheel), so the thrusts differ from
+    /// [`Allocator::allocate`]'s.
+    pub wheel_limited: bool,
 }
 
 /// Counters over every allocation so far.
@@ -267,6 +342,12 @@ pub struct AllocationStats {
     pub failures: u64,
     /// Largest force residual of an attainable (solved) allocation \[N\].
     pub max_force_residual_n_when_attainable: f64,
+    /// Allocations with wheels whose torque rows were active at the optimum
+    /// ([`AllocationResult::wheel_limited`]).
+    pub wheel_limited: u64,
+    /// Allocations with wheels where even `f = 0` overloads a wheel, solved without the
+    /// wheels' constraint ([`AllocationResult::wheels_overloaded`]).
+    pub wheel_limit_infeasible: u64,
 }
 
 /// Why an allocator cannot be built.
@@ -542,6 +623,482 @@ impl ActiveSet {
     }
 }
 
+/// The six torque rows `C f ≤ c` of the wheels' constraint: row `r < 3` is
+/// `(B_τ f)_r ≤ command_r − min_r`, row `r ≥ 3` is `−(B_τ f)_{r−3} ≤ max_{r−3} − command_{r−3}`.
+#[derive(Clone, Copy, Debug)]
+struct TorqueRows {
+    /// `c` [N·m].
+    c: [f64; 6],
+    /// `|command| + |limit|` of each row, the size of the terms in `c` [N·m].
+    mag: [f64; 6],
+    /// Per axis: `min = max`, so its two rows make an equality.
+    equal: [bool; 3],
+}
+
+impl TorqueRows {
+    fn new(w: &WheelTorque) -> TorqueRows {
+        let (cmd, lo, hi) = (&w.command_b_nm, &w.min_b_nm, &w.max_b_nm);
+        TorqueRows {
+            c: [
+                cmd.x - lo.x,
+                cmd.y - lo.y,
+                cmd.z - lo.z,
+                hi.x - cmd.x,
+                hi.y - cmd.y,
+                hi.z - cmd.z,
+            ],
+            mag: std::array::from_fn(|r| {
+                let i = r % 3;
+                cmd[i].abs() + if r < 3 { lo[i].abs() } else { hi[i].abs() }
+            }),
+            equal: std::array::from_fn(|i| lo[i] == hi[i]),
+        }
+    }
+
+    /// Whether `f = 0` satisfies every row (`min ≤ command ≤ max` on every axis).
+    fn zero_feasible(&self) -> bool {
+        self.c.iter().all(|&c| c >= 0.0)
+    }
+
+    /// Whether row `r` and its partner on the same axis make an equality (`min = max`): then
+    /// either sign of its multiplier will do.
+    fn equality(&self, r: usize) -> bool {
+        self.equal[r % 3]
+    }
+
+    /// `(C f)_r` and the size of its terms, for the torque rows of the columns `cols`.
+    fn row(cols: &[[f64; 6]], f: &[f64], r: usize) -> (f64, f64) {
+        let sign = row_sign(r);
+        let (mut t, mut mag) = (0.0, 0.0);
+        for (col, fj) in cols.iter().zip(f) {
+            let v = sign * col[3 + r % 3] * fj;
+            t += v;
+            mag += v.abs();
+        }
+        (t, mag)
+    }
+
+    /// The tolerance of row `r` at `(C f)_r` with terms of size `mag`.
+    fn tolerance(&self, r: usize, mag: f64) -> f64 {
+        KKT_TOLERANCE * (mag + self.mag[r])
+    }
+
+    /// Whether `f` satisfies every row to [`KKT_TOLERANCE`] relative to the size of its terms
+    /// (the same sums as [`TorqueRows::row`], both rows of an axis at once).
+    fn feasible(&self, cols: &[[f64; 6]], f: &[f64]) -> bool {
+        let (mut t, mut mag) = ([0.0; 3], [0.0; 3]);
+        for (col, fj) in cols.iter().zip(f) {
+            for i in 0..3 {
+                let v = col[3 + i] * fj;
+                t[i] += v;
+                mag[i] += v.abs();
+            }
+        }
+        (0..3).all(|i| {
+            t[i] <= self.c[i] + self.tolerance(i, mag[i])
+                && -t[i] <= self.c[3 + i] + self.tolerance(3 + i, mag[i])
+        })
+    }
+}
+
+/// `+1` for the rows `B_τ f ≤ …`, `−1` for the rows `−B_τ f ≤ …`.
+fn row_sign(r: usize) -> f64 {
+    if r < 3 { 1.0 } else { -1.0 }
+}
+
+/// An active set of the constrained problem: the thrusters' bounds ([`ActiveSet`], with the
+/// Cholesky factor `L` of the free block of `H`) and the torque rows held as equalities, with
+/// `V = L⁻¹ C_AFᵀ` and the Cholesky factor of `S = VᵀV = C_AF H_FF⁻¹ C_AFᵀ`.
+#[derive(Clone, Debug)]
+struct WheelSet {
+    base: ActiveSet,
+    rows: [bool; 6],
+    /// The active rows, in order; valid when `factored`.
+    active: Vec<usize>,
+    /// `V`, column `a` at `v[a m .. a m + k]`; valid when `factored`.
+    v: Vec<f64>,
+    /// Lower-triangular factor of `S`, 6×6 row-major (the leading `active.len()`² used).
+    s: [f64; 36],
+    factored: bool,
+    /// Scratch: `u = L⁻¹ r_F`, the row multipliers `λ` and right-hand sides `d`.
+    u: Vec<f64>,
+    lambda: [f64; 6],
+    d: [f64; 6],
+}
+
+impl WheelSet {
+    fn all_off(m: usize) -> WheelSet {
+        WheelSet {
+            base: ActiveSet::all_off(m),
+            rows: [false; 6],
+            active: Vec::with_capacity(6),
+            v: vec![0.0; 6 * m],
+            s: [0.0; 36],
+            factored: false,
+            u: vec![0.0; m],
+            lambda: [0.0; 6],
+            d: [0.0; 6],
+        }
+    }
+
+    fn has_rows(&self) -> bool {
+        self.rows.iter().any(|&r| r)
+    }
+
+    /// Adopt `bounds` and `rows`, keeping the factors if nothing changed.
+    fn set(&mut self, bounds: &[Bound], rows: &[bool; 6]) {
+        if self.base.bounds != bounds || self.rows != *rows {
+            self.factored = false;
+        }
+        self.base.set(bounds);
+        self.rows = *rows;
+    }
+
+    /// Factor `H_FF` and `S`; false if either is not (numerically) positive definite, e.g.
+    /// more active rows than free thrusters, or rows dependent on the free thrusters.
+    fn factor(&mut self, h: &[f64], cols: &[[f64; 6]], m: usize) -> bool {
+        if self.factored {
+            return true;
+        }
+        if !self.base.factor(h, m) {
+            return false;
+        }
+        self.active.clear();
+        self.active.extend((0..6).filter(|&r| self.rows[r]));
+        let (k, na) = (self.base.free.len(), self.active.len());
+        if na > k {
+            return false;
+        }
+        let l = &self.base.chol[..k * k];
+        for (a, &row) in self.active.iter().enumerate() {
+            let sign = row_sign(row);
+            let v = &mut self.v[a * m..a * m + k];
+            for r in 0..k {
+                let mut s = sign * cols[self.base.free[r]][3 + row % 3];
+                for (lp, vp) in l[r * k..r * k + r].iter().zip(&v[..r]) {
+                    s -= lp * vp;
+                }
+                v[r] = s / l[r * k + r];
+            }
+        }
+        for a in 0..na {
+            for b in 0..=a {
+                let va = &self.v[a * m..a * m + k];
+                let vb = &self.v[b * m..b * m + k];
+                let sab: f64 = va.iter().zip(vb).map(|(x, y)| x * y).sum();
+                let mut s = sab;
+                for p in 0..b {
+                    s -= self.s[a * 6 + p] * self.s[b * 6 + p];
+                }
+                if a == b {
+                    // A pivot lost to rounding (relative to S_aa) is a dependent row.
+                    if s.is_nan() || s <= 1e-14 * sab {
+                        return false;
+                    }
+                    self.s[a * 6 + a] = s.sqrt();
+                } else {
+                    self.s[a * 6 + b] = s / self.s[b * 6 + b];
+                }
+            }
+        }
+        self.factored = true;
+        true
+    }
+}
+
+/// `x ← S⁻¹ x` on the leading `na` entries, with `s` the Cholesky factor of `S`.
+fn solve_s(s: &[f64; 36], na: usize, x: &mut [f64; 6]) {
+    for a in 0..na {
+        let mut t = x[a];
+        for b in 0..a {
+            t -= s[a * 6 + b] * x[b];
+        }
+        x[a] = t / s[a * 6 + a];
+    }
+    for a in (0..na).rev() {
+        let mut t = x[a];
+        for b in a + 1..na {
+            t -= s[b * 6 + a] * x[b];
+        }
+        x[a] = t / s[a * 6 + a];
+    }
+}
+
+/// The layout and demand as the constrained fast path reads them.
+struct Problem<'a> {
+    h: Hessian<'a>,
+    cols: &'a [[f64; 6]],
+    g: &'a [f64],
+    fmax: &'a [f64],
+    rows: &'a TorqueRows,
+}
+
+/// Why a [`WheelSet`] is not the optimum's active set: the worst violated KKT condition, and
+/// how to change the set for it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Violation {
+    /// Nothing to change: a factor failed, or a held row or stationarity is not met.
+    Fatal,
+    /// A free thruster crossed this bound: hold it there.
+    Fix(usize, Bound),
+    /// A held bound's multiplier has the wrong sign: free the thruster.
+    Release(usize),
+    /// A held torque row's multiplier is negative: drop it.
+    DropRow(usize),
+    /// A torque row not held is violated: hold it.
+    AddRow(usize),
+}
+
+impl WheelSet {
+    /// Changes the set as `v` says; false for [`Violation::Fatal`].
+    fn apply(&mut self, v: Violation, fmax: &[f64]) -> bool {
+        match v {
+            Violation::Fatal => return false,
+            Violation::Fix(j, side) => {
+                self.base.bounds[j] = if fmax[j] == 0.0 { Bound::Lower } else { side }
+            }
+            Violation::Release(j) => self.base.bounds[j] = Bound::Free,
+            Violation::DropRow(r) => self.rows[r] = false,
+            Violation::AddRow(r) => self.rows[r] = true,
+        }
+        self.base.factored = false;
+        self.factored = false;
+        true
+    }
+}
+
+/// [`solve_on_wheel_set`], and on failure up to `repairs` changes of the set by its worst
+/// violation (drop a negative multiplier's constraint, hold a crossed one), each solved and
+/// checked in full again: a few steps of an active-set method from the set given.
+fn solve_with_repairs(set: &mut WheelSet, p: &Problem, f: &mut [f64], repairs: usize) -> bool {
+    for _ in 0..=repairs {
+        match solve_on_wheel_set(set, p, f) {
+            Ok(()) => return true,
+            Err(v) => {
+                if !set.apply(v, p.fmax) {
+                    return false;
+                }
+            }
+        }
+    }
+    false
+}
+
+/// The equality-constrained optimum on `set` (bounds fixed, active torque rows held as
+/// equalities), written to `f`, if it satisfies every KKT condition of the problem with the
+/// torque rows; else the worst violation. With no active rows this is [`solve_on_set`] (the
+/// same arithmetic, so the same thrusts as without the wheels) followed by the rows'
+/// feasibility check.
+fn solve_on_wheel_set(set: &mut WheelSet, p: &Problem, f: &mut [f64]) -> Result<(), Violation> {
+    let m = p.g.len();
+    if !set.has_rows() {
+        if solve_on_set(&mut set.base, &p.h, p.g, p.fmax, f) {
+            // Certified without the rows: the optimum if it meets them.
+            return match worst_row(set, p, f) {
+                None => Ok(()),
+                Some(v) => Err(v),
+            };
+        }
+        // `solve_on_set` left ∇ and the unclamped f in place for the diagnosis, unless its
+        // factor failed.
+        if !set.base.factored {
+            return Err(Violation::Fatal);
+        }
+        return Err(kkt_violation(set, p, f).unwrap_or(Violation::Fatal));
+    }
+    if !set.factor(p.h.rows, p.cols, m) {
+        return Err(Violation::Fatal);
+    }
+    let (g, fmax, cols) = (p.g, p.fmax, p.cols);
+    for j in 0..m {
+        f[j] = match set.base.bounds[j] {
+            Bound::Upper => fmax[j],
+            _ => 0.0,
+        };
+    }
+    let k = set.base.free.len();
+    let na = set.active.len();
+    let free = &set.base.free;
+    let l = &set.base.chol[..k * k];
+    // u = L⁻¹ r_F, r_F = −(g_F + H_FU f_U).
+    let u = &mut set.u[..k];
+    for r in 0..k {
+        let i = free[r];
+        let row = &p.h.rows[i * m..(i + 1) * m];
+        let mut s = -g[i];
+        for &j in &set.base.upper {
+            s -= row[j] * fmax[j];
+        }
+        for (lp, up) in l[r * k..r * k + r].iter().zip(&u[..r]) {
+            s -= lp * up;
+        }
+        u[r] = s / l[r * k + r];
+    }
+    // d_a = c_a − C_aU f_U; λ = S⁻¹ (Vᵀu − d).
+    for (a, &row) in set.active.iter().enumerate() {
+        let sign = row_sign(row);
+        let mut d = p.rows.c[row];
+        for &j in &set.base.upper {
+            d -= sign * cols[j][3 + row % 3] * fmax[j];
+        }
+        set.d[a] = d;
+        let va = &set.v[a * m..a * m + k];
+        set.lambda[a] = va.iter().zip(u.iter()).map(|(x, y)| x * y).sum::<f64>() - d;
+    }
+    let mut lambda = set.lambda;
+    solve_s(&set.s, na, &mut lambda);
+    // f_F = L⁻ᵀ (u − V λ), then one refinement of the rows: with e = d − C_AF f_F,
+    // δλ = −S⁻¹ e and δf_F = −L⁻ᵀ V δλ.
+    let y = &mut set.base.y[..k];
+    let back = |y: &mut [f64]| {
+        for r in (0..k).rev() {
+            let mut s = y[r];
+            for q in r + 1..k {
+                s -= l[q * k + r] * y[q];
+            }
+            y[r] = s / l[r * k + r];
+        }
+    };
+    for (r, yr) in y.iter_mut().enumerate() {
+        let mut s = set.u[r];
+        for (a, la) in lambda.iter().enumerate().take(na) {
+            s -= set.v[a * m + r] * la;
+        }
+        *yr = s;
+    }
+    back(y);
+    let mut e = [0.0; 6];
+    for (a, &row) in set.active.iter().enumerate() {
+        let sign = row_sign(row);
+        let mut s = set.d[a];
+        for r in 0..k {
+            s -= sign * cols[free[r]][3 + row % 3] * y[r];
+        }
+        e[a] = -s;
+    }
+    solve_s(&set.s, na, &mut e);
+    for a in 0..na {
+        lambda[a] += e[a];
+    }
+    let dy = &mut set.u[..k];
+    for (r, dyr) in dy.iter_mut().enumerate() {
+        let mut s = 0.0;
+        for (a, ea) in e.iter().enumerate().take(na) {
+            s -= set.v[a * m + r] * ea;
+        }
+        *dyr = s;
+    }
+    back(dy);
+    for r in 0..k {
+        f[free[r]] = y[r] + dy[r];
+    }
+    set.lambda = lambda;
+    // KKT: ∇ = Hf + g + C_Aᵀλ, then the conditions (`kkt_violation`).
+    let (grad, mag) = (&mut set.base.grad[..m], &mut set.base.mag[..m]);
+    for j in 0..m {
+        grad[j] = g[j];
+        mag[j] = g[j].abs();
+    }
+    for (i, &fi) in f.iter().enumerate().take(m) {
+        if fi == 0.0 && p.h.finite {
+            continue;
+        }
+        let col = &p.h.cols[i * m..(i + 1) * m];
+        for j in 0..m {
+            let t = col[j] * fi;
+            grad[j] += t;
+            mag[j] += t.abs();
+        }
+    }
+    for (a, &row) in set.active.iter().enumerate() {
+        let sl = row_sign(row) * lambda[a];
+        for j in 0..m {
+            let t = cols[j][3 + row % 3] * sl;
+            grad[j] += t;
+            mag[j] += t.abs();
+        }
+    }
+    if let Some(v) = kkt_violation(set, p, f) {
+        return Err(v);
+    }
+    for j in 0..m {
+        f[j] = f[j].clamp(0.0, fmax[j]);
+    }
+    Ok(())
+}
+
+/// The worst violated KKT condition of the unclamped `f` on `set`, with `∇ = Hf + g + C_Aᵀλ`
+/// and the size of its terms in the set's scratch, or `None`: the bounds' multipliers and
+/// stationarity as in [`solve_on_set`], then each held row's multiplier `λ ≥ 0` and every
+/// row's feasibility (held rows met). Each violation is measured in units of its tolerance.
+fn kkt_violation(set: &WheelSet, p: &Problem, f: &[f64]) -> Option<Violation> {
+    let (fmax, cols, m) = (p.fmax, p.cols, p.g.len());
+    let (grad, mag) = (&set.base.grad[..m], &set.base.mag[..m]);
+    let mut worst: Option<(f64, Violation)> = None;
+    let mut note = |amount: f64, v: Violation| {
+        if amount > 1.0 && worst.is_none_or(|w| amount > w.0) {
+            worst = Some((amount, v));
+        }
+    };
+    for j in 0..m {
+        let gj = grad[j];
+        let tol = KKT_TOLERANCE * mag[j].max(f64::MIN_POSITIVE);
+        match set.base.bounds[j] {
+            Bound::Lower if fmax[j] == 0.0 => {}
+            Bound::Lower => note(-gj / tol, Violation::Release(j)),
+            Bound::Upper => note(gj / tol, Violation::Release(j)),
+            Bound::Free => {
+                let slack = (KKT_TOLERANCE * fmax[j]).max(f64::MIN_POSITIVE);
+                if gj.abs() > tol {
+                    return Some(Violation::Fatal);
+                }
+                note(-f[j] / slack, Violation::Fix(j, Bound::Lower));
+                note((f[j] - fmax[j]) / slack, Violation::Fix(j, Bound::Upper));
+            }
+        }
+    }
+    if set.has_rows() {
+        // A multiplier counts as non-negative to within the value at which its largest term
+        // `λ C_aj` is the tolerance of the largest gradient.
+        let grad_scale = mag.iter().fold(0.0f64, |x, y| x.max(*y));
+        for (a, &row) in set.active.iter().enumerate() {
+            let c_max = cols
+                .iter()
+                .fold(0.0f64, |x, col| x.max(col[3 + row % 3].abs()));
+            let tol = KKT_TOLERANCE * grad_scale / c_max.max(f64::MIN_POSITIVE);
+            if !p.rows.equality(row) {
+                note(-set.lambda[a] / tol, Violation::DropRow(row));
+            }
+        }
+    }
+    for r in 0..6 {
+        let (t, tmag) = TorqueRows::row(cols, f, r);
+        let tol = p.rows.tolerance(r, tmag).max(f64::MIN_POSITIVE);
+        if set.rows[r] {
+            if (t - p.rows.c[r]).abs() > tol {
+                return Some(Violation::Fatal);
+            }
+        } else {
+            note((t - p.rows.c[r]) / tol, Violation::AddRow(r));
+        }
+    }
+    worst.map(|w| w.1)
+}
+
+/// The most violated torque row at `f` (none held), if any.
+fn worst_row(set: &WheelSet, p: &Problem, f: &[f64]) -> Option<Violation> {
+    debug_assert!(!set.has_rows());
+    let mut worst: Option<(f64, Violation)> = None;
+    for r in 0..6 {
+        let (t, tmag) = TorqueRows::row(p.cols, f, r);
+        let amount = (t - p.rows.c[r]) / p.rows.tolerance(r, tmag).max(f64::MIN_POSITIVE);
+        if amount > 1.0 && worst.is_none_or(|w| amount > w.0) {
+            worst = Some((amount, Violation::AddRow(r)));
+        }
+    }
+    worst.map(|w| w.1)
+}
+
 /// One satellite's allocator: the layout, `H`, a reusable Clarabel solver and the fast path's
 /// active sets (one for the objective, one for the reach check).
 pub struct Allocator {
@@ -561,8 +1118,17 @@ pub struct Allocator {
     /// `w_r · (B)_rj`, the weighted columns, for the linear term.
     weighted_cols: Vec<[f64; 6]>,
     solver: DefaultSolver<f64>,
+    /// Clarabel with the wheels' torque rows, built at the first allocation that needs it.
+    wheel_solver: Option<DefaultSolver<f64>>,
+    /// The `b` last handed to `wheel_solver`.
+    wheel_b: Vec<f64>,
+    /// Whether the last Clarabel solve was `wheel_solver`'s.
+    last_wheel: bool,
     main: ActiveSet,
     reach: ActiveSet,
+    /// The constrained problem's active sets: the objective's and the reach check's.
+    wheel_main: WheelSet,
+    wheel_reach: WheelSet,
     g: Vec<f64>,
     q: Vec<f64>,
     f: Vec<f64>,
@@ -590,6 +1156,8 @@ impl Clone for Allocator {
             .expect("a layout that built once builds again");
         a.main = self.main.clone();
         a.reach = self.reach.clone();
+        a.wheel_main = self.wheel_main.clone();
+        a.wheel_reach = self.wheel_reach.clone();
         a.thrust.clone_from(&self.thrust);
         a.stats = self.stats;
         a
@@ -604,12 +1172,15 @@ fn clarabel_scale(w: &AllocationWeights) -> f64 {
 }
 
 /// Clarabel's problem in DESIGN.md's form for `H` (scaled by [`clarabel_scale`]), the limits
-/// and the linear term `q`.
+/// and the linear term `q`; with `rows` (the columns of `[B_F; B_τ]` and the torque rows'
+/// right-hand side `c`), the six torque rows are appended: `A = [−I; I; B_τ; −B_τ]`,
+/// `b = [0; f_max; c]`.
 fn build_solver(
     h: &[f64],
     weights: &AllocationWeights,
     max_thrust: &[f64],
     q: &[f64],
+    rows: Option<(&[[f64; 6]], &[f64; 6])>,
 ) -> Result<DefaultSolver<f64>, AllocatorError> {
     let m = max_thrust.len();
     let scale = clarabel_scale(weights);
@@ -626,24 +1197,51 @@ fn build_solver(
         colptr.push(rowval.len());
     }
     let p = CscMatrix::new(m, m, colptr, rowval, nzval);
-    // A = [−I; I]: column j holds −1 at row j and +1 at row m + j.
-    let a = CscMatrix::new(
-        2 * m,
-        m,
-        (0..=m).map(|j| 2 * j).collect(),
-        (0..m).flat_map(|j| [j, m + j]).collect(),
-        (0..m).flat_map(|_| [-1.0, 1.0]).collect(),
-    );
-    let b = constraint_bounds(max_thrust);
-    DefaultSolver::new(
-        &p,
-        q,
-        &a,
-        &b,
-        &[NonnegativeConeT(2 * m)],
-        clarabel_settings(),
-    )
-    .map_err(|e| AllocatorError::Solver(e.to_string()))
+    let (a, b, n) = match rows {
+        // A = [−I; I]: column j holds −1 at row j and +1 at row m + j.
+        None => (
+            CscMatrix::new(
+                2 * m,
+                m,
+                (0..=m).map(|j| 2 * j).collect(),
+                (0..m).flat_map(|j| [j, m + j]).collect(),
+                (0..m).flat_map(|_| [-1.0, 1.0]).collect(),
+            ),
+            constraint_bounds(max_thrust),
+            2 * m,
+        ),
+        // A = [−I; I; B_τ; −B_τ]: column j adds (B_τ)_ij at row 2m + i and its negative at
+        // row 2m + 3 + i (exact zeros left out).
+        Some((cols, c)) => {
+            let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+            for (j, col) in cols.iter().enumerate() {
+                rowval.extend([j, m + j]);
+                nzval.extend([-1.0, 1.0]);
+                for r in 0..6 {
+                    let v = row_sign(r) * col[3 + r % 3];
+                    if v != 0.0 {
+                        rowval.push(2 * m + r);
+                        nzval.push(v);
+                    }
+                }
+                colptr.push(rowval.len());
+            }
+            (
+                CscMatrix::new(2 * m + 6, m, colptr, rowval, nzval),
+                wheel_constraint_bounds(max_thrust, c),
+                2 * m + 6,
+            )
+        }
+    };
+    DefaultSolver::new(&p, q, &a, &b, &[NonnegativeConeT(n)], clarabel_settings())
+        .map_err(|e| AllocatorError::Solver(e.to_string()))
+}
+
+/// `b = [0; f_max; c]` of the constraints `[−I; I; B_τ; −B_τ] f ≤ b`.
+fn wheel_constraint_bounds(max_thrust: &[f64], c: &[f64; 6]) -> Vec<f64> {
+    let mut b = constraint_bounds(max_thrust);
+    b.extend_from_slice(c);
+    b
 }
 
 /// `b = [0; f_max]` of the constraints `[−I; I] f ≤ b`.
@@ -701,7 +1299,7 @@ impl Allocator {
             .collect();
         let max_thrust: Vec<f64> = thrusters.iter().map(|t| t.max_thrust_n).collect();
         let q = vec![weights.fuel_weight * clarabel_scale(weights); m];
-        let solver = build_solver(&h, weights, &max_thrust, &q)?;
+        let solver = build_solver(&h, weights, &max_thrust, &q, None)?;
         Ok(Allocator {
             thrusters: thrusters.to_vec(),
             weights: *weights,
@@ -713,8 +1311,13 @@ impl Allocator {
             h_finite,
             weighted_cols,
             solver,
+            wheel_solver: None,
+            wheel_b: Vec::new(),
+            last_wheel: false,
             main: ActiveSet::all_off(m),
             reach: ActiveSet::all_off(m),
+            wheel_main: WheelSet::all_off(m),
+            wheel_reach: WheelSet::all_off(m),
             g: vec![0.0; m],
             q: vec![0.0; m],
             f: vec![0.0; m],
@@ -740,9 +1343,13 @@ impl Allocator {
         &self.thrust
     }
 
-    /// Clarabel's own iterate from its last solve, before the polish \[N\].
+    /// Clarabel's own iterate from its last solve, before the polish \[N\] (the solver with
+    /// the wheels' torque rows if that was the last one used).
     pub fn clarabel_iterate(&self) -> &[f64] {
-        &self.solver.solution.x
+        match (&self.wheel_solver, self.last_wheel) {
+            (Some(w), true) => &w.solution.x,
+            _ => &self.solver.solution.x,
+        }
     }
 
     /// The counters so far.
@@ -766,6 +1373,11 @@ impl Allocator {
             .map_err(|e| AllocatorError::Solver(e.to_string()))?;
         self.main.factored = false;
         self.reach.factored = false;
+        for set in [&mut self.wheel_main, &mut self.wheel_reach] {
+            set.base.factored = false;
+            set.factored = false;
+        }
+        // The wheels' solver gets its new b at its next solve (`wheel_clarabel`).
         Ok(())
     }
 
@@ -804,18 +1416,24 @@ impl Allocator {
         force_b_n: &Vector3<f64>,
         torque_b_nm: &Vector3<f64>,
     ) -> AllocationResult {
-        self.allocate_with(force_b_n, torque_b_nm, true)
+        self.allocate_with(force_b_n, torque_b_nm, None, true)
     }
 
     /// [`Allocator::allocate`] with the wheels' constraint when `wheels` is given
-    /// (torque-first allocation). Not yet constrained.
+    /// (torque-first allocation, module docs): the thrusters' torque `B_τ f` must leave every
+    /// wheel within its range, `min ≤ command − B_τ f ≤ max` per body axis, and force is
+    /// given up before pointing. `None`, or a constraint that today's optimum already meets,
+    /// gives exactly [`Allocator::allocate`]'s thrusts. If even `f = 0` overloads a wheel
+    /// (`command` outside `[min, max]` on some axis), the constraint is dropped, the problem
+    /// without it is solved and [`AllocationResult::wheels_overloaded`] says so. A `wheels`
+    /// with a non-finite entry fails the period like a non-finite demand.
     pub fn allocate_with_wheels(
         &mut self,
         force_b_n: &Vector3<f64>,
         torque_b_nm: &Vector3<f64>,
-        _wheels: Option<&WheelTorque>,
+        wheels: Option<&WheelTorque>,
     ) -> AllocationResult {
-        self.allocate_with(force_b_n, torque_b_nm, true)
+        self.allocate_with(force_b_n, torque_b_nm, wheels, true)
     }
 
     /// [`Allocator::allocate`] without the fast path: Clarabel solves every time (for checks
@@ -825,13 +1443,26 @@ impl Allocator {
         force_b_n: &Vector3<f64>,
         torque_b_nm: &Vector3<f64>,
     ) -> AllocationResult {
-        self.allocate_with(force_b_n, torque_b_nm, false)
+        self.allocate_with(force_b_n, torque_b_nm, None, false)
+    }
+
+    /// [`Allocator::allocate_with_wheels`] without the fast path: Clarabel solves the problem
+    /// without the torque rows, and, if its optimum overloads a wheel, Clarabel with them (for
+    /// checks and benchmarks).
+    pub fn allocate_with_wheels_clarabel(
+        &mut self,
+        force_b_n: &Vector3<f64>,
+        torque_b_nm: &Vector3<f64>,
+        wheels: Option<&WheelTorque>,
+    ) -> AllocationResult {
+        self.allocate_with(force_b_n, torque_b_nm, wheels, false)
     }
 
     fn allocate_with(
         &mut self,
         force_b_n: &Vector3<f64>,
         torque_b_nm: &Vector3<f64>,
+        wheels: Option<&WheelTorque>,
         try_fast: bool,
     ) -> AllocationResult {
         self.stats.solves += 1;
@@ -843,11 +1474,44 @@ impl Allocator {
             torque_b_nm.y,
             torque_b_nm.z,
         ];
+        let finite = demand.iter().all(|v| v.is_finite())
+            && wheels.is_none_or(|w| {
+                [w.command_b_nm, w.min_b_nm, w.max_b_nm]
+                    .iter()
+                    .all(|v| v.iter().all(|c| c.is_finite()))
+            });
+        // The torque rows, unless even f = 0 overloads a wheel: then today's problem.
+        let mut overloaded = false;
+        let rows = match wheels {
+            Some(w) if finite => {
+                let rows = TorqueRows::new(w);
+                if rows.zero_feasible() {
+                    Some(rows)
+                } else {
+                    overloaded = true;
+                    self.stats.wheel_limit_infeasible += 1;
+                    None
+                }
+            }
+            _ => None,
+        };
         let mut fast = false;
-        let solved = demand.iter().all(|v| v.is_finite()) && {
+        let mut limited = false;
+        let solved = finite && {
             self.linear_term(&demand, true);
-            fast = try_fast && self.fast_path(true);
-            fast || self.clarabel(true)
+            match &rows {
+                None => {
+                    fast = try_fast && self.fast_path(true);
+                    fast || self.clarabel(true)
+                }
+                Some(rows) => match self.solve_with_rows(rows, true, try_fast) {
+                    Some((f, l)) => {
+                        (fast, limited) = (f, l);
+                        true
+                    }
+                    None => false,
+                },
+            }
         };
         if !solved {
             self.stats.failures += 1;
@@ -860,21 +1524,32 @@ impl Allocator {
                 force_residual_n: fr,
                 torque_residual_nm: tr,
                 fast_path: false,
+                wheels_overloaded: overloaded,
+                wheel_limited: false,
             };
         }
         if fast {
             self.stats.fast_path_solves += 1;
         }
+        if limited {
+            self.stats.wheel_limited += 1;
+        }
         self.thrust.copy_from_slice(&self.f);
         let w = self.wrench(&self.thrust);
         let (fr, tr) = residuals(&w, &demand);
+        // The certificate proves no thrust in the box meets the demand, so none within the
+        // torque rows does either: it holds with the wheels too.
         let attainable = self.meets(fr, tr)
             || (!self.out_of_reach(&w, &demand) && {
                 // The fuel price moved the optimum off an attainable demand, or the demand is
-                // just out of reach: the nearest wrench the thrusters can make, fuel aside. If
-                // even that cannot be solved, nothing proves the demand out of reach.
+                // just out of reach: the nearest wrench the thrusters can make (within the
+                // wheels' constraint), fuel aside. If even that cannot be solved, nothing
+                // proves the demand out of reach.
                 self.linear_term(&demand, false);
-                let solved = self.fast_path(false) || self.clarabel(false);
+                let solved = match &rows {
+                    None => self.fast_path(false) || self.clarabel(false),
+                    Some(rows) => self.solve_with_rows(rows, false, true).is_some(),
+                };
                 let (rf, rt) = residuals(&self.wrench(&self.f), &demand);
                 !solved || self.meets(rf, rt)
             });
@@ -893,7 +1568,208 @@ impl Allocator {
             force_residual_n: fr,
             torque_residual_nm: tr,
             fast_path: fast,
+            wheels_overloaded: overloaded,
+            wheel_limited: limited,
         }
+    }
+
+    /// Solves the objective (`main`) or the reach check with the torque rows, `g` already
+    /// set; on success the optimum is in `self.f` and the answer is (whether the fast path
+    /// gave it, whether a torque row is active). Today's optimum first: if it meets the rows
+    /// it is the answer, bit for bit. For the objective: today's cached set, the constrained
+    /// cached set, today's Clarabel (unless today's cached set already proved its optimum
+    /// overloads a wheel), then Clarabel with the rows. For the reach check (only its status
+    /// matters): the two cached sets, then Clarabel with the rows.
+    fn solve_with_rows(
+        &mut self,
+        rows: &TorqueRows,
+        main: bool,
+        try_fast: bool,
+    ) -> Option<(bool, bool)> {
+        let mut violates = false;
+        if try_fast {
+            if self.fast_path(main) {
+                if rows.feasible(&self.cols, &self.f) {
+                    return Some((true, false));
+                }
+                violates = true;
+            }
+            if let Some(limited) = self.wheel_fast_path(main, rows) {
+                return Some((true, limited));
+            }
+        }
+        // (`clarabel` leaves `g` as it is: the constrained solve below reads the same one.)
+        if main && !violates && self.clarabel(true) && rows.feasible(&self.cols, &self.f) {
+            return Some((false, false));
+        }
+        self.wheel_clarabel(main, rows)
+            .map(|limited| (false, limited))
+    }
+
+    /// Tries the cached constrained active set (if it holds a torque row: without, it is
+    /// today's problem, tried first), with up to [`FAST_REPAIRS`] repairs; on success the
+    /// optimum is in `self.f` and the answer is whether a torque row is active.
+    fn wheel_fast_path(&mut self, main: bool, rows: &TorqueRows) -> Option<bool> {
+        let set = if main {
+            &mut self.wheel_main
+        } else {
+            &mut self.wheel_reach
+        };
+        if !set.has_rows() {
+            return None;
+        }
+        let p = Problem {
+            h: Hessian {
+                rows: &self.h,
+                cols: &self.h_cols,
+                finite: self.h_finite,
+            },
+            cols: &self.cols,
+            g: &self.g,
+            fmax: &self.max_thrust,
+            rows,
+        };
+        solve_with_repairs(set, &p, &mut self.f, FAST_REPAIRS).then(|| set.has_rows())
+    }
+
+    /// Clarabel with the torque rows (built at its first use, `q = σg`, `b` updated when the
+    /// limits or the wheels changed), then the polish on its active set. Some(whether a torque
+    /// row is active) if the result in `self.f` is usable; rebuilt once around the demand at
+    /// hand if not, like [`Allocator::clarabel`].
+    fn wheel_clarabel(&mut self, main: bool, rows: &TorqueRows) -> Option<bool> {
+        self.stats.clarabel_solves += 1;
+        self.last_wheel = true;
+        let scale = clarabel_scale(&self.weights);
+        self.q
+            .iter_mut()
+            .zip(&self.g)
+            .for_each(|(q, g)| *q = g * scale);
+        let b = wheel_constraint_bounds(&self.max_thrust, &rows.c);
+        let ready = match &mut self.wheel_solver {
+            Some(solver) => {
+                (b == self.wheel_b || solver.update_b(&b).is_ok())
+                    && solver.update_q(&self.q).is_ok()
+            }
+            None => false,
+        };
+        if ready {
+            self.wheel_b.clone_from(&b);
+            let solver = self.wheel_solver.as_mut().expect("ready");
+            solver.solve();
+            if let Some(limited) = self.wheel_polish(main, rows) {
+                return Some(limited);
+            }
+            self.stats.clarabel_rebuilds += 1;
+            self.stats.clarabel_solves += 1;
+        }
+        // First use, or a solve it gave up on: build it around this demand (kept from here on).
+        let solver = build_solver(
+            &self.h,
+            &self.weights,
+            &self.max_thrust,
+            &self.q,
+            Some((&self.cols, &rows.c)),
+        )
+        .ok()?;
+        self.wheel_b = b;
+        self.wheel_solver.insert(solver).solve();
+        self.wheel_polish(main, rows)
+    }
+
+    /// [`Allocator::polish`] for Clarabel with the torque rows: the thrusters' bounds and the
+    /// torque rows (the more active of each axis's two) ordered together by Tapia's indicator,
+    /// each leading `k` of them tried as the active set. Some(whether a torque row is active)
+    /// if the result in `self.f` is usable: certified, or Clarabel's iterate (clipped to the
+    /// bounds; then a row counts as active) from a `Solved` / `AlmostSolved` run.
+    fn wheel_polish(&mut self, main: bool, rows: &TorqueRows) -> Option<bool> {
+        let sol = &self.wheel_solver.as_ref()?.solution;
+        let m = self.max_thrust.len();
+        if sol.x.len() != m
+            || sol.s.len() != 2 * m + 6
+            || sol.z.len() != 2 * m + 6
+            || !sol
+                .x
+                .iter()
+                .chain(&sol.s)
+                .chain(&sol.z)
+                .all(|v| v.is_finite())
+        {
+            return None;
+        }
+        let usable = matches!(
+            sol.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        );
+        for j in 0..m {
+            self.f[j] = sol.x[j].clamp(0.0, self.max_thrust[j]);
+        }
+        // Item n < m: thruster n at `side`; item m + i: torque row i (side Lower) or 3 + i
+        // (side Upper).
+        let ratio = |r: usize| sol.s[r] / sol.z[r].max(f64::MIN_POSITIVE);
+        let mut order: Vec<(f64, usize, Bound)> = (0..m)
+            .map(|j| {
+                let (lo, up) = (ratio(j), ratio(m + j));
+                if self.max_thrust[j] == 0.0 {
+                    (f64::NEG_INFINITY, j, Bound::Lower)
+                } else if lo <= up {
+                    (lo, j, Bound::Lower)
+                } else {
+                    (up, j, Bound::Upper)
+                }
+            })
+            .chain((0..3).map(|i| {
+                let (lo, up) = (ratio(2 * m + i), ratio(2 * m + 3 + i));
+                if lo <= up {
+                    (lo, m + i, Bound::Lower)
+                } else {
+                    (up, m + i, Bound::Upper)
+                }
+            }))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let usual = order.iter().take_while(|o| o.0 < 1.0).count();
+        let set = if main {
+            &mut self.wheel_main
+        } else {
+            &mut self.wheel_reach
+        };
+        let mut active = [false; 6];
+        let mut adopt = |k: usize, bounds: &mut [Bound], set: &mut WheelSet| {
+            active = [false; 6];
+            for (r, &(_, n, side)) in order.iter().enumerate() {
+                if n < m {
+                    bounds[n] = if r < k { side } else { Bound::Free };
+                } else if r < k {
+                    active[if side == Bound::Lower {
+                        n - m
+                    } else {
+                        n - m + 3
+                    }] = true;
+                }
+            }
+            set.set(bounds, &active);
+        };
+        let p = Problem {
+            h: Hessian {
+                rows: &self.h,
+                cols: &self.h_cols,
+                finite: self.h_finite,
+            },
+            cols: &self.cols,
+            g: &self.g,
+            fmax: &self.max_thrust,
+            rows,
+        };
+        for k in std::iter::once(usual).chain((0..=m + 3).filter(|&k| k != usual)) {
+            adopt(k, &mut self.bounds, set);
+            if solve_with_repairs(set, &p, &mut self.trial, POLISH_REPAIRS) {
+                self.f.copy_from_slice(&self.trial);
+                self.stats.polished += 1;
+                return Some(set.has_rows());
+            }
+        }
+        adopt(usual, &mut self.bounds, set);
+        usable.then_some(true)
     }
 
     /// Whether residuals `fr` \[N\] and `tr` [N·m] meet the demand on the weighted rows.
@@ -940,6 +1816,7 @@ impl Allocator {
     /// iterate is used if it reports `Solved` or `AlmostSolved`. False if neither holds.
     fn clarabel(&mut self, main: bool) -> bool {
         self.stats.clarabel_solves += 1;
+        self.last_wheel = false;
         let scale = clarabel_scale(&self.weights);
         self.q
             .iter_mut()
@@ -956,7 +1833,7 @@ impl Allocator {
         // demand (it is then reused from here on) and solve once more.
         self.stats.clarabel_rebuilds += 1;
         self.stats.clarabel_solves += 1;
-        match build_solver(&self.h, &self.weights, &self.max_thrust, &self.q) {
+        match build_solver(&self.h, &self.weights, &self.max_thrust, &self.q, None) {
             Ok(solver) => self.solver = solver,
             Err(_) => return false,
         }
@@ -1139,6 +2016,10 @@ impl Stage for Allocator {
     type Input = Demand;
     type Output = AllocationResult;
     fn step(&mut self, _tick: Tick, demand: &Demand) -> AllocationResult {
-        self.allocate_with_wheels(&demand.force_b_n, &demand.torque_b_nm, demand.wheels.as_ref())
+        self.allocate_with_wheels(
+            &demand.force_b_n,
+            &demand.torque_b_nm,
+            demand.wheels.as_ref(),
+        )
     }
 }

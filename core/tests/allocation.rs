@@ -12,9 +12,24 @@
 //! * **Geometry.** A force beyond the sum of every thruster's limit along its direction cannot
 //!   be met; the residual the allocator reports must equal `|B_F f − F|` recomputed here, and
 //!   match the reference's (1e-6 N).
+//! * **Torque-first allocation (the wheels' six torque rows).** [`reference_general`] is the
+//!   same textbook algorithm for general `A f ≤ b` (bounds and torque rows alike), each step
+//!   solving the full KKT system of its working set by LU with complete pivoting (the
+//!   allocator uses a range-space Cholesky method and Clarabel), from the feasible `f = 0`.
+//!   Tolerances: with the default weights every `f_j` to 1e-9 N (measured 1e-13 N: at the
+//!   optimum the fuel price holds the thrusters the wrench does not need on a bound, the few
+//!   free ones see the curvature of `w_F B_FᵀB_F + w_τ B_τᵀB_τ`, order 1, and rounding of the
+//!   gradient moves `f` by about 1e-16 N); with `w_τ = 0` to 1e-6 N, as for the bounded
+//!   problem above (a direction of curvature `ε` = 1e-10 turns rounding of 1e-17 in `∇` into
+//!   1e-7 N; measured 3e-7 N), with the objective to 1e-8 relative. The rows must hold at the
+//!   result to 1e-12 N·m (the certificate's tolerance is 1e-12 of the terms, about 1e-13 N·m).
+//!   The cases are checked to bind in at least a third of them, so the comparison cannot pass
+//!   vacuously.
+//!   With the rows slack, or with no wheels, the thrusts must be exactly (`assert_eq!`) those
+//!   without wheels.
 
 use boresight_core::allocation::{
-    AllocationStatus, AllocationWeights, Allocator, Thruster, default_layout,
+    AllocationStatus, AllocationWeights, Allocator, Thruster, WheelTorque, default_layout,
     unreachable_force_direction,
 };
 use boresight_core::rng::Rng;
@@ -495,4 +510,555 @@ fn bad_layouts_weights_and_demands_are_reported_not_panicked() {
     assert_eq!(a.stats().failures, 1);
     let res = a.allocate(&Vector3::new(0.1, 0.0, 0.0), &Vector3::zeros());
     assert_eq!(res.status, AllocationStatus::Solved);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Torque-first allocation: the wheels' six torque rows `min ≤ command − B_τ f ≤ max`.
+
+/// The constraints `A f ≤ b` of the problem with the wheels: `−f ≤ 0`, `f ≤ f_max`, then
+/// `B_τ f ≤ command − min` and `−B_τ f ≤ max − command` (DESIGN.md §9, built here from the
+/// definition).
+fn wheel_constraints(t: &[Thruster], w: &WheelTorque) -> (DMatrix<f64>, DVector<f64>) {
+    let m = t.len();
+    let bt = DMatrix::from_fn(3, m, |r, c| t[c].position_b_m.cross(&t[c].direction_b)[r]);
+    let mut a = DMatrix::zeros(2 * m + 6, m);
+    let mut b = DVector::zeros(2 * m + 6);
+    for j in 0..m {
+        a[(j, j)] = -1.0;
+        a[(m + j, j)] = 1.0;
+        b[m + j] = t[j].max_thrust_n;
+    }
+    for i in 0..3 {
+        for j in 0..m {
+            a[(2 * m + i, j)] = bt[(i, j)];
+            a[(2 * m + 3 + i, j)] = -bt[(i, j)];
+        }
+        b[2 * m + i] = w.command_b_nm[i] - w.min_b_nm[i];
+        b[2 * m + 3 + i] = w.max_b_nm[i] - w.command_b_nm[i];
+    }
+    (a, b)
+}
+
+/// Primal active-set method for `min ½fᵀHf + gᵀf` subject to general `A f ≤ b` (Nocedal &
+/// Wright, Algorithm 16.3), from the feasible `f = 0` with every lower bound (the first `m`
+/// rows) in the working set. Each step solves the full KKT system `[H A_Wᵀ; A_W 0]` of the
+/// working set by LU with complete pivoting; a failed thruster's lower bound never leaves.
+fn reference_general(
+    h: &DMatrix<f64>,
+    g: &DVector<f64>,
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    u: &[f64],
+) -> Vec<f64> {
+    let m = g.len();
+    let nc = a.nrows();
+    assert!(b.iter().all(|&bi| bi >= 0.0), "f = 0 must be feasible");
+    let mut f = DVector::zeros(m);
+    let mut ws: Vec<usize> = (0..m).collect();
+    let tol = 1e-13 * (1.0 + g.amax());
+    // After a full step the working set's optimum is reached (p = 0 in exact arithmetic).
+    let mut full_step = false;
+    for _ in 0..20_000 {
+        let grad = h * &f + g;
+        let nw = ws.len();
+        let mut k = DMatrix::zeros(m + nw, m + nw);
+        k.view_mut((0, 0), (m, m)).copy_from(h);
+        for (c, &i) in ws.iter().enumerate() {
+            for r in 0..m {
+                k[(r, m + c)] = a[(i, r)];
+                k[(m + c, r)] = a[(i, r)];
+            }
+        }
+        let mut rhs = DVector::zeros(m + nw);
+        rhs.rows_mut(0, m).copy_from(&(-&grad));
+        let sol = k
+            .full_piv_lu()
+            .solve(&rhs)
+            .expect("the working set is independent");
+        let mut p = sol.rows(0, m).into_owned();
+        // A bound in the working set holds its thrust exactly (`a_iᵀp = 0` is `p_j = 0`).
+        for &i in &ws {
+            if i < 2 * m {
+                p[i % m] = 0.0;
+            }
+        }
+        // λ of `Hp + ∇ + A_Wᵀλ = 0`: at `p = 0`, the multipliers of the working rows.
+        let lambda = sol.rows(m, nw).into_owned();
+        // Stationary (to rounding, as in `reference`: a near-null direction of H turns
+        // rounding in ∇ into steps that would never settle).
+        if full_step || (h * &p).amax() <= tol || p.amax() <= 1e-15 * (1.0 + f.amax()) {
+            full_step = false;
+            let worst = (0..nw)
+                .filter(|&c| !(ws[c] < m && u[ws[c]] == 0.0))
+                .map(|c| (c, lambda[c]))
+                .min_by(|x, y| x.1.total_cmp(&y.1));
+            match worst {
+                Some((c, l)) if l < -tol => {
+                    ws.remove(c);
+                }
+                _ => return f.iter().copied().collect(),
+            }
+        } else {
+            let mut alpha = 1.0;
+            let mut block = None;
+            // A row along which p moves by rounding only (a_iᵀp ≈ 0) cannot block: it is
+            // (numerically) a combination of the working rows.
+            let p_size = p.amax();
+            // A failed thruster's upper bound (0) is its lower bound, which never leaves.
+            let failed_upper = |i: usize| (m..2 * m).contains(&i) && u[i - m] == 0.0;
+            for i in (0..nc).filter(|&i| !ws.contains(&i) && !failed_upper(i)) {
+                let ap = a.row(i).dot(&p.transpose());
+                if ap > 1e-12 * a.row(i).amax() * p_size {
+                    let step = ((b[i] - a.row(i).dot(&f.transpose())) / ap).max(0.0);
+                    if step < alpha {
+                        alpha = step;
+                        block = Some(i);
+                    }
+                }
+            }
+            f += p * alpha;
+            match block {
+                Some(i) => ws.push(i),
+                None => full_step = true,
+            }
+        }
+    }
+    panic!("the general reference active-set method did not converge");
+}
+
+/// `command − B_τ f`, what the wheels must deliver, and how far it is outside `[min, max]`
+/// on the worst axis [N·m] (≤ 0 inside).
+fn wheel_excess(t: &[Thruster], f: &[f64], w: &WheelTorque) -> f64 {
+    let (_, tau) = wrench(t, f);
+    let need = w.command_b_nm - tau;
+    (0..3)
+        .map(|i| (need[i] - w.max_b_nm[i]).max(w.min_b_nm[i] - need[i]))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// A random layout: `m` thrusters with random directions, positions in a 1 m cube and limits
+/// from 0.3 to 1 N, one in six failed.
+fn random_layout(rng: &mut Rng, m: usize) -> Vec<Thruster> {
+    (0..m)
+        .map(|_| Thruster {
+            direction_b: rng.normal3().normalize(),
+            position_b_m: Vector3::new(rng.uniform(), rng.uniform(), rng.uniform())
+                .add_scalar(-0.5),
+            max_thrust_n: if rng.uniform() < 1.0 / 6.0 {
+                0.0
+            } else {
+                0.3 + 0.7 * rng.uniform()
+            },
+        })
+        .collect()
+}
+
+/// Satellite B of `missions/kr0865904_degraded.ron`: the default layout with thrusters 0, 1,
+/// 4 and 7 (the four with a component along +x) failed.
+fn degraded_layout() -> Vec<Thruster> {
+    let mut t = default_layout();
+    for j in [0, 1, 4, 7] {
+        t[j].max_thrust_n = 0.0;
+    }
+    t
+}
+
+/// Random wheel ranges: `±τ_max` per axis with `τ_max` from 5 to 100 mN·m, one axis in six
+/// full in one direction (that side 0), the command a few mN·m inside the range.
+fn random_wheels(rng: &mut Rng) -> WheelTorque {
+    let mut w = WheelTorque::default();
+    for i in 0..3 {
+        let tau_max = 0.005 + 0.095 * rng.uniform();
+        let (lo, hi) = match (rng.uniform() * 12.0) as u32 {
+            0 => (0.0, tau_max),
+            1 => (-tau_max, 0.0),
+            _ => (-tau_max, tau_max),
+        };
+        w.min_b_nm[i] = lo;
+        w.max_b_nm[i] = hi;
+        let cmd = (rng.uniform() - 0.5) * 0.01;
+        w.command_b_nm[i] = cmd.clamp(lo, hi);
+    }
+    w
+}
+
+#[test]
+fn the_wheel_constraint_matches_a_general_active_set_method() {
+    let mut rng = Rng::new(4242);
+    let mut layouts = vec![default_layout(), degraded_layout()];
+    for m in [6, 7, 8, 9, 10, 12] {
+        layouts.push(random_layout(&mut rng, m));
+    }
+    let weights = [
+        AllocationWeights::default(),
+        AllocationWeights {
+            torque_weight: 0.0,
+            ..AllocationWeights::default()
+        },
+    ];
+    let (mut cases, mut binding, mut fast) = (0, 0, 0);
+    let (mut worst_f, mut worst_row) = ([0.0f64; 2], f64::NEG_INFINITY);
+    for (l, t) in layouts.iter().enumerate() {
+        let u = limits(t);
+        for (wi, w) in weights.iter().enumerate() {
+            let mut a = Allocator::new(t, w).unwrap();
+            let mut c = Allocator::new(t, w).unwrap();
+            let mut wheels = random_wheels(&mut rng);
+            for i in 0..120 {
+                // Slowly turning demands (the fast path's case) and random ones, from well
+                // inside the envelope to far beyond it.
+                let s = i as f64 * 0.02;
+                let scale = [0.05, 0.3, 1.0, 3.0][(i / 30) % 4];
+                let force = if i % 2 == 0 {
+                    Vector3::new(s.cos(), (0.7 * s).sin(), 0.4 * (1.3 * s).cos()) * scale
+                } else {
+                    rng.normal3() * scale
+                };
+                let tau = if i % 4 == 1 {
+                    rng.normal3() * 0.01
+                } else {
+                    Vector3::zeros()
+                };
+                if i % 10 == 0 {
+                    wheels = random_wheels(&mut rng);
+                }
+                let (h, g) = qp(t, w, &force, &tau);
+                let (ac, bc) = wheel_constraints(t, &wheels);
+                let f_ref = reference_general(&h, &g, &ac, &bc, &u);
+                let free_ref = reference(&h, &g, &u);
+                let excess_free = wheel_excess(t, &free_ref, &wheels);
+                cases += 1;
+                if excess_free > 1e-9 {
+                    binding += 1;
+                }
+                for (alloc, clarabel_only) in [(&mut a, false), (&mut c, true)] {
+                    let res = if clarabel_only {
+                        alloc.allocate_with_wheels_clarabel(&force, &tau, Some(&wheels))
+                    } else {
+                        alloc.allocate_with_wheels(&force, &tau, Some(&wheels))
+                    };
+                    let ctx = format!(
+                        "layout {l}, w_τ {}, demand {i} ({}): {res:?}; {:?}",
+                        w.torque_weight,
+                        if clarabel_only {
+                            "Clarabel"
+                        } else {
+                            "fast path"
+                        },
+                        alloc.stats()
+                    );
+                    assert_ne!(res.status, AllocationStatus::Failed, "{ctx}");
+                    assert!(!res.wheels_overloaded, "{ctx}");
+                    if res.fast_path {
+                        fast += 1;
+                    }
+                    let got = alloc.thrusts();
+                    let df = got
+                        .iter()
+                        .zip(&f_ref)
+                        .map(|(x, y)| (x - y).abs())
+                        .fold(0.0, f64::max);
+                    worst_f[wi] = worst_f[wi].max(df);
+                    let (o_ref, o_got) = (
+                        objective(t, w, &f_ref, &force, &tau),
+                        objective(t, w, got, &force, &tau),
+                    );
+                    assert!(
+                        (o_got - o_ref).abs() <= 1e-8 * o_ref.abs(),
+                        "{ctx}\nobjective {o_got:e} vs reference {o_ref:e}"
+                    );
+                    assert!(
+                        df <= [1e-9, 1e-6][wi],
+                        "{ctx}\nthrust differs by {df:e} N\n got {got:?}\n ref {f_ref:?}"
+                    );
+                    let row = wheel_excess(t, got, &wheels);
+                    worst_row = worst_row.max(row);
+                    assert!(row <= 1e-12, "{ctx}: a wheel is overloaded by {row:e} N·m");
+                    assert!(
+                        got.iter().zip(&u).all(|(f, m)| (0.0..=*m).contains(f)),
+                        "{ctx}"
+                    );
+                    // Limited exactly when the optimum without the rows overloads a wheel
+                    // (with a margin for rounding at the boundary).
+                    if excess_free > 1e-9 {
+                        assert!(res.wheel_limited, "{ctx}");
+                    } else if excess_free < -1e-9 {
+                        assert!(!res.wheel_limited, "{ctx}");
+                    }
+                }
+            }
+        }
+    }
+    eprintln!(
+        "{cases} cases, {binding} binding, {fast} fast-path answers; worst thrust difference {:e} N (w_τ = 1), {:e} N (w_τ = 0), worst wheel excess {worst_row:e} N·m",
+        worst_f[0], worst_f[1]
+    );
+    assert!(
+        binding * 3 >= cases,
+        "the constraint binds in only {binding} of {cases} cases"
+    );
+    // Half the demands jump and the wheels change every tenth: the fast path answers some
+    // (the closed-loop test below has it answer most).
+    assert!(
+        fast * 20 >= cases,
+        "only {fast} fast-path answers in {cases}"
+    );
+}
+
+/// Demands for the identity tests: slowly turning and random, within and beyond the envelope,
+/// every fifth with a torque asked of the thrusters.
+fn mixed_demands(rng: &mut Rng, n: usize) -> Vec<(Vector3<f64>, Vector3<f64>)> {
+    (0..n)
+        .map(|i| {
+            let s = i as f64 * 1e-2;
+            let force = if i % 2 == 0 {
+                Vector3::new(s.cos(), (0.7 * s).sin(), 0.3 * (1.3 * s).cos())
+                    * [0.05, 0.5, 2.0][(i / 50) % 3]
+            } else {
+                rng.normal3() * [0.01, 0.1, 0.5, 3.0][i % 4]
+            };
+            let tau = if i % 5 == 0 {
+                rng.normal3() * 0.02
+            } else {
+                Vector3::zeros()
+            };
+            (force, tau)
+        })
+        .collect()
+}
+
+#[test]
+fn without_wheels_or_with_slack_wheels_the_thrusts_are_todays() {
+    let mut rng = Rng::new(99);
+    let slack = WheelTorque {
+        command_b_nm: Vector3::new(0.003, -0.002, 0.001),
+        min_b_nm: Vector3::repeat(-1e3),
+        max_b_nm: Vector3::repeat(1e3),
+    };
+    // The flight range: inactive whenever today's optimum leaves the wheels within it.
+    let flight = WheelTorque {
+        min_b_nm: Vector3::repeat(-0.1),
+        max_b_nm: Vector3::repeat(0.1),
+        ..slack
+    };
+    let w = AllocationWeights::default();
+    let mut inactive_in_flight_range = 0;
+    for t in [default_layout(), degraded_layout()] {
+        let demands = mixed_demands(&mut rng, 1500);
+        let new = || Allocator::new(&t, &w).unwrap();
+        let (mut today, mut none, mut wide, mut flown) = (new(), new(), new(), new());
+        let (mut today_c, mut none_c, mut wide_c) = (new(), new(), new());
+        for (i, (force, tau)) in demands.iter().enumerate() {
+            let r = today.allocate(force, tau);
+            assert_eq!(none.allocate_with_wheels(force, tau, None), r, "demand {i}");
+            assert_eq!(none.thrusts(), today.thrusts(), "demand {i}");
+            let rw = wide.allocate_with_wheels(force, tau, Some(&slack));
+            assert_eq!(wide.thrusts(), today.thrusts(), "demand {i}");
+            assert!(
+                !rw.wheel_limited && !rw.wheels_overloaded,
+                "demand {i}: {rw:?}"
+            );
+            assert_eq!(rw.status, r.status, "demand {i}");
+            let rf = flown.allocate_with_wheels(force, tau, Some(&flight));
+            if wheel_excess(&t, today.thrusts(), &flight) < 0.0 {
+                inactive_in_flight_range += 1;
+                assert_eq!(flown.thrusts(), today.thrusts(), "demand {i}");
+                assert!(!rf.wheel_limited, "demand {i}: {rf:?}");
+            }
+            if i % 5 == 0 {
+                today_c.allocate_with_clarabel(force, tau);
+                none_c.allocate_with_wheels_clarabel(force, tau, None);
+                wide_c.allocate_with_wheels_clarabel(force, tau, Some(&slack));
+                assert_eq!(none_c.thrusts(), today_c.thrusts(), "demand {i}");
+                assert_eq!(wide_c.thrusts(), today_c.thrusts(), "demand {i}");
+            }
+        }
+        assert_eq!(wide.stats().wheel_limited, 0);
+        assert_eq!(none.stats(), today.stats());
+    }
+    assert!(
+        inactive_in_flight_range >= 2000,
+        "only {inactive_in_flight_range} of 3000 demands left the ±0.1 N·m range unused"
+    );
+}
+
+#[test]
+fn a_wheel_overloaded_at_zero_thrust_is_reported_and_todays_problem_solved() {
+    let t = default_layout();
+    let w = AllocationWeights::default();
+    let mut a = Allocator::new(&t, &w).unwrap();
+    let range = |cmd: Vector3<f64>, lo: Vector3<f64>, hi: Vector3<f64>| WheelTorque {
+        command_b_nm: cmd,
+        min_b_nm: lo,
+        max_b_nm: hi,
+    };
+    let cases = [
+        // A command beyond the wheel's torque on x.
+        range(
+            Vector3::new(0.15, 0.0, 0.0),
+            Vector3::repeat(-0.1),
+            Vector3::repeat(0.1),
+        ),
+        // A wheel full in the negative direction (min 0) asked for a negative torque on z.
+        range(
+            Vector3::new(0.0, 0.002, -0.01),
+            Vector3::new(-0.1, -0.1, 0.0),
+            Vector3::repeat(0.1),
+        ),
+    ];
+    let force = Vector3::new(0.3, -0.8, 0.2);
+    for (k, wheels) in cases.iter().enumerate() {
+        let mut fresh = Allocator::new(&t, &w).unwrap();
+        let today = fresh.allocate(&force, &Vector3::zeros());
+        let res = a.allocate_with_wheels(&force, &Vector3::zeros(), Some(wheels));
+        assert!(
+            res.wheels_overloaded && !res.wheel_limited,
+            "case {k}: {res:?}"
+        );
+        assert_eq!(a.thrusts(), fresh.thrusts(), "case {k}");
+        assert_eq!(res.status, today.status);
+        assert_eq!(res.force_b_n, today.force_b_n);
+        let res = a.allocate_with_wheels_clarabel(&force, &Vector3::zeros(), Some(wheels));
+        assert!(res.wheels_overloaded, "case {k}: {res:?}");
+    }
+    assert_eq!(a.stats().wheel_limit_infeasible, 4);
+    assert_eq!(a.stats().wheel_limited, 0);
+    // Back within range: constrained again, not overloaded.
+    let res = a.allocate_with_wheels(
+        &force,
+        &Vector3::zeros(),
+        Some(&range(
+            Vector3::zeros(),
+            Vector3::repeat(-0.1),
+            Vector3::repeat(0.1),
+        )),
+    );
+    assert!(!res.wheels_overloaded, "{res:?}");
+    assert_eq!(a.stats().wheel_limit_infeasible, 4);
+}
+
+#[test]
+fn a_degraded_satellite_keeps_its_parasitic_torque_within_the_wheels() {
+    let t = degraded_layout();
+    let u = limits(&t);
+    let w = AllocationWeights::default();
+    let wheels = WheelTorque {
+        command_b_nm: Vector3::new(0.003, -0.002, 0.001),
+        min_b_nm: Vector3::repeat(-0.1),
+        max_b_nm: Vector3::repeat(0.1),
+    };
+    let mut a = Allocator::new(&t, &w).unwrap();
+    // Forces with a +x part, which B cannot push along at all: saturated.
+    for (k, force) in [
+        Vector3::new(0.5, -0.3, 0.2),
+        Vector3::new(0.3, 1.4, 1.9),
+        Vector3::new(-1.2, -1.7, 0.7),
+        Vector3::new(2.1, -0.9, -0.8),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let mut free = Allocator::new(&t, &w).unwrap();
+        let today = free.allocate(force, &Vector3::zeros());
+        assert_eq!(today.status, AllocationStatus::Saturated, "case {k}");
+        let (_, tau_free) = wrench(&t, free.thrusts());
+        assert!(
+            tau_free.amax() > 0.1 + 0.003,
+            "case {k}: the parasitic torque {tau_free} leaves the wheels within ±0.1 N·m"
+        );
+        assert!(wheel_excess(&t, free.thrusts(), &wheels) > 0.0, "case {k}");
+
+        let res = a.allocate_with_wheels(force, &Vector3::zeros(), Some(&wheels));
+        assert_eq!(res.status, AllocationStatus::Saturated, "case {k}: {res:?}");
+        assert!(
+            res.wheel_limited && !res.wheels_overloaded,
+            "case {k}: {res:?}"
+        );
+        let excess = wheel_excess(&t, a.thrusts(), &wheels);
+        assert!(
+            excess <= 1e-12,
+            "case {k}: a wheel overloaded by {excess:e} N·m"
+        );
+        let (fo, to) = wrench(&t, a.thrusts());
+        assert!((res.force_residual_n - (fo - force).norm()).abs() <= 1e-12);
+        assert!((res.torque_b_nm - to).norm() <= 1e-12);
+        // Force is given up before pointing.
+        assert!(res.force_residual_n >= today.force_residual_n, "case {k}");
+        assert!(
+            a.thrusts()
+                .iter()
+                .zip(&u)
+                .all(|(f, m)| (0.0..=*m).contains(f))
+        );
+        let (h, g) = qp(&t, &w, force, &Vector3::zeros());
+        let (ac, bc) = wheel_constraints(&t, &wheels);
+        let f_ref = reference_general(&h, &g, &ac, &bc, &u);
+        let df = a
+            .thrusts()
+            .iter()
+            .zip(&f_ref)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(df <= 1e-9, "case {k}: {df:e} N from the reference");
+    }
+    assert_eq!(a.stats().wheel_limited, 4);
+}
+
+#[test]
+fn the_constrained_fast_path_agrees_with_clarabel_in_closed_loop() {
+    // Satellite B degraded, a slowly turning force of 1.2 N that often points where it cannot
+    // push, wheels commanded a few mN·m within ±0.1 N·m.
+    let t = degraded_layout();
+    let w = AllocationWeights::default();
+    let mut a = Allocator::new(&t, &w).unwrap();
+    let (mut fast, mut limited) = (0, 0);
+    let n = 2000;
+    for k in 0..n {
+        let s = k as f64 * 2e-3;
+        let force = Vector3::new(s.cos(), (0.7 * s).sin(), 0.5 * (1.3 * s).cos()) * 1.2;
+        let wheels = WheelTorque {
+            command_b_nm: Vector3::new((0.3 * s).sin(), (0.5 * s).cos(), 0.5) * 0.004,
+            min_b_nm: Vector3::repeat(-0.1),
+            max_b_nm: Vector3::repeat(0.1),
+        };
+        let res = a.allocate_with_wheels(&force, &Vector3::zeros(), Some(&wheels));
+        assert_ne!(res.status, AllocationStatus::Failed, "step {k}");
+        assert!(wheel_excess(&t, a.thrusts(), &wheels) <= 1e-12, "step {k}");
+        if res.wheel_limited {
+            limited += 1;
+        }
+        if !res.fast_path {
+            continue;
+        }
+        fast += 1;
+        if k % 4 != 0 {
+            continue;
+        }
+        let mut fresh = Allocator::new(&t, &w).unwrap();
+        let check = fresh.allocate_with_wheels_clarabel(&force, &Vector3::zeros(), Some(&wheels));
+        assert!(!check.fast_path);
+        assert_eq!(check.wheel_limited, res.wheel_limited, "step {k}");
+        let df = a
+            .thrusts()
+            .iter()
+            .zip(fresh.thrusts())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            df <= 1e-9,
+            "step {k}: fast path and Clarabel differ by {df:e} N"
+        );
+    }
+    let st = a.stats();
+    eprintln!("{fast} fast, {limited} limited of {n}: {st:?}");
+    assert_eq!(st.fast_path_solves, fast);
+    assert_eq!(st.wheel_limited, limited);
+    assert!(
+        limited * 4 >= n,
+        "the wheels limit only {limited} of {n} periods"
+    );
+    assert!(
+        fast * 10 >= n * 9,
+        "only {fast} of {n} took the fast path: {st:?}"
+    );
 }
