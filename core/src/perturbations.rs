@@ -142,8 +142,8 @@ mod tests {
 
     #[test]
     fn j2_is_the_gradient_of_its_potential() {
-        // U = −(μ J2 R_E² / (2 r³)) (3 z²/r² − 1) with a = ∇(−U_total)…: a_J2 = −∇U_J2 where
-        // the potential energy per mass is U_J2 = (μ J2 R_E²/(2 r³))(3 sin²φ − 1).
+        // a_J2 = −∇U_J2 with the potential energy per mass U_J2 = (μ J2 R_E²/(2 r³))(3 sin²φ − 1)
+        // (the J2 term of V = −(μ/r)(1 − J2 (R_E/r)² P2(sin φ))), differenced centrally.
         let u = |r: &Vector3<f64>| {
             let rn = r.norm();
             MU_EARTH_M3_S2 * J2_EARTH * EARTH_RADIUS_M.powi(2) / (2.0 * rn.powi(3))
@@ -154,7 +154,7 @@ mod tests {
         let grad = Vector3::from_fn(|i, _| {
             let mut e = Vector3::zeros();
             e[i] = h;
-            (u(&(r + e)) - u(&(r - e))) / (2.0 * h)
+            -(u(&(r + e)) - u(&(r - e))) / (2.0 * h)
         });
         let a = j2_acceleration(&r);
         assert!((a - grad).norm() < 1e-9 * a.norm(), "{a} {grad}");

@@ -458,8 +458,10 @@ fn recorded_totals_lyapunov_and_command_are_consistent() {
     // summary's totals, which are accumulated separately at the control ticks; (2) eq 41's
     // attitude part |q_e,v|² + (q_e4 − 1)² depends only on q_e = q_bh ⊗ q_cmd_bh⁻¹ (the LVLH
     // rotation cancels), and the kinetic part is ≥ 0, so L ≥ that part; (3) after the
-    // manoeuvre the commanded attitude is the planner's q_cmd.
+    // manoeuvre guidance's command is the planner's q_cmd (aimed from where guidance places
+    // the satellite; aimed from its own position it is off by the position error).
     let mut spec = patent_spec();
+    spec.guidance.aim_from = boresight_core::scenario::AimFrom::Guidance;
     spec.sim.duration_s = 2000.0;
     spec.sim.control_dt_s = 5.0;
     spec.sim.output_interval_s = 1.0;

@@ -12,7 +12,7 @@ use serde_json::Value;
 use std::path::Path;
 
 /// The fixed columns; `thr_0_n … thr_{m−1}_n` follow, one per thruster.
-const HEADER: &str = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,est_err_y_arcsec,est_err_z_arcsec,sigma_x_arcsec,sigma_y_arcsec,sigma_z_arcsec,bias_err_x_deg_h,bias_err_y_deg_h,bias_err_z_deg_h,fbx_cmd_n,fby_cmd_n,fbz_cmd_n,tbx_cmd_nm,tby_cmd_nm,tbz_cmd_nm";
+const HEADER: &str = "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,est_err_y_arcsec,est_err_z_arcsec,sigma_x_arcsec,sigma_y_arcsec,sigma_z_arcsec,bias_err_x_deg_h,bias_err_y_deg_h,bias_err_z_deg_h,fbx_cmd_n,fby_cmd_n,fbz_cmd_n,tbx_cmd_nm,tby_cmd_nm,tbz_cmd_nm,hwx_nms,hwy_nms,hwz_nms";
 
 /// The rows of a CSV file as numbers, after checking the header.
 fn rows(path: &Path) -> Vec<Vec<f64>> {

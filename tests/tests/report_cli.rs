@@ -33,6 +33,9 @@ fn every_mission_writes_a_complete_report_of_what_it_has() {
         assert_eq!(has("position_error.png"), spec.control.position, "{m}");
         assert_eq!(has("torques.png"), spec.control.attitude, "{m}");
         assert_eq!(has("lyapunov.png"), spec.control.attitude, "{m}");
+        let wheels = spec.control.attitude
+            && spec.control.attitude_actuator == boresight_core::allocation::AttitudeActuator::Wheels;
+        assert_eq!(has("wheel_momentum.png"), wheels, "{m}");
         // `report.per_satellite: Auto`: every satellite's own figures up to 12, the 3 worst
         // above, and the formation figures then.
         let large = spec.satellites.len() > 12;
@@ -263,8 +266,8 @@ fn ctrl_c_keeps_what_was_simulated_marked_incomplete() {
     // The CSV ends where the summary says, every row whole.
     let csv = std::fs::read_to_string(out.join("timeseries_A.csv")).unwrap();
     let last = csv.lines().last().unwrap();
-    // The fixed columns, the LVLH target's three, the 12 thrusters.
-    assert_eq!(last.split(',').count(), 37 + 3 + 12);
+    // The fixed columns, the wheels' three, the LVLH target's three, the 12 thrusters.
+    assert_eq!(last.split(',').count(), 37 + 3 + 3 + 12);
     // Streamed as the run went: every sample up to the stop, one every 10 s from t = 0.
     assert_eq!(csv.lines().count() - 1, (reached / 10.0) as usize + 1);
     assert!(

@@ -130,6 +130,7 @@ fn a_large_formation_reports_the_formation_and_its_worst_satellites() {
         "report.md",
         "summary.json",
         "torques.png",
+        "wheel_momentum.png",
     ]
     .map(String::from)
     .to_vec();

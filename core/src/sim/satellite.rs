@@ -393,18 +393,19 @@ impl SatChain {
             },
             wheels,
         };
-        let thrust = self.allocator.step(tick, &self.demand);
+        self.allocator.step(tick, &self.demand);
+        // Write: the period's burns and what they cost; the wheels take up their mean torque.
+        self.plan_burns(shared, tick.t_s, hold_s);
+        let thrusters_torque = self.mean_thrust_torque(hold_s);
         self.wheel_cmd_b_nm = match &wheels {
-            Some(w) => (w.command_b_nm - thrust.torque_b_nm).zip_zip_map(
+            Some(w) => (w.command_b_nm - thrusters_torque).zip_zip_map(
                 &w.min_b_nm,
                 &w.max_b_nm,
                 |t, lo, hi| t.clamp(lo, hi),
             ),
             None => Vector3::zeros(),
         };
-        self.applied_torque_b_nm = thrust.torque_b_nm + self.wheel_cmd_b_nm;
-        // Write: the period's burns and what they cost.
-        self.plan_burns(shared, tick.t_s, hold_s);
+        self.applied_torque_b_nm = thrusters_torque + self.wheel_cmd_b_nm;
         if torque_saturated {
             self.saturated_ticks += held_ticks;
         }
@@ -531,6 +532,24 @@ impl SatChain {
         self.delta_v_m_s += dv;
         self.propellant_kg += used;
         self.mass_kg -= used;
+    }
+
+    /// The thrusters' torque averaged over the period's first `hold_s` (the allocated torque for
+    /// proportional thrust that runs the whole period) [N·m].
+    fn mean_thrust_torque(&self, hold_s: f64) -> Vector3<f64> {
+        match self.burns.as_slice() {
+            [b] if b.until_s >= hold_s => b.torque_b_nm,
+            burns => {
+                let mut from = 0.0;
+                let mut sum = Vector3::zeros();
+                for b in burns {
+                    let end = b.until_s.min(hold_s);
+                    sum += b.torque_b_nm * (end - from);
+                    from = end;
+                }
+                if hold_s > 0.0 { sum / hold_s } else { sum }
+            }
+        }
     }
 
     /// The Δv [m/s] and propellant \[kg\] of the current period's burns over its first
