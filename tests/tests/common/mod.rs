@@ -67,6 +67,46 @@ pub fn stderr(o: &Output) -> String {
 /// Malformed or degenerate files in `tests/fixtures/bad/` and what their error must say.
 pub const BAD: &[(&str, &[&str])] = &[
     (
+        "propellant_exceeds_mass.ron",
+        &[
+            "propellant_exceeds_mass.ron:7:69:",
+            "satellites[1].propellant_kg",
+            "leaves no dry mass",
+        ],
+    ),
+    (
+        "pulse_longer_than_period.ron",
+        &[
+            "pulse_longer_than_period.ron:10:23:",
+            "thrusters_pulse.min_on_s",
+            "longer than the control period",
+        ],
+    ),
+    (
+        "j2_with_ground_target.ron",
+        &[
+            "j2_with_ground_target.ron:10:5:",
+            "perturbations:",
+            "need a target fixed in LVLH",
+        ],
+    ),
+    (
+        "chief_drag_without_mass.ron",
+        &[
+            "chief_drag_without_mass.ron:3:5:",
+            "orbit.mass_kg",
+            "needs its mass",
+        ],
+    ),
+    (
+        "negative_scale_height.ron",
+        &[
+            "negative_scale_height.ron:10:28:",
+            "perturbations.drag.scale_height_m",
+            "got -60000",
+        ],
+    ),
+    (
         "latitude_out_of_range.ron",
         &[
             "latitude_out_of_range.ron:4:",
