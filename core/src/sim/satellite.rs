@@ -445,8 +445,14 @@ impl SatChain {
         let f = self.allocator.thrusts();
         let thrusters = self.allocator.thrusters();
         self.burns.clear();
-        // The run's last instant holds nothing: its thrusts are recorded as allocated.
-        match shared.min_on_s.filter(|_| hold_s > 0.0) {
+        // The run's last instant holds nothing: its pulses are recorded as a whole period's
+        // would be, and not counted.
+        let period_s = if hold_s > 0.0 {
+            hold_s
+        } else {
+            shared.clock.control_ticks as f64 * shared.dt_s
+        };
+        match shared.min_on_s {
             None => {
                 let mut burn = Burn {
                     until_s: f64::INFINITY,
@@ -469,12 +475,12 @@ impl SatChain {
                 let mut on: Vec<(f64, usize)> = Vec::with_capacity(f.len());
                 for (j, (t, &fj)) in thrusters.iter().zip(f).enumerate() {
                     let on_s = if t.max_thrust_n > 0.0 {
-                        ((fj * hold_s / t.max_thrust_n / t_min).round() * t_min).min(hold_s)
+                        ((fj * period_s / t.max_thrust_n / t_min).round() * t_min).min(period_s)
                     } else {
                         0.0
                     };
-                    self.recorded_thrust_n[j] = t.max_thrust_n * on_s / hold_s;
-                    if on_s > 0.0 {
+                    self.recorded_thrust_n[j] = t.max_thrust_n * on_s / period_s;
+                    if on_s > 0.0 && hold_s > 0.0 {
                         on.push((on_s, j));
                         self.pulses[j].pulses += 1;
                         self.pulses[j].on_time_s += on_s;
@@ -486,7 +492,7 @@ impl SatChain {
                         continue;
                     }
                     let mut burn = Burn {
-                        until_s: if end >= hold_s { f64::INFINITY } else { end },
+                        until_s: if end >= period_s { f64::INFINITY } else { end },
                         ..Burn::default()
                     };
                     for &(_, j) in &on[i..] {
