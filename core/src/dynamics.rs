@@ -1,12 +1,14 @@
-//! Truth dynamics of one satellite: relative translation in LVLH and attitude in inertial space,
-//! integrated together by classical RK4.
+//! Truth dynamics of one satellite: its translation relative to the chief and its attitude in
+//! inertial space, integrated together by classical RK4.
 //!
 //! **Frames and units.** Position `r_h` \[m\] and velocity `v_h` [m/s] of the satellite relative
 //! to the chief, LVLH components (DESIGN.md §1). Attitude `q_bn` (Shuster, scalar last,
-//! inertial → body) and body rate `ω_bn_b` [rad/s] relative to inertial, body components.
-//! Thrust acceleration `a_h` [m/s²] in LVLH, torque `τ_b` [N·m] in body axes.
+//! inertial → body) and body rate `ω_bn_b` [rad/s] relative to inertial, body axes. The
+//! thrusters' force `F_b` \[N\] in body axes (it turns with the body), torque `τ_b` [N·m] in
+//! body axes.
 //!
-//! **Translation, seed 1 eq 1–3** (θ̇ = n, θ̈ = 0 on the circular orbit, r = |(x, y+ℜ, z)|):
+//! **Translation about a circular chief, seed 1 eq 1–3** (θ̇ = n, θ̈ = 0,
+//! r = |(x, y+ℜ, z)|), [`rk4_step`]:
 //!
 //! ```text
 //! ẍ =  2nẏ + n²x − μx/r³ + a_x
@@ -18,14 +20,29 @@
 //! and `f = (ℜ/r)³ − 1 = −ρ(s + 1/(s+1))/((1+ρ)s)`, `s = r/ℜ = √(1+ρ)`, the right side is
 //! exactly `ẍ = 2nẏ − n²x f`, `ÿ = −2nẋ − n²(y+ℜ) f`, `z̈ = −n²z(1+f)`. The printed form
 //! subtracts two numbers near 7.7 m/s² to get a few 1e-5 m/s²; this one keeps every digit.
+//! The thrust acceleration is `a = dcm_hn(t) A(q_bn)ᵀ F_b / m` at every stage (DESIGN.md §9).
+//!
+//! **Translation with J2 or drag** ([`rk4_step_perturbed`], DESIGN.md §9): the chief `r_c` and
+//! the satellite's inertial offset `δr = r − r_c` are integrated together in N,
+//!
+//! ```text
+//! δr̈ = g(r_c + δr) − g(r_c) + a_p(r_c + δr, sat) − a_p(r_c, chief) + A(q_bn)ᵀ F_b / m
+//! g(r_c + δr) − g(r_c) = −(μ/R³)(δr(1 + f) + r_c f),   ρ = (2 r_c·δr + |δr|²)/R²
+//! ```
+//!
+//! with the same cancellation-free `f`; the LVLH state is read off the chief's frame at each
+//! tick ([`crate::chief::Lvlh::to_lvlh`]).
 //!
 //! **Attitude, seed 1 eq 4–6:** `q̇ = ½ Ω(ω) q`, `Ω(ω) = [[−[ω×], ω], [−ωᵀ, 0]]` and
-//! `J ω̇ = −ω × Jω + τ` with a diagonal inertia `J`.
+//! `J ω̇ = −ω × Jω + τ + τ_gg` with a diagonal inertia `J` and, when on, the gravity-gradient
+//! torque `τ_gg = 3μ/r³ r̂_b × J r̂_b` of the satellite's geocentric position.
 //!
-//! **Integration (DESIGN.md §3).** One RK4 step of length `dt` over the 13-element state with
-//! the inputs held (zero-order hold); the quaternion is renormalised after the step.
+//! **Integration (DESIGN.md §3).** One RK4 step of length `h` with the inputs held (zero-order
+//! hold; the caller splits a tick where a pulse ends); the quaternion is renormalised after the
+//! step.
 //!
-//! **Limits.** Point-mass Earth, circular chief orbit; no disturbance torques or forces.
+//! **Limits.** Rigid body with fixed inertia and centre of mass; the wheels' gyroscopic
+//! coupling `ω × h_w` is not modelled (their torque on the body is `−ḣ_w`).
 
 use crate::attitude::Quat;
 use crate::chief::{ChiefModel, ChiefState};

@@ -33,9 +33,12 @@
 //! satellite; what is kept of the samples is the recorder's choice. [`SimRecord`] keeps every
 //! one (for tests and short runs).
 //!
-//! **Limits.** One circular chief orbit, continuous thrust and ideal wheels (torque up to
-//! `max_torque_nm`, no momentum limit), no disturbances, ideal position and velocity knowledge,
-//! no propellant budget (the mass only decreases).
+//! **The world** (DESIGN.md §9): the chief is the circular orbit, or with J2 or drag a free point
+//! integrated here once per tick for every satellite ([`crate::chief`]); each satellite's truth
+//! reads its frame and state ([`crate::dynamics`]).
+//!
+//! **Limits.** Ideal position and velocity knowledge; the wheels have no gyroscopic coupling;
+//! the inertia does not change as propellant is spent.
 
 pub mod record;
 mod satellite;
