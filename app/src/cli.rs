@@ -122,23 +122,30 @@ patent's worked example, missions/kr0865904.ron, built in):
   report.md: the mission, the plan (commanded quaternions, slews, gamma), the results, the
     warnings, and links to every plot;
   *.png (1600 x 1000 or taller): geometry, pointing_error, position_error, attitude_<sat>,
-    body_rates, torques, thrusters_<sat>, delta_v, estimation_<sat>, lyapunov, and with
-    --monte-carlo mc_pointing_error and mc_estimation_error; each only when the mission has
-    it (no estimation plot for ideal sensing, for example); a formation of more than 12
-    satellites adds formation_errors and formation_histograms, and a ground target adds target
-    (the chief's elevation and range seen from the site, the passes, the ground track);
+    body_rates, torques, wheel_momentum (when wheels hold the attitude), thrusters_<sat>
+    (with thrusters_pulse, each control period's mean thrust), delta_v, estimation_<sat>,
+    lyapunov, and with --monte-carlo mc_pointing_error and mc_estimation_error; each only
+    when the mission has it (no estimation plot for ideal sensing, for example); a formation
+    of more than 12 satellites adds formation_errors and formation_histograms, and a ground
+    target adds target (the chief's elevation and range seen from the site, the passes, the
+    ground track);
   summary.json: {mission, mission_file, duration_s, seed, dt_s, control_dt_s, output_interval_s,
     maneuver_s, quaternion_convention, settle_pointing_arcsec, settle_position_m, sensing,
     estimation_window_start_s, attitude_actuator, epoch_utc, guidance_structure (Track or
-    FixedAt(t_s)), target: {name, kind (lvlh, ground or celestial), passes: [{aos_s, los_s,
-    max_elevation_deg, min_range_m}] (a ground target's, seen from the chief)},
+    FixedAt(t_s)), aim_from (Position or Guidance), perturbations: {j2, drag,
+    gravity_gradient}, thrusters_pulse_min_on_s (null for proportional thrusters), target:
+    {name, kind (lvlh, ground or celestial), passes: [{aos_s, los_s, max_elevation_deg,
+    min_range_m}] (a ground target's, seen from the chief)},
     satellites: [{name, final_pointing_error_arcsec, pointing_in_pass_arcsec ({p50, p95, max}
     of the samples inside passes after the manoeuvre; null without), final_position_error_m,
     delta_v_m_s,
-    settle_time_s (null if never), torque_saturated_s, final_q, q_cmd, timeseries,
+    settle_time_s (null if never), torque_saturated_s, station_keeping_delta_v_m_s_per_orbit
+    (after the manoeuvre; null if the run ends before), max_wheel_momentum_nms,
+    propellant_exhausted_s (null if it did not run out), final_q, q_cmd, timeseries,
     estimation (null without sensors): {rms_attitude_error_arcsec, mean_3sigma_arcsec,
     nees_mean, rms_bias_error_deg_per_h, rejected_measurements, accepted_measurements,
-    window_epochs}}], warnings, monte_carlo (with --monte-carlo)}
+    window_epochs}, allocation, thrusters, pulses (with thrusters_pulse: [{thruster, pulses,
+    on_time_s}])}], warnings, monte_carlo (with --monte-carlo)}
   timeseries_<satellite>.csv: one row every sim.output_interval_s from t = 0, numbers at full
     round-trip precision, written as the run goes; its columns, in order (the target's: x, y, z
     for a point in LVLH or a ground site, which adds its elevation; dir x, y, z for a star):

@@ -1,13 +1,14 @@
 //! The figure catalogue: which figures a report has, in report order, each with its file name,
 //! caption, size and what it draws (only what the mission has: the target figure for a ground
 //! target, position plots with position control, torque and Lyapunov plots with attitude
-//! control, thruster, Δv and propellant plots when thrusters fire, estimation plots with
-//! sensors, the Monte Carlo bands with an ensemble).
+//! control, the wheel-momentum plot when wheels hold the attitude, thruster, Δv and propellant
+//! plots when thrusters fire (with `thrusters_pulse`, each control period's mean thrust),
+//! estimation plots with sensors, the Monte Carlo bands with an ensemble).
 //!
 //! **Frames and units.** Positions are LVLH metres; attitudes are LVLH → body quaternions,
-//! scalar last, `q4 ≥ 0`; rates [deg/s], torques [N·m] and estimation errors \[arcsec\] are in
-//! body axes; thrust \[N\], Δv [m/s], propellant \[kg\]. A panel that shows a time-series
-//! column takes its y label and values from [`crate::report::columns`].
+//! scalar last, `q4 ≥ 0`; rates [deg/s], torques [N·m], wheel momentum [N·m·s] and estimation
+//! errors \[arcsec\] are in body axes; thrust \[N\], Δv [m/s], propellant \[kg\]. A panel that
+//! shows a time-series column takes its y label and values from [`crate::report::columns`].
 //!
 //! **Limits.** File names use the satellites' file stems
 //! ([`crate::report::timeseries::file_stem`]); names are unique per mission, so figure files
@@ -238,6 +239,7 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
         },
     ));
 
+    let wheels = c.attitude && c.attitude_actuator == AttitudeActuator::Wheels;
     if c.attitude {
         let mut torques = per_sat_axis(
             |s| s.torque_b_nm,
@@ -245,11 +247,12 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
             "Applied control torque",
             ["tx_nm", "ty_nm", "tz_nm"].map(|n| plotted(n).0),
         );
-        if c.max_torque_nm.is_finite() && c.attitude_actuator == AttitudeActuator::Wheels {
+        // The wheels' own limit when the mission gives one, else the control law's.
+        let limit = spec.wheels.max_torque_nm.unwrap_or(c.max_torque_nm);
+        if limit.is_finite() && wheels {
             for p in &mut torques {
-                p.hlines
-                    .push((c.max_torque_nm, format!("limit ±{} N·m", c.max_torque_nm)));
-                p.hlines.push((-c.max_torque_nm, String::new()));
+                p.hlines.push((limit, format!("limit ±{limit} N·m")));
+                p.hlines.push((-limit, String::new()));
             }
         }
         jobs.push(job(
@@ -267,17 +270,73 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
         ));
     }
 
+    if wheels {
+        let limit = spec.wheels.max_momentum_nms;
+        let mut momentum = per_sat_axis(
+            |s| s.wheel_momentum_b_nms,
+            1.0,
+            "Reaction-wheel momentum",
+            ["hwx_nms", "hwy_nms", "hwz_nms"].map(|n| plotted(n).0),
+        );
+        for p in &mut momentum {
+            let peak = p
+                .lines
+                .iter()
+                .flat_map(|l| l.points.iter().map(|q| q.1.abs()))
+                .filter(|v| v.is_finite())
+                .fold(0.0, f64::max);
+            // The limit lines only when they do not squash the curves to a flat line.
+            if peak >= 0.3 * limit {
+                p.hlines.push((limit, format!("limit ±{limit} N·m·s")));
+                p.hlines.push((-limit, String::new()));
+            } else {
+                p.title = format!(
+                    "{} (peak {} N·m·s, limit ±{limit} N·m·s)",
+                    p.title,
+                    short_number(peak)
+                );
+            }
+        }
+        jobs.push(job(
+            "wheel_momentum.png",
+            "Momentum stored in the reaction wheels, body axes",
+            HEIGHT,
+            move |a| {
+                draw_zoomed_panels(
+                    &heading(a, &format!("{mission}: reaction-wheel momentum"))?,
+                    t,
+                    zoom,
+                    &momentum,
+                )
+            },
+        ));
+    }
+
     if thrust_used(sc) {
+        let pulse = spec.thrusters_pulse.map(|p| p.min_on_s);
         for (i, thrusts) in rec.thrusts.iter().enumerate().filter(|(i, _)| own[*i]) {
             let layout = sc.thrusters(sats[i]);
             if layout.is_empty() {
                 continue;
             }
             let s = &rec.series[i];
-            let mut p = Panel::new(
-                format!("Thrust of each of the {} thrusters", layout.len()),
-                "thrust [N]",
-            );
+            // Pulsed thrusters: the recorded thrust is each control period's mean.
+            let (what, y_desc, mut notes) = match pulse {
+                Some(min_on) => (
+                    format!(
+                        "Mean thrust per control period of each of the {} pulsed thrusters",
+                        layout.len()
+                    ),
+                    "mean thrust [N]",
+                    vec![format!("pulses of ≥ {min_on} s")],
+                ),
+                None => (
+                    format!("Thrust of each of the {} thrusters", layout.len()),
+                    "thrust [N]",
+                    Vec::new(),
+                ),
+            };
+            let mut p = Panel::new("", y_desc);
             for j in 0..thrusts.thrusters {
                 let pts = s
                     .iter()
@@ -291,16 +350,21 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
             if peak >= 0.3 * max {
                 p.hlines.push((max, format!("largest limit {max} N")));
             } else {
-                p.title = format!(
-                    "Thrust of each of the {} thrusters (peak {} N, limit {max} N)",
-                    layout.len(),
-                    short_number(peak)
-                );
+                notes.push(format!("peak {} N, limit {max} N", short_number(peak)));
             }
+            p.title = if notes.is_empty() {
+                what
+            } else {
+                format!("{what} ({})", notes.join("; "))
+            };
             let name = names[i];
+            let caption = match pulse {
+                Some(_) => format!("Satellite {name}: mean thrust of the pulsed thrusters"),
+                None => format!("Satellite {name}: thruster forces"),
+            };
             jobs.push(job(
                 format!("thrusters_{}.png", stems[i]),
-                format!("Satellite {name}: thruster forces"),
+                caption,
                 HEIGHT,
                 move |a| {
                     draw_time_panels(

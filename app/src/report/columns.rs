@@ -14,7 +14,8 @@
 //! last epoch at or before the row's time; they are zero for a mission without sensors.
 //! `fbx..fbz_cmd_n` and `tbx..tbz_cmd_nm` are the demand the thrust allocator received, in body
 //! axes (the force through the estimated attitude when estimation is on; the torque zero when
-//! wheels hold the attitude), and `thr_0_n … thr_{m−1}_n` ([`THRUSTER_COLUMN`]) the thrust of
+//! wheels hold the attitude), `hwx..hwz_nms` the momentum stored in the reaction wheels, body
+//! axes [N·m·s] (zero when thrusters hold the attitude), and `thr_0_n … thr_{m−1}_n` ([`THRUSTER_COLUMN`]) the thrust of
 //! each of the satellite's `m` thrusters in layout order, all as held at the row's time.
 //!
 //! `target_x_m..target_z_m` is the target's LVLH position at the row's time (for a star,
@@ -22,7 +23,7 @@
 //! elevation above a ground target's horizon.
 //!
 //! **Limits.** The fixed columns come first, in the order the issues fixed (the simulation's 22,
-//! the estimation's 9, the allocation's 6); a reader may rely on that order. Then the target's
+//! the estimation's 9, the allocation's 6, the wheels' 3); a reader may rely on that order. Then the target's
 //! 3 or 4 ([`target_columns`]: they depend on the target's kind), then the thrust columns, which
 //! are not rows of [`COLUMNS`]: their number depends on the satellite.
 
@@ -66,7 +67,7 @@ const fn plotted(mut c: Column, axis: &'static str) -> Column {
 }
 
 /// The fixed columns, in file order.
-pub const COLUMNS: [Column; 37] = [
+pub const COLUMNS: [Column; 40] = [
     col("t_s", "s", "simulated time from t = 0", |s| s.t_s),
     col("x_m", "m", "true position, LVLH x", |s| s.r_h_m.x),
     col("y_m", "m", "true position, LVLH y", |s| s.r_h_m.y),
@@ -258,6 +259,33 @@ pub const COLUMNS: [Column; 37] = [
         "N·m",
         "torque demand the thrust allocator received, body z",
         |s| s.torque_cmd_b_nm.z,
+    ),
+    plotted(
+        col(
+            "hwx_nms",
+            "N·m·s",
+            "momentum stored in the reaction wheels, body x; 0 when thrusters hold the attitude",
+            |s| s.wheel_momentum_b_nms.x,
+        ),
+        "hx [N·m·s]",
+    ),
+    plotted(
+        col(
+            "hwy_nms",
+            "N·m·s",
+            "momentum stored in the reaction wheels, body y",
+            |s| s.wheel_momentum_b_nms.y,
+        ),
+        "hy [N·m·s]",
+    ),
+    plotted(
+        col(
+            "hwz_nms",
+            "N·m·s",
+            "momentum stored in the reaction wheels, body z",
+            |s| s.wheel_momentum_b_nms.z,
+        ),
+        "hz [N·m·s]",
     ),
 ];
 

@@ -1,16 +1,19 @@
 //! `DIR/report.md`: the batch run as a review document.
 //!
-//! Sections: the mission (file, orbit, target, timing, control, sensing), the plan (each
-//! satellite's start and planned position, γ, slew and commanded quaternion LVLH → body,
-//! scalar last, `q4 ≥ 0`), the results (final pointing and position errors, settle time, Δv,
-//! propellant, saturation, allocator figures, and the estimator's figures with sensors), the
-//! Monte Carlo statistics with `--monte-carlo`, the warnings, the plots (each linked and
-//! embedded) and the data files. A run cut short by Ctrl-C is marked INCOMPLETE at the top.
+//! Sections: the mission (file, orbit, target, timing, control, aim, wheels, pulsed thrusters,
+//! perturbations, sensing), the plan (each satellite's start and planned position, γ, slew and
+//! commanded quaternion LVLH → body, scalar last, `q4 ≥ 0`), the results (final pointing and
+//! position errors, settle time, Δv and station-keeping Δv per orbit, propellant and when it ran
+//! out, saturation, the largest wheel momentum, allocator figures, each thruster's pulses with
+//! `thrusters_pulse`, and the estimator's figures with sensors), the Monte Carlo statistics
+//! with `--monte-carlo`, the warnings (a satellite whose propellant ran out among them), the
+//! plots (each linked and embedded) and the data files. A run cut short by Ctrl-C is marked
+//! INCOMPLETE at the top.
 //!
 //! **Units.** As each heading or column says: metres, seconds, arcseconds, degrees, m/s, kg,
-//! deg/h (conversions from `boresight_core::units`); numbers are short (six significant digits)
-//! except quaternions (nine decimals) and the Monte Carlo seeds, run counts and window
-//! start, quoted as summary.json has them.
+//! N·m·s, deg/h (conversions from `boresight_core::units`); numbers are short (six significant
+//! digits) except quaternions (nine decimals) and the Monte Carlo seeds, run counts and window
+//! start, quoted as summary.json has them; a figure the run does not have is —.
 //!
 //! **Quoted text.** Everything taken from the mission (its name, satellite names, the warnings
 //! and the figure captions that name satellites) goes through [`escape`], so a name cannot
@@ -23,7 +26,8 @@
 
 use super::summary::{MonteCarloSummary, json_text};
 use crate::plots::{Figure, short_number as sci};
-use boresight_core::scenario::{Scenario, Structure};
+use boresight_core::allocation::AttitudeActuator;
+use boresight_core::scenario::{AimFrom, Mission, Scenario, Structure};
 use boresight_core::sim::SatelliteSummary;
 use boresight_core::target::TargetKind;
 use boresight_core::units::{ARCSEC_PER_RAD, DEG_H_PER_RAD_S};
@@ -148,6 +152,70 @@ fn target_row(sc: &Scenario) -> (&'static str, String) {
         "target (LVLH)",
         format!("{} m", vec3(sc.target().aim(0.0).vector())),
     )
+}
+
+/// The mission table's perturbations row: what acts beyond the point-mass Earth.
+fn perturbations_row(spec: &Mission) -> String {
+    let p = &spec.perturbations;
+    let mut on = Vec::new();
+    if p.j2 {
+        on.push("J2".to_string());
+    }
+    if let Some(d) = &p.drag {
+        on.push(format!(
+            "drag (exponential atmosphere, ρ₀ = {} kg/m³ at {} km, H = {} km)",
+            sci(d.density_kg_m3),
+            sci(d.reference_altitude_m / 1e3),
+            sci(d.scale_height_m / 1e3)
+        ));
+    }
+    if p.gravity_gradient {
+        on.push("gravity-gradient torque".to_string());
+    }
+    if on.is_empty() {
+        "none (point-mass Earth)".to_string()
+    } else {
+        on.join(", ")
+    }
+}
+
+/// An optional figure, or — without one.
+fn or_dash(v: Option<f64>) -> String {
+    v.map_or("—".to_string(), sci)
+}
+
+/// Each listed satellite's pulses and on-time, in all and per thruster that fired
+/// (`thrusters_pulse`).
+fn pulses_section(md: &mut String, r: &ReportInput, listed: &[usize], min_on_s: f64) {
+    let _ = writeln!(
+        md,
+        "\n### Thruster pulses (minimum on-time {min_on_s} s)\n\nPulses are control periods in which a thruster fired; the thrusters not listed never fired (layout order, from 0).\n"
+    );
+    let _ = writeln!(
+        md,
+        "| satellite | pulses | on-time [s] | per thruster: pulses (on-time) |\n|---|---:|---:|---|"
+    );
+    for s in listed.iter().map(|&i| &r.summaries[i]) {
+        let fired: Vec<String> = s
+            .pulses
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.pulses > 0)
+            .map(|(j, p)| format!("#{j}: {} ({} s)", p.pulses, sci(p.on_time_s)))
+            .collect();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} |",
+            escape(&s.name),
+            s.pulses.iter().map(|p| p.pulses).sum::<u64>(),
+            sci(s.pulses.iter().map(|p| p.on_time_s).sum::<f64>()),
+            if fired.is_empty() {
+                "none fired".to_string()
+            } else {
+                fired.join(", ")
+            }
+        );
+    }
 }
 
 fn vec3(v: &nalgebra::Vector3<f64>) -> String {
@@ -284,6 +352,17 @@ pub fn markdown(r: &ReportInput) -> String {
             ),
         ),
         (
+            "aim",
+            match spec.guidance.aim_from {
+                AimFrom::Position => "each boresight aimed from the satellite's navigated position",
+                AimFrom::Guidance => {
+                    "each boresight aimed from where guidance places the satellite"
+                }
+            }
+            .to_string(),
+        ),
+        ("perturbations", perturbations_row(spec)),
+        (
             "sensing",
             match &spec.sensors {
                 None => "ideal (true state fed back)".to_string(),
@@ -299,6 +378,34 @@ pub fn markdown(r: &ReportInput) -> String {
                 .to_string(),
         ),
     ];
+    if c.attitude && c.attitude_actuator == AttitudeActuator::Wheels {
+        let w = &spec.wheels;
+        let at = rows.iter().position(|r| r.0 == "aim").unwrap_or(rows.len());
+        rows.insert(
+            at,
+            (
+                "wheels",
+                format!(
+                    "limit ±{} N·m, ±{} N·m·s per body axis",
+                    w.max_torque_nm.unwrap_or(c.max_torque_nm),
+                    w.max_momentum_nms
+                ),
+            ),
+        );
+    }
+    if let Some(p) = &spec.thrusters_pulse {
+        let at = rows.iter().position(|r| r.0 == "aim").unwrap_or(rows.len());
+        rows.insert(
+            at,
+            (
+                "thrusters",
+                format!(
+                    "on–off: each control period a thruster fires at full thrust for a whole number of {} s (its minimum on-time)",
+                    p.min_on_s
+                ),
+            ),
+        );
+    }
     if sc.target().moves() {
         // Only a moving target depends on the epoch and on how the structure follows it.
         rows.insert(
@@ -382,29 +489,35 @@ pub fn markdown(r: &ReportInput) -> String {
     }
     let _ = writeln!(
         md,
-        "| satellite | final pointing [arcsec] | final position [m] | settle [s] | Δv [m/s] | propellant [kg] | torque saturated [s] | allocator saturated / failed |\n|---|---:|---:|---:|---:|---:|---:|---:|"
+        "| satellite | final pointing [arcsec] | final position [m] | settle [s] | Δv [m/s] | station keeping [m/s per orbit] | propellant [kg] | propellant exhausted [s] | torque saturated [s] | max wheel momentum [N·m·s] | allocator saturated / failed |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
     for s in listed.iter().map(|&i| &r.summaries[i]) {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} / {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |",
             escape(&s.name),
             sci(s.final_pointing_error_arcsec),
             sci(s.final_position_error_m),
             s.settle_time_s
                 .map_or("never".to_string(), |t| format!("{t:.1}")),
             sci(s.delta_v_m_s),
+            or_dash(s.station_keeping_m_s_per_orbit),
             sci(s.propellant_kg),
+            or_dash(s.propellant_exhausted_s),
             sci(s.torque_saturated_s),
+            sci(s.max_wheel_momentum_nms),
             s.allocation.saturated,
             s.allocation.failures
         );
     }
     let _ = writeln!(
         md,
-        "\nSettled means pointing within {} arcsec and position within {} m from then on.",
-        spec.sim.settle_pointing_arcsec, spec.sim.settle_position_m
+        "\nSettled means pointing within {} arcsec and position within {} m from then on. Station keeping is the Δv spent after the manoeuvre (t ≥ {} s) per orbit period (— for a run that ends before).",
+        spec.sim.settle_pointing_arcsec, spec.sim.settle_position_m, spec.maneuver_s
     );
+    if let Some(p) = &spec.thrusters_pulse {
+        pulses_section(&mut md, r, listed, p.min_on_s);
+    }
     if sc.target().kind() == TargetKind::Ground {
         passes_section(&mut md, r, listed);
     }
@@ -478,6 +591,15 @@ pub fn markdown(r: &ReportInput) -> String {
         any = true;
     }
     for s in r.summaries {
+        if let Some(t) = s.propellant_exhausted_s {
+            let _ = writeln!(
+                md,
+                "- satellite \"{}\": the propellant ran out at t = {} s; no thrust from then on",
+                escape(&s.name),
+                sci(t)
+            );
+            any = true;
+        }
         if s.allocation.failures > 0 {
             let _ = writeln!(
                 md,

@@ -4,16 +4,18 @@
 //! **Shape.** [`Summary`]: `{"mission", "mission_file", "duration_s", "seed", "dt_s",
 //! "control_dt_s", "output_interval_s", "maneuver_s", "quaternion_convention",
 //! "settle_pointing_arcsec", "settle_position_m", "sensing", "estimation_window_start_s",
-//! "attitude_actuator", "epoch_utc", "guidance_structure", "target": [`TargetJson`] `{name,
-//! kind, passes: [{aos_s, los_s, max_elevation_deg, min_range_m}]}`, "satellites":
-//! [`SatelliteJson`] (each with `pointing_in_pass_arcsec: {p50, p95, max}` or null), "warnings",
-//! "complete", "simulated_s"}`; `--monte-carlo` adds `"monte_carlo"` ([`MonteCarloSummary`]), and the
-//! writer adds `"wall_clock"` ([`WallClock`]) last: the only fields that change between two
-//! runs of one mission and seed.
+//! "attitude_actuator", "epoch_utc", "guidance_structure", "aim_from", "perturbations":
+//! [`PerturbationsJson`] `{j2, drag, gravity_gradient}`, "thrusters_pulse_min_on_s" (null for
+//! proportional thrusters), "target": [`TargetJson`] `{name, kind, passes: [{aos_s, los_s,
+//! max_elevation_deg, min_range_m}]}`, "satellites": [`SatelliteJson`] (each with
+//! `pointing_in_pass_arcsec: {p50, p95, max}` or null, and with pulsed thrusters `pulses:
+//! [{thruster, pulses, on_time_s}]`), "warnings", "complete", "simulated_s"}`; `--monte-carlo`
+//! adds `"monte_carlo"` ([`MonteCarloSummary`]), and the writer adds `"wall_clock"`
+//! ([`WallClock`]) last: the only fields that change between two runs of one mission and seed.
 //!
-//! **Units.** As the key names say: seconds, arcseconds, metres, m/s, kg, deg/h; `final_q` and
-//! `q_cmd` are LVLH → body quaternions, scalar last, `q4 ≥ 0`; thruster directions and positions
-//! are in body axes. The conversions come from `boresight_core::units`.
+//! **Units.** As the key names say: seconds, arcseconds, metres, m/s, kg, deg/h, N·m·s;
+//! `final_q` and `q_cmd` are LVLH → body quaternions, scalar last, `q4 ≥ 0`; thruster directions
+//! and positions are in body axes. The conversions come from `boresight_core::units`.
 //!
 //! **Limits.** Floats are written in serde_json's shortest round-trip form; a non-finite value
 //! is written as `null`, like a statistic without data (no sensors, an empty window, a
@@ -63,6 +65,12 @@ pub struct Summary {
     pub epoch_utc: String,
     /// How the structure follows a moving target: `Track` or `FixedAt(t_s)`.
     pub guidance_structure: String,
+    /// Where each boresight is aimed from: `Position` or `Guidance`.
+    pub aim_from: String,
+    /// Which perturbations act on the truth.
+    pub perturbations: PerturbationsJson,
+    /// The pulsed thrusters' minimum on-time \[s\]; `None` (null) for proportional thrust.
+    pub thrusters_pulse_min_on_s: Option<f64>,
     /// The target: its name, kind and passes.
     pub target: TargetJson,
     /// One entry per satellite, in mission order.
@@ -79,6 +87,17 @@ pub struct Summary {
     /// How long the run took; set by the writer, last.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wall_clock: Option<WallClock>,
+}
+
+/// The `perturbations` object: which forces and torques beyond the point-mass Earth are on.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PerturbationsJson {
+    /// The Earth's J2.
+    pub j2: bool,
+    /// Drag in the exponential atmosphere.
+    pub drag: bool,
+    /// The gravity-gradient torque.
+    pub gravity_gradient: bool,
 }
 
 /// The `target` object.
@@ -122,6 +141,13 @@ pub struct SatelliteJson {
     pub settle_time_s: Option<f64>,
     /// Time with the torque saturated \[s\].
     pub torque_saturated_s: f64,
+    /// Δv spent after the manoeuvre per orbit period [m/s]; `None` (null) if the run ends
+    /// before the manoeuvre does.
+    pub station_keeping_delta_v_m_s_per_orbit: Option<f64>,
+    /// The largest wheel momentum on any body axis over the run [N·m·s].
+    pub max_wheel_momentum_nms: f64,
+    /// When the propellant ran out \[s\]; `None` (null) if it did not.
+    pub propellant_exhausted_s: Option<f64>,
     /// Final true attitude, LVLH → body, scalar last.
     pub final_q: [f64; 4],
     /// The planner's commanded attitude, LVLH → body, scalar last.
@@ -135,6 +161,9 @@ pub struct SatelliteJson {
     pub allocation: AllocationJson,
     /// The thruster layout.
     pub thrusters: Vec<ThrusterJson>,
+    /// Each thruster's pulses, in layout order, with `thrusters_pulse`; left out otherwise.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub pulses: Vec<PulseJson>,
     /// Specific impulse \[s\].
     pub isp_s: f64,
     /// The allocator's weights (the same on every satellite, repeated so each entry stands
@@ -194,6 +223,17 @@ pub struct ThrusterJson {
     pub position_body_m: [f64; 3],
     /// Largest thrust \[N\].
     pub max_thrust_n: f64,
+}
+
+/// One thruster's pulses over the run (`thrusters_pulse`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PulseJson {
+    /// The thruster's 0-based index in layout order.
+    pub thruster: usize,
+    /// Pulses fired (control periods with a non-zero on-time).
+    pub pulses: u64,
+    /// Total on-time \[s\].
+    pub on_time_s: f64,
 }
 
 /// The allocator's weights.
@@ -273,12 +313,25 @@ fn satellite_json(
         delta_v_m_s: s.delta_v_m_s,
         settle_time_s: s.settle_time_s,
         torque_saturated_s: s.torque_saturated_s,
+        station_keeping_delta_v_m_s_per_orbit: s.station_keeping_m_s_per_orbit,
+        max_wheel_momentum_nms: s.max_wheel_momentum_nms,
+        propellant_exhausted_s: s.propellant_exhausted_s,
         final_q: s.final_q_bh.to_array(),
         q_cmd,
         timeseries: file.cloned(),
         estimation: s.estimation.as_ref().map(estimation_json),
         allocation: allocation_json(&s.allocation, s.propellant_kg),
         thrusters: thrusters.iter().map(thruster_json).collect(),
+        pulses: s
+            .pulses
+            .iter()
+            .enumerate()
+            .map(|(j, p)| PulseJson {
+                thruster: j,
+                pulses: p.pulses,
+                on_time_s: p.on_time_s,
+            })
+            .collect(),
         isp_s: setup.isp_s,
         allocation_weights: weights_json(weights),
     }
@@ -385,6 +438,13 @@ impl Summary {
             attitude_actuator: format!("{:?}", spec.control.attitude_actuator),
             epoch_utc: spec.orbit.epoch_utc.clone(),
             guidance_structure: structure,
+            aim_from: format!("{:?}", spec.guidance.aim_from),
+            perturbations: PerturbationsJson {
+                j2: spec.perturbations.j2,
+                drag: spec.perturbations.drag.is_some(),
+                gravity_gradient: spec.perturbations.gravity_gradient,
+            },
+            thrusters_pulse_min_on_s: spec.thrusters_pulse.map(|p| p.min_on_s),
             target: TargetJson {
                 name: spec.target.name.clone(),
                 kind: scenario.target().kind().name(),

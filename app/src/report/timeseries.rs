@@ -101,21 +101,21 @@ mod tests {
     #[test]
     fn header_has_the_issue_columns() {
         let csv_header_fixed = csv_header(0, TargetKind::Lvlh);
-        assert_eq!(csv_header_fixed.split(',').count(), 40);
+        assert_eq!(csv_header_fixed.split(',').count(), 43);
         // The simulation issue's 22 columns first, then the estimation issue's 9, then the
-        // allocation issue's 6 and one per thruster.
+        // allocation issue's 6, the wheels' 3 and one per thruster.
         assert!(csv_header_fixed.starts_with("t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,q1,q2,q3,q4,wx_rad_s,wy_rad_s,wz_rad_s,pointing_error_arcsec,position_error_m,fx_cmd_n,fy_cmd_n,fz_cmd_n,tx_nm,ty_nm,tz_nm,est_err_x_arcsec,"));
         // Then the moving-targets issue's target columns, by kind.
         assert!(csv_header_fixed.ends_with(
-            ",bias_err_z_deg_h,fbx_cmd_n,fby_cmd_n,fbz_cmd_n,tbx_cmd_nm,tby_cmd_nm,tbz_cmd_nm,target_x_m,target_y_m,target_z_m"
+            ",bias_err_z_deg_h,fbx_cmd_n,fby_cmd_n,fbz_cmd_n,tbx_cmd_nm,tby_cmd_nm,tbz_cmd_nm,hwx_nms,hwy_nms,hwz_nms,target_x_m,target_y_m,target_z_m"
         ));
         assert!(
             csv_header(0, TargetKind::Ground)
-                .ends_with(",tbz_cmd_nm,target_x_m,target_y_m,target_z_m,target_elevation_deg")
+                .ends_with(",hwz_nms,target_x_m,target_y_m,target_z_m,target_elevation_deg")
         );
         assert!(
             csv_header(0, TargetKind::Celestial)
-                .ends_with(",tbz_cmd_nm,target_dir_x,target_dir_y,target_dir_z")
+                .ends_with(",hwz_nms,target_dir_x,target_dir_y,target_dir_z")
         );
         assert_eq!(
             csv_header(3, TargetKind::Lvlh),
