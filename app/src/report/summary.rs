@@ -212,6 +212,11 @@ pub struct AllocationJson {
     pub polished_clarabel_solves: u64,
     /// Clarabel problem rebuilds.
     pub clarabel_rebuilds: u64,
+    /// Allocations with wheels whose torque limits were active at the optimum.
+    pub wheel_limited: u64,
+    /// Allocations with wheels where even no thrust overloads a wheel (solved without the
+    /// wheels' limits).
+    pub wheel_limit_infeasible: u64,
 }
 
 /// One thruster of the layout (body axes).
@@ -348,6 +353,8 @@ fn allocation_json(a: &AllocationStats, propellant_kg: f64) -> AllocationJson {
         fast_path_solves: a.fast_path_solves,
         polished_clarabel_solves: a.polished,
         clarabel_rebuilds: a.clarabel_rebuilds,
+        wheel_limited: a.wheel_limited,
+        wheel_limit_infeasible: a.wheel_limit_infeasible,
     }
 }
 
