@@ -36,7 +36,7 @@ fn rows(path: &Path) -> Vec<Vec<f64>> {
     lines
         .map(|l| {
             let r: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
-            assert_eq!(r.len(), 37 + target.matches(',').count() + thrusters);
+            assert_eq!(r.len(), 40 + target.matches(',').count() + thrusters);
             assert!(r.iter().all(|v| v.is_finite()), "{l}");
             r
         })

@@ -273,7 +273,7 @@ fn ctrl_c_keeps_what_was_simulated_marked_incomplete() {
     assert!(
         csv.lines()
             .skip(1)
-            .all(|l| l.split(',').count() == 37 + 3 + 12
+            .all(|l| l.split(',').count() == 37 + 3 + 3 + 12
                 && l.split(',').all(|v| v.parse::<f64>().is_ok()))
     );
     assert_eq!(

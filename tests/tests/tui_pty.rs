@@ -303,7 +303,7 @@ fn a_batch_run_that_writes_more_than_a_gigabyte_says_so_first() {
     all.push(out.as_os_str());
     let mut s = Session::start_with(&all);
     s.screen.wait_for("the size note, then the run", |t| {
-        t.contains("note: this run will write about 1.4 GB into") && t.contains("t = ")
+        t.contains("note: this run will write about 1.5 GB into") && t.contains("t = ")
     });
     s.send("\x03");
     assert_eq!(s.exit_code(), 130);

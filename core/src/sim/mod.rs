@@ -129,11 +129,7 @@ impl Simulation {
                     scenario.guidance(i),
                     Allocator::new(scenario.thrusters(i), &m.allocation)
                         .expect("thrusters and weights are validated with the scenario"),
-                    s.inertia_kg_m2,
-                    s.mass_kg,
-                    s.isp_s,
-                    s.propellant(),
-                    s.drag_coefficient * s.drag_area_m2,
+                    s,
                     offset,
                 )
             })

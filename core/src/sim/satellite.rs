@@ -42,7 +42,7 @@ use crate::dynamics::{self, Actuation, Inertia, InertialOffset, RelativeOrbit, S
 use crate::guidance::{AimFrom, Desired, Frame, SatGuidance};
 use crate::navigation::Navigation;
 use crate::planner::Aim;
-use crate::scenario::{ControlSettings, Schedule, Sensing};
+use crate::scenario::{ControlSettings, Satellite, Schedule, Sensing};
 use crate::units::ARCSEC_PER_RAD;
 use nalgebra::Vector3;
 
@@ -160,20 +160,19 @@ pub(super) struct SatChain {
 }
 
 impl SatChain {
-    /// A chain at rest in `state` with its stages built.
+    /// A chain at rest in `state` with its stages built;
+    /// `body` gives the inertia, the mass, the propellant and the drag area; `offset_n` is the
+    /// inertial offset from an integrated chief.
     pub(super) fn new(
         state: SatState,
         navigation: Option<Box<Navigation>>,
         guidance: SatGuidance,
         allocator: Allocator,
-        inertia_kg_m2: [f64; 3],
-        mass_kg: f64,
-        isp_s: f64,
-        propellant_kg: f64,
-        drag_area_m2: f64,
+        body: &Satellite,
         offset_n: Option<InertialOffset>,
     ) -> SatChain {
         let thrusters = allocator.thrusts().len();
+        let (mass_kg, isp_s) = (body.mass_kg, body.isp_s);
         SatChain {
             state,
             navigation,
@@ -181,13 +180,13 @@ impl SatChain {
             estimator: IdealEstimator,
             guidance,
             allocator,
-            inertia: Inertia::new(inertia_kg_m2),
+            inertia: Inertia::new(body.inertia_kg_m2),
             mass_kg,
             exhaust_speed_m_s: isp_s * G0_M_S2,
             propellant_kg: 0.0,
-            propellant_capacity_kg: propellant_kg,
+            propellant_capacity_kg: body.propellant(),
             propellant_exhausted_s: None,
-            drag_area_m2,
+            drag_area_m2: body.drag_coefficient * body.drag_area_m2,
             offset_n,
             burns: Vec::new(),
             wheel_cmd_b_nm: Vector3::zeros(),
