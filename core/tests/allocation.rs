@@ -588,15 +588,17 @@ fn reference_general(
         // rounding in ∇ into steps that would never settle).
         if full_step || (h * &p).amax() <= tol || p.amax() <= 1e-15 * (1.0 + f.amax()) {
             full_step = false;
-            let worst = (0..nw)
-                .filter(|&c| !(ws[c] < m && u[ws[c]] == 0.0))
-                .map(|c| (c, lambda[c]))
-                .min_by(|x, y| x.1.total_cmp(&y.1));
-            match worst {
-                Some((c, l)) if l < -tol => {
+            // Bland's rule against cycling at degenerate vertices (many rows through one
+            // point, e.g. f = 0 with rows at c = 0): of the negative multipliers, the one of the
+            // lowest-numbered row leaves.
+            let leaving = (0..nw)
+                .filter(|&c| !(ws[c] < m && u[ws[c]] == 0.0) && lambda[c] < -tol)
+                .min_by_key(|&c| ws[c]);
+            match leaving {
+                Some(c) => {
                     ws.remove(c);
                 }
-                _ => return f.iter().copied().collect(),
+                None => return f.iter().copied().collect(),
             }
         } else {
             let mut alpha = 1.0;
@@ -606,10 +608,19 @@ fn reference_general(
             let p_size = p.amax();
             // A failed thruster's upper bound (0) is its lower bound, which never leaves.
             let failed_upper = |i: usize| (m..2 * m).contains(&i) && u[i - m] == 0.0;
-            for i in (0..nc).filter(|&i| !ws.contains(&i) && !failed_upper(i)) {
+            // Nor can the partner of a working torque row when the two make an equality
+            // (`min = max`: `a_i = −a_w`, `b_i = −b_w`).
+            let partner = |i: usize| {
+                i >= 2 * m && {
+                    let w = 2 * m + (i - 2 * m + 3) % 6;
+                    ws.contains(&w) && b[i] == -b[w]
+                }
+            };
+            for i in (0..nc).filter(|&i| !ws.contains(&i) && !failed_upper(i) && !partner(i)) {
                 let ap = a.row(i).dot(&p.transpose());
                 if ap > 1e-12 * a.row(i).amax() * p_size {
                     let step = ((b[i] - a.row(i).dot(&f.transpose())) / ap).max(0.0);
+                    // (Rows are visited in order: a tie keeps the lowest-numbered one.)
                     if step < alpha {
                         alpha = step;
                         block = Some(i);
@@ -1061,4 +1072,60 @@ fn the_constrained_fast_path_agrees_with_clarabel_in_closed_loop() {
         fast * 10 >= n * 9,
         "only {fast} of {n} took the fast path: {st:?}"
     );
+}
+
+#[test]
+fn a_wheel_with_no_torque_left_holds_its_axis_exactly() {
+    // min = max = 0 on one or two axes (a wheel that can deliver nothing, command 0): the two
+    // rows of that axis make an equality, (B_τ f)_i = 0, which rank alike in Clarabel's iterate.
+    let mut rng = Rng::new(5);
+    let w = AllocationWeights::default();
+    for (l, t) in [
+        default_layout(),
+        degraded_layout(),
+        random_layout(&mut rng, 9),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let u = limits(t);
+        let mut a = Allocator::new(t, &w).unwrap();
+        let mut c = Allocator::new(t, &w).unwrap();
+        for i in 0..150 {
+            let mut wheels = WheelTorque {
+                command_b_nm: Vector3::zeros(),
+                min_b_nm: Vector3::repeat(-0.02),
+                max_b_nm: Vector3::repeat(0.02),
+            };
+            for axis in [i % 3, if i % 2 == 0 { (i / 3) % 3 } else { i % 3 }] {
+                wheels.min_b_nm[axis] = 0.0;
+                wheels.max_b_nm[axis] = 0.0;
+            }
+            let force = rng.normal3() * [0.05, 0.5, 2.0][i % 3];
+            let (h, g) = qp(t, &w, &force, &Vector3::zeros());
+            let (ac, bc) = wheel_constraints(t, &wheels);
+            let f_ref = reference_general(&h, &g, &ac, &bc, &u);
+            for (alloc, clarabel_only) in [(&mut a, false), (&mut c, true)] {
+                let res = if clarabel_only {
+                    alloc.allocate_with_wheels_clarabel(&force, &Vector3::zeros(), Some(&wheels))
+                } else {
+                    alloc.allocate_with_wheels(&force, &Vector3::zeros(), Some(&wheels))
+                };
+                let ctx = format!("layout {l}, case {i}, Clarabel only {clarabel_only}: {res:?}");
+                assert_ne!(res.status, AllocationStatus::Failed, "{ctx}");
+                let df = alloc
+                    .thrusts()
+                    .iter()
+                    .zip(&f_ref)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max);
+                assert!(df <= 1e-9, "{ctx}: {df:e} N from the reference");
+                let excess = wheel_excess(t, alloc.thrusts(), &wheels);
+                assert!(
+                    excess <= 1e-12,
+                    "{ctx}: a wheel overloaded by {excess:e} N·m"
+                );
+            }
+        }
+    }
 }
