@@ -211,21 +211,7 @@ impl SatGuidance {
                 alpha_bn_b: Vector3::zeros(),
             };
         }
-        self.desired_with(t_s, q_hn, target, None)
-    }
-
-    /// [`SatGuidance::desired`] with the boresight aimed from `from` = (position, velocity,
-    /// acceleration) in LVLH [m, m/s, m/s²] instead of guidance's position (`aim_from:
-    /// Position`): the line of sight `T − r` and its two derivatives come from it.
-    pub fn aimed_from(
-        &self,
-        t_s: f64,
-        q_hn: &Quat,
-        target: &TargetState,
-        from: &[Vector3<f64>; 3],
-    ) -> Desired {
-        let from: JVec = std::array::from_fn(|i| Jet::new(from[0][i], from[1][i], from[2][i]));
-        self.desired_with(t_s, q_hn, target, Some(&from))
+        self.moving(t_s, q_hn, target)
     }
 
     /// LVLH's rate relative to inertial space in the controllers' model, (0, 0, n).
@@ -233,14 +219,9 @@ impl SatGuidance {
         Vector3::new(0.0, 0.0, self.mean_motion_rad_s)
     }
 
-    fn desired_with(
-        &self,
-        t_s: f64,
-        q_hn: &Quat,
-        target: &TargetState,
-        from: Option<&JVec>,
-    ) -> Desired {
-        let (r, dcm_hb) = self.structure_jets(t_s.max(0.0), target, from);
+    /// The desired state while the structure moves (or the target does).
+    fn moving(&self, t_s: f64, q_hn: &Quat, target: &TargetState) -> Desired {
+        let (r, dcm_hb) = self.structure_jets(t_s.max(0.0), target);
         let (r_h_m, v_h_m_s, a_h_m_s2) = jet::split_vec(&r);
         let (d, d_dot, d_ddot) = jet::split_mat(&dcm_hb);
         let omega_h = vee(&(d_dot * d.transpose()));
@@ -344,15 +325,14 @@ impl SatGuidance {
         )
     }
 
-    /// Desired position and body → LVLH matrix, as jets in time; the line of sight starts at
-    /// `from`, or at the desired position.
-    fn structure_jets(&self, t_s: f64, target: &TargetState, from: Option<&JVec>) -> (JVec, JMat) {
+    /// Desired position and body → LVLH matrix, as jets in time.
+    fn structure_jets(&self, t_s: f64, target: &TargetState) -> (JVec, JMat) {
         let (r, structure) = self.placed(t_s, target);
         let z_after = [structure[0][2], structure[1][2], structure[2][2]];
         let los = if target.direction {
             target.jet
         } else {
-            jet::sub(&target.jet, from.unwrap_or(&r))
+            jet::sub(&target.jet, &r)
         };
         let u = jet::scale(&los, jet::dot(&los, &los).sqrt().recip());
         let c = jet::dot(&z_after, &u);

@@ -28,6 +28,7 @@
 //!   time, and a ground site's passes.
 //! * [`chain`]: the stage interface of the GN&C chain and its ideal stages.
 //! * [`guidance`]: the virtual-structure manoeuvre and each satellite's desired motion.
+//! * [`aim`]: guidance's attitude command aimed from the satellite's own position.
 //! * [`control`]: the feedback-linearising position law (eq 36) and quaternion feedback
 //!   (eq 38–39), with the eq 40 check, the eq 41 Lyapunov function and sampled-loop stability.
 //! * [`allocation`]: the thrust-allocation QP (Clarabel) and its KKT-certified fast path.
@@ -40,6 +41,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod aim;
 pub mod allocation;
 pub mod attitude;
 pub mod chain;

@@ -58,12 +58,22 @@ fn each_pulse_is_a_whole_number_of_minimum_on_times_and_counted() {
         assert!(fired > 0, "{:?}", s.pulses);
         for p in &s.pulses {
             let quanta = p.on_time_s / t_min;
-            assert!((quanta - quanta.round()).abs() < 1e-6 * quanta.max(1.0), "{p:?}");
-            assert!(p.on_time_s >= p.pulses as f64 * t_min * (1.0 - 1e-12), "{p:?}");
+            assert!(
+                (quanta - quanta.round()).abs() < 1e-6 * quanta.max(1.0),
+                "{p:?}"
+            );
+            assert!(
+                p.on_time_s >= p.pulses as f64 * t_min * (1.0 - 1e-12),
+                "{p:?}"
+            );
         }
         // Propellant is the impulse over the exhaust speed: Σ on-time × 1 N / (I_sp g0).
         let on: f64 = s.pulses.iter().map(|p| p.on_time_s).sum();
         let expected = on * 1.0 / (220.0 * boresight_core::allocation::G0_M_S2);
-        assert!((s.propellant_kg - expected).abs() < 1e-9 * expected, "{} {expected}", s.propellant_kg);
+        assert!(
+            (s.propellant_kg - expected).abs() < 1e-9 * expected,
+            "{} {expected}",
+            s.propellant_kg
+        );
     }
 }

@@ -34,7 +34,8 @@ fn every_mission_writes_a_complete_report_of_what_it_has() {
         assert_eq!(has("torques.png"), spec.control.attitude, "{m}");
         assert_eq!(has("lyapunov.png"), spec.control.attitude, "{m}");
         let wheels = spec.control.attitude
-            && spec.control.attitude_actuator == boresight_core::allocation::AttitudeActuator::Wheels;
+            && spec.control.attitude_actuator
+                == boresight_core::allocation::AttitudeActuator::Wheels;
         assert_eq!(has("wheel_momentum.png"), wheels, "{m}");
         // `report.per_satellite: Auto`: every satellite's own figures up to 12, the 3 worst
         // above, and the formation figures then.

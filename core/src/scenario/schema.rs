@@ -132,12 +132,14 @@ pub struct Wheels {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_torque_nm: Option<f64>,
     /// Per-axis momentum limit [N·m·s], > 0; a full wheel delivers no torque that would fill
-    /// it further. Default 50, beyond what the shipped missions without this field reach.
+    /// it further. Default 1000, beyond what any shipped mission without this field reaches
+    /// (satellite B of `kr0865904_degraded.ron` stores about 220 over 9000 s): real wheels hold
+    /// 0.1–50, so a study of momentum sets it.
     pub max_momentum_nms: f64,
 }
 
 /// The default wheel momentum limit [N·m·s].
-pub const DEFAULT_MAX_WHEEL_MOMENTUM_NMS: f64 = 50.0;
+pub const DEFAULT_MAX_WHEEL_MOMENTUM_NMS: f64 = 1000.0;
 
 impl Default for Wheels {
     fn default() -> Self {

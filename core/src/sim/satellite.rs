@@ -33,6 +33,7 @@
 //! every later one is within the bands of the loops that are on.
 
 use super::record::{PulseCount, Sample, SatelliteBlock, SatelliteSummary};
+use crate::aim::Aimer;
 use crate::allocation::{Allocator, AttitudeActuator, G0_M_S2, WheelTorque};
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{Demand, IdealEstimator, IdealSensors, NavState, Stage, Tick};
@@ -114,6 +115,7 @@ pub(super) struct SatChain {
     sensors: IdealSensors,
     estimator: IdealEstimator,
     pub(super) guidance: SatGuidance,
+    aimer: Aimer,
     pub(super) allocator: Allocator,
     pub(super) inertia: Inertia,
     mass_kg: f64,
@@ -136,6 +138,9 @@ pub(super) struct SatChain {
     max_wheel_h_nms: f64,
     /// The acceleration U the position law commands, LVLH [m/s²] (held).
     accel_cmd_h: Vector3<f64>,
+    /// The thrust acceleration the current period delivers on average, LVLH through the
+    /// attitude the controllers saw [m/s²]: what aiming from the position feeds forward.
+    thrust_accel_h: Vector3<f64>,
     /// The thrusts recorded at samples: the period's mean thrust of each thruster \[N\].
     recorded_thrust_n: Vec<f64>,
     pulses: Vec<PulseCount>,
@@ -179,6 +184,7 @@ impl SatChain {
             sensors: IdealSensors,
             estimator: IdealEstimator,
             guidance,
+            aimer: Aimer::default(),
             allocator,
             inertia: Inertia::new(body.inertia_kg_m2),
             mass_kg,
@@ -195,6 +201,7 @@ impl SatChain {
             wheel_h_b_nms: Vector3::zeros(),
             max_wheel_h_nms: 0.0,
             accel_cmd_h: Vector3::zeros(),
+            thrust_accel_h: Vector3::zeros(),
             recorded_thrust_n: vec![0.0; thrusters],
             pulses: Vec::new(),
             delta_v_after_maneuver: None,
@@ -248,7 +255,7 @@ impl SatChain {
                 let desired = if control_tick {
                     self.control(shared, tick, &guided, &instant.frame, held_ticks)
                 } else {
-                    self.aim(shared, tick.t_s, &instant.frame, guided)
+                    self.aim(shared, tick.t_s, &instant.frame, guided, false)
                 };
                 let aim = instant.frame.target.aim();
                 let errors = self.errors(&q_bh_true, &desired, &aim);
@@ -372,9 +379,11 @@ impl SatChain {
         } else {
             Vector3::zeros()
         };
-        let desired = self.aim(shared, tick.t_s, frame, *guided);
+        // Aimed with the last period's thrust for the allocation's wheel constraint, then
+        // again with this period's, which is the acceleration the satellite will have.
+        let first = self.aim(shared, tick.t_s, frame, *guided, false);
         let hold_s = held_ticks as f64 * shared.dt_s;
-        let (cmd, torque_saturated) = self.laws(shared, &nav, &desired, &frame.q_hn);
+        let (cmd, first_saturated) = self.laws(shared, &nav, &first, &frame.q_hn);
         let wheels = (c.attitude_actuator == AttitudeActuator::Wheels).then(|| {
             let (min, max) = self.wheel_range(shared, hold_s);
             WheelTorque {
@@ -395,8 +404,21 @@ impl SatChain {
         self.allocator.step(tick, &self.demand);
         // Write: the period's burns and what they cost; the wheels take up their mean torque.
         self.plan_burns(shared, tick.t_s, hold_s);
-        let thrusters_torque = self.mean_thrust_torque(hold_s);
-        self.wheel_cmd_b_nm = match &wheels {
+        let [thrusters_force, thrusters_torque] = self.mean_thrust(hold_s);
+        let q_bh_est = nav.q_bn * frame.q_hn.conjugate();
+        self.thrust_accel_h = q_bh_est.transform_inverse(&thrusters_force) * self.inv_mass_kg;
+        let (desired, torque_saturated) = if shared.aim_from == AimFrom::Position {
+            let desired = self.aim(shared, tick.t_s, frame, *guided, true);
+            let (t, saturated) = self.attitude_law(shared, &nav, &desired);
+            self.demand.wheels = wheels.map(|w| WheelTorque {
+                command_b_nm: t,
+                ..w
+            });
+            (desired, saturated)
+        } else {
+            (first, first_saturated)
+        };
+        self.wheel_cmd_b_nm = match &self.demand.wheels {
             Some(w) => (w.command_b_nm - thrusters_torque).zip_zip_map(
                 &w.min_b_nm,
                 &w.max_b_nm,
@@ -427,15 +449,31 @@ impl SatChain {
     }
 
     /// Guidance's command aimed as `guidance.aim_from` says: from the satellite's position,
-    /// velocity and model acceleration `F(X, Ẋ) + U`, or as guided.
-    fn aim(&self, shared: &Shared, t_s: f64, frame: &Frame, guided: Desired) -> Desired {
+    /// velocity and model acceleration `F(X, Ẋ) + a_thrust` (the thrust acceleration of the
+    /// current period: the commanded U can be far beyond what saturated thrusters give), or as
+    /// guided. `keep` (at control instants) makes it the aim's new state.
+    fn aim(
+        &mut self,
+        shared: &Shared,
+        t_s: f64,
+        frame: &Frame,
+        guided: Desired,
+        keep: bool,
+    ) -> Desired {
         if shared.aim_from == AimFrom::Guidance || !shared.control.attitude {
             return guided;
         }
         let (r, v) = (self.state.r_h_m, self.state.v_h_m_s);
-        let a = shared.relative.gravity_h(&r, &v) + self.accel_cmd_h;
-        self.guidance
-            .aimed_from(t_s, &frame.q_hn, &frame.target, &[r, v, a])
+        let a = shared.relative.gravity_h(&r, &v) + self.thrust_accel_h;
+        self.aimer.aim(
+            t_s,
+            &guided,
+            &frame.q_hn,
+            shared.chief.orbit().mean_motion_rad_s(),
+            &frame.target,
+            &[r, v, a],
+            keep,
+        )
     }
 
     /// The period's burns from the allocated thrusts (proportional, or pulses of whole
@@ -539,20 +577,25 @@ impl SatChain {
         self.mass_kg -= used;
     }
 
-    /// The thrusters' torque averaged over the period's first `hold_s` (the allocated torque for
-    /// proportional thrust that runs the whole period) [N·m].
-    fn mean_thrust_torque(&self, hold_s: f64) -> Vector3<f64> {
+    /// The thrusters' force \[N\] and torque [N·m] averaged over the period's first `hold_s`
+    /// (the allocated ones for proportional thrust that runs the whole period), body axes.
+    fn mean_thrust(&self, hold_s: f64) -> [Vector3<f64>; 2] {
         match self.burns.as_slice() {
-            [b] if b.until_s >= hold_s => b.torque_b_nm,
+            [b] if b.until_s >= hold_s => [b.force_b_n, b.torque_b_nm],
             burns => {
                 let mut from = 0.0;
-                let mut sum = Vector3::zeros();
+                let mut sum = [Vector3::zeros(); 2];
                 for b in burns {
                     let end = b.until_s.min(hold_s);
-                    sum += b.torque_b_nm * (end - from);
+                    sum[0] += b.force_b_n * (end - from);
+                    sum[1] += b.torque_b_nm * (end - from);
                     from = end;
                 }
-                if hold_s > 0.0 { sum / hold_s } else { sum }
+                if hold_s > 0.0 {
+                    sum.map(|v| v / hold_s)
+                } else {
+                    sum
+                }
             }
         }
     }
@@ -574,9 +617,9 @@ impl SatChain {
         totals
     }
 
-    /// The attitude law: the demand in body axes (the force m·U through the attitude the
-    /// controllers see, and the law's torque) and whether the torque saturated; the LVLH force
-    /// demand is kept for the record.
+    /// The demand in body axes: the force m·U through the attitude the controllers see, and
+    /// the attitude law's torque, with whether it saturated; the LVLH force demand is kept for
+    /// the record.
     fn laws(
         &mut self,
         shared: &Shared,
@@ -584,17 +627,9 @@ impl SatChain {
         desired: &Desired,
         q_hn: &Quat,
     ) -> (Demand, bool) {
-        let c = &shared.control;
         let force_h = self.accel_cmd_h * self.mass_kg;
         self.force_cmd_h_n = force_h;
-        let (torque, saturated) = if c.attitude {
-            let t = shared
-                .attitude_law
-                .torque(&self.inertia, &nav.q_bn, &nav.omega_bn_b, desired);
-            (t.torque_b_nm, t.saturated)
-        } else {
-            (Vector3::zeros(), false)
-        };
+        let (torque, saturated) = self.attitude_law(shared, nav, desired);
         let q_bh_est = nav.q_bn * q_hn.conjugate();
         let demand = Demand {
             force_b_n: q_bh_est.transform(&force_h),
@@ -602,6 +637,23 @@ impl SatChain {
             wheels: None,
         };
         (demand, saturated)
+    }
+
+    /// The attitude law's torque [N·m] against `desired`, and whether it saturated (zero
+    /// without attitude control).
+    fn attitude_law(
+        &self,
+        shared: &Shared,
+        nav: &NavState,
+        desired: &Desired,
+    ) -> (Vector3<f64>, bool) {
+        if !shared.control.attitude {
+            return (Vector3::zeros(), false);
+        }
+        let t = shared
+            .attitude_law
+            .torque(&self.inertia, &nav.q_bn, &nav.omega_bn_b, desired);
+        (t.torque_b_nm, t.saturated)
     }
 
     /// Pointing error \[arcsec\] and position error \[m\] of the true state (attitude `q_bh`

@@ -1,0 +1,210 @@
+//! Aiming a boresight from where the satellite is (`guidance.aim_from: Position`): guidance's
+//! attitude command turned so that body +z follows the line of sight from the satellite's own
+//! position, velocity and acceleration to the target.
+//!
+//! **Frames and units.** LVLH `H`; `D = dcm_hb` (body → LVLH) of a command, its boresight
+//! `b = D e_z`; rates [rad/s] and accelerations [rad/s²] as in [`crate::guidance`].
+//!
+//! **Equations.** The unit line of sight `u = ℓ/|ℓ|`, `ℓ = T − r` (or the star's direction),
+//! with `u̇, ü` from the jets of `T` and of `(r, ṙ, r̈)`. The command is carried from the last
+//! control instant by the minimal rotation that puts its boresight on `u`,
+//! `D_t = R(b_prev → u) D_prev`, `R(a → b) = I + [v×] + [v×]²/(1 + c)`, `v = a × b`,
+//! `c = a·b` (consecutive lines of sight are close, so `c ≈ 1`), and turned about `u` by the
+//! roll rate it was given then, `D = Rot(u, ρ_prev Δt) D_t`. The roll rate follows guidance's,
+//! `ω_∥ = ω_g·u`, and pulls towards guidance's roll: `ρ = w (ω_∥ + k φ)`, where `φ` is the
+//! angle about `u` from `D`'s x axis to that of guidance's command aligned on `u`,
+//! `R(b_g → u) D_g`, `k` = [`ROLL_GAIN`], and `w = ((1 + b_g·u)/2)²` fades guidance's roll out
+//! where `u` turns away from its boresight `b_g` (at `u = −b_g` the aligned command has no
+//! unique roll). The rates are those of this command:
+//!
+//! ```text
+//! ω_h = u × u̇ + ρ u,        α_h = u × ü + w ω̇_∥ u + ρ u̇,   ω̇_∥ = α_g·u + ω_g·u̇
+//! ω_d = Dᵀ(ω_h + n ẑ),      α_d = Dᵀ(α_h − ω_h × n ẑ)
+//! ```
+//!
+//! On station (`u = b_g`) this is guidance's command, its roll within `ω̇_∥ Δt²` and pulled
+//! back; far from it the boresight still follows the line of sight, through every direction,
+//! with no singular geometry.
+//!
+//! **Limits.** The command keeps a state, the last control instant's attitude, so it depends on
+//! the path taken; `ẇ` is left out of `α_h` (it only changes the roll).
+
+use crate::attitude::Quat;
+use crate::guidance::Desired;
+use crate::jet::{self, JVec};
+use crate::target::TargetState;
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+
+/// Below this `1 + b_g·u` guidance's roll reference is not used.
+const NO_ROLL_REFERENCE: f64 = 1e-9;
+
+/// How fast the command's roll is pulled onto guidance's \[1/s\] (a 20 s time constant).
+pub const ROLL_GAIN: f64 = 0.05;
+
+/// The aiming state of one satellite: the command of the last control instant, its roll rate
+/// and its time.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Aimer {
+    last: Option<(Matrix3<f64>, f64, f64)>,
+}
+
+/// `R(a → b)`: the minimal rotation taking unit `a` onto unit `b` (`a·b` not near −1).
+fn minimal_rotation(a: &Vector3<f64>, b: &Vector3<f64>) -> Matrix3<f64> {
+    let v = a.cross(b);
+    let k = v.cross_matrix();
+    Matrix3::identity() + k + k * k / (1.0 + a.dot(b))
+}
+
+impl Aimer {
+    /// Guidance's command `guided` at `t_s` aimed from `from` = (position, velocity, acceleration) in
+    /// LVLH [m, m/s, m/s²] at `target`; `q_hn` is LVLH's attitude and `n` its rate in the
+    /// controllers' model. With `keep`, the result becomes the state the next call starts from
+    /// (at control instants; a sample in between must not change the run).
+    #[allow(clippy::too_many_arguments)]
+    pub fn aim(
+        &mut self,
+        t_s: f64,
+        guided: &Desired,
+        q_hn: &Quat,
+        n: f64,
+        target: &TargetState,
+        from: &[Vector3<f64>; 3],
+        keep: bool,
+    ) -> Desired {
+        let u_jet: JVec = if target.direction {
+            target.jet
+        } else {
+            let r: JVec =
+                std::array::from_fn(|i| jet::Jet::new(from[0][i], from[1][i], from[2][i]));
+            jet::sub(&target.jet, &r)
+        };
+        let u_jet = jet::scale(&u_jet, jet::dot(&u_jet, &u_jet).sqrt().recip());
+        let (u, u_dot, u_ddot) = jet::split_vec(&u_jet);
+        let n_h = Vector3::new(0.0, 0.0, n);
+        // Guidance's command in H: attitude, rate, acceleration.
+        let d_g = guided.q_bh.attitude_matrix().transpose();
+        let omega_g = d_g * guided.omega_bn_b - n_h;
+        let alpha_g = d_g * guided.alpha_bn_b + omega_g.cross(&n_h);
+        let b_g = d_g.column(2).into_owned();
+        // Carried from the last command with its roll rate.
+        let (d_prev, rate_prev, t_prev) = self.last.unwrap_or((d_g, 0.0, t_s));
+        let d_t = minimal_rotation(&d_prev.column(2).into_owned(), &u) * d_prev;
+        let axis = Unit::new_unchecked(u);
+        let d = Rotation3::from_axis_angle(&axis, rate_prev * (t_s - t_prev)).matrix() * d_t;
+        // Its roll rate: guidance's, and towards guidance's roll.
+        let c_g = b_g.dot(&u);
+        let w = (0.5 * (1.0 + c_g)).powi(2);
+        let phi = if 1.0 + c_g > NO_ROLL_REFERENCE {
+            let x_ga = minimal_rotation(&b_g, &u) * d_g.column(0);
+            let x = d.column(0);
+            u.dot(&x.cross(&x_ga)).atan2(x.dot(&x_ga))
+        } else {
+            0.0
+        };
+        let omega_par = omega_g.dot(&u);
+        let omega_par_dot = alpha_g.dot(&u) + omega_g.dot(&u_dot);
+        let roll_rate = w * (omega_par + ROLL_GAIN * phi);
+        if keep {
+            self.last = Some((d, roll_rate, t_s));
+        }
+        let omega_h = u.cross(&u_dot) + u * roll_rate;
+        let alpha_h = u.cross(&u_ddot) + u * (w * omega_par_dot) + u_dot * roll_rate;
+        let q_bh = Quat::from_attitude_matrix(&d.transpose()).with_positive_scalar();
+        Desired {
+            q_bh,
+            q_bn: q_bh * *q_hn,
+            omega_bn_b: d.transpose() * (omega_h + n_h),
+            alpha_bn_b: d.transpose() * (alpha_h - omega_h.cross(&n_h)),
+            ..*guided
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::Aim;
+
+    /// A command whose boresight is on `u` with a roll, at rest in H.
+    fn command_on(u: &Vector3<f64>, roll: f64, n: f64) -> Desired {
+        let d = minimal_rotation(&Vector3::z(), u)
+            * Rotation3::from_axis_angle(&Vector3::z_axis(), roll).matrix();
+        let q_bh = Quat::from_attitude_matrix(&d.transpose()).with_positive_scalar();
+        Desired {
+            r_h_m: Vector3::zeros(),
+            v_h_m_s: Vector3::zeros(),
+            a_h_m_s2: Vector3::zeros(),
+            q_bh,
+            q_bn: q_bh,
+            omega_bn_b: d.transpose() * Vector3::new(0.0, 0.0, n),
+            alpha_bn_b: Vector3::zeros(),
+        }
+    }
+
+    #[test]
+    fn on_station_it_is_guidances_command() {
+        let n = 1e-3;
+        let target = TargetState::fixed(&Aim::Point(Vector3::new(100.0, -100.0, 100.0)));
+        let r = Vector3::new(-86.6, 0.0, -50.0);
+        let u = (Vector3::new(100.0, -100.0, 100.0) - r).normalize();
+        let guided = command_on(&u, 0.7, n);
+        let mut aimer = Aimer::default();
+        let a = aimer.aim(
+            0.0,
+            &guided,
+            &Quat::IDENTITY,
+            n,
+            &target,
+            &[r, Vector3::zeros(), Vector3::zeros()],
+            true,
+        );
+        assert!(crate::control::attitude_error(&a.q_bh, &guided.q_bh).angle_rad() < 1e-14);
+        assert!((a.omega_bn_b - guided.omega_bn_b).norm() < 1e-17);
+        assert!(a.alpha_bn_b.norm() < 1e-20);
+    }
+
+    #[test]
+    fn rates_follow_the_line_of_sight_through_the_far_side_of_the_target() {
+        // A satellite flying past the target at 1 m/s, 20 m above it: the line of sight turns
+        // through 180°, opposite guidance's boresight (+z) half way. The command's
+        // boresight stays on it, and its rate and acceleration match finite differences of
+        // the command's own boresight.
+        let n = 1e-3;
+        let t_pos = Vector3::new(0.0, 0.0, 100.0);
+        let target = TargetState::fixed(&Aim::Point(t_pos));
+        let guided = command_on(&Vector3::z(), 0.3, n);
+        let path = |t: f64| Vector3::new(-100.0 + t, 5.0, 120.0);
+        let mut aimer = Aimer::default();
+        let dt = 0.5;
+        let mut prev: Option<(Vector3<f64>, Vector3<f64>)> = None;
+        for k in 0..=400 {
+            let t = k as f64 * dt;
+            let r = path(t);
+            let a = aimer.aim(
+                t,
+                &guided,
+                &Quat::IDENTITY,
+                n,
+                &target,
+                &[r, Vector3::x(), Vector3::zeros()],
+                true,
+            );
+            let d = a.q_bh.attitude_matrix().transpose();
+            let b = d.column(2).into_owned();
+            assert!((b - (t_pos - r).normalize()).norm() < 1e-12, "t = {t}");
+            let omega_h = d * a.omega_bn_b - Vector3::new(0.0, 0.0, n);
+            if let Some((b_prev, w_prev)) = prev {
+                // ḃ = ω × b, by central difference of the midpoint.
+                let rate = (b - b_prev) / dt;
+                let mid = (omega_h + w_prev) * 0.5;
+                let predicted = mid.cross(&((b + b_prev) * 0.5));
+                assert!(
+                    (rate - predicted).norm() < 2e-4 * rate.norm().max(1e-6),
+                    "t = {t}: {rate} {predicted}"
+                );
+            }
+            assert!(a.q_bh.s.is_finite() && a.alpha_bn_b.iter().all(|v| v.is_finite()));
+            prev = Some((b, omega_h));
+        }
+    }
+}
