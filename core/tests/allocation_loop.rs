@@ -63,7 +63,12 @@ fn the_patent_mission_closes_through_the_thrusters() {
         assert!(a.max_force_residual_n_when_attainable <= 1e-7, "{a:?}");
         // The active set rarely changes in closed loop.
         assert!(a.fast_path_solves * 100 >= a.solves * 99, "{a:?}");
-        assert_eq!(a.fast_path_solves + a.clarabel_solves, a.solves, "{a:?}");
+        // Every allocation is the fast path's or Clarabel's; the only other Clarabel calls are
+        // reach checks of the periods the wheels' constraint limited (with torque-first
+        // allocation the fuel-free nearest wrench is solved within the wheels' rows).
+        let objective_calls = a.solves - a.fast_path_solves;
+        assert!(a.clarabel_solves >= objective_calls, "{a:?}");
+        assert!(a.clarabel_solves - objective_calls <= a.wheel_limited, "{a:?}");
         let thrusts = &record.thrusts[i];
         let series = &record.series[i];
         assert_eq!(thrusts.thrusters, 12);

@@ -648,7 +648,7 @@ fn a_small_formation_s_results_stay_in_mission_order_until_sorted() {
     assert_eq!(app.results_table.selected, Some(0));
     assert_eq!(names(&text), ["A", "B", "C"], "{text}");
     assert!(!text.contains("rows 1–"), "{text}");
-    // w sorts it too, and then the order is named: B (8.4e-2″) is the worst.
+    // w sorts it too, and then the order is named: C (1.0e-2″) is the worst, then B (9.6e-3″).
     press(&mut app, &mut rt, "w");
     let text = screen(&app, 120, 40);
     assert!(
@@ -656,7 +656,7 @@ fn a_small_formation_s_results_stay_in_mission_order_until_sorted() {
         "{text}"
     );
     assert!(text.contains("rows 1–3 of 3"), "{text}");
-    assert_eq!(names(&text), ["B", "C", "A"], "{text}");
+    assert_eq!(names(&text), ["C", "B", "A"], "{text}");
 }
 
 // Snapshots of every screen on the patent mission.
