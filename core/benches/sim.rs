@@ -16,6 +16,10 @@
 //!   position and derivatives at every tick, guidance's jets after the manoeuvre).
 //! * `scenario/ground_new_3000s`: building that scenario (the plan, the passes and the
 //!   load-time scan of the target's clearance).
+//! * `sim/patent_3sat_9000s_j2_drag_gg` and `sim/patent_3sat_9000s_pulsed`: the patent run on
+//!   a 500 km orbit with J2, drag and the gravity gradient (the chief integrated, each offset in
+//!   inertial axes), and with pulsed thrusters of 20 ms (ticks split where pulses end): the
+//!   cost of the real world against `sim/patent_3sat_9000s`.
 
 use boresight_core::scenario::{
     GroundSite, Mission, Orbit, Scenario, Sensing, SimSettings, Structure, Target,
@@ -69,6 +73,23 @@ fn bench(c: &mut Criterion) {
     }
     c.bench_function("scenario/ground_new_3000s", |b| {
         b.iter(|| Scenario::new(black_box(ground())).expect("valid"))
+    });
+
+    let mut spec = patent();
+    spec.orbit.radius_m = 6_878_137.0;
+    spec.orbit.inclination_deg = 97.4;
+    spec.perturbations.j2 = true;
+    spec.perturbations.drag = Some(Default::default());
+    spec.perturbations.gravity_gradient = true;
+    let perturbed = Scenario::new(spec).expect("valid");
+    c.bench_function("sim/patent_3sat_9000s_j2_drag_gg", |b| {
+        b.iter(|| Simulation::new(black_box(&perturbed)).run().expect("runs"))
+    });
+    let mut spec = patent();
+    spec.thrusters_pulse = Some(Default::default());
+    let pulsed = Scenario::new(spec).expect("valid");
+    c.bench_function("sim/patent_3sat_9000s_pulsed", |b| {
+        b.iter(|| Simulation::new(black_box(&pulsed)).run().expect("runs"))
     });
 
     let ring = Scenario::new(ring100()).expect("the ring is valid");
