@@ -146,8 +146,8 @@
 use crate::chain::{Demand, Stage, Tick};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus,
-    SupportedConeT::NonnegativeConeT,
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolution, DefaultSolver, IPSolver,
+    SolverStatus, SupportedConeT::NonnegativeConeT,
 };
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -274,19 +274,8 @@ pub enum AttitudeActuator {
     Thrusters,
 }
 
-/// What the reaction wheels must still deliver once the thrusters' torque `B_τ f` is added:
-/// per body axis `i`, `min_b_nm[i] ≤ command_b_nm[i] − (B_τ f)[i] ≤ max_b_nm[i]`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct WheelTorque {
-    /// The attitude law's torque command, body axes [N·m].
-    pub command_b_nm: Vector3<f64>,
-    /// The least torque each axis's wheel can deliver now [N·m] (−τ_max, or 0 for a wheel
-    /// full in the negative direction).
-    pub min_b_nm: Vector3<f64>,
-    /// The most torque each axis's wheel can deliver now [N·m] (τ_max, or 0 for a wheel full
-    /// in the positive direction).
-    pub max_b_nm: Vector3<f64>,
-}
+/// What the wheels must still deliver (defined with the demand it belongs to).
+pub use crate::chain::WheelTorque;
 
 /// The outcome of one allocation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -1684,39 +1673,12 @@ impl Allocator {
     fn wheel_polish(&mut self, main: bool, rows: &TorqueRows) -> Option<bool> {
         let sol = &self.wheel_solver.as_ref()?.solution;
         let m = self.max_thrust.len();
-        if sol.x.len() != m
-            || sol.s.len() != 2 * m + 6
-            || sol.z.len() != 2 * m + 6
-            || !sol
-                .x
-                .iter()
-                .chain(&sol.s)
-                .chain(&sol.z)
-                .all(|v| v.is_finite())
-        {
-            return None;
-        }
-        let usable = matches!(
-            sol.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-        );
-        for j in 0..m {
-            self.f[j] = sol.x[j].clamp(0.0, self.max_thrust[j]);
-        }
+        let usable = clipped_iterate(sol, 2 * m + 6, &self.max_thrust, &mut self.f)?;
         // Item n < m: thruster n at `side`; item m + i: torque row i (side Lower) or 3 + i
         // (side Upper).
         let ratio = |r: usize| sol.s[r] / sol.z[r].max(f64::MIN_POSITIVE);
-        let mut order: Vec<(f64, usize, Bound)> = (0..m)
-            .map(|j| {
-                let (lo, up) = (ratio(j), ratio(m + j));
-                if self.max_thrust[j] == 0.0 {
-                    (f64::NEG_INFINITY, j, Bound::Lower)
-                } else if lo <= up {
-                    (lo, j, Bound::Lower)
-                } else {
-                    (up, j, Bound::Upper)
-                }
-            })
+        let mut order: Vec<(f64, usize, Bound)> = bound_order(sol, &self.max_thrust)
+            .into_iter()
             .chain((0..3).map(|i| {
                 let (lo, up) = (ratio(2 * m + i), ratio(2 * m + 3 + i));
                 if lo <= up {
@@ -1846,39 +1808,13 @@ impl Allocator {
     fn polish(&mut self, main: bool) -> bool {
         let sol = &self.solver.solution;
         let m = self.max_thrust.len();
-        if sol.x.len() != m
-            || !sol
-                .x
-                .iter()
-                .chain(&sol.s)
-                .chain(&sol.z)
-                .all(|v| v.is_finite())
-        {
+        let Some(usable) = clipped_iterate(sol, 2 * m, &self.max_thrust, &mut self.f) else {
             return false;
-        }
-        let usable = matches!(
-            sol.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-        );
-        for j in 0..m {
-            self.f[j] = sol.x[j].clamp(0.0, self.max_thrust[j]);
-        }
+        };
         // Bound j is the more likely active the smaller its slack/multiplier ratio (Tapia's
         // indicator): order the thrusters by their smaller ratio, and try as active sets the
         // k most active bounds for every k, starting from the usual rule (ratio < 1).
-        let ratio = |r: usize| sol.s[r] / sol.z[r].max(f64::MIN_POSITIVE);
-        let mut order: Vec<(f64, usize, Bound)> = (0..m)
-            .map(|j| {
-                let (lo, up) = (ratio(j), ratio(m + j));
-                if self.max_thrust[j] == 0.0 {
-                    (f64::NEG_INFINITY, j, Bound::Lower)
-                } else if lo <= up {
-                    (lo, j, Bound::Lower)
-                } else {
-                    (up, j, Bound::Upper)
-                }
-            })
-            .collect();
+        let mut order = bound_order(sol, &self.max_thrust);
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let usual = order.iter().take_while(|o| o.0 < 1.0).count();
         let set = if main {
@@ -1914,6 +1850,54 @@ impl Allocator {
 
 /// Residuals of the wrench `w` (force, torque) against `demand`: force \[N\] and torque
 /// [N·m].
+/// Clarabel's iterate clipped to the bounds into `f`, and whether its run counts as usable
+/// (`Solved` or `AlmostSolved`); `None` if it is not finite or not of `rows` constraints.
+fn clipped_iterate(
+    sol: &DefaultSolution<f64>,
+    rows: usize,
+    max_thrust: &[f64],
+    f: &mut [f64],
+) -> Option<bool> {
+    let m = max_thrust.len();
+    let whole = sol.x.len() == m && sol.s.len() == rows && sol.z.len() == rows;
+    if !whole
+        || !sol
+            .x
+            .iter()
+            .chain(&sol.s)
+            .chain(&sol.z)
+            .all(|v| v.is_finite())
+    {
+        return None;
+    }
+    for j in 0..m {
+        f[j] = sol.x[j].clamp(0.0, max_thrust[j]);
+    }
+    Some(matches!(
+        sol.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    ))
+}
+
+/// Each thruster's more likely active bound by Tapia's indicator (slack/multiplier, the
+/// smaller of its two; a failed thruster first, off).
+fn bound_order(sol: &DefaultSolution<f64>, max_thrust: &[f64]) -> Vec<(f64, usize, Bound)> {
+    let m = max_thrust.len();
+    let ratio = |r: usize| sol.s[r] / sol.z[r].max(f64::MIN_POSITIVE);
+    (0..m)
+        .map(|j| {
+            let (lo, up) = (ratio(j), ratio(m + j));
+            if max_thrust[j] == 0.0 {
+                (f64::NEG_INFINITY, j, Bound::Lower)
+            } else if lo <= up {
+                (lo, j, Bound::Lower)
+            } else {
+                (up, j, Bound::Upper)
+            }
+        })
+        .collect()
+}
+
 fn residuals(w: &[f64; 6], demand: &[f64; 6]) -> (f64, f64) {
     let fr = Vector3::new(w[0] - demand[0], w[1] - demand[1], w[2] - demand[2]).norm();
     let tr = Vector3::new(w[3] - demand[3], w[4] - demand[4], w[5] - demand[5]).norm();

@@ -20,7 +20,6 @@
 //! inertial-to-body attitude `q_bn`, body rate relative to inertial in body axes [rad/s], forces
 //! \[N\], torques [N·m].
 
-use crate::allocation::WheelTorque;
 use crate::attitude::Quat;
 use crate::dynamics::SatState;
 use nalgebra::Vector3;
@@ -91,6 +90,20 @@ impl Stage for IdealEstimator {
             omega_bn_b: m.truth.omega_bn_b,
         }
     }
+}
+
+/// What the reaction wheels must still deliver once the thrusters' torque `B_τ f` is added:
+/// per body axis `i`, `min_b_nm[i] ≤ command_b_nm[i] − (B_τ f)[i] ≤ max_b_nm[i]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WheelTorque {
+    /// The attitude law's torque command, body axes [N·m].
+    pub command_b_nm: Vector3<f64>,
+    /// The least torque each axis's wheel can deliver now [N·m] (−τ_max, or 0 for a wheel
+    /// full in the negative direction).
+    pub min_b_nm: Vector3<f64>,
+    /// The most torque each axis's wheel can deliver now [N·m] (τ_max, or 0 for a wheel full
+    /// in the positive direction).
+    pub max_b_nm: Vector3<f64>,
 }
 
 /// The force and torque a satellite asks of its actuators, in body axes.
