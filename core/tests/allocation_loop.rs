@@ -68,7 +68,10 @@ fn the_patent_mission_closes_through_the_thrusters() {
         // allocation the fuel-free nearest wrench is solved within the wheels' rows).
         let objective_calls = a.solves - a.fast_path_solves;
         assert!(a.clarabel_solves >= objective_calls, "{a:?}");
-        assert!(a.clarabel_solves - objective_calls <= a.wheel_limited, "{a:?}");
+        assert!(
+            a.clarabel_solves - objective_calls <= a.wheel_limited,
+            "{a:?}"
+        );
         let thrusts = &record.thrusts[i];
         let series = &record.series[i];
         assert_eq!(thrusts.thrusters, 12);

@@ -26,7 +26,11 @@ fn a_dry_tank_stops_the_thrusters_where_it_runs_out() {
     let dry_at = b.propellant_exhausted_s.expect("B runs dry");
     assert!(dry_at > 0.0 && dry_at < 1200.0, "{dry_at}");
     // Exactly the tank, to rounding, and never more.
-    assert!((b.propellant_kg - capacity).abs() < 1e-15, "{}", b.propellant_kg);
+    assert!(
+        (b.propellant_kg - capacity).abs() < 1e-15,
+        "{}",
+        b.propellant_kg
+    );
     let series = &rec.series[1];
     for s in series {
         assert!(s.propellant_kg <= capacity * (1.0 + 1e-12), "t = {}", s.t_s);
@@ -38,11 +42,18 @@ fn a_dry_tank_stops_the_thrusters_where_it_runs_out() {
     for (k, s) in series.iter().enumerate() {
         if s.t_s >= dry_at + 0.5 {
             assert_eq!(s.delta_v_m_s, dv, "t = {}", s.t_s);
-            assert!(rec.thrusts[1].sample(k).iter().all(|&f| f == 0.0), "t = {}", s.t_s);
+            assert!(
+                rec.thrusts[1].sample(k).iter().all(|&f| f == 0.0),
+                "t = {}",
+                s.t_s
+            );
         }
     }
     // Before it ran dry B flew as with a full tank; the others never noticed.
-    let before = series.iter().zip(&full.series[1]).take_while(|(s, _)| s.t_s + 0.5 <= dry_at);
+    let before = series
+        .iter()
+        .zip(&full.series[1])
+        .take_while(|(s, _)| s.t_s + 0.5 <= dry_at);
     for (s, f) in before {
         assert_eq!(s.r_h_m, f.r_h_m, "t = {}", s.t_s);
     }
