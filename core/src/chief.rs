@@ -21,7 +21,8 @@
 use crate::attitude::Quat;
 use crate::orbit::{CircularOrbit, MU_EARTH_M3_S2};
 use crate::perturbations::Perturbations;
-use nalgebra::{Matrix3, Vector3};
+use crate::rk4;
+use nalgebra::{Matrix3, SVector, Vector3};
 
 /// The chief's inertial position and velocity [m, m/s].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -124,15 +125,17 @@ impl ChiefModel {
 
     /// One RK4 step of `dt_s` (an integrated chief).
     pub fn step(&self, s: &ChiefState, dt_s: f64) -> ChiefState {
-        let f = |r: &Vector3<f64>, v: &Vector3<f64>| (*v, self.acceleration(r, v));
-        let (r, v) = (s.r_n_m, s.v_n_m_s);
-        let (k1r, k1v) = f(&r, &v);
-        let (k2r, k2v) = f(&(r + k1r * (0.5 * dt_s)), &(v + k1v * (0.5 * dt_s)));
-        let (k3r, k3v) = f(&(r + k2r * (0.5 * dt_s)), &(v + k2v * (0.5 * dt_s)));
-        let (k4r, k4v) = f(&(r + k3r * dt_s), &(v + k3v * dt_s));
+        let x = SVector::<f64, 6>::from_iterator(s.r_n_m.iter().chain(&s.v_n_m_s).copied());
+        let y = rk4::step(&x, dt_s, |_, x| {
+            let (r, v) = (
+                x.fixed_rows::<3>(0).into_owned(),
+                x.fixed_rows::<3>(3).into_owned(),
+            );
+            SVector::<f64, 6>::from_iterator(v.iter().chain(&self.acceleration(&r, &v)).copied())
+        });
         ChiefState {
-            r_n_m: r + (k1r + (k2r + k3r) * 2.0 + k4r) * (dt_s / 6.0),
-            v_n_m_s: v + (k1v + (k2v + k3v) * 2.0 + k4v) * (dt_s / 6.0),
+            r_n_m: y.fixed_rows::<3>(0).into_owned(),
+            v_n_m_s: y.fixed_rows::<3>(3).into_owned(),
         }
     }
 
@@ -140,9 +143,10 @@ impl ChiefModel {
     /// or the integrated chief's.
     pub fn lvlh(&self, t_s: f64, state: &ChiefState) -> Lvlh {
         if !self.integrated() {
-            let (r, v) = self.orbit.chief_state_n(t_s);
+            let dcm_nh = self.orbit.dcm_nh(t_s);
+            let (r, v) = self.orbit.chief_state_in(&dcm_nh);
             return Lvlh {
-                dcm_nh: self.orbit.dcm_nh(t_s),
+                dcm_nh,
                 omega_hn_h: self.orbit.omega_hn_h(),
                 chief: ChiefState {
                     r_n_m: r,
@@ -168,6 +172,7 @@ impl ChiefModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::guidance::vee;
 
     #[test]
     fn the_frame_rate_is_the_rate_of_the_axes() {
@@ -226,13 +231,5 @@ mod tests {
         }
         let (r, _) = orbit.chief_state_n(steps as f64);
         assert!((s.r_n_m - r).norm() < 1e-3, "{}", (s.r_n_m - r).norm());
-    }
-
-    fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
-        Vector3::new(
-            0.5 * (m[(2, 1)] - m[(1, 2)]),
-            0.5 * (m[(0, 2)] - m[(2, 0)]),
-            0.5 * (m[(1, 0)] - m[(0, 1)]),
-        )
     }
 }

@@ -47,6 +47,7 @@
 use crate::attitude::Quat;
 use crate::chief::{ChiefModel, ChiefState};
 use crate::perturbations::gravity_gradient_torque;
+use crate::rk4;
 use nalgebra::{SVector, Vector3};
 
 /// The full truth state of one satellite.
@@ -218,21 +219,6 @@ fn attitude_rate<const N: usize>(
     d.fixed_rows_mut::<3>(at + 4).copy_from(&w_dot);
 }
 
-/// One classical RK4 step of `h` from `x`; `f(i, x)` is the derivative at the stage time
-/// `i·h/2` into the step (`i` = 0, 1, 2).
-#[inline]
-fn rk4<const N: usize>(
-    x: &SVector<f64, N>,
-    h: f64,
-    f: impl Fn(usize, &SVector<f64, N>) -> SVector<f64, N>,
-) -> SVector<f64, N> {
-    let k1 = f(0, x);
-    let k2 = f(1, &(x + k1 * (0.5 * h)));
-    let k3 = f(1, &(x + k2 * (0.5 * h)));
-    let k4 = f(2, &(x + k3 * h));
-    x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
-}
-
 /// The gravity difference `g(r_c + δr) − g(r_c)` of the point-mass Earth [m/s²], without
 /// cancellation (module docs): `−(μ/R³)(δr(1 + f) + r_c f)`.
 #[inline]
@@ -273,7 +259,7 @@ pub fn rk4_step(world: &World, state: &SatState, u: &Actuation, t0_s: f64, h_s: 
         ]
     });
     let radius = orbit.radius_m();
-    let y = rk4(&x, h_s, |stage, x| {
+    let y = rk4::step(&x, h_s, |stage, x| {
         let r = vec3(x, 0);
         let v = vec3(x, 3);
         let mut a = world.relative.gravity_h(&r, &v);
@@ -326,7 +312,7 @@ pub fn rk4_step_perturbed(
     x.fixed_rows_mut::<3>(16).copy_from(&state.omega_bn_b);
     let model = world.chief;
     let p = model.perturbations();
-    let y = rk4(&x, h_s, |_, x| {
+    let y = rk4::step(&x, h_s, |_, x| {
         let (rc, vc, dr, dv) = (vec3(x, 0), vec3(x, 3), vec3(x, 6), vec3(x, 9));
         let (r, v) = (rc + dr, vc + dv);
         let mut a = gravity_difference(&rc, &dr) + p.acceleration(&r, &v, world.ballistic_m2_kg)

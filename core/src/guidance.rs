@@ -348,7 +348,7 @@ impl SatGuidance {
 }
 
 /// The axial vector of the antisymmetric part of `m`.
-fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
+pub(crate) fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
     Vector3::new(
         0.5 * (m[(2, 1)] - m[(1, 2)]),
         0.5 * (m[(0, 2)] - m[(2, 0)]),

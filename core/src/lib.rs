@@ -56,6 +56,7 @@ pub mod navigation;
 pub mod orbit;
 pub mod perturbations;
 pub mod planner;
+mod rk4;
 pub mod rng;
 pub mod scenario;
 pub mod sensors;

@@ -121,7 +121,11 @@ impl CircularOrbit {
 
     /// Chief position and velocity in N [m, m/s].
     pub fn chief_state_n(&self, t_s: f64) -> (Vector3<f64>, Vector3<f64>) {
-        let dcm = self.dcm_nh(t_s);
+        self.chief_state_in(&self.dcm_nh(t_s))
+    }
+
+    /// Chief position and velocity in N [m, m/s] when LVLH's attitude is `dcm` (= `dcm_nh(t)`).
+    pub(crate) fn chief_state_in(&self, dcm: &Matrix3<f64>) -> (Vector3<f64>, Vector3<f64>) {
         let r = dcm.column(1) * self.radius_m;
         // v = ω_hn × r = n ẑ × (ℜ ŷ) = −n ℜ x̂.
         let v = dcm.column(0) * (-self.mean_motion_rad_s * self.radius_m);

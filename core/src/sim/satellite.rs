@@ -24,7 +24,9 @@
 //! `±τ_max` and so that `|h_w| ≤ h_max` (`ḣ_w = −τ_w`, limited at each step of `dt`).
 //!
 //! **Aim:** with `guidance.aim_from: Position` the desired attitude is aimed from the
-//! satellite's (true = navigated) position, velocity and model acceleration `F(X, Ẋ) + U`.
+//! satellite's (true = navigated) position, velocity and model acceleration `F(X, Ẋ) + a_thrust`
+//! ([`crate::aim`]), `a_thrust` the period's delivered thrust: aimed once with the last
+//! period's for the allocation's wheel constraint, and again after it.
 //!
 //! **Metrics:** pointing error, the angle between the true boresight `A(q_bh)ᵀ e_z` and the
 //! unit line of sight from the true position to the target at that instant (for a star, its
@@ -34,7 +36,7 @@
 
 use super::record::{PulseCount, Sample, SatelliteBlock, SatelliteSummary};
 use crate::aim::Aimer;
-use crate::allocation::{Allocator, AttitudeActuator, G0_M_S2, WheelTorque};
+use crate::allocation::{Allocator, AttitudeActuator, G0_M_S2, Thruster, WheelTorque};
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{Demand, IdealEstimator, IdealSensors, NavState, Stage, Tick};
 use crate::chief::{ChiefModel, Lvlh};
@@ -97,14 +99,38 @@ pub(super) struct Instant {
 }
 
 /// One piece of a control period's thrust: from the previous piece's end (or the period's
-/// start) until `until_s` into the period, these thrusters' force and torque and their
-/// propellant flow.
+/// start) until `until_s` into the period, these thrusters' force and torque and their total
+/// thrust.
 #[derive(Clone, Copy, Debug, Default)]
 struct Burn {
     until_s: f64,
     force_b_n: Vector3<f64>,
     torque_b_nm: Vector3<f64>,
-    flow_kg_s: f64,
+    thrust_n: f64,
+}
+
+impl Burn {
+    /// Adds thruster `t` firing at `thrust_n`.
+    fn fire(&mut self, t: &Thruster, thrust_n: f64) {
+        self.force_b_n += t.direction_b * thrust_n;
+        self.torque_b_nm += t.position_b_m.cross(&t.direction_b) * thrust_n;
+        self.thrust_n += thrust_n;
+    }
+
+    /// Its propellant flow \[kg/s\], `Σ thrust / (I_sp g0)`.
+    fn flow_kg_s(&self, exhaust_speed_m_s: f64) -> f64 {
+        self.thrust_n / exhaust_speed_m_s
+    }
+}
+
+/// What a period's burns deliver over its first seconds: the impulse \[N·s\] and angular
+/// impulse [N·m·s] in body axes, the Δv [m/s] and the propellant \[kg\].
+#[derive(Clone, Copy, Debug, Default)]
+struct Delivered {
+    impulse_b_ns: Vector3<f64>,
+    angular_impulse_b_nms: Vector3<f64>,
+    delta_v_m_s: f64,
+    propellant_kg: f64,
 }
 
 /// The running chain of one satellite.
@@ -144,6 +170,8 @@ pub(super) struct SatChain {
     /// The thrusts recorded at samples: the period's mean thrust of each thruster \[N\].
     recorded_thrust_n: Vec<f64>,
     pulses: Vec<PulseCount>,
+    /// The period's pulse ends and their thrusters (kept to reuse its memory).
+    pulse_ends: Vec<(f64, usize)>,
     /// Δv at the first control instant after the manoeuvre, and when [m/s, s].
     delta_v_after_maneuver: Option<(f64, f64)>,
     force_cmd_h_n: Vector3<f64>,
@@ -204,6 +232,7 @@ impl SatChain {
             thrust_accel_h: Vector3::zeros(),
             recorded_thrust_n: vec![0.0; thrusters],
             pulses: Vec::new(),
+            pulse_ends: Vec::with_capacity(thrusters),
             delta_v_after_maneuver: None,
             force_cmd_h_n: Vector3::zeros(),
             demand: Demand::default(),
@@ -298,7 +327,7 @@ impl SatChain {
         self.sample_thrusts_n.clear();
     }
 
-    /// The end-of-run figures (so far) of satellite `name`; `q_hn_now` is the LVLH attitude now.
+    /// The end-of-run figures (so far) of satellite `name`; `lvlh_now` is the LVLH frame now.
     pub(super) fn summary(&self, name: &str, shared: &Shared, lvlh_now: &Lvlh) -> SatelliteSummary {
         let dt_s = shared.dt_s;
         let q_hn_now = lvlh_now.q_hn();
@@ -496,11 +525,8 @@ impl SatChain {
                     ..Burn::default()
                 };
                 for (t, &fj) in thrusters.iter().zip(f) {
-                    burn.force_b_n += t.direction_b * fj;
-                    burn.torque_b_nm += t.position_b_m.cross(&t.direction_b) * fj;
-                    burn.flow_kg_s += fj;
+                    burn.fire(t, fj);
                 }
-                burn.flow_kg_s /= self.exhaust_speed_m_s;
                 self.burns.push(burn);
                 self.recorded_thrust_n.copy_from_slice(f);
             }
@@ -509,7 +535,8 @@ impl SatChain {
                     self.pulses = vec![PulseCount::default(); f.len()];
                 }
                 // On-times, then the burns between consecutive distinct ends.
-                let mut on: Vec<(f64, usize)> = Vec::with_capacity(f.len());
+                let on = &mut self.pulse_ends;
+                on.clear();
                 for (j, (t, &fj)) in thrusters.iter().zip(f).enumerate() {
                     let on_s = if t.max_thrust_n > 0.0 {
                         ((fj * period_s / t.max_thrust_n / t_min).round() * t_min).min(period_s)
@@ -534,11 +561,8 @@ impl SatChain {
                     };
                     for &(_, j) in &on[i..] {
                         let t = &thrusters[j];
-                        burn.force_b_n += t.direction_b * t.max_thrust_n;
-                        burn.torque_b_nm += t.position_b_m.cross(&t.direction_b) * t.max_thrust_n;
-                        burn.flow_kg_s += t.max_thrust_n;
+                        burn.fire(t, t.max_thrust_n);
                     }
-                    burn.flow_kg_s /= self.exhaust_speed_m_s;
                     self.burns.push(burn);
                 }
             }
@@ -549,9 +573,10 @@ impl SatChain {
         let mut cut = None;
         for (i, b) in self.burns.iter_mut().enumerate() {
             let end = b.until_s.min(hold_s);
-            let need = b.flow_kg_s * (end - from);
-            if need > left && b.flow_kg_s > 0.0 {
-                b.until_s = from + left / b.flow_kg_s;
+            let flow = b.flow_kg_s(self.exhaust_speed_m_s);
+            let need = flow * (end - from);
+            if need > left && flow > 0.0 {
+                b.until_s = from + left / flow;
                 cut = Some(i + 1);
                 break;
             }
@@ -571,10 +596,10 @@ impl SatChain {
         self.inv_mass_kg = 1.0 / self.mass_kg;
         self.hold_start_s = t_s;
         self.hold_start_totals = [self.delta_v_m_s, self.propellant_kg];
-        let [dv, used] = self.spent(hold_s);
-        self.delta_v_m_s += dv;
-        self.propellant_kg += used;
-        self.mass_kg -= used;
+        let spent = self.delivered(hold_s);
+        self.delta_v_m_s += spent.delta_v_m_s;
+        self.propellant_kg += spent.propellant_kg;
+        self.mass_kg -= spent.propellant_kg;
     }
 
     /// The thrusters' force \[N\] and torque [N·m] averaged over the period's first `hold_s`
@@ -582,15 +607,9 @@ impl SatChain {
     fn mean_thrust(&self, hold_s: f64) -> [Vector3<f64>; 2] {
         match self.burns.as_slice() {
             [b] if b.until_s >= hold_s => [b.force_b_n, b.torque_b_nm],
-            burns => {
-                let mut from = 0.0;
-                let mut sum = [Vector3::zeros(); 2];
-                for b in burns {
-                    let end = b.until_s.min(hold_s);
-                    sum[0] += b.force_b_n * (end - from);
-                    sum[1] += b.torque_b_nm * (end - from);
-                    from = end;
-                }
+            _ => {
+                let d = self.delivered(hold_s);
+                let sum = [d.impulse_b_ns, d.angular_impulse_b_nms];
                 if hold_s > 0.0 {
                     sum.map(|v| v / hold_s)
                 } else {
@@ -600,21 +619,23 @@ impl SatChain {
         }
     }
 
-    /// The Δv [m/s] and propellant \[kg\] of the current period's burns over its first
-    /// `into_s` seconds.
-    fn spent(&self, into_s: f64) -> [f64; 2] {
+    /// What the current period's burns deliver over its first `into_s` seconds.
+    fn delivered(&self, into_s: f64) -> Delivered {
         let mut from = 0.0;
-        let mut totals = [0.0; 2];
+        let mut d = Delivered::default();
         for b in &self.burns {
             let end = b.until_s.min(into_s);
             if end <= from {
                 break;
             }
-            totals[0] += b.force_b_n.norm() * self.inv_mass_kg * (end - from);
-            totals[1] += b.flow_kg_s * (end - from);
+            let dt = end - from;
+            d.impulse_b_ns += b.force_b_n * dt;
+            d.angular_impulse_b_nms += b.torque_b_nm * dt;
+            d.delta_v_m_s += b.force_b_n.norm() * self.inv_mass_kg * dt;
+            d.propellant_kg += b.flow_kg_s(self.exhaust_speed_m_s) * dt;
             from = end;
         }
-        totals
+        d
     }
 
     /// The demand in body axes: the force m·U through the attitude the controllers see, and
@@ -699,7 +720,7 @@ impl SatChain {
         let (q_e, _, w_e) =
             control::tracking_error(&self.state.q_bn, &self.state.omega_bn_b, desired);
         let [dv0, prop0] = self.hold_start_totals;
-        let [dv, prop] = self.spent(t_s - self.hold_start_s);
+        let spent = self.delivered(t_s - self.hold_start_s);
         Sample {
             t_s,
             r_h_m: self.state.r_h_m,
@@ -722,8 +743,8 @@ impl SatChain {
                 &q_e,
                 &w_e,
             ),
-            delta_v_m_s: dv0 + dv,
-            propellant_kg: prop0 + prop,
+            delta_v_m_s: dv0 + spent.delta_v_m_s,
+            propellant_kg: prop0 + spent.propellant_kg,
             target: Aim::Point(Vector3::zeros()),
             target_elevation_rad: None,
             wheel_momentum_b_nms: self.wheel_h_b_nms,
