@@ -65,6 +65,12 @@ fn plotted(name: &str) -> (&'static str, fn(&Sample) -> f64) {
     }
 }
 
+/// Whether a limit line fits a plot of values up to `peak` without squashing the curves flat:
+/// the peak is at least 30 % of the limit (else the title names both).
+fn shows_limit(peak: f64, limit: f64) -> bool {
+    peak >= 0.3 * limit
+}
+
 /// Whether any satellite fires thrusters in this mission.
 pub(super) fn thrust_used(sc: &Scenario) -> bool {
     let spec = sc.mission();
@@ -248,7 +254,7 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
             ["tx_nm", "ty_nm", "tz_nm"].map(|n| plotted(n).0),
         );
         // The wheels' own limit when the mission gives one, else the control law's.
-        let limit = spec.wheels.max_torque_nm.unwrap_or(c.max_torque_nm);
+        let limit = spec.wheel_max_torque_nm();
         if limit.is_finite() && wheels {
             for p in &mut torques {
                 p.hlines.push((limit, format!("limit ±{limit} N·m")));
@@ -286,7 +292,7 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
                 .filter(|v| v.is_finite())
                 .fold(0.0, f64::max);
             // The limit lines only when they do not squash the curves to a flat line.
-            if peak >= 0.3 * limit {
+            if shows_limit(peak, limit) {
                 p.hlines.push((limit, format!("limit ±{limit} N·m·s")));
                 p.hlines.push((-limit, String::new()));
             } else {
@@ -347,7 +353,7 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
             }
             let max = layout.iter().map(|t| t.max_thrust_n).fold(0.0, f64::max);
             let peak = thrusts.values_n.iter().copied().fold(0.0, f64::max);
-            if peak >= 0.3 * max {
+            if shows_limit(peak, max) {
                 p.hlines.push((max, format!("largest limit {max} N")));
             } else {
                 notes.push(format!("peak {} N, limit {max} N", short_number(peak)));

@@ -15,17 +15,18 @@
 //! `fbx..fbz_cmd_n` and `tbx..tbz_cmd_nm` are the demand the thrust allocator received, in body
 //! axes (the force through the estimated attitude when estimation is on; the torque zero when
 //! wheels hold the attitude), `hwx..hwz_nms` the momentum stored in the reaction wheels, body
-//! axes [N·m·s] (zero when thrusters hold the attitude), and `thr_0_n … thr_{m−1}_n` ([`THRUSTER_COLUMN`]) the thrust of
-//! each of the satellite's `m` thrusters in layout order, all as held at the row's time.
+//! axes [N·m·s] (zero when thrusters hold the attitude), and `thr_0_n … thr_{m−1}_n`
+//! ([`THRUSTER_COLUMN`]) the thrust of each of the satellite's `m` thrusters in layout order
+//! (with `thrusters_pulse`, each control period's mean), all as held at the row's time.
 //!
 //! `target_x_m..target_z_m` is the target's LVLH position at the row's time (for a star,
 //! `target_dir_x..target_dir_z`, its unit direction), and `target_elevation_deg` the chief's
 //! elevation above a ground target's horizon.
 //!
 //! **Limits.** The fixed columns come first, in the order the issues fixed (the simulation's 22,
-//! the estimation's 9, the allocation's 6, the wheels' 3); a reader may rely on that order. Then the target's
-//! 3 or 4 ([`target_columns`]: they depend on the target's kind), then the thrust columns, which
-//! are not rows of [`COLUMNS`]: their number depends on the satellite.
+//! the estimation's 9, the allocation's 6, the wheels' 3); a reader may rely on that order. Then
+//! the target's 3 or 4 ([`target_columns`]: they depend on the target's kind), then the thrust
+//! columns, which are not rows of [`COLUMNS`]: their number depends on the satellite.
 
 use boresight_core::sim::Sample;
 use boresight_core::target::TargetKind;

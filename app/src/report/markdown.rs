@@ -387,7 +387,7 @@ pub fn markdown(r: &ReportInput) -> String {
                 "wheels",
                 format!(
                     "limit ±{} N·m, ±{} N·m·s per body axis",
-                    w.max_torque_nm.unwrap_or(c.max_torque_nm),
+                    spec.wheel_max_torque_nm(),
                     w.max_momentum_nms
                 ),
             ),

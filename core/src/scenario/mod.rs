@@ -75,6 +75,13 @@ impl Mission {
         }
     }
 
+    /// Each wheel's torque limit [N·m]: `wheels.max_torque_nm`, or `control.max_torque_nm`.
+    pub fn wheel_max_torque_nm(&self) -> f64 {
+        self.wheels
+            .max_torque_nm
+            .unwrap_or(self.control.max_torque_nm)
+    }
+
     /// The chief's `c_d a / m` [m²/kg]; 0 without `orbit.drag_area_m2`.
     pub fn chief_ballistic_m2_kg(&self) -> f64 {
         match (self.orbit.drag_area_m2, self.orbit.mass_kg) {

@@ -152,7 +152,7 @@ impl Simulation {
                 settle_position_m: m.sim.settle_position_m,
                 chief: *chief,
                 gravity_gradient: m.perturbations.gravity_gradient,
-                wheel_max_torque_nm: m.wheels.max_torque_nm.unwrap_or(c.max_torque_nm),
+                wheel_max_torque_nm: m.wheel_max_torque_nm(),
                 wheel_max_momentum_nms: m.wheels.max_momentum_nms,
                 min_on_s: m.thrusters_pulse.map(|p| p.min_on_s),
                 aim_from: m.guidance.aim_from,
