@@ -10,22 +10,52 @@
 //! gives the error dynamics `ë + k1 ė + k2 e = 0` (eq 37). U is an acceleration [m/s²] in H;
 //! the force demand is `m U` \[N\].
 //!
-//! **Attitude, eq 38–39.** With `q` the attitude relative to inertial space and `q_d` the
-//! desired one, `q_e = q ⊗ q_d⁻¹` (eq 39 written as a product), its sign chosen so
-//! `q_e4 ≥ 0` (no unwinding), and
+//! **Attitude, eq 38–39, extended as flight laws are (DESIGN.md §10).** With `q` the attitude
+//! relative to inertial space and `q_d` the desired one, `q_e = q ⊗ q_d⁻¹` (eq 39 written as a
+//! product), its sign chosen so `q_e4 ≥ 0` (no unwinding), and
 //!
 //! ```text
-//! τ = −K_q q_e,v − K_ω (ω − ω_r) + τ_ff,   ω_r = A(q_e) ω_d        (eq 38)
-//! τ_ff = J A(q_e) α_d + ω_r × J ω_r                               (feed-forward, optional)
+//! τ = −K_q q_e,v − K_ω (ω − ω_r) − (K_q/2) z + τ_ff,   ω_r = A(q_e) ω_d          (eq 38)
+//! τ_ff = ω_m × (J ω_m + h_w,m) + J (A(q_e) α_d,m − ω_m × ω_r,m)                 (feed-forward)
+//! z ← clip(z + k_i T e, ±z_max),  e = 2 q_e,v                                  (integral)
 //! ```
 //!
 //! each axis then clipped to `±max_torque_nm`. `ω_r` is the desired rate expressed in the actual
-//! body axes (at zero error it is ω_d, as eq 38 prints). The feed-forward (DESIGN.md §4: the
-//! desired rate and acceleration feed forward) is exactly the torque that keeps a satellite on
-//! the desired motion; without it a satellite holding LVLH settles with an offset
-//! `K_q⁻¹ (ω_d × J ω_d)`. In a regulation run (ω_d = 0, α_d = 0) it vanishes and the law is
-//! eq 38 as printed.
+//! body axes (at zero error it is ω_d, as eq 38 prints).
 //!
+//! * **Feed-forward.** `ω × (J ω + h_w)` cancels the gyrostat's own coupling (the body's and the
+//!   wheels' momentum, [`crate::dynamics`]) and `J(α_r − ω × ω_r)` is the torque that follows
+//!   the desired rate's change seen in the turning body axes (Basilisk's `mrpFeedback` carries
+//!   the same terms). With it the error obeys `J δω̇ = −K_q q_e,v − K_ω δω − (K_q/2) z + τ_ext`
+//!   exactly. The torque is held over the control period T, so it is evaluated for the middle
+//!   of the period ([`MidPeriod`]): `ω_d,m`, `α_d,m` extrapolated from this control instant's
+//!   desired motion and the last one's (second order: the held torque's mean then differs from
+//!   the continuous law's by `O(J d³ω_d/dt³ T²)`), `ω_m = ω + ω_r,m − ω_r` the rate carried with
+//!   the reference, and `h_w,m = h_w + ḣ_w T/2` with the last period's wheel torque. Holding the
+//!   start's value instead lags a changing feed-forward by `J (dα_d/dt) T/2`, which the loop
+//!   turns into an error of about `J (dα_d/dt) T/K_q`. In a regulation run (ω_d = 0, α_d = 0, no wheel momentum) it vanishes and the
+//!   law is eq 38 as printed.
+//! * **Integral action** ([`AttitudeLaw::ki`]). `z` is an attitude offset \[rad\]: a constant
+//!   external torque τ is held with zero steady error by `z = 2τ/K_q`, where without it the
+//!   boresight would sit `2τ/K_q` off (10.8 arcsec for the gravity gradient on the patent's
+//!   satellite A). The caller freezes it during the structure manoeuvre; it is frozen too while
+//!   the torque saturates (conditional integration: the update is dropped when the torque it
+//!   gives is clipped). Per axis the loop is `J s³ + K_ω s² + (K_q/2) s + (K_q/2) k_i`, stable
+//!   for `k_i < K_ω/J` (Routh–Hurwitz).
+//!
+//! **What limits the tracking error left.** Measured through the 89.8° pass of
+//! `missions/ground_pass.ron` (500 km, the line of sight turning at up to 0.86°/s) with ideal
+//! sensing and every default (K_q = 0.2 N·m, K_ω = 2 N·m·s, k_i = 0.02 1/s): the in-pass p95 is
+//! 0.52 arcsec at T = 0.5 s, 0.13 at 0.25 s and 0.021 at 0.1 s, second order in T: the part of
+//! the held torque's mean that the mid-period feed-forward misses (`O(J d³ω_d/dt³ T²)`, the
+//! extrapolation's and the held torque's own curvature), which the loop turns into an error
+//! through `1/K_q`. It peaks just after the top of the pass, where the line of sight's angular
+//! acceleration turns fastest. The integration step does not enter (0.52 arcsec at dt = 0.1 s
+//! with T = 0.5 s), and the integral neither helps nor hurts here (0.49 arcsec without it: it
+//! is for steady torques). Held from the period's start instead, the feed-forward lagged by
+//! `J (dα_d/dt) T/2`: 24 arcsec p95 with the same settings. On the estimate the error is the
+//! attitude knowledge's (3.3 arcsec p95 in the same pass with seed 2's sensors, pointing 3.4).
+
 //! **Stability, eq 40–42.** For regulation, `L = Σ J_i ω_i²/(2k_qi) + |q_v|² + (q4 − 1)²` (eq 41)
 //! has `L̇ = −Σ k_ωi ω_i²/k_qi + ω1ω2ω3 · c40` with
 //! `c40 = (J2−J3)/k_q1 + (J3−J1)/k_q2 + (J1−J2)/k_q3` \[s²\]. Eq 40 (`c40 = 0`) removes the
@@ -119,7 +149,8 @@ pub fn position_law(
         - (r_h_m - desired.r_h_m) * k2
 }
 
-/// The attitude controller of one satellite (eq 38–39 with saturation).
+/// The attitude controller of one satellite (eq 38–39 with feed-forward, integral action and
+/// saturation).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AttitudeLaw {
     /// Proportional gains K_q (diagonal) [N·m].
@@ -130,6 +161,34 @@ pub struct AttitudeLaw {
     pub max_torque_nm: f64,
     /// Add the feed-forward torque τ_ff.
     pub feedforward: bool,
+    /// Integral gain k_i [1/s] (0: none).
+    pub ki: f64,
+    /// The integral's clip per axis \[rad\].
+    pub integral_limit_rad: f64,
+}
+
+/// What the feed-forward is evaluated for: the desired motion in the middle of the held
+/// period ([`MidPeriod`]) and the wheels' momentum then.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FeedForward {
+    /// The desired rate, desired-body axes [rad/s].
+    pub omega_bn_b: Vector3<f64>,
+    /// The desired angular acceleration, desired-body axes [rad/s²].
+    pub alpha_bn_b: Vector3<f64>,
+    /// The wheels' momentum relative to the body, body axes [N·m·s].
+    pub wheel_h_b_nms: Vector3<f64>,
+}
+
+impl FeedForward {
+    /// The feed-forward for `desired` as it is at its own instant, with the wheels' momentum
+    /// `wheel_h_b_nms`.
+    pub fn at(desired: &Desired, wheel_h_b_nms: Vector3<f64>) -> FeedForward {
+        FeedForward {
+            omega_bn_b: desired.omega_bn_b,
+            alpha_bn_b: desired.alpha_bn_b,
+            wheel_h_b_nms,
+        }
+    }
 }
 
 /// The attitude law's output.
@@ -139,29 +198,90 @@ pub struct TorqueCommand {
     pub torque_b_nm: Vector3<f64>,
     /// Whether any axis was clipped.
     pub saturated: bool,
+    /// The integral state this torque carries \[rad\]: the updated one, or the one before when
+    /// the update was frozen or would have saturated.
+    pub integral_rad: Vector3<f64>,
 }
 
 impl AttitudeLaw {
-    /// The torque for attitude `q_bn` and rate `omega_bn_b` (estimated) against `desired`.
+    /// The torque for attitude `q_bn` and rate `omega_bn_b` (estimated) against `desired`,
+    /// with the feed-forward `ff` and the integral state `integral_rad`, updated over
+    /// `integrate_s` seconds (0: frozen).
+    #[allow(clippy::too_many_arguments)]
     pub fn torque(
         &self,
         inertia: &Inertia,
         q_bn: &Quat,
         omega_bn_b: &Vector3<f64>,
         desired: &Desired,
+        ff: &FeedForward,
+        integral_rad: &Vector3<f64>,
+        integrate_s: f64,
     ) -> TorqueCommand {
         let (q_e, w_r, w_e) = tracking_error(q_bn, omega_bn_b, desired);
         let mut tau = -self.kq.component_mul(&q_e.v) - self.kw.component_mul(&w_e);
         if self.feedforward {
-            tau += inertia.times(&q_e.transform(&desired.alpha_bn_b))
-                + w_r.cross(&inertia.times(&w_r));
+            let w_rm = q_e.transform(&ff.omega_bn_b);
+            let w_m = omega_bn_b + (w_rm - w_r);
+            tau += w_m.cross(&(inertia.times(&w_m) + ff.wheel_h_b_nms))
+                + inertia.times(&(q_e.transform(&ff.alpha_bn_b) - w_m.cross(&w_rm)));
         }
         let limit = self.max_torque_nm;
-        let clipped = tau.map(|t| t.clamp(-limit, limit));
-        TorqueCommand {
-            saturated: clipped != tau,
-            torque_b_nm: clipped,
+        let with = |z: &Vector3<f64>| {
+            let t = tau - self.kq.component_mul(z) * 0.5;
+            let clipped = t.map(|t| t.clamp(-limit, limit));
+            TorqueCommand {
+                saturated: clipped != t,
+                torque_b_nm: clipped,
+                integral_rad: *z,
+            }
+        };
+        if integrate_s > 0.0 && self.ki > 0.0 {
+            let z_max = self.integral_limit_rad;
+            let z = (integral_rad + q_e.v * (2.0 * self.ki * integrate_s))
+                .map(|z| z.clamp(-z_max, z_max));
+            let c = with(&z);
+            if !c.saturated {
+                return c;
+            }
         }
+        with(integral_rad)
+    }
+}
+
+/// The desired motion in the middle of a held control period, extrapolated from the desired
+/// rate and acceleration at this control instant and the last (see the module docs): with
+/// `j = (α_k − α_{k−1})/T_{k−1}`, `α_m = α_k + j T/2` and `ω_m = ω_k + α_k T/2 + j T²/8`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MidPeriod {
+    last: Option<(f64, Vector3<f64>)>,
+}
+
+impl MidPeriod {
+    /// The feed-forward of `desired` (at `t_s`) for the middle of a period of `hold_s`, with the
+    /// wheels' momentum `wheel_h_b_nms` then.
+    pub fn feedforward(
+        &self,
+        desired: &Desired,
+        t_s: f64,
+        hold_s: f64,
+        wheel_h_b_nms: Vector3<f64>,
+    ) -> FeedForward {
+        let half = 0.5 * hold_s;
+        let jerk = match self.last {
+            Some((t0, alpha0)) if t_s > t0 => (desired.alpha_bn_b - alpha0) / (t_s - t0),
+            _ => Vector3::zeros(),
+        };
+        FeedForward {
+            omega_bn_b: desired.omega_bn_b + desired.alpha_bn_b * half + jerk * (0.5 * half * half),
+            alpha_bn_b: desired.alpha_bn_b + jerk * half,
+            wheel_h_b_nms,
+        }
+    }
+
+    /// Keeps `desired` at `t_s` as the last control instant's.
+    pub fn remember(&mut self, desired: &Desired, t_s: f64) {
+        self.last = Some((t_s, desired.alpha_bn_b));
     }
 }
 
@@ -294,16 +414,133 @@ mod tests {
             kw: Vector3::repeat(1.0),
             max_torque_nm: 0.1,
             feedforward: false,
+            ki: 0.0,
+            integral_limit_rad: 0.01,
         };
         let desired = Desired::regulation(Quat::IDENTITY);
         let inertia = Inertia::new([1.0; 3]);
         let q = Quat::from_axis_angle(&Vector3::new(1.0, 0.0, 0.0), 0.5);
-        let c = law.torque(&inertia, &q, &Vector3::new(0.0, 0.01, 0.0), &desired);
+        let ff = FeedForward::default();
+        let z = Vector3::zeros();
+        let c = law.torque(
+            &inertia,
+            &q,
+            &Vector3::new(0.0, 0.01, 0.0),
+            &desired,
+            &ff,
+            &z,
+            0.0,
+        );
         assert!(c.saturated);
         assert_eq!(c.torque_b_nm, Vector3::new(-0.1, -0.01, 0.0));
         // The short way round: a 350° error is a −10° one.
         let q = Quat::from_axis_angle(&Vector3::z(), 350f64.to_radians());
-        let c = law.torque(&inertia, &q, &Vector3::zeros(), &desired);
+        let c = law.torque(&inertia, &q, &Vector3::zeros(), &desired, &ff, &z, 0.0);
         assert_eq!(c.torque_b_nm.z, 0.1);
+    }
+
+    #[test]
+    fn the_mid_period_feedforward_is_exact_for_a_linear_acceleration() {
+        // Truth: α(t) = α0 + j t and ω(t) = ω0 + α0 t + j t²/2 in closed form; the
+        // extrapolation from t0 and t1 to t1 + T/2 is exact for them.
+        let (w0, a0, j) = (
+            Vector3::new(1e-3, -2e-3, 5e-4),
+            Vector3::new(2e-5, 1e-5, -3e-5),
+            Vector3::new(-4e-7, 6e-7, 1e-7),
+        );
+        let at = |t: f64| Desired {
+            omega_bn_b: w0 + a0 * t + j * (0.5 * t * t),
+            alpha_bn_b: a0 + j * t,
+            ..Desired::regulation(Quat::IDENTITY)
+        };
+        let (t1, hold) = (0.5, 0.4);
+        let mut mid = MidPeriod::default();
+        // Without a last instant it is the first-order carry ω + α T/2.
+        let first = mid.feedforward(&at(0.0), 0.0, hold, Vector3::zeros());
+        assert_eq!(first.alpha_bn_b, a0);
+        assert!((first.omega_bn_b - (w0 + a0 * 0.2)).norm() < 1e-18);
+        mid.remember(&at(0.0), 0.0);
+        let h = Vector3::new(0.0, 0.0, 3.0);
+        let ff = mid.feedforward(&at(t1), t1, hold, h);
+        let want = at(t1 + 0.5 * hold);
+        assert!((ff.alpha_bn_b - want.alpha_bn_b).norm() < 1e-18, "{ff:?}");
+        assert!((ff.omega_bn_b - want.omega_bn_b).norm() < 1e-17, "{ff:?}");
+        assert_eq!(ff.wheel_h_b_nms, h);
+    }
+
+    #[test]
+    fn the_integral_is_clipped_and_frozen_while_the_torque_saturates() {
+        let law = AttitudeLaw {
+            kq: Vector3::repeat(0.2),
+            kw: Vector3::repeat(2.0),
+            max_torque_nm: 0.1,
+            feedforward: true,
+            ki: 0.5,
+            integral_limit_rad: 0.01,
+        };
+        let inertia = Inertia::new([10.0, 12.0, 8.0]);
+        let desired = Desired::regulation(Quat::IDENTITY);
+        let ff = FeedForward::default();
+        let z0 = Vector3::new(0.001, 0.0, -0.002);
+        // A small error: z grows by k_i T e, e = 2 q_e,v, and the torque carries −(K_q/2) z.
+        let q = Quat::from_axis_angle(&Vector3::x(), 1e-3);
+        let c = law.torque(&inertia, &q, &Vector3::zeros(), &desired, &ff, &z0, 0.5);
+        let e = q.v * 2.0;
+        assert!((c.integral_rad - (z0 + e * 0.25)).norm() < 1e-15, "{c:?}");
+        let expected = -law.kq.component_mul(&q.v) - law.kq.component_mul(&c.integral_rad) * 0.5;
+        assert!((c.torque_b_nm - expected).norm() < 1e-15, "{c:?}");
+        assert!(!c.saturated);
+        // Frozen (0 s): z is kept as it was.
+        let c = law.torque(&inertia, &q, &Vector3::zeros(), &desired, &ff, &z0, 0.0);
+        assert_eq!(c.integral_rad, z0);
+        // A long period pushes z past its clip on x: clipped to +0.01.
+        let c = law.torque(&inertia, &q, &Vector3::zeros(), &desired, &ff, &z0, 100.0);
+        assert_eq!(c.integral_rad.x, 0.01);
+        // A large error saturates the torque: the update is dropped.
+        let q = Quat::from_axis_angle(&Vector3::x(), 1.0);
+        let c = law.torque(&inertia, &q, &Vector3::zeros(), &desired, &ff, &z0, 0.5);
+        assert!(c.saturated);
+        assert_eq!(c.integral_rad, z0);
+    }
+
+    #[test]
+    fn the_feedforward_cancels_the_gyrostat_coupling() {
+        // Truth: at zero error the law's torque is exactly what keeps the body on the desired
+        // motion, ω × (Jω + h_w) + J(α − ω × ω) with ω = ω_d (the gyrostat's Euler equation
+        // solved for the torque).
+        let law = AttitudeLaw {
+            kq: Vector3::repeat(0.2),
+            kw: Vector3::repeat(2.0),
+            max_torque_nm: 1.0,
+            feedforward: true,
+            ki: 0.0,
+            integral_limit_rad: 0.01,
+        };
+        let inertia = Inertia::new([10.0, 12.0, 8.0]);
+        let w = Vector3::new(0.01, -0.02, 0.015);
+        let alpha = Vector3::new(1e-4, 2e-4, -1e-4);
+        let h = Vector3::new(0.3, -0.1, 2.0);
+        let desired = Desired {
+            omega_bn_b: w,
+            alpha_bn_b: alpha,
+            ..Desired::regulation(Quat::IDENTITY)
+        };
+        let ff = FeedForward::at(&desired, h);
+        let c = law.torque(
+            &inertia,
+            &Quat::IDENTITY,
+            &w,
+            &desired,
+            &ff,
+            &Vector3::zeros(),
+            0.0,
+        );
+        let jv = Vector3::new(10.0, 12.0, 8.0);
+        let want = w.cross(&(jv.component_mul(&w) + h)) + jv.component_mul(&alpha);
+        assert!(
+            (c.torque_b_nm - want).norm() < 1e-16,
+            "{} {want}",
+            c.torque_b_nm
+        );
     }
 }

@@ -33,16 +33,27 @@
 //! with the same cancellation-free `f`; the LVLH state is read off the chief's frame at each
 //! tick ([`crate::chief::Lvlh::to_lvlh`]).
 //!
-//! **Attitude, seed 1 eq 4–6:** `q̇ = ½ Ω(ω) q`, `Ω(ω) = [[−[ω×], ω], [−ωᵀ, 0]]` and
-//! `J ω̇ = −ω × Jω + τ + τ_gg` with a diagonal inertia `J` and, when on, the gravity-gradient
-//! torque `τ_gg = 3μ/r³ r̂_b × J r̂_b` of the satellite's geocentric position.
+//! **Attitude, seed 1 eq 4–6, as a gyrostat (DESIGN.md §10):** `q̇ = ½ Ω(ω) q`,
+//! `Ω(ω) = [[−[ω×], ω], [−ωᵀ, 0]]` and
+//!
+//! ```text
+//! J ω̇ = τ_ext − ω × (J ω + h_w) − ḣ_w,     τ_ext = τ_thrusters + τ_gg
+//! ```
+//!
+//! with a diagonal inertia `J`, the wheels' momentum `h_w` relative to the body (body axes
+//! \[N·m·s\]), their torque on the body `−ḣ_w` and, when on, the gravity-gradient torque
+//! `τ_gg = 3μ/r³ r̂_b × J r̂_b` of the satellite's geocentric position. Over a step the wheels'
+//! torque is held, so `h_w(s) = h_w(0) + ḣ_w s` at each RK4 stage. Torque-free, the inertial
+//! angular momentum `A(q)ᵀ(J ω + h_w)` is conserved, and with the wheels held (`ḣ_w = 0`) so is
+//! `½ ωᵀ J ω`.
 //!
 //! **Integration (DESIGN.md §3).** One RK4 step of length `h` with the inputs held (zero-order
 //! hold; the caller splits a tick where a pulse ends); the quaternion is renormalised after the
 //! step.
 //!
-//! **Limits.** Rigid body with fixed inertia and centre of mass; the wheels' gyroscopic
-//! coupling `ω × h_w` is not modelled (their torque on the body is `−ḣ_w`).
+//! **Limits.** Rigid body with fixed inertia and centre of mass; the wheels are ideal momentum
+//! stores about the body axes (their own inertia is in `J`, their friction and jitter are not
+//! modelled).
 
 use crate::attitude::Quat;
 use crate::chief::{ChiefModel, ChiefState};
@@ -70,8 +81,12 @@ pub struct Actuation {
     pub force_b_n: Vector3<f64>,
     /// 1/mass \[1/kg\] (0 with no thrust).
     pub inv_mass_kg: f64,
-    /// Torque of the thrusters and the wheels, body axes [N·m].
+    /// Torque of the thrusters and the wheels, body axes [N·m] (the wheels' is `−ḣ_w`).
     pub torque_b_nm: Vector3<f64>,
+    /// The wheels' momentum relative to the body at the step's start, body axes [N·m·s].
+    pub wheel_h_b_nms: Vector3<f64>,
+    /// Its rate over the step, `ḣ_w` [N·m] (minus the wheels' torque on the body).
+    pub wheel_h_rate_b_nm: Vector3<f64>,
 }
 
 /// What one satellite's truth reads of the world during a step.
@@ -153,10 +168,15 @@ impl Inertia {
         self.j.component_mul(w)
     }
 
-    /// ω̇ = J⁻¹(−ω × Jω + τ) (eq 6).
+    /// ω̇ = J⁻¹(τ − ω × (Jω + h_w)) (eq 6 for a gyrostat; `τ` includes the wheels' `−ḣ_w`).
     #[inline]
-    pub fn euler(&self, w: &Vector3<f64>, torque: &Vector3<f64>) -> Vector3<f64> {
-        (torque - w.cross(&self.times(w))).component_mul(&self.inv)
+    pub fn euler(
+        &self,
+        w: &Vector3<f64>,
+        wheel_h: &Vector3<f64>,
+        torque: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        (torque - w.cross(&(self.times(w) + wheel_h))).component_mul(&self.inv)
     }
 }
 
@@ -193,26 +213,30 @@ fn quat_at<const N: usize>(x: &SVector<f64, N>, at: usize) -> Quat {
     }
 }
 
-/// The attitude part of the derivative (q̇, ω̇) into `d` from `at`, under `torque` and, when
-/// on, the gravity gradient at the geocentric position `r_n` (N).
+/// The attitude part of the derivative (q̇, ω̇) into `d` from `at`, `into_s` into the step,
+/// under `u` (its torque and the wheels' momentum) and, when on, the gravity gradient at the
+/// geocentric position `r_n` (N).
 #[inline]
 fn attitude_rate<const N: usize>(
     world: &World,
     x: &SVector<f64, N>,
     at: usize,
-    torque: &Vector3<f64>,
+    u: &Actuation,
+    into_s: f64,
     r_n: Option<&Vector3<f64>>,
     d: &mut SVector<f64, N>,
 ) {
     let q = quat_at(x, at);
     let w = vec3(x, at + 4);
     let q_dot = quat_rate(&q, &w);
+    let wheel_h = u.wheel_h_b_nms + u.wheel_h_rate_b_nm * into_s;
+    let torque = &u.torque_b_nm;
     let w_dot = match r_n {
         Some(r) => {
             let gg = gravity_gradient_torque(&world.inertia.moments(), &q.transform(r));
-            world.inertia.euler(&w, &(torque + gg))
+            world.inertia.euler(&w, &wheel_h, &(torque + gg))
         }
-        None => world.inertia.euler(&w, torque),
+        None => world.inertia.euler(&w, &wheel_h, torque),
     };
     d.fixed_rows_mut::<3>(at).copy_from(&q_dot.v);
     d[at + 3] = q_dot.s;
@@ -275,7 +299,8 @@ pub fn rk4_step(world: &World, state: &SatState, u: &Actuation, t0_s: f64, h_s: 
             Some(dcm) if world.gravity_gradient => Some(dcm * (r + Vector3::new(0.0, radius, 0.0))),
             _ => None,
         };
-        attitude_rate(world, x, 6, &u.torque_b_nm, r_n.as_ref(), &mut d);
+        let into_s = stage as f64 * 0.5 * h_s;
+        attitude_rate(world, x, 6, u, into_s, r_n.as_ref(), &mut d);
         d
     });
     SatState {
@@ -312,7 +337,7 @@ pub fn rk4_step_perturbed(
     x.fixed_rows_mut::<3>(16).copy_from(&state.omega_bn_b);
     let model = world.chief;
     let p = model.perturbations();
-    let y = rk4::step(&x, h_s, |_, x| {
+    let y = rk4::step(&x, h_s, |stage, x| {
         let (rc, vc, dr, dv) = (vec3(x, 0), vec3(x, 3), vec3(x, 6), vec3(x, 9));
         let (r, v) = (rc + dr, vc + dv);
         let mut a = gravity_difference(&rc, &dr) + p.acceleration(&r, &v, world.ballistic_m2_kg)
@@ -330,7 +355,8 @@ pub fn rk4_step_perturbed(
             world,
             x,
             12,
-            &u.torque_b_nm,
+            u,
+            stage as f64 * 0.5 * h_s,
             world.gravity_gradient.then_some(&r),
             &mut d,
         );

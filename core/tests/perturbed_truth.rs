@@ -174,7 +174,7 @@ fn a_body_fixed_force_on_a_spinning_body_traces_the_closed_form_circle() {
     let u = Actuation {
         force_b_n: Vector3::new(f, 0.0, 0.0),
         inv_mass_kg: 1.0 / m,
-        torque_b_nm: Vector3::zeros(),
+        ..Actuation::default()
     };
     // Body = inertial at t = 0, spinning at ω about z (a symmetric body keeps the spin).
     let mut state = SatState {
@@ -229,8 +229,12 @@ fn a_satellite_held_in_lvlh_stores_the_gravity_gradient_momentum_in_its_wheels()
     let sc = Scenario::new(m.clone()).unwrap();
     let rec = Simulation::new(&sc).run().unwrap();
     let samples = &rec.series[0];
-    // After the slew, the body rotates with LVLH at ω = n ẑ_h: the wheels deliver −τ_gg and
-    // the Euler torque ω × Jω, so ḣ_w = τ_gg − ω × Jω, constant in body axes.
+    // After the slew, the body rotates with LVLH at ω = n ẑ_h (constant in body axes) and the
+    // wheels deliver −τ_gg and the gyrostat's own ω × (Jω + h_w). Truth, a closed form: the
+    // total momentum H = Jω + h_w obeys Ḣ = τ_gg − ω × H in body axes (τ_gg is constant there),
+    // so with X = −(ω × τ)/|ω|² (ω × X = τ⊥), H(t) = X + ω̂ (ω̂·(H_a − X) + (ω̂·τ) t)
+    // + R(ω̂, −|ω| t) (H_a − X)⊥: the part of τ along ω accumulates, the rest turns and stays
+    // bounded.
     let n = sc.orbit().mean_motion_rad_s();
     let j = Vector3::from(m.satellites[0].inertia_kg_m2);
     let (a, b) = (&samples[10], samples.last().unwrap());
@@ -238,7 +242,15 @@ fn a_satellite_held_in_lvlh_stores_the_gravity_gradient_momentum_in_its_wheels()
     let r_b = q_bh.transform(&Vector3::new(0.0, m.orbit.radius_m, 0.0));
     let w_b = q_bh.transform(&Vector3::new(0.0, 0.0, n));
     let tau_gg = gravity_gradient_torque(&j, &r_b);
-    let predicted = (tau_gg - w_b.cross(&j.component_mul(&w_b))) * (b.t_s - a.t_s);
+    let jw = j.component_mul(&w_b);
+    let axis = w_b.normalize();
+    let x = -w_b.cross(&tau_gg) / w_b.norm_squared();
+    let h_a = jw + a.wheel_momentum_b_nms - x;
+    let t = b.t_s - a.t_s;
+    let turn = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), -n * t);
+    let h_b =
+        x + axis * (axis.dot(&h_a) + axis.dot(&tau_gg) * t) + turn * (h_a - axis * axis.dot(&h_a));
+    let predicted = h_b - jw - a.wheel_momentum_b_nms;
     let stored = b.wheel_momentum_b_nms - a.wheel_momentum_b_nms;
     assert!(
         (stored - predicted).norm() < 1e-3 * predicted.norm(),

@@ -3,7 +3,7 @@
 
 use boresight_core::attitude::{Quat, angle_between};
 use boresight_core::chief::ChiefModel;
-use boresight_core::control::{self, AttitudeLaw};
+use boresight_core::control::{self, AttitudeLaw, FeedForward};
 use boresight_core::dynamics::{self, Actuation, Inertia, RelativeOrbit, SatState, World};
 use boresight_core::guidance::Desired;
 use boresight_core::orbit::{CircularOrbit, MU_EARTH_M3_S2};
@@ -226,7 +226,11 @@ fn regulation_run(kq: [f64; 3], w0: Vector3<f64>, steps: usize) -> Vec<f64> {
         kq: Vector3::from(kq),
         kw: Vector3::repeat(2.0),
         max_torque_nm: 1e3, // never reached: eq 42 is about the unsaturated law
-        feedforward: true,  // vanishes in regulation
+        // The law as printed: the feed-forward would cancel the gyroscopic term ω × Jω that
+        // eq 40 is there to handle.
+        feedforward: false,
+        ki: 0.0,
+        integral_limit_rad: 1.0,
     };
     let desired = Desired::regulation(Quat::IDENTITY);
     let mut s = SatState {
@@ -240,7 +244,15 @@ fn regulation_run(kq: [f64; 3], w0: Vector3<f64>, steps: usize) -> Vec<f64> {
     for _ in 0..=steps {
         let q_e = control::attitude_error(&s.q_bn, &desired.q_bn);
         l.push(control::lyapunov(&jm, &kq, &q_e, &s.omega_bn_b));
-        let t = law.torque(&j, &s.q_bn, &s.omega_bn_b, &desired);
+        let t = law.torque(
+            &j,
+            &s.q_bn,
+            &s.omega_bn_b,
+            &desired,
+            &FeedForward::default(),
+            &Vector3::zeros(),
+            0.0,
+        );
         assert!(!t.saturated);
         let u = Actuation {
             torque_b_nm: t.torque_b_nm,
@@ -287,6 +299,8 @@ fn lyapunov_derivative_has_the_eq40_term_when_eq40_fails() {
         kw: Vector3::repeat(1e-3),
         max_torque_nm: 1e3,
         feedforward: false,
+        ki: 0.0,
+        integral_limit_rad: 1.0,
     };
     let s = SatState {
         r_h_m: Vector3::zeros(),
@@ -297,7 +311,15 @@ fn lyapunov_derivative_has_the_eq40_term_when_eq40_fails() {
     let desired = Desired::regulation(Quat::IDENTITY);
     let h = 1e-5;
     let step = |dt: f64| {
-        let t = law.torque(&j, &s.q_bn, &s.omega_bn_b, &desired);
+        let t = law.torque(
+            &j,
+            &s.q_bn,
+            &s.omega_bn_b,
+            &desired,
+            &FeedForward::default(),
+            &Vector3::zeros(),
+            0.0,
+        );
         let u = Actuation {
             torque_b_nm: t.torque_b_nm,
             ..Default::default()
@@ -447,6 +469,36 @@ fn eq40_violation_is_a_warning_and_the_run_proceeds() {
     assert_eq!(eq40.len(), 3, "{:?}", scenario.warnings());
     assert!(eq40[0].starts_with("satellite \"A\""), "{}", eq40[0]);
     assert!(Simulation::new(&scenario).run().is_ok());
+}
+
+#[test]
+fn an_integral_gain_beyond_the_routh_bound_is_a_warning_naming_the_axis() {
+    // Truth: Routh–Hurwitz on J s³ + K_ω s² + (K_q/2) s + (K_q/2) k_i: stable iff
+    // k_i < K_ω/J. With K_ω = 2 N·m·s and J = (10, 12, 8), the bounds are 0.2, 0.167 and
+    // 0.25 1/s: k_i = 0.18 breaks only the y axis of every satellite, 0.16 none.
+    let mut s = patent_spec();
+    s.control.attitude_integral.ki = 0.18;
+    let scenario = Scenario::new(s.clone()).unwrap();
+    let integral: Vec<_> = scenario
+        .warnings()
+        .iter()
+        .filter(|w| w.contains("attitude_integral.ki"))
+        .collect();
+    assert_eq!(integral.len(), 3, "{:?}", scenario.warnings());
+    assert!(
+        integral.iter().all(|w| w.contains("body axis 2")),
+        "{integral:?}"
+    );
+    s.control.attitude_integral.ki = 0.16;
+    let scenario = Scenario::new(s).unwrap();
+    assert!(
+        !scenario
+            .warnings()
+            .iter()
+            .any(|w| w.contains("attitude_integral.ki")),
+        "{:?}",
+        scenario.warnings()
+    );
 }
 
 #[test]

@@ -283,10 +283,11 @@ fn the_formation_tracks_the_site_through_the_pass_with_ideal_sensing() {
     // Truth: the pointing error is measured against the live target (the angle between the
     // true boresight and the line of sight from the true position to where the site is then).
     // Tolerance: the p95 (nearest rank, every satellite's samples inside the pass, all after
-    // the manoeuvre) is at most 5 arcsec. What is left is the attitude law's zero-order hold:
-    // its torque, computed at the start of each 0.1 s control period, lags the changing
-    // feed-forward by about J·(jerk of the line of sight)·control_dt/K_q, ≈ 1 arcsec at the
-    // top of the pass with the mission's gains (see its header).
+    // the manoeuvre) is at most 2 arcsec, on every default setting (dt = control_dt = 0.5 s,
+    // the default gains): the acceptance figure for a pass above 70° from 500 km. Held from the
+    // start of each period, the feed-forward used to lag by J·(jerk)·control_dt/K_q, 24 arcsec
+    // p95 with these settings; evaluated for the period's middle, with integral action, what
+    // is left is about 0.5 arcsec (see the attitude law's module docs).
     let (ground, t_top) = ground_pass();
     for (label, structure) in [
         ("ideal, Track", Structure::Track),
@@ -302,7 +303,7 @@ fn the_formation_tracks_the_site_through_the_pass_with_ideal_sensing() {
             "no sensors, no estimation error"
         );
         assert!(
-            f.pointing_p95_arcsec <= 5.0,
+            f.pointing_p95_arcsec <= 2.0,
             "{label}: p95 {} arcsec",
             f.pointing_p95_arcsec
         );
@@ -312,11 +313,12 @@ fn the_formation_tracks_the_site_through_the_pass_with_ideal_sensing() {
 #[test]
 fn the_formation_tracks_the_site_through_the_pass_on_the_estimate() {
     // Truth: as above. Tolerance: with seed 2's sensors (gyro every 0.5 s, two star trackers
-    // every 30 s) and the attitude law on the estimate, the in-pass p95 is at most twice the
-    // p95 of the estimation error |δθ| over the same samples: the loop adds no more than the
-    // estimate's own error again. The mission carries the gyro's rate forward to the control
-    // instant (`compensate_gyro_lag`); without it the rate, a mean over the last 0.5 s, is
-    // stale by ~6e-5 rad/s through the pass and K_ω turns that into ~200 arcsec.
+    // every 30 s) and the attitude law on the estimate, the in-pass p95 is at most 1.5 times
+    // the p95 of the estimation error |δθ| over the same samples (the acceptance figure): the
+    // loop adds at most half the estimate's own error again. The default
+    // `compensate_gyro_lag` carries the gyro's rate forward to the control instant; without it
+    // the rate, a mean over the last 0.5 s, is stale by ~6e-5 rad/s through the pass and K_ω
+    // turns that into ~200 arcsec.
     let (ground, t_top) = ground_pass();
     let mut failures = Vec::new();
     for (label, structure) in [
@@ -329,7 +331,7 @@ fn the_formation_tracks_the_site_through_the_pass_on_the_estimate() {
         let f = fly(ground.clone(), structure, true);
         report(label, &f);
         assert!(f.estimation_p95_arcsec > 0.0);
-        if f.pointing_p95_arcsec > 2.0 * f.estimation_p95_arcsec {
+        if f.pointing_p95_arcsec > 1.5 * f.estimation_p95_arcsec {
             failures.push(format!(
                 "{label}: p95 {:.3} arcsec against estimation p95 {:.3} arcsec",
                 f.pointing_p95_arcsec, f.estimation_p95_arcsec

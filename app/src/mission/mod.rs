@@ -221,6 +221,9 @@ mod tests {
         assert_eq!(m.satellites[3].thrusters.as_ref().map(Vec::len), Some(12));
         assert_eq!(m.satellites[3].isp_s, 70.0);
         assert_eq!(m.allocation.fuel_weight, 1e-7);
+        assert_eq!(m.control.attitude_integral.ki, 0.01);
+        assert_eq!(m.wheels.initial_momentum_nms, [0.0, 0.0, 0.2]);
+        assert!(!m.control.compensate_gyro_lag);
         let text = to_ron(&m);
         assert_eq!(parse(&text, "saved").unwrap(), m, "{text}");
         // Left out, the layout is the library's default and the weights its defaults.
@@ -233,6 +236,13 @@ mod tests {
         assert_eq!(minimal.satellites[0].isp_s, allocation::DEFAULT_ISP_S);
         assert_eq!(minimal.allocation, AllocationWeights::default());
         assert_eq!(minimal.control.attitude_actuator, AttitudeActuator::Wheels);
+        // Integral action, the gyro's lag carried forward and empty wheels by default.
+        assert_eq!(
+            minimal.control.attitude_integral,
+            boresight_core::scenario::AttitudeIntegral::default()
+        );
+        assert!(minimal.control.compensate_gyro_lag);
+        assert_eq!(minimal.wheels.initial_momentum_nms, [0.0; 3]);
     }
 
     /// The minimal file with a sensor section appended.

@@ -36,13 +36,19 @@
 //! the mean (`Given`: the written δθ₀ and the gyro's initial bias) or the covariance (`Drawn`:
 //! P_t = P_f = P₀).
 //!
-//! **Control.** The attitude law (eq 38, τ = −K_q q_e,v − K_ω ω_e) linearised per axis about
-//! the nominal, on the estimate (ê = e − δθ, ω̂ − ω_d = ė + δb + E ω_d), sampled with a
-//! zero-order hold over the control period T_c on the rigid body J ë = τ:
+//! **Control.** The attitude law with its integral action ([`crate::control`]:
+//! τ = −K_q q_e,v − K_ω ω_e − (K_q/2) z, z ← z + k_i T_c ê; its feed-forward cancels the
+//! gyroscopic and reference terms, so the error sees the rigid body J ë = τ) linearised per axis
+//! about the nominal, on the estimate (ê = e − δθ, ω̂ − ω_d = ė + δb + E ω_d), sampled with a
+//! zero-order hold over the control period T_c. With `k = k_i T_c` from the end of the
+//! structure manoeuvre (0 before it: the integral is frozen), `k_p = K_q/2`, `k_d = K_ω`:
 //!
 //! ```text
-//! y = [e, ė]:  y ← M y + N ε + g,   M = A − B [K_q/2, K_ω],  N = B [K_q/2, −K_ω],
-//!              A = [[I, T_c I], [0, I]],  B = [T_c²/(2J), T_c/J],  g = −B K_ω E ω_d
+//! y = [e, ė, z]:  y ← M y + N ε + g,   b0 = T_c²/(2J), b1 = T_c/J, per axis
+//!   M = [[1 − b0 k_p(1+k), T_c − b0 k_d, −b0 k_p],    N = [[b0 k_p(1+k), −b0 k_d],
+//!        [ −b1 k_p(1+k),    1 − b1 k_d,  −b1 k_p],         [b1 k_p(1+k), −b1 k_d],
+//!        [       k,              0,          1   ]],        [    −k,          0  ]]
+//!   g = [−b0 k_d, −b1 k_d, 0] E ω_d
 //! ```
 //!
 //! carried jointly with ε: `X ← M X Mᵀ + M C Nᵀ + N Cᵀ Mᵀ + N P_t Nᵀ`, `C ← M C + N P_t`
@@ -68,8 +74,10 @@
 //! with `ν̄ = H(μ_θ + m_j)`, exceeds the gate are counted, so a budget that leaves its own
 //! domain says so); the gyro's reading is taken as the rate at the epoch (its half-interval
 //! lag and its white noise in the rate the control law sees are left out: K_ω·σ_v/√Δt is below
-//! 1e-7 N·m for seed 2's gyro); no torque saturation, no gyroscopic or frame-rate coupling
-//! (|ω_d| J ≪ K_ω); the chief is the circular orbit; position control is not budgeted. The
+//! 1e-7 N·m for seed 2's gyro); no torque saturation and no clip on the integral; the
+//! feed-forward is taken to cancel the gyroscopic and reference terms exactly (it does so on the
+//! estimate, to first order in the knowledge error, and its mid-period evaluation leaves a
+//! residual second order in T_c); the chief is the circular orbit; position control is not budgeted. The
 //! nominal is guidance's command, so the acquisition slew from a satellite's own initial
 //! attitude onto it (at the torque limit, much faster than the manoeuvre) is not in it: gyro
 //! scale-factor errors during that slew are not budgeted.
@@ -81,7 +89,14 @@ use crate::navigation::InitialErrors;
 use crate::planner::Aim;
 use crate::scenario::{Scenario, Sensing};
 use crate::sensors::exclusion;
-use nalgebra::{Matrix3, Matrix3x6, Matrix6, Matrix6x3, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix3x6, Matrix6, Matrix6x3, SMatrix, SVector, Vector3, Vector6};
+
+/// The attitude loop's state y = [e, ė, z] (three axes each).
+type LoopVector = SVector<f64, 9>;
+/// A matrix over the loop's state.
+type LoopMatrix = SMatrix<f64, 9, 9>;
+/// The loop's cross-covariance with the estimation error ε.
+type LoopEps = SMatrix<f64, 9, 6>;
 
 mod percentile;
 pub use percentile::{MAX_NODES, Spread, norm_quantile};
@@ -170,7 +185,7 @@ struct Window {
     left: u64,
     mean: Vector3<f64>,
     var: Matrix3<f64>,
-    with_y: Matrix3x6<f64>,
+    with_y: SMatrix<f64, 3, 9>,
     with_eps: Matrix3x6<f64>,
 }
 
@@ -219,27 +234,64 @@ impl NodeRate {
     }
 }
 
-/// A 6×6 matrix of four diagonal 3×3 blocks `[[D0, D1], [D2, D3]]` (the attitude loop's
-/// M and N act on each axis alone).
-struct Blocks([Vector3<f64>; 4]);
+/// A matrix of `R × K` diagonal 3×3 blocks (the attitude loop's M and N act on each axis
+/// alone): block (r, k) is `diag(self.0[r][k])`.
+struct Blocks<const R: usize, const K: usize>([[Vector3<f64>; K]; R]);
 
-impl Blocks {
-    /// `B X` for a 6-row X, by rows: 2 products per entry.
-    fn left<const C: usize>(
+impl<const R: usize, const K: usize> Blocks<R, K> {
+    /// `B X` for a `3K`-row X (the result has `3R` rows), by rows: K products per entry.
+    fn left<const RI: usize, const RO: usize, const C: usize>(
         &self,
-        x: &nalgebra::SMatrix<f64, 6, C>,
-    ) -> nalgebra::SMatrix<f64, 6, C> {
-        let [d0, d1, d2, d3] = &self.0;
-        let mut out = nalgebra::SMatrix::<f64, 6, C>::zeros();
-        for a in 0..3 {
-            for col in 0..C {
-                let (top, bottom) = (x[(a, col)], x[(a + 3, col)]);
-                out[(a, col)] = d0[a] * top + d1[a] * bottom;
-                out[(a + 3, col)] = d2[a] * top + d3[a] * bottom;
+        x: &SMatrix<f64, RI, C>,
+    ) -> SMatrix<f64, RO, C> {
+        debug_assert!(RI == 3 * K && RO == 3 * R);
+        let mut out = SMatrix::<f64, RO, C>::zeros();
+        for (br, row) in self.0.iter().enumerate() {
+            for a in 0..3 {
+                for col in 0..C {
+                    out[(3 * br + a, col)] = row
+                        .iter()
+                        .enumerate()
+                        .map(|(bk, d)| d[a] * x[(3 * bk + a, col)])
+                        .sum();
+                }
             }
         }
         out
     }
+}
+
+/// The sampled attitude loop's `M` (on y) and `N` (on ε), with the integral's step
+/// `k = k_i T_c` (0 while it is frozen); see the module docs.
+fn attitude_loop(
+    b: [Vector3<f64>; 2],
+    kp: &Vector3<f64>,
+    kd: &Vector3<f64>,
+    tc: f64,
+    k: f64,
+) -> (Blocks<3, 3>, Blocks<3, 2>) {
+    let [b0, b1] = b;
+    let kpk = kp * (1.0 + k);
+    let zero = Vector3::zeros();
+    let m = Blocks([
+        [
+            b0.component_mul(&kpk).map(|v| 1.0 - v),
+            Vector3::repeat(tc) - b0.component_mul(kd),
+            -b0.component_mul(kp),
+        ],
+        [
+            -b1.component_mul(&kpk),
+            b1.component_mul(kd).map(|v| 1.0 - v),
+            -b1.component_mul(kp),
+        ],
+        [Vector3::repeat(k), zero, Vector3::repeat(1.0)],
+    ]);
+    let n = Blocks([
+        [b0.component_mul(&kpk), -b0.component_mul(kd)],
+        [b1.component_mul(&kpk), -b1.component_mul(kd)],
+        [Vector3::repeat(-k), zero],
+    ]);
+    (m, n)
 }
 
 /// `C ← C Φᵀ` for `Φ = [[Φ11, Φ12], [0, I]]` (C's columns are ε's).
@@ -333,26 +385,18 @@ pub fn satellite(scenario: &Scenario, i: usize) -> Option<SatelliteBudget> {
     let inertia = Vector3::from(sat.inertia_kg_m2);
     let kp = Vector3::from(m.control.kq) * 0.5;
     let kd = Vector3::from(m.control.kw);
-    let b0 = inertia.map(|j| tc * tc / (2.0 * j));
-    let b1 = inertia.map(|j| tc / j);
-    // y ← M y + N ε + g, per axis: e ← e + T_c ė + b0 τ, ė ← ė + b1 τ,
-    // τ = −k_p (e − δθ) − k_d (ė + δb + E ω).
-    let loop_m = Blocks([
-        b0.component_mul(&kp).map(|v| 1.0 - v),
-        Vector3::repeat(tc) - b0.component_mul(&kd),
-        -b1.component_mul(&kp),
-        b1.component_mul(&kd).map(|v| 1.0 - v),
-    ]);
-    let loop_n = Blocks([
-        b0.component_mul(&kp),
-        -b0.component_mul(&kd),
-        b1.component_mul(&kp),
-        -b1.component_mul(&kd),
-    ]);
-    let (loop_g0, loop_g1) = (-b0.component_mul(&kd), -b1.component_mul(&kd));
-    let mut mu_y = Vector6::<f64>::zeros();
-    let mut x = Matrix6::<f64>::zeros();
-    let mut c = Matrix6::<f64>::zeros();
+    let b = [
+        inertia.map(|j| tc * tc / (2.0 * j)),
+        inertia.map(|j| tc / j),
+    ];
+    // y ← M y + N ε + g, per axis: z ← z + k (e − δθ), e ← e + T_c ė + b0 τ, ė ← ė + b1 τ,
+    // τ = −k_p (e − δθ + z) − k_d (ė + δb + E ω); the integral frozen during the manoeuvre.
+    let acquiring = attitude_loop(b, &kp, &kd, tc, 0.0);
+    let integrating = attitude_loop(b, &kp, &kd, tc, m.control.attitude_integral.ki * tc);
+    let (loop_g0, loop_g1) = (-b[0].component_mul(&kd), -b[1].component_mul(&kd));
+    let mut mu_y = LoopVector::zeros();
+    let mut x = LoopMatrix::zeros();
+    let mut c = LoopEps::zeros();
     let window_controls = m.rpe_window_controls();
     let mut windows: Vec<Window> = Vec::new();
 
@@ -460,11 +504,11 @@ pub fn satellite(scenario: &Scenario, i: usize) -> Option<SatelliteBudget> {
                     left: window_controls,
                     mean: Vector3::zeros(),
                     var: Matrix3::zeros(),
-                    with_y: Matrix3x6::zeros(),
+                    with_y: SMatrix::zeros(),
                     with_eps: Matrix3x6::zeros(),
                 });
             }
-            let xe = x.fixed_view::<3, 6>(0, 0).into_owned();
+            let xe = x.fixed_view::<3, 9>(0, 0).into_owned();
             let ce = c.fixed_view::<3, 6>(0, 0).into_owned();
             let me = mu_y.fixed_rows::<3>(0).into_owned();
             for win in &mut windows {
@@ -496,26 +540,33 @@ pub fn satellite(scenario: &Scenario, i: usize) -> Option<SatelliteBudget> {
         }
         windows.retain(|w| w.left > 0);
         if control_tick {
-            let eps_part = loop_n.left(&p_t);
-            let mc = loop_m.left(&c);
-            let mcn = loop_n.left(&mc.transpose()).transpose();
-            let mxm = loop_m.left(&loop_m.left(&x).transpose());
-            x = mxm + mcn + mcn.transpose() + loop_n.left(&eps_part.transpose());
+            let (loop_m, loop_n) = if t >= m.maneuver_s {
+                &integrating
+            } else {
+                &acquiring
+            };
+            let eps_part: LoopEps = loop_n.left(&p_t);
+            let mc: LoopEps = loop_m.left(&c);
+            let mcn: LoopMatrix = loop_n.left::<6, 9, 9>(&mc.transpose()).transpose();
+            let mx: LoopMatrix = loop_m.left(&x);
+            let mxm: LoopMatrix = loop_m.left(&mx.transpose());
+            let npn: LoopMatrix = loop_n.left(&eps_part.transpose());
+            x = mxm + mcn + mcn.transpose() + npn;
             x = (x + x.transpose()) * 0.5;
             c = mc + eps_part;
             let rate_error = fault * rate.at(k as f64, desired);
-            let g = Vector6::from_iterator(
-                loop_g0
-                    .component_mul(&rate_error)
-                    .iter()
-                    .chain(loop_g1.component_mul(&rate_error).iter())
-                    .copied(),
-            );
-            mu_y = loop_m.left(&mu_y) + loop_n.left(&mu) + g;
+            let mut g = LoopVector::zeros();
+            g.fixed_rows_mut::<3>(0)
+                .copy_from(&loop_g0.component_mul(&rate_error));
+            g.fixed_rows_mut::<3>(3)
+                .copy_from(&loop_g1.component_mul(&rate_error));
+            let my: LoopVector = loop_m.left(&mu_y);
+            let ne: LoopVector = loop_n.left(&mu);
+            mu_y = my + ne + g;
             for win in &mut windows {
-                win.with_y = (loop_m.left(&win.with_y.transpose())
-                    + loop_n.left(&win.with_eps.transpose()))
-                .transpose();
+                let wy: SMatrix<f64, 9, 3> = loop_m.left(&win.with_y.transpose());
+                let we: SMatrix<f64, 9, 3> = loop_n.left(&win.with_eps.transpose());
+                win.with_y = (wy + we).transpose();
             }
         }
     }
@@ -537,6 +588,6 @@ pub fn satellite(scenario: &Scenario, i: usize) -> Option<SatelliteBudget> {
     })
 }
 
-fn me3(v: &Vector6<f64>) -> Vector3<f64> {
+fn me3<const R: usize>(v: &SVector<f64, R>) -> Vector3<f64> {
     v.fixed_rows::<3>(0).into_owned()
 }

@@ -472,6 +472,13 @@ impl Mission {
         positive_each(&control.key("kq"), &c.kq, "N·m")?;
         positive_each(&control.key("kw"), &c.kw, "N·m·s")?;
         positive(&control.key("max_torque_nm"), c.max_torque_nm, "N·m")?;
+        let integral = control.key("attitude_integral");
+        non_negative(&integral.key("ki"), c.attitude_integral.ki, "1/s")?;
+        positive(
+            &integral.key("limit_rad"),
+            c.attitude_integral.limit_rad,
+            "rad",
+        )?;
 
         self.check_world(control_dt)?;
 
@@ -555,10 +562,17 @@ impl Mission {
         if let Some(t) = self.wheels.max_torque_nm {
             positive(&wheels.key("max_torque_nm"), t, "N·m")?;
         }
-        positive(
+        let h_max = positive(
             &wheels.key("max_momentum_nms"),
             self.wheels.max_momentum_nms,
             "N·m·s",
+        )?;
+        within_each(
+            &wheels.key("initial_momentum_nms"),
+            &self.wheels.initial_momentum_nms,
+            h_max,
+            "N·m·s",
+            "wheels.max_momentum_nms",
         )?;
         if let Some(pulse) = &self.thrusters_pulse {
             let at = root.key("thrusters_pulse").key("min_on_s");

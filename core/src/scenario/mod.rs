@@ -28,7 +28,8 @@ pub mod warnings;
 
 pub use check::{FieldPath, MAX_SAMPLES, MAX_TICKS, ScenarioError, Schedule, Segment};
 pub use schema::{
-    AimFrom, Celestial, ControlSettings, DEFAULT_DRAG_AREA_M2, DEFAULT_DRAG_COEFFICIENT,
+    AimFrom, AttitudeIntegral, Celestial, ControlSettings, DEFAULT_ATTITUDE_INTEGRAL_LIMIT_RAD,
+    DEFAULT_ATTITUDE_KI, DEFAULT_DRAG_AREA_M2, DEFAULT_DRAG_COEFFICIENT,
     DEFAULT_ELEVATION_MASK_DEG, DEFAULT_INERTIA_KG_M2, DEFAULT_MANEUVER_S, DEFAULT_MASS_KG,
     DEFAULT_MAX_WHEEL_MOMENTUM_NMS, DEFAULT_MIN_ON_S, DEFAULT_PROPELLANT_FRACTION, Drag, Estimator,
     GroundSite, GuidanceSettings, Gyro, Mission, Orbit, PerSatellite, PerturbationSettings,

@@ -161,6 +161,11 @@ pub struct Wheels {
     /// (satellite B of `kr0865904_degraded.ron` stores about 220 over 9000 s): real wheels hold
     /// 0.1–50, so a study of momentum sets it.
     pub max_momentum_nms: f64,
+    /// The wheels' momentum relative to the body at t = 0, body axes [N·m·s], each within
+    /// `±max_momentum_nms`. Default (0, 0, 0). It couples into the body's rotation
+    /// (`ω × h_w`, the gyrostat) whether or not the wheels are commanded.
+    #[serde(skip_serializing_if = "is_zero3")]
+    pub initial_momentum_nms: [f64; 3],
 }
 
 /// The default wheel momentum limit [N·m·s].
@@ -171,6 +176,7 @@ impl Default for Wheels {
         Wheels {
             max_torque_nm: None,
             max_momentum_nms: DEFAULT_MAX_WHEEL_MOMENTUM_NMS,
+            initial_momentum_nms: [0.0; 3],
         }
     }
 }
@@ -598,13 +604,52 @@ pub struct ControlSettings {
     pub attitude_actuator: AttitudeActuator,
     /// With the estimate: carry the gyro's rate (a mean over its last interval, so half an
     /// interval and more old) forward to the control instant with guidance's desired angular
-    /// acceleration, `ω̂ + α_d · age`. Default off (the rate as read).
-    #[serde(skip_serializing_if = "is_false")]
+    /// acceleration, `ω̂ + α_d · age`. Default on; `false` flies on the rate as read.
+    #[serde(skip_serializing_if = "is_true")]
     pub compensate_gyro_lag: bool,
+    /// Integral action on the attitude error. Default: [`AttitudeIntegral::default`].
+    #[serde(skip_serializing_if = "AttitudeIntegral::is_default")]
+    pub attitude_integral: AttitudeIntegral,
 }
 
-fn is_false(v: &bool) -> bool {
-    !*v
+fn is_true(v: &bool) -> bool {
+    *v
+}
+
+/// Mission field `control.attitude_integral`: the attitude law's integral action. Its state is
+/// `z = k_i ∫ e dt` \[rad\] (e = 2 q_e,v, the attitude error as a small rotation), clipped per
+/// axis to `±limit_rad`, and the law adds `−(K_q/2) z`: the integral acts as an attitude offset,
+/// so `k_i` does not depend on the gains' scale. It is frozen during the structure manoeuvre and
+/// while the torque saturates.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AttitudeIntegral {
+    /// The integral gain k_i [1/s], ≥ 0 (0: no integral action). Default 0.02. The loop
+    /// `J s³ + K_ω s² + (K_q/2) s + (K_q/2) k_i` is stable for `k_i < K_ω/J` on every axis.
+    pub ki: f64,
+    /// The anti-windup clip on `z` per axis \[rad\], > 0. Default 0.01.
+    pub limit_rad: f64,
+}
+
+/// The default integral gain k_i [1/s].
+pub const DEFAULT_ATTITUDE_KI: f64 = 0.02;
+/// The default anti-windup clip of the attitude integral \[rad\].
+pub const DEFAULT_ATTITUDE_INTEGRAL_LIMIT_RAD: f64 = 0.01;
+
+impl Default for AttitudeIntegral {
+    fn default() -> Self {
+        AttitudeIntegral {
+            ki: DEFAULT_ATTITUDE_KI,
+            limit_rad: DEFAULT_ATTITUDE_INTEGRAL_LIMIT_RAD,
+        }
+    }
+}
+
+impl AttitudeIntegral {
+    /// Whether every field has its default (the field is then left out of a saved file).
+    pub fn is_default(&self) -> bool {
+        *self == AttitudeIntegral::default()
+    }
 }
 
 impl Default for ControlSettings {
@@ -619,7 +664,8 @@ impl Default for ControlSettings {
             kw: [2.0; 3],
             max_torque_nm: 0.1,
             attitude_actuator: AttitudeActuator::Wheels,
-            compensate_gyro_lag: false,
+            compensate_gyro_lag: true,
+            attitude_integral: AttitudeIntegral::default(),
         }
     }
 }

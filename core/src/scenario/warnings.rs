@@ -1,5 +1,6 @@
 //! What a valid mission does that a user should know about before flying it: gains that break
-//! the patent's stability condition (eq 40), control loops that are unstable once sampled
+//! the patent's stability condition (eq 40), an attitude integral too fast for the loop
+//! (`k_i ≥ K_ω/J`, Routh–Hurwitz of `J s³ + K_ω s² + (K_q/2) s + (K_q/2) k_i`), control loops that are unstable once sampled
 //! every `control_dt_s` ([`crate::control::sampled_loop_radius`]), a run shorter than its
 //! manoeuvre, sensors that cannot bound the estimate, allocation weights that make the QP
 //! ill-conditioned, failed thrusters that leave a direction unreachable, an orbit inside the
@@ -26,6 +27,15 @@ pub fn warnings(m: &Mission, thrusters: &[Vec<Thruster>]) -> Vec<String> {
             }
             for axis in 0..3 {
                 let j = s.inertia_kg_m2[axis];
+                let ki = c.attitude_integral.ki;
+                if ki >= c.kw[axis] / j {
+                    w.push(format!(
+                        "satellite \"{}\": the attitude loop about body axis {} is unstable with integral action: control.attitude_integral.ki = {ki} 1/s is not below kw/J = {:.6} 1/s; lower ki (0 turns it off)",
+                        s.name,
+                        axis + 1,
+                        c.kw[axis] / j
+                    ));
+                }
                 let rho = sampled_loop_radius(c.kw[axis] / j, c.kq[axis] / (2.0 * j), t);
                 if rho >= 1.0 {
                     w.push(format!(

@@ -126,6 +126,7 @@ impl Simulation {
                         .expect("thrusters and weights are validated with the scenario"),
                     s,
                     offset,
+                    Vector3::from(m.wheels.initial_momentum_nms),
                 )
             })
             .collect();
@@ -138,6 +139,8 @@ impl Simulation {
                     kw: Vector3::from(c.kw),
                     max_torque_nm: c.max_torque_nm,
                     feedforward: c.feedforward,
+                    ki: c.attitude_integral.ki,
+                    integral_limit_rad: c.attitude_integral.limit_rad,
                 },
                 control: c.clone(),
                 sensing: scenario.sensing(),

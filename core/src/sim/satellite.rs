@@ -40,7 +40,7 @@ use crate::allocation::{Allocator, AttitudeActuator, G0_M_S2, Thruster, WheelTor
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{Demand, IdealEstimator, IdealSensors, NavState, Stage, Tick};
 use crate::chief::{ChiefModel, Lvlh};
-use crate::control::{self, AttitudeLaw};
+use crate::control::{self, AttitudeLaw, MidPeriod, TorqueCommand};
 use crate::dynamics::{self, Actuation, Inertia, InertialOffset, RelativeOrbit, SatState, World};
 use crate::earth::Epoch;
 use crate::guidance::{AimFrom, Desired, Frame, SatGuidance};
@@ -168,6 +168,10 @@ pub(super) struct SatChain {
     applied_torque_b_nm: Vector3<f64>,
     wheel_h_b_nms: Vector3<f64>,
     max_wheel_h_nms: f64,
+    /// The attitude law's integral state \[rad\] and the last control instant's desired
+    /// motion (for the mid-period feed-forward).
+    integral_rad: Vector3<f64>,
+    mid_period: MidPeriod,
     /// The acceleration U the position law commands, LVLH [m/s²] (held).
     accel_cmd_h: Vector3<f64>,
     /// The thrust acceleration the current period delivers on average, LVLH through the
@@ -212,6 +216,7 @@ impl SatChain {
         allocator: Allocator,
         body: &Satellite,
         offset_n: Option<InertialOffset>,
+        wheel_h_b_nms: Vector3<f64>,
     ) -> SatChain {
         let thrusters = allocator.thrusts().len();
         let (mass_kg, isp_s) = (body.mass_kg, body.isp_s);
@@ -235,8 +240,10 @@ impl SatChain {
             wheel_cmd_b_nm: Vector3::zeros(),
             inv_mass_kg: 0.0,
             applied_torque_b_nm: Vector3::zeros(),
-            wheel_h_b_nms: Vector3::zeros(),
-            max_wheel_h_nms: 0.0,
+            wheel_h_b_nms,
+            max_wheel_h_nms: wheel_h_b_nms.amax(),
+            integral_rad: Vector3::zeros(),
+            mid_period: MidPeriod::default(),
             accel_cmd_h: Vector3::zeros(),
             thrust_accel_h: Vector3::zeros(),
             recorded_thrust_n: vec![0.0; thrusters],
@@ -479,8 +486,11 @@ impl SatChain {
         // again with this period's, which is the acceleration the satellite will have.
         let first = self.aim(shared, tick.t_s, frame, *guided, false);
         let hold_s = held_ticks as f64 * shared.dt_s;
-        let (cmd, first_saturated) = self.laws(shared, &nav, &first, &frame.q_hn);
-        let wheels = (c.attitude_actuator == AttitudeActuator::Wheels).then(|| {
+        let period = (tick.t_s, hold_s);
+        let (cmd, first_torque) = self.laws(shared, &nav, &first, &frame.q_hn, period);
+        // The wheels deliver the attitude law's torque; without attitude control they hold
+        // their momentum.
+        let wheels = (c.attitude && c.attitude_actuator == AttitudeActuator::Wheels).then(|| {
             let (min, max) = self.wheel_range(shared, hold_s);
             WheelTorque {
                 command_b_nm: cmd.torque_b_nm,
@@ -503,17 +513,20 @@ impl SatChain {
         let [thrusters_force, thrusters_torque] = self.mean_thrust(hold_s);
         let q_bh_est = nav.q_bn * frame.q_hn.conjugate();
         self.thrust_accel_h = q_bh_est.transform_inverse(&thrusters_force) * self.inv_mass_kg;
-        let (desired, torque_saturated) = if shared.aim_from == AimFrom::Position {
+        let (desired, torque) = if shared.aim_from == AimFrom::Position {
             let desired = self.aim(shared, tick.t_s, frame, *guided, true);
-            let (t, saturated) = self.attitude_law(shared, &nav, &desired);
+            let t = self.attitude_law(shared, &nav, &desired, tick.t_s, hold_s);
             self.demand.wheels = wheels.map(|w| WheelTorque {
-                command_b_nm: t,
+                command_b_nm: t.torque_b_nm,
                 ..w
             });
-            (desired, saturated)
+            (desired, t)
         } else {
-            (first, first_saturated)
+            (first, first_torque)
         };
+        self.integral_rad = torque.integral_rad;
+        self.mid_period.remember(&desired, tick.t_s);
+        let torque_saturated = torque.saturated;
         self.wheel_cmd_b_nm = match &self.demand.wheels {
             Some(w) => (w.command_b_nm - thrusters_torque).zip_zip_map(
                 &w.min_b_nm,
@@ -706,42 +719,65 @@ impl SatChain {
     }
 
     /// The demand in body axes: the force m·U through the attitude the controllers see, and
-    /// the attitude law's torque, with whether it saturated; the LVLH force demand is kept for
-    /// the record.
+    /// the attitude law's torque (for a period of `hold_s` from `t_s`); the LVLH force demand is
+    /// kept for the record.
     fn laws(
         &mut self,
         shared: &Shared,
         nav: &NavState,
         desired: &Desired,
         q_hn: &Quat,
-    ) -> (Demand, bool) {
+        (t_s, hold_s): (f64, f64),
+    ) -> (Demand, TorqueCommand) {
         let force_h = self.accel_cmd_h * self.mass_kg;
         self.force_cmd_h_n = force_h;
-        let (torque, saturated) = self.attitude_law(shared, nav, desired);
+        let torque = self.attitude_law(shared, nav, desired, t_s, hold_s);
         let q_bh_est = nav.q_bn * q_hn.conjugate();
         let demand = Demand {
             force_b_n: q_bh_est.transform(&force_h),
-            torque_b_nm: torque,
+            torque_b_nm: torque.torque_b_nm,
             wheels: None,
         };
-        (demand, saturated)
+        (demand, torque)
     }
 
-    /// The attitude law's torque [N·m] against `desired`, and whether it saturated (zero
-    /// without attitude control).
+    /// The attitude law's torque [N·m] against `desired` for a period of `hold_s` from `t_s`:
+    /// the feed-forward for the period's middle, the integral updated over the period unless
+    /// the manoeuvre is still under way (zero without attitude control).
     fn attitude_law(
         &self,
         shared: &Shared,
         nav: &NavState,
         desired: &Desired,
-    ) -> (Vector3<f64>, bool) {
+        t_s: f64,
+        hold_s: f64,
+    ) -> TorqueCommand {
         if !shared.control.attitude {
-            return (Vector3::zeros(), false);
+            return TorqueCommand {
+                torque_b_nm: Vector3::zeros(),
+                saturated: false,
+                integral_rad: self.integral_rad,
+            };
         }
-        let t = shared
-            .attitude_law
-            .torque(&self.inertia, &nav.q_bn, &nav.omega_bn_b, desired);
-        (t.torque_b_nm, t.saturated)
+        // The wheels' momentum in the middle of the period, at the last period's wheel torque.
+        let wheel_h_mid = self.wheel_h_b_nms - self.wheel_cmd_b_nm * (0.5 * hold_s);
+        let ff = self
+            .mid_period
+            .feedforward(desired, t_s, hold_s, wheel_h_mid);
+        let integrate_s = if t_s >= shared.maneuver_s {
+            hold_s
+        } else {
+            0.0
+        };
+        shared.attitude_law.torque(
+            &self.inertia,
+            &nav.q_bn,
+            &nav.omega_bn_b,
+            desired,
+            &ff,
+            &self.integral_rad,
+            integrate_s,
+        )
     }
 
     /// Pointing error \[arcsec\] and position error \[m\] of the true state (attitude `q_bh`
@@ -886,14 +922,19 @@ impl SatChain {
             let to = burn.map_or(dt, |b| (b.until_s - into0).min(dt));
             let h = to - from;
             if h > 1e-9 * dt {
+                let wheel_h_b_nms = self.wheel_h_b_nms - wheel * from;
                 let u = match burn {
                     Some(b) => Actuation {
                         force_b_n: b.force_b_n,
                         inv_mass_kg: self.inv_mass_kg,
                         torque_b_nm: b.torque_b_nm + wheel,
+                        wheel_h_b_nms,
+                        wheel_h_rate_b_nm: -wheel,
                     },
                     None => Actuation {
                         torque_b_nm: wheel,
+                        wheel_h_b_nms,
+                        wheel_h_rate_b_nm: -wheel,
                         ..Actuation::default()
                     },
                 };
@@ -909,26 +950,52 @@ impl SatChain {
                 .is_none_or(|o| o.iter().all(|v| v.iter().all(|c| c.is_finite())))
     }
 
-    /// One RK4 step of `h_s` from `t_s` under `u`: in LVLH for the circular chief, or with the
-    /// integrated `chief` (advanced in place) and the inertial offset.
+    /// The truth from `t_s` over `h_s` under `u`: in LVLH for the circular chief, or with the
+    /// integrated `chief` (advanced in place) and the inertial offset. One RK4 step, or as many
+    /// equal ones as keep each within [`MAX_STEP_TURN_RAD`] of the body's fastest motion, the
+    /// rate bound `|ω| + |h_w|/J_min` (a fast tumble, or the nutation of a body whose wheels
+    /// hold much momentum): RK4 is accurate, and stable, only well inside a radian per step.
     fn step_truth(
         &mut self,
         world: &World,
-        chief: Option<&mut crate::chief::ChiefState>,
+        mut chief: Option<&mut crate::chief::ChiefState>,
         u: &Actuation,
         t_s: f64,
         h_s: f64,
     ) {
-        match (chief, self.offset_n.as_mut()) {
-            (Some(chief), Some(offset)) => {
-                let (c, o, q, w) =
-                    dynamics::rk4_step_perturbed(world, chief, offset, &self.state, u, h_s);
-                *chief = c;
-                *offset = o;
-                self.state.q_bn = q;
-                self.state.omega_bn_b = w;
+        let wheel_h = u
+            .wheel_h_b_nms
+            .norm()
+            .max((u.wheel_h_b_nms + u.wheel_h_rate_b_nm * h_s).norm());
+        let rate = self.state.omega_bn_b.norm() + wheel_h / world.inertia.moments().min();
+        let pieces = (rate * h_s / MAX_STEP_TURN_RAD)
+            .ceil()
+            .clamp(1.0, MAX_PIECES);
+        let h = h_s / pieces;
+        let mut u = *u;
+        for i in 0..pieces as usize {
+            let from = i as f64 * h;
+            u.wheel_h_b_nms = if i == 0 {
+                u.wheel_h_b_nms
+            } else {
+                u.wheel_h_b_nms + u.wheel_h_rate_b_nm * h
+            };
+            match (chief.as_deref_mut(), self.offset_n.as_mut()) {
+                (Some(chief), Some(offset)) => {
+                    let (c, o, q, w) =
+                        dynamics::rk4_step_perturbed(world, chief, offset, &self.state, &u, h);
+                    *chief = c;
+                    *offset = o;
+                    self.state.q_bn = q;
+                    self.state.omega_bn_b = w;
+                }
+                _ => self.state = dynamics::rk4_step(world, &self.state, &u, t_s + from, h),
             }
-            _ => self.state = dynamics::rk4_step(world, &self.state, u, t_s, h_s),
         }
     }
 }
+
+/// The largest turn of the body's fastest motion in one RK4 step of the truth \[rad\].
+const MAX_STEP_TURN_RAD: f64 = 0.1;
+/// The most pieces a step of the truth is cut into.
+const MAX_PIECES: f64 = 4096.0;

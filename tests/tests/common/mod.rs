@@ -187,6 +187,32 @@ pub const BAD: &[(&str, &[&str])] = &[
         ],
     ),
     (
+        "negative_integral_gain.ron",
+        &[
+            "negative_integral_gain.ron:10:35:",
+            "control.attitude_integral.ki",
+            "at least zero",
+            "-0.01",
+        ],
+    ),
+    (
+        "zero_integral_limit.ron",
+        &[
+            "zero_integral_limit.ron:10:35:",
+            "control.attitude_integral.limit_rad",
+            "greater than zero",
+        ],
+    ),
+    (
+        "wheel_momentum_over_limit.ron",
+        &[
+            "wheel_momentum_over_limit.ron:10:65:",
+            "wheels.initial_momentum_nms[1]",
+            "between -4 and 4",
+            "got 5",
+        ],
+    ),
+    (
         "negative_gain.ron",
         &[
             "negative_gain.ron:10:30:",
