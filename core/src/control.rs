@@ -496,8 +496,9 @@ mod tests {
         // A long period pushes z past its clip on x: clipped to +0.01.
         let c = law.torque(&inertia, &q, &Vector3::zeros(), &desired, &ff, &z0, 100.0);
         assert_eq!(c.integral_rad.x, 0.01);
-        // A large error saturates the torque: the update is dropped.
-        let q = Quat::from_axis_angle(&Vector3::x(), 1.0);
+        // A large error saturates the torque (K_q sin(1) = 0.17 N·m > 0.1): the update is
+        // dropped.
+        let q = Quat::from_axis_angle(&Vector3::x(), 2.0);
         let c = law.torque(&inertia, &q, &Vector3::zeros(), &desired, &ff, &z0, 0.5);
         assert!(c.saturated);
         assert_eq!(c.integral_rad, z0);

@@ -384,7 +384,7 @@ pub fn markdown(r: &ReportInput) -> String {
         (
             "control",
             format!(
-                "position {} (k1 = {}, k2 = {}), attitude {} (Kq = {:?}, Kω = {:?}, limit {} N·m, feed-forward {}), attitude actuator {:?}",
+                "position {} (k1 = {}, k2 = {}), attitude {} (Kq = {:?}, Kω = {:?}, limit {} N·m, feed-forward {}, {}), attitude actuator {:?}",
                 if c.position { "on" } else { "off" },
                 c.k1,
                 c.k2,
@@ -393,6 +393,13 @@ pub fn markdown(r: &ReportInput) -> String {
                 c.kw,
                 c.max_torque_nm,
                 if c.feedforward { "on" } else { "off" },
+                match c.attitude_integral.ki {
+                    0.0 => "no integral action".to_string(),
+                    ki => format!(
+                        "integral k_i = {ki} 1/s within ±{} rad",
+                        c.attitude_integral.limit_rad
+                    ),
+                },
                 c.attitude_actuator
             ),
         ),
@@ -431,9 +438,10 @@ pub fn markdown(r: &ReportInput) -> String {
             (
                 "wheels",
                 format!(
-                    "limit ±{} N·m, ±{} N·m·s per body axis",
+                    "limit ±{} N·m, ±{} N·m·s per body axis, {:?} N·m·s at t = 0",
                     spec.wheel_max_torque_nm(),
-                    w.max_momentum_nms
+                    w.max_momentum_nms,
+                    w.initial_momentum_nms
                 ),
             ),
         );

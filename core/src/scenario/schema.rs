@@ -588,7 +588,8 @@ pub struct ControlSettings {
     pub position: bool,
     /// Attitude control (eq 38); off: no torque. Default on.
     pub attitude: bool,
-    /// Attitude feed-forward of the desired rate and acceleration. Default on.
+    /// Attitude feed-forward: the gyrostat's coupling `ω × (Jω + h_w)` and the desired rate and
+    /// acceleration, for the middle of each control period. Default on.
     pub feedforward: bool,
     /// Rate gain k1 [1/s], > 0. Default 0.1.
     pub k1: f64,

@@ -21,7 +21,14 @@
 //! thruster stays off.
 //!
 //! **Wheels:** they deliver the law's torque less the thrusters' (mean) torque, per axis within
-//! `±τ_max` and so that `|h_w| ≤ h_max` (`ḣ_w = −τ_w`, limited at each step of `dt`).
+//! `±τ_max` and so that `|h_w| ≤ h_max` (`ḣ_w = −τ_w`, limited at each step of `dt`); without
+//! attitude control they hold their momentum. Their momentum enters the truth as a gyrostat's
+//! ([`crate::dynamics`]), and the law's feed-forward ([`crate::control`]), evaluated for the
+//! middle of the held period, with the momentum then at the last period's wheel torque.
+//!
+//! **Integral action:** the law's integral state is carried from one control instant to the
+//! next, frozen until the structure manoeuvre ends (`t < maneuver_s`) and while the torque
+//! saturates.
 //!
 //! **Aim:** with `guidance.aim_from: Position` the desired attitude is aimed from the
 //! satellite's (true = navigated) position, velocity and model acceleration `F(X, Ẋ) + a_thrust`
@@ -963,23 +970,17 @@ impl SatChain {
         t_s: f64,
         h_s: f64,
     ) {
-        let wheel_h = u
-            .wheel_h_b_nms
-            .norm()
-            .max((u.wheel_h_b_nms + u.wheel_h_rate_b_nm * h_s).norm());
-        let rate = self.state.omega_bn_b.norm() + wheel_h / world.inertia.moments().min();
-        let pieces = (rate * h_s / MAX_STEP_TURN_RAD)
-            .ceil()
-            .clamp(1.0, MAX_PIECES);
+        let pieces = pieces_for(
+            &self.state.omega_bn_b,
+            &u.wheel_h_b_nms,
+            &(u.wheel_h_b_nms + u.wheel_h_rate_b_nm * h_s),
+            world.inertia.moments().min(),
+            h_s,
+        );
         let h = h_s / pieces;
         let mut u = *u;
         for i in 0..pieces as usize {
             let from = i as f64 * h;
-            u.wheel_h_b_nms = if i == 0 {
-                u.wheel_h_b_nms
-            } else {
-                u.wheel_h_b_nms + u.wheel_h_rate_b_nm * h
-            };
             match (chief.as_deref_mut(), self.offset_n.as_mut()) {
                 (Some(chief), Some(offset)) => {
                     let (c, o, q, w) =
@@ -991,8 +992,32 @@ impl SatChain {
                 }
                 _ => self.state = dynamics::rk4_step(world, &self.state, &u, t_s + from, h),
             }
+            u.wheel_h_b_nms += u.wheel_h_rate_b_nm * h;
         }
     }
+}
+
+/// How many equal RK4 steps of the truth `h_s` takes: enough that each turns the body's fastest
+/// motion, `|ω| + |h_w|/J_min` (`h_w` the larger of the wheels' momentum at the step's ends),
+/// by at most [`MAX_STEP_TURN_RAD`]. One without a square root while both terms are within half
+/// of it, as they are in every ordinary run.
+fn pieces_for(
+    omega: &Vector3<f64>,
+    h0: &Vector3<f64>,
+    h1: &Vector3<f64>,
+    j_min: f64,
+    h_s: f64,
+) -> f64 {
+    let half = 0.5 * MAX_STEP_TURN_RAD / h_s;
+    let wheel2 = h0.norm_squared().max(h1.norm_squared());
+    let scaled = half * j_min;
+    if omega.norm_squared() <= half * half && wheel2 <= scaled * scaled {
+        return 1.0;
+    }
+    let rate = omega.norm() + wheel2.sqrt() / j_min;
+    (rate * h_s / MAX_STEP_TURN_RAD)
+        .ceil()
+        .clamp(1.0, MAX_PIECES)
 }
 
 /// The largest turn of the body's fastest motion in one RK4 step of the truth \[rad\].
