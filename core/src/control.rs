@@ -179,18 +179,6 @@ pub struct FeedForward {
     pub wheel_h_b_nms: Vector3<f64>,
 }
 
-impl FeedForward {
-    /// The feed-forward for `desired` as it is at its own instant, with the wheels' momentum
-    /// `wheel_h_b_nms`.
-    pub fn at(desired: &Desired, wheel_h_b_nms: Vector3<f64>) -> FeedForward {
-        FeedForward {
-            omega_bn_b: desired.omega_bn_b,
-            alpha_bn_b: desired.alpha_bn_b,
-            wheel_h_b_nms,
-        }
-    }
-}
-
 /// The attitude law's output.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TorqueCommand {
@@ -439,6 +427,19 @@ mod tests {
         assert_eq!(c.torque_b_nm.z, 0.1);
     }
 
+    /// The default gains (K_q = 0.2 N·m, K_ω = 2 N·m·s) with the feed-forward, a torque limit
+    /// and an integral gain, clipped at 0.01 rad.
+    fn default_gains(max_torque_nm: f64, ki: f64) -> AttitudeLaw {
+        AttitudeLaw {
+            kq: Vector3::repeat(0.2),
+            kw: Vector3::repeat(2.0),
+            max_torque_nm,
+            feedforward: true,
+            ki,
+            integral_limit_rad: 0.01,
+        }
+    }
+
     #[test]
     fn the_mid_period_feedforward_is_exact_for_a_linear_acceleration() {
         // Truth: α(t) = α0 + j t and ω(t) = ω0 + α0 t + j t²/2 in closed form; the
@@ -470,14 +471,7 @@ mod tests {
 
     #[test]
     fn the_integral_is_clipped_and_frozen_while_the_torque_saturates() {
-        let law = AttitudeLaw {
-            kq: Vector3::repeat(0.2),
-            kw: Vector3::repeat(2.0),
-            max_torque_nm: 0.1,
-            feedforward: true,
-            ki: 0.5,
-            integral_limit_rad: 0.01,
-        };
+        let law = default_gains(0.1, 0.5);
         let inertia = Inertia::new([10.0, 12.0, 8.0]);
         let desired = Desired::regulation(Quat::IDENTITY);
         let ff = FeedForward::default();
@@ -509,14 +503,7 @@ mod tests {
         // Truth: at zero error the law's torque is exactly what keeps the body on the desired
         // motion, ω × (Jω + h_w) + J(α − ω × ω) with ω = ω_d (the gyrostat's Euler equation
         // solved for the torque).
-        let law = AttitudeLaw {
-            kq: Vector3::repeat(0.2),
-            kw: Vector3::repeat(2.0),
-            max_torque_nm: 1.0,
-            feedforward: true,
-            ki: 0.0,
-            integral_limit_rad: 0.01,
-        };
+        let law = default_gains(1.0, 0.0);
         let inertia = Inertia::new([10.0, 12.0, 8.0]);
         let w = Vector3::new(0.01, -0.02, 0.015);
         let alpha = Vector3::new(1e-4, 2e-4, -1e-4);
@@ -526,7 +513,8 @@ mod tests {
             alpha_bn_b: alpha,
             ..Desired::regulation(Quat::IDENTITY)
         };
-        let ff = FeedForward::at(&desired, h);
+        // No period to extrapolate over: the feed-forward of `desired` at its own instant.
+        let ff = MidPeriod::default().feedforward(&desired, 0.0, 0.0, h);
         let c = law.torque(
             &inertia,
             &Quat::IDENTITY,

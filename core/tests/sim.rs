@@ -218,6 +218,25 @@ fn constant_rate_kinematics_match_the_closed_form() {
 // ---------------------------------------------------------------------------------------------
 // Lyapunov function, eq 41.
 
+/// The torque of `law` for the state `s` against `desired`, with no feed-forward input and no
+/// integral (eq 38 as printed when `law.feedforward` is off).
+fn printed_torque(
+    law: &AttitudeLaw,
+    j: &Inertia,
+    s: &SatState,
+    desired: &Desired,
+) -> control::TorqueCommand {
+    law.torque(
+        j,
+        &s.q_bn,
+        &s.omega_bn_b,
+        desired,
+        &FeedForward::default(),
+        &Vector3::zeros(),
+        0.0,
+    )
+}
+
 fn regulation_run(kq: [f64; 3], w0: Vector3<f64>, steps: usize) -> Vec<f64> {
     let rel = RelativeOrbit::new(7.2e6, 1e-3);
     let jm = [10.0, 12.0, 8.0];
@@ -244,15 +263,7 @@ fn regulation_run(kq: [f64; 3], w0: Vector3<f64>, steps: usize) -> Vec<f64> {
     for _ in 0..=steps {
         let q_e = control::attitude_error(&s.q_bn, &desired.q_bn);
         l.push(control::lyapunov(&jm, &kq, &q_e, &s.omega_bn_b));
-        let t = law.torque(
-            &j,
-            &s.q_bn,
-            &s.omega_bn_b,
-            &desired,
-            &FeedForward::default(),
-            &Vector3::zeros(),
-            0.0,
-        );
+        let t = printed_torque(&law, &j, &s, &desired);
         assert!(!t.saturated);
         let u = Actuation {
             torque_b_nm: t.torque_b_nm,
@@ -311,15 +322,7 @@ fn lyapunov_derivative_has_the_eq40_term_when_eq40_fails() {
     let desired = Desired::regulation(Quat::IDENTITY);
     let h = 1e-5;
     let step = |dt: f64| {
-        let t = law.torque(
-            &j,
-            &s.q_bn,
-            &s.omega_bn_b,
-            &desired,
-            &FeedForward::default(),
-            &Vector3::zeros(),
-            0.0,
-        );
+        let t = printed_torque(&law, &j, &s, &desired);
         let u = Actuation {
             torque_b_nm: t.torque_b_nm,
             ..Default::default()
