@@ -164,7 +164,7 @@ impl Store {
 }
 
 /// Numbers per sample in a [`SampleStore`] row, before the thrusts.
-const SAMPLE_WIDTH: usize = 54;
+const SAMPLE_WIDTH: usize = 55;
 
 /// One satellite's bounded store: its samples and the thrust of each of its thrusters.
 #[derive(Clone, Debug)]
@@ -224,6 +224,9 @@ impl SampleStore {
         // The unavailable trackers' bits, exact in an f64 (a bucket's maximum row keeps
         // whether any was unavailable in it; its real rows keep which).
         self.row.push(f64::from(s.trackers_unavailable));
+        // Whether a momentum dump was under way (a bucket's maximum row keeps whether one was
+        // in it).
+        self.row.push(f64::from(u8::from(s.unloading)));
         debug_assert_eq!(self.row.len(), SAMPLE_WIDTH);
         self.row.extend_from_slice(thrusts_n);
         self.store.push(&self.row);
@@ -280,6 +283,7 @@ impl SampleStore {
                     // Not plotted, so not kept.
                     pointing_rpe_arcsec: None,
                     trackers_unavailable: r[53] as u32,
+                    unloading: r[54] != 0.0,
                 }
             })
             .collect();
@@ -403,6 +407,7 @@ mod tests {
             wheel_momentum_b_nms: Vector3::new(36.0, 37.0, 38.0),
             pointing_rpe_arcsec: None,
             trackers_unavailable: 5,
+            unloading: true,
         };
         let mut store = SampleStore::new(2, 10);
         store.push(&s, &[0.25, 0.75]);

@@ -32,8 +32,11 @@
 //! The objective is unchanged, so the rows bind only when the optimum without them would
 //! overload a wheel; force (and the thrusters' torque demand) is then given up before pointing.
 //! When even `f = 0` violates a row (`τ_w` outside `[τ_min, τ_max]` on some axis: the wheels
-//! alone cannot deliver the command), the rows are dropped, the weighted problem without them
-//! is solved, and [`AllocationResult::wheels_overloaded`] says so. The optimum without the
+//! alone cannot deliver the command, a full wheel or one at its torque limit), the wheel on
+//! that axis takes what it can of its share, `clamp(τ_w,i − τ_cmd,i, τ_min,i, τ_max,i)`, and
+//! the thrusters are asked for the rest, `τ_cmd,i ← τ_w,i − clamp(…)`; that axis's rows are
+//! moved beyond the thrusters' reach (`±Σ_j |B_τ,ij| f_max,j` about `τ_w,i`), so `f = 0` meets
+//! them; [`AllocationResult::wheels_overloaded`] says so. The optimum without the
 //! rows is always tried first, and if it meets them (to the tolerance below) it is the answer,
 //! bit for bit the same as without wheels.
 //!
@@ -122,8 +125,9 @@
 //! no thrust in the box meets the demand, so none within the rows does either.
 //! [`AllocationResult::wheel_limited`] marks a period whose optimum the rows changed
 //! ([`AllocationStats::wheel_limited`] counts them),
-//! [`AllocationResult::wheels_overloaded`] one solved without them
-//! ([`AllocationStats::wheel_limit_infeasible`]). A `WheelTorque` with a non-finite entry fails
+//! [`AllocationResult::wheels_overloaded`] one whose wheels alone could not deliver the
+//! command ([`AllocationStats::wheel_limit_infeasible`]); its statuses and residuals are
+//! against the demand with the thrusters' share of the command added. A `WheelTorque` with a non-finite entry fails
 //! the period like a non-finite demand.
 //!
 //! **Reach of a layout.** [`unreachable_force_direction`] projects each of `±x, ±y, ±z` onto
@@ -136,9 +140,7 @@
 //! **Limits.** Continuous thrust (no minimum impulse bit, no pulse-width modulation); the
 //! thrusters' directions, positions and the centre of mass are fixed; at most
 //! [`MAX_THRUSTERS`] thrusters. The wheels' constraint is a per-period torque range only: the
-//! wheels' momentum enters through the range the caller gives (0 on a side for a full wheel);
-//! if `f = 0` already overloads a wheel the rows are dropped altogether rather than met as
-//! nearly as possible. With `w_τ = 0` the problem on the free thrusters is flat along
+//! wheels' momentum enters through the range the caller gives (0 on a side for a full wheel). With `w_τ = 0` the problem on the free thrusters is flat along
 //! directions of curvature `ε`, where the certified optimum is fixed only to about
 //! `KKT_TOLERANCE·|∇|/ε` (measured 3e-7 N against an independent method, 1e-13 N with the
 //! default weights).
@@ -304,7 +306,7 @@ pub struct AllocationResult {
     /// Whether the fast path certified the answer (no Clarabel call for the objective).
     pub fast_path: bool,
     /// With wheels: even `f = 0` overloads a wheel (its command is outside `[min, max]` on
-    /// some axis), so the wheels' constraint was dropped and the problem without it solved.
+    /// some axis), so the thrusters were asked for the part outside (module docs).
     pub wheels_overloaded: bool,
     /// With wheels: a torque row is active at the optimum (the optimum without the wheels'
     /// constraint would overload a wheel), so the thrusts differ from
@@ -334,8 +336,8 @@ pub struct AllocationStats {
     /// Allocations with wheels whose torque rows were active at the optimum
     /// ([`AllocationResult::wheel_limited`]).
     pub wheel_limited: u64,
-    /// Allocations with wheels where even `f = 0` overloads a wheel, solved without the
-    /// wheels' constraint ([`AllocationResult::wheels_overloaded`]).
+    /// Allocations with wheels where even `f = 0` overloads a wheel, the thrusters asked for
+    /// the part of the command outside its range ([`AllocationResult::wheels_overloaded`]).
     pub wheel_limit_infeasible: u64,
 }
 
@@ -1327,6 +1329,12 @@ impl Allocator {
         &self.weights
     }
 
+    /// Each thruster's limit now \[N\] (the layout's, or as [`Allocator::set_max_thrust`]
+    /// changed it).
+    pub fn max_thrusts(&self) -> &[f64] {
+        &self.max_thrust
+    }
+
     /// The thrust of every thruster from the last allocation \[N\].
     pub fn thrusts(&self) -> &[f64] {
         &self.thrust
@@ -1413,8 +1421,9 @@ impl Allocator {
     /// wheel within its range, `min ≤ command − B_τ f ≤ max` per body axis, and force is
     /// given up before pointing. `None`, or a constraint that today's optimum already meets,
     /// gives exactly [`Allocator::allocate`]'s thrusts. If even `f = 0` overloads a wheel
-    /// (`command` outside `[min, max]` on some axis), the constraint is dropped, the problem
-    /// without it is solved and [`AllocationResult::wheels_overloaded`] says so. A `wheels`
+    /// (`command` outside `[min, max]` on some axis), the thrusters are also asked for the
+    /// part outside, the rows are taken about the part inside, and
+    /// [`AllocationResult::wheels_overloaded`] says so. A `wheels`
     /// with a non-finite entry fails the period like a non-finite demand.
     pub fn allocate_with_wheels(
         &mut self,
@@ -1455,7 +1464,7 @@ impl Allocator {
         try_fast: bool,
     ) -> AllocationResult {
         self.stats.solves += 1;
-        let demand = [
+        let mut demand = [
             force_b_n.x,
             force_b_n.y,
             force_b_n.z,
@@ -1469,7 +1478,9 @@ impl Allocator {
                     .iter()
                     .all(|v| v.iter().all(|c| c.is_finite()))
             });
-        // The torque rows, unless even f = 0 overloads a wheel: then today's problem.
+        // The torque rows. On an axis where even f = 0 overloads the wheel, the wheel takes
+        // what it can of its share and the thrusters are asked for the rest; that axis's rows
+        // are moved out of the thrusters' reach.
         let mut overloaded = false;
         let rows = match wheels {
             Some(w) if finite => {
@@ -1479,7 +1490,20 @@ impl Allocator {
                 } else {
                     overloaded = true;
                     self.stats.wheel_limit_infeasible += 1;
-                    None
+                    let mut relaxed = *w;
+                    for i in 0..3 {
+                        let (cmd, lo, hi) = (w.command_b_nm[i], w.min_b_nm[i], w.max_b_nm[i]);
+                        if lo <= cmd && cmd <= hi {
+                            continue;
+                        }
+                        demand[3 + i] = cmd - (cmd - demand[3 + i]).max(lo).min(hi);
+                        let reach: f64 = (self.cols.iter().zip(&self.max_thrust))
+                            .map(|(c, f)| c[3 + i].abs() * f)
+                            .sum();
+                        relaxed.min_b_nm[i] = cmd - reach;
+                        relaxed.max_b_nm[i] = cmd + reach;
+                    }
+                    Some(TorqueRows::new(&relaxed))
                 }
             }
             _ => None,

@@ -53,6 +53,7 @@ pub mod earth;
 pub mod estimator;
 pub mod guidance;
 mod jet;
+pub mod momentum;
 pub mod navigation;
 pub mod orbit;
 pub mod perturbations;

@@ -894,8 +894,9 @@ fn without_wheels_or_with_slack_wheels_the_thrusts_are_todays() {
 }
 
 #[test]
-fn a_wheel_overloaded_at_zero_thrust_is_reported_and_todays_problem_solved() {
+fn a_wheel_overloaded_at_zero_thrust_hands_its_excess_to_the_thrusters() {
     let t = default_layout();
+    let u = limits(&t);
     let w = AllocationWeights::default();
     let mut a = Allocator::new(&t, &w).unwrap();
     let range = |cmd: Vector3<f64>, lo: Vector3<f64>, hi: Vector3<f64>| WheelTorque {
@@ -918,19 +919,55 @@ fn a_wheel_overloaded_at_zero_thrust_is_reported_and_todays_problem_solved() {
         ),
     ];
     let force = Vector3::new(0.3, -0.8, 0.2);
+    let dump = Vector3::new(-0.004, 0.002, 0.001);
     for (k, wheels) in cases.iter().enumerate() {
-        let mut fresh = Allocator::new(&t, &w).unwrap();
-        let today = fresh.allocate(&force, &Vector3::zeros());
-        let res = a.allocate_with_wheels(&force, &Vector3::zeros(), Some(wheels));
-        assert!(
-            res.wheels_overloaded && !res.wheel_limited,
-            "case {k}: {res:?}"
-        );
-        assert_eq!(a.thrusts(), fresh.thrusts(), "case {k}");
-        assert_eq!(res.status, today.status);
-        assert_eq!(res.force_b_n, today.force_b_n);
-        let res = a.allocate_with_wheels_clarabel(&force, &Vector3::zeros(), Some(wheels));
-        assert!(res.wheels_overloaded, "case {k}: {res:?}");
+        // Independent truth: the QP whose torque demand on an overloaded axis is the command
+        // less what the wheel can take of its share, without that axis's rows, by the
+        // reference solver.
+        let (cmd, lo, hi) = (wheels.command_b_nm, wheels.min_b_nm, wheels.max_b_nm);
+        let mut demand = dump;
+        let mut relaxed = *wheels;
+        for i in 0..3 {
+            if !(lo[i]..=hi[i]).contains(&cmd[i]) {
+                demand[i] = cmd[i] - (cmd[i] - dump[i]).clamp(lo[i], hi[i]);
+                relaxed.min_b_nm[i] = -1e3;
+                relaxed.max_b_nm[i] = 1e3;
+            }
+        }
+        assert!((demand - dump).norm() > 1e-3, "case {k}: not overloaded");
+        let (h, g) = qp(&t, &w, &force, &demand);
+        let (ac, bc) = wheel_constraints(&t, &relaxed);
+        let f_ref = reference_general(&h, &g, &ac, &bc, &u);
+        for clarabel_only in [false, true] {
+            let res = if clarabel_only {
+                a.allocate_with_wheels_clarabel(&force, &dump, Some(wheels))
+            } else {
+                a.allocate_with_wheels(&force, &dump, Some(wheels))
+            };
+            let ctx = format!("case {k}, Clarabel only {clarabel_only}: {res:?}");
+            assert!(res.wheels_overloaded, "{ctx}");
+            assert_eq!(res.status, AllocationStatus::Solved, "{ctx}");
+            let df = a
+                .thrusts()
+                .iter()
+                .zip(&f_ref)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(df <= 1e-9, "{ctx}: thrust differs by {df:e} N");
+            // The body gets the command: the thrusters' torque and what the wheel then gives
+            // (within its range) add up to it.
+            let wheel = (wheels.command_b_nm - res.torque_b_nm).zip_zip_map(
+                &wheels.min_b_nm,
+                &wheels.max_b_nm,
+                |c, lo, hi| c.clamp(lo, hi),
+            );
+            let body = res.torque_b_nm + wheel;
+            assert!(
+                (body - wheels.command_b_nm).amax() <= 1e-6,
+                "{ctx}: the body gets {body:?}"
+            );
+            assert!((res.torque_b_nm - demand).amax() <= 1e-6, "{ctx}");
+        }
     }
     assert_eq!(a.stats().wheel_limit_infeasible, 4);
     assert_eq!(a.stats().wheel_limited, 0);

@@ -288,7 +288,23 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
             "Reaction-wheel momentum",
             ["hwx_nms", "hwy_nms", "hwz_nms"].map(|n| plotted(n).0),
         );
+        // Each satellite's dump episodes, shaded in its colour.
+        let dumps: Vec<Spans> = rec
+            .series
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let times: Vec<f64> = s.iter().map(|x| x.t_s).collect();
+                Spans {
+                    label: format!("{} unloading", names_ref[i]),
+                    color: color(i),
+                    ranges: spans_where(&times, |k| s[k].unloading),
+                }
+            })
+            .filter(|sp| !sp.ranges.is_empty())
+            .collect();
         for p in &mut momentum {
+            p.spans = dumps.clone();
             let peak = p
                 .lines
                 .iter()

@@ -231,6 +231,30 @@ fn or_dash(v: Option<f64>) -> String {
 
 /// Each listed satellite's pulses and on-time, in all and per thruster that fired
 /// (`thrusters_pulse`).
+fn unload_section(md: &mut String, r: &ReportInput, listed: &[usize], limit_nms: f64) {
+    let _ = writeln!(
+        md,
+        "\n### Momentum unloading\n\nA dump asks the thrusters for a torque that empties the wheels while the wheels go on delivering the attitude law's torque; its propellant and Δv are what the dump periods cost beyond the same periods' allocation without the dump (the propellant is part of the total above).\n"
+    );
+    let _ = writeln!(
+        md,
+        "| satellite | max wheel momentum / limit [N·m·s] | dumps | unloading propellant [kg] | unloading Δv [m/s] |\n|---|---:|---:|---:|---:|"
+    );
+    for s in listed.iter().map(|&i| &r.summaries[i]) {
+        let u = s.unload.unwrap_or_default();
+        let _ = writeln!(
+            md,
+            "| {} | {} / {} | {} | {} | {} |",
+            escape(&s.name),
+            sci(s.max_wheel_momentum_nms),
+            limit_nms,
+            u.episodes,
+            sci(u.propellant_kg),
+            sci(u.delta_v_m_s)
+        );
+    }
+}
+
 fn pulses_section(md: &mut String, r: &ReportInput, listed: &[usize], min_on_s: f64) {
     let _ = writeln!(
         md,
@@ -438,10 +462,17 @@ pub fn markdown(r: &ReportInput) -> String {
             (
                 "wheels",
                 format!(
-                    "limit ±{} N·m, ±{} N·m·s per body axis, {:?} N·m·s at t = 0",
+                    "limit ±{} N·m, ±{} N·m·s per body axis, {:?} N·m·s at t = 0; {}",
                     spec.wheel_max_torque_nm(),
                     w.max_momentum_nms,
-                    w.initial_momentum_nms
+                    w.initial_momentum_nms,
+                    match &w.unload {
+                        Some(u) => format!(
+                            "unloaded by the thrusters from {} to {} of the limit at up to {} N·m",
+                            u.start_fraction, u.stop_fraction, u.torque_nm
+                        ),
+                        None => "no unloading".to_string(),
+                    }
                 ),
             ),
         );
@@ -568,6 +599,9 @@ pub fn markdown(r: &ReportInput) -> String {
         "\nSettled means pointing within {} arcsec and position within {} m from then on. Station keeping is the Δv spent after the manoeuvre (t ≥ {} s) per orbit period (— for a run that ends before).",
         spec.sim.settle_pointing_arcsec, spec.sim.settle_position_m, spec.maneuver_s
     );
+    if spec.unload().is_some() {
+        unload_section(&mut md, r, listed, spec.wheels.max_momentum_nms);
+    }
     if let Some(p) = &spec.thrusters_pulse {
         pulses_section(&mut md, r, listed, p.min_on_s);
     }

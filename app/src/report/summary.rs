@@ -150,6 +150,11 @@ pub struct SatelliteJson {
     pub station_keeping_delta_v_m_s_per_orbit: Option<f64>,
     /// The largest wheel momentum on any body axis over the run [N·m·s].
     pub max_wheel_momentum_nms: f64,
+    /// The wheels' momentum limit per axis [N·m·s] (`wheels.max_momentum_nms`).
+    pub wheel_momentum_limit_nms: f64,
+    /// The momentum dumps (`wheels.unload`); `None` (null) when unloading is off or the
+    /// wheels do not hold the attitude.
+    pub unload: Option<UnloadJson>,
     /// When the propellant ran out \[s\]; `None` (null) if it did not.
     pub propellant_exhausted_s: Option<f64>,
     /// Final true attitude, LVLH → body, scalar last.
@@ -173,6 +178,18 @@ pub struct SatelliteJson {
     /// The allocator's weights (the same on every satellite, repeated so each entry stands
     /// alone).
     pub allocation_weights: WeightsJson,
+}
+
+/// A satellite's `unload` object: what its momentum dumps did.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct UnloadJson {
+    /// Dumps started.
+    pub episodes: u64,
+    /// Propellant the dumps burned beyond the same periods' allocation without them \[kg\]
+    /// (part of `allocation.propellant_kg`).
+    pub propellant_kg: f64,
+    /// The Δv of the force the dumps changed [m/s].
+    pub delta_v_m_s: f64,
 }
 
 /// A satellite's `estimation` object (arcsec and deg/h; the window statistics are null when
@@ -313,9 +330,10 @@ fn satellite_json(
     thrusters: &[Thruster],
     q_cmd: [f64; 4],
     file: Option<&String>,
-    weights: &AllocationWeights,
+    spec: &Mission,
     in_pass: Option<[f64; 3]>,
 ) -> SatelliteJson {
+    let wheel_momentum_limit_nms = spec.wheels.max_momentum_nms;
     SatelliteJson {
         name: s.name.clone(),
         final_pointing_error_arcsec: s.final_pointing_error_arcsec,
@@ -326,6 +344,12 @@ fn satellite_json(
         torque_saturated_s: s.torque_saturated_s,
         station_keeping_delta_v_m_s_per_orbit: s.station_keeping_m_s_per_orbit,
         max_wheel_momentum_nms: s.max_wheel_momentum_nms,
+        wheel_momentum_limit_nms,
+        unload: s.unload.map(|u| UnloadJson {
+            episodes: u.episodes,
+            propellant_kg: u.propellant_kg,
+            delta_v_m_s: u.delta_v_m_s,
+        }),
         propellant_exhausted_s: s.propellant_exhausted_s,
         final_q: s.final_q_bh.to_array(),
         q_cmd,
@@ -344,7 +368,7 @@ fn satellite_json(
             })
             .collect(),
         isp_s: setup.isp_s,
-        allocation_weights: weights_json(weights),
+        allocation_weights: weights_json(&spec.allocation),
     }
 }
 
@@ -426,7 +450,7 @@ impl Summary {
                     scenario.thrusters(i),
                     p.q_bh_cmd.to_array(),
                     f.as_ref(),
-                    &spec.allocation,
+                    spec,
                     in_pass.get(i).copied().flatten(),
                 )
             })

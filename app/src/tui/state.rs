@@ -183,6 +183,9 @@ pub struct ResultRow {
     pub delta_v_m_s: f64,
     /// RMS of the attitude-estimation error's norm over the window \[arcsec\], with sensors.
     pub estimation_rms_arcsec: Option<f64>,
+    /// The largest wheel momentum as a fraction of the wheels' limit, and the momentum dumps
+    /// (`None` without unloading), when the wheels hold the attitude.
+    pub wheels: Option<(f64, Option<u64>)>,
 }
 
 /// A finished (or cancelled) run, ready to draw and to export.

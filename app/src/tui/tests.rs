@@ -467,6 +467,7 @@ fn large_results(app: &mut App, n: usize) {
             settle_s: (k % 50 != 49).then_some(k as f64),
             delta_v_m_s: ((k * 71) % n) as f64 * 1e-4,
             estimation_rms_arcsec: None,
+            wheels: Some((0.01 * (k % 100) as f64, Some(k as u64 % 7))),
         })
         .collect();
 }

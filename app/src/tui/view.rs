@@ -1203,7 +1203,7 @@ fn summary_panel(app: &App, r: &super::state::Results, frame: &mut Frame, area: 
             _ => "sensing Ideal: the true attitude".to_string(),
         })
         .dim(),
-        Line::from("final pointing error, settle time, Δv, estimation RMS:").dim(),
+        Line::from("final pointing error, settle time, Δv, wheel momentum (% of the limit) and dumps, estimation RMS:").dim(),
     ];
     lines.push(Line::from(""));
     lines.push(Line::from(vec![
@@ -1294,6 +1294,11 @@ fn results_table(
             Cell::from(format!("{:.3e}", row.final_pointing_arcsec)),
             Cell::from(row.settle_s.map_or("never".to_string(), |s| format!("{s}"))),
             Cell::from(format!("{:.4}", row.delta_v_m_s)),
+            Cell::from(match row.wheels {
+                Some((fill, Some(dumps))) => format!("{:>3.0}% {dumps}", 100.0 * fill),
+                Some((fill, None)) => format!("{:>3.0}%", 100.0 * fill),
+                None => "—".to_string(),
+            }),
             last_cell,
         ])
     });
@@ -1314,6 +1319,7 @@ fn results_table(
             "settle s".to_string()
         },
         mark(SortKey::DeltaV, "Δv m/s"),
+        "wheel dumps".to_string(),
         if position {
             "pos m▼".to_string()
         } else {
@@ -1330,6 +1336,7 @@ fn results_table(
                 Constraint::Length(9),
                 Constraint::Length(8),
                 Constraint::Length(7),
+                Constraint::Length(11),
                 Constraint::Length(if position { 7 } else { 6 }),
             ],
         )

@@ -4,6 +4,7 @@
 use super::state::{Msg, ResultRow, Results};
 use crate::report;
 use crate::run::{self, Stopwatch, Watch};
+use boresight_core::allocation::AttitudeActuator;
 use boresight_core::scenario::{Mission, Scenario};
 use boresight_core::sim::{Recorded, Recorder, SimRecord, Simulation};
 use boresight_core::units::ARCSEC_PER_RAD;
@@ -121,6 +122,9 @@ impl Charts {
         label: String,
         wall_s: f64,
     ) -> Results {
+        let spec = scenario.mission();
+        let c = &spec.control;
+        let wheels = c.attitude && c.attitude_actuator == AttitudeActuator::Wheels;
         let rows = out
             .summaries
             .iter()
@@ -135,6 +139,12 @@ impl Charts {
                     .as_ref()
                     .and_then(|e| e.window.as_ref())
                     .map(|w| w.rms_attitude_error_rad.norm() * ARCSEC_PER_RAD),
+                wheels: wheels.then(|| {
+                    (
+                        s.max_wheel_momentum_nms / spec.wheels.max_momentum_nms,
+                        s.unload.map(|u| u.episodes),
+                    )
+                }),
             })
             .collect();
         Results {

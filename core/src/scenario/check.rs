@@ -14,8 +14,8 @@
 //! ([`crate::planner::plan_any`]); what is valid but unwise (eq 40, sampled-loop stability) is a
 //! warning ([`super::warnings`]).
 
-use super::schema::{Mission, Sensing, Sensors, Structure};
-use crate::allocation::{self, AllocatorError, Thruster};
+use super::schema::{Mission, Sensing, Sensors, Structure, Unload};
+use crate::allocation::{self, AllocatorError, AttitudeActuator, Thruster};
 use crate::attitude::Quat;
 use crate::earth::Epoch;
 use crate::planner::PlanError;
@@ -574,6 +574,9 @@ impl Mission {
             "N·m·s",
             "wheels.max_momentum_nms",
         )?;
+        if let Some(u) = &self.wheels.unload {
+            self.check_unload(&wheels.key("unload"), u)?;
+        }
         if let Some(pulse) = &self.thrusters_pulse {
             let at = root.key("thrusters_pulse").key("min_on_s");
             let t = positive(&at, pulse.min_on_s, "s")?;
@@ -582,6 +585,51 @@ impl Mission {
                     &at,
                     format!(
                         "a minimum on-time of {t} s is longer than the control period sim.control_dt_s = {control_dt_s} s"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Momentum unloading at `at`: two fractions in (0, 1], the stop below the start, a
+    /// positive dump torque, and on every satellite a thruster to deliver it.
+    fn check_unload(&self, at: &FieldPath, u: &Unload) -> Result<(), ScenarioError> {
+        let fraction = |key: &'static str, v: f64| {
+            if v.is_finite() && v > 0.0 && v <= 1.0 {
+                Ok(v)
+            } else {
+                Err(bad(
+                    &at.key(key),
+                    format!(
+                        "expected a fraction of the wheels' momentum limit greater than 0 and at most 1, got {v}"
+                    ),
+                ))
+            }
+        };
+        let start = fraction("start_fraction", u.start_fraction)?;
+        let stop = fraction("stop_fraction", u.stop_fraction)?;
+        if stop >= start {
+            return Err(bad(
+                &at.key("stop_fraction"),
+                format!(
+                    "a dump that stops at {stop} of the limit must start above it: expected less than start_fraction = {start}"
+                ),
+            ));
+        }
+        positive(&at.key("torque_nm"), u.torque_nm, "N·m")?;
+        let c = &self.control;
+        if !(c.attitude && c.attitude_actuator == AttitudeActuator::Wheels) {
+            return Ok(());
+        }
+        let list = FieldPath::field("satellites");
+        for (i, s) in self.satellites.iter().enumerate() {
+            if s.core_thrusters().iter().all(|t| t.max_thrust_n <= 0.0) {
+                return Err(bad(
+                    &list.index(i).key("thrusters"),
+                    format!(
+                        "satellite {:?} has no working thruster to unload its wheels (every max_thrust_n is 0): give it one, or turn unloading off with wheels: (unload: None)",
+                        s.name
                     ),
                 ));
             }

@@ -34,10 +34,11 @@ pub use schema::{
     DEFAULT_MAX_WHEEL_MOMENTUM_NMS, DEFAULT_MIN_ON_S, DEFAULT_PROPELLANT_FRACTION, Drag, Estimator,
     GroundSite, GuidanceSettings, Gyro, Mission, Orbit, PerSatellite, PerturbationSettings,
     ReportSettings, Satellite, Sensing, Sensors, SimSettings, StarTracker, Structure, Target,
-    Thruster, ThrusterPulse, Wheels,
+    Thruster, ThrusterPulse, Unload, Wheels,
 };
 
-use crate::allocation::{self, Thruster as ThrusterConfig};
+use crate::allocation::{self, AttitudeActuator, Thruster as ThrusterConfig};
+use crate::momentum::UnloadConfig;
 use crate::attitude::Quat;
 use crate::chief::{ChiefModel, Lvlh};
 use crate::dynamics::SatState;
@@ -82,6 +83,16 @@ impl Mission {
     /// least one).
     pub fn rpe_window_controls(&self) -> u64 {
         ((self.budget.window_s / self.sim.control_dt_s).round() as u64).max(1)
+    }
+
+    /// Momentum unloading in SI, when it is on and the wheels hold the attitude.
+    pub fn unload(&self) -> Option<UnloadConfig> {
+        let c = &self.control;
+        let wheels = c.attitude && c.attitude_actuator == AttitudeActuator::Wheels;
+        let h_max = self.wheels.max_momentum_nms;
+        self.wheels.unload.filter(|_| wheels).map(|u| {
+            UnloadConfig::new(u.start_fraction, u.stop_fraction, u.torque_nm, h_max)
+        })
     }
 
     /// Each wheel's torque limit [N·m]: `wheels.max_torque_nm`, or `control.max_torque_nm`.

@@ -157,19 +157,22 @@ pub struct Wheels {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_torque_nm: Option<f64>,
     /// Per-axis momentum limit [N·m·s], > 0; a full wheel delivers no torque that would fill
-    /// it further. Default 1000, beyond what any shipped mission without this field reaches
-    /// (satellite B of `kr0865904_degraded.ron` stores about 220 over 9000 s): real wheels hold
-    /// 0.1–50, so a study of momentum sets it.
+    /// it further. Default 4, a small satellite's 0.1 N·m wheel (missions/README.md says where
+    /// the figure comes from).
     pub max_momentum_nms: f64,
     /// The wheels' momentum relative to the body at t = 0, body axes [N·m·s], each within
     /// `±max_momentum_nms`. Default (0, 0, 0). It couples into the body's rotation
     /// (`ω × h_w`, the gyrostat) whether or not the wheels are commanded.
     #[serde(skip_serializing_if = "is_zero3")]
     pub initial_momentum_nms: [f64; 3],
+    /// Momentum unloading by the thrusters (DESIGN.md §10). Default: [`Unload::default`];
+    /// `None` turns it off.
+    #[serde(skip_serializing_if = "Unload::is_default_setting")]
+    pub unload: Option<Unload>,
 }
 
 /// The default wheel momentum limit [N·m·s].
-pub const DEFAULT_MAX_WHEEL_MOMENTUM_NMS: f64 = 1000.0;
+pub const DEFAULT_MAX_WHEEL_MOMENTUM_NMS: f64 = 4.0;
 
 impl Default for Wheels {
     fn default() -> Self {
@@ -177,6 +180,7 @@ impl Default for Wheels {
             max_torque_nm: None,
             max_momentum_nms: DEFAULT_MAX_WHEEL_MOMENTUM_NMS,
             initial_momentum_nms: [0.0; 3],
+            unload: Some(Unload::default()),
         }
     }
 }
@@ -185,6 +189,39 @@ impl Wheels {
     /// Whether every field has its default (the field is then left out of a saved file).
     pub fn is_default(&self) -> bool {
         *self == Wheels::default()
+    }
+}
+
+/// Mission field `wheels.unload`: the thrusters take momentum out of the wheels. When any
+/// axis's wheel holds more than `start_fraction` of `max_momentum_nms`, the allocator is also
+/// asked for the dump torque `−k h_w` (each axis within `±torque_nm`, `k = torque_nm /
+/// (stop_fraction · max_momentum_nms)`), until every axis holds less than `stop_fraction`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Unload {
+    /// The fraction of the momentum limit at which a dump starts, in (0, 1]. Default 0.5.
+    pub start_fraction: f64,
+    /// The fraction below which every axis must be for the dump to end, in (0, 1) and below
+    /// `start_fraction`. Default 0.1.
+    pub stop_fraction: f64,
+    /// The largest dump torque on each body axis [N·m], > 0. Default 0.02.
+    pub torque_nm: f64,
+}
+
+impl Default for Unload {
+    fn default() -> Self {
+        Unload {
+            start_fraction: 0.5,
+            stop_fraction: 0.1,
+            torque_nm: 0.02,
+        }
+    }
+}
+
+impl Unload {
+    /// Whether `setting` is the default (unloading on with the default figures).
+    fn is_default_setting(setting: &Option<Unload>) -> bool {
+        *setting == Some(Unload::default())
     }
 }
 

@@ -41,15 +41,16 @@
 //! `dcm_nh · r_h`, or the integrated offset) at the epochs where such a tracker is due, and at
 //! every sample for `trackers_unavailable` ([`crate::sensors::exclusion`]).
 //!
-//! **Limits.** Ideal position and velocity knowledge; the wheels have no gyroscopic coupling;
-//! the inertia does not change as propellant is spent.
+//! **Limits.** Ideal position and velocity knowledge; the inertia does not change as
+//! propellant is spent.
 
 pub mod record;
 mod satellite;
+mod thrust;
 
 pub use record::{
     Block, PulseCount, Recorded, Recorder, Sample, SatelliteBlock, SatelliteSummary, SimError,
-    SimRecord, ThrustSeries,
+    SimRecord, ThrustSeries, UnloadSummary,
 };
 
 use crate::allocation::Allocator;
@@ -154,6 +155,7 @@ impl Simulation {
                 wheel_max_torque_nm: m.wheel_max_torque_nm(),
                 wheel_max_momentum_nms: m.wheels.max_momentum_nms,
                 min_on_s: m.thrusters_pulse.map(|p| p.min_on_s),
+                unload: m.unload(),
                 aim_from: m.guidance.aim_from,
                 maneuver_s: m.maneuver_s,
                 sky_epoch: scenario

@@ -155,6 +155,9 @@ pub struct Sample {
     /// The star trackers unavailable at this instant: bit j set when tracker j (of the first
     /// 32) is in an outage window or excluded by the Sun or the Earth; 0 without sensors.
     pub trackers_unavailable: u32,
+    /// Whether a momentum dump is under way in this instant's control period
+    /// (`wheels.unload`).
+    pub unloading: bool,
 }
 
 /// One thruster's pulses over a run (`thrusters_pulse`).
@@ -200,6 +203,21 @@ pub struct SatelliteSummary {
     pub propellant_exhausted_s: Option<f64>,
     /// Each thruster's pulses, in layout order, with `thrusters_pulse`; else empty.
     pub pulses: Vec<PulseCount>,
+    /// The momentum dumps, when unloading is on and the wheels hold the attitude.
+    pub unload: Option<UnloadSummary>,
+}
+
+/// What momentum unloading did over a run (`wheels.unload`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UnloadSummary {
+    /// Dumps started.
+    pub episodes: u64,
+    /// Propellant the dumps burned beyond the same periods' allocation without them \[kg\]
+    /// (part of the satellite's propellant).
+    pub propellant_kg: f64,
+    /// The Δv of the force the dumps changed, `Σ |F − F_without| T / m` [m/s] (the
+    /// disturbance they gave the position loop).
+    pub delta_v_m_s: f64,
 }
 
 /// Why a run stopped early.

@@ -41,9 +41,12 @@
 //! `|r − X_d(t)|` \[m\]; Δv `Σ |a| · hold` [m/s]; settle time, the first evaluation after which
 //! every later one is within the bands of the loops that are on.
 
-use super::record::{PulseCount, Sample, SatelliteBlock, SatelliteSummary};
+use super::record::{PulseCount, Sample, SatelliteBlock, SatelliteSummary, UnloadSummary};
+use super::thrust::{self, Burn};
 use crate::aim::Aimer;
-use crate::allocation::{Allocator, AttitudeActuator, G0_M_S2, Thruster, WheelTorque};
+use crate::allocation::{
+    AllocationResult, AllocationWeights, Allocator, AttitudeActuator, G0_M_S2, WheelTorque,
+};
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{Demand, IdealEstimator, IdealSensors, NavState, Stage, Tick};
 use crate::chief::{ChiefModel, Lvlh};
@@ -51,6 +54,7 @@ use crate::control::{self, AttitudeLaw, MidPeriod, TorqueCommand};
 use crate::dynamics::{self, Actuation, Inertia, InertialOffset, RelativeOrbit, SatState, World};
 use crate::earth::Epoch;
 use crate::guidance::{AimFrom, Desired, Frame, SatGuidance};
+use crate::momentum::{UnloadConfig, Unloader};
 use crate::navigation::{NavTruth, Navigation};
 use crate::planner::Aim;
 use crate::scenario::{ControlSettings, Satellite, Schedule, Sensing};
@@ -96,6 +100,8 @@ pub(super) struct Shared {
     pub(super) wheel_max_torque_nm: f64,
     pub(super) wheel_max_momentum_nms: f64,
     pub(super) min_on_s: Option<f64>,
+    /// Momentum unloading, when it is on and the wheels hold the attitude.
+    pub(super) unload: Option<UnloadConfig>,
     pub(super) aim_from: AimFrom,
     pub(super) maneuver_s: f64,
     /// The epoch, for the Sun's direction, when a star tracker has a Sun or Earth exclusion.
@@ -109,31 +115,6 @@ pub(super) struct Instant {
     pub(super) frame: Frame,
     pub(super) lvlh: Lvlh,
     pub(super) elevation_rad: Option<f64>,
-}
-
-/// One piece of a control period's thrust: from the previous piece's end (or the period's
-/// start) until `until_s` into the period, these thrusters' force and torque and their total
-/// thrust.
-#[derive(Clone, Copy, Debug, Default)]
-struct Burn {
-    until_s: f64,
-    force_b_n: Vector3<f64>,
-    torque_b_nm: Vector3<f64>,
-    thrust_n: f64,
-}
-
-impl Burn {
-    /// Adds thruster `t` firing at `thrust_n`.
-    fn fire(&mut self, t: &Thruster, thrust_n: f64) {
-        self.force_b_n += t.direction_b * thrust_n;
-        self.torque_b_nm += t.position_b_m.cross(&t.direction_b) * thrust_n;
-        self.thrust_n += thrust_n;
-    }
-
-    /// Its propellant flow \[kg/s\], `Σ thrust / (I_sp g0)`.
-    fn flow_kg_s(&self, exhaust_speed_m_s: f64) -> f64 {
-        self.thrust_n / exhaust_speed_m_s
-    }
 }
 
 /// What a period's burns deliver over its first seconds: the impulse \[N·s\] and angular
@@ -187,8 +168,18 @@ pub(super) struct SatChain {
     /// The thrusts recorded at samples: the period's mean thrust of each thruster \[N\].
     recorded_thrust_n: Vec<f64>,
     pulses: Vec<PulseCount>,
-    /// The period's pulse ends and their thrusters (kept to reuse its memory).
+    /// The period's pulse on-times and their thrusters (kept to reuse its memory).
     pulse_ends: Vec<(f64, usize)>,
+    /// Each thruster's on-time that rounding dropped, carried into the next period \[s\].
+    pulse_remainder_s: Vec<f64>,
+    /// Scratch for the wheels' torque under the pulses.
+    wheel_scratch: Vec<f64>,
+    /// The dump's state, what the dumps cost beyond the same periods' allocation without
+    /// them, the dump periods' allocator, and whether this period is one.
+    unloader: Unloader,
+    unload_cost: UnloadSummary,
+    dumper: Option<Box<Allocator>>,
+    dumped: bool,
     /// Δv at the first control instant after the manoeuvre, and when [m/s, s].
     delta_v_after_maneuver: Option<(f64, f64)>,
     force_cmd_h_n: Vector3<f64>,
@@ -256,6 +247,12 @@ impl SatChain {
             recorded_thrust_n: vec![0.0; thrusters],
             pulses: Vec::new(),
             pulse_ends: Vec::with_capacity(thrusters),
+            pulse_remainder_s: vec![0.0; thrusters],
+            wheel_scratch: Vec::new(),
+            unloader: Unloader::default(),
+            unload_cost: UnloadSummary::default(),
+            dumper: None,
+            dumped: false,
             delta_v_after_maneuver: None,
             force_cmd_h_n: Vector3::zeros(),
             demand: Demand::default(),
@@ -382,6 +379,10 @@ impl SatChain {
             max_wheel_momentum_nms: self.max_wheel_h_nms,
             propellant_exhausted_s: self.propellant_exhausted_s,
             pulses: self.pulses.clone(),
+            unload: shared.unload.map(|_| UnloadSummary {
+                episodes: self.unloader.episodes(),
+                ..self.unload_cost
+            }),
         }
     }
 
@@ -505,17 +506,38 @@ impl SatChain {
                 max_b_nm: max,
             }
         });
+        // With the wheels full enough, the thrusters are asked for a dump torque.
+        let dump = match (&wheels, &shared.unload) {
+            (Some(_), Some(u)) => self.unloader.update(u, &self.wheel_h_b_nms),
+            _ => None,
+        };
         self.demand = Demand {
             force_b_n: cmd.force_b_n,
-            torque_b_nm: if wheels.is_some() {
-                Vector3::zeros()
-            } else {
-                cmd.torque_b_nm
+            torque_b_nm: match (&wheels, dump) {
+                (None, _) => cmd.torque_b_nm,
+                (Some(_), dump) => dump.unwrap_or_default(),
             },
             wheels,
         };
-        self.allocator.step(tick, &self.demand);
-        // Write: the period's burns and what they cost; the wheels take up their mean torque.
+        // Outside a dump the thrusters' torque may reach the wheels only within a fraction of
+        // the dump torque, so that they cannot fill them faster than a dump empties them.
+        let undumped = Demand {
+            torque_b_nm: Vector3::zeros(),
+            wheels: match (wheels, &shared.unload) {
+                (Some(w), Some(u)) => Some(within_leak(&w, u.torque_nm * LEAK_FRACTION)),
+                (w, _) => w,
+            },
+            ..self.demand
+        };
+        let allocated = match dump {
+            Some(_) => self.allocate_dump(tick, &undumped, hold_s),
+            None => {
+                self.dumped = false;
+                self.allocator.step(tick, &undumped)
+            }
+        };
+        // Write: the period's burns and what they cost; the wheels take up the thrusters'
+        // torque as fired.
         self.plan_burns(shared, tick.t_s, hold_s);
         let [thrusters_force, thrusters_torque] = self.mean_thrust(hold_s);
         let q_bh_est = nav.q_bn * frame.q_hn.conjugate();
@@ -533,23 +555,78 @@ impl SatChain {
         };
         self.integral_rad = torque.integral_rad;
         self.mid_period.remember(&desired, tick.t_s);
-        let torque_saturated = torque.saturated;
         self.wheel_cmd_b_nm = match &self.demand.wheels {
-            Some(w) => (w.command_b_nm - thrusters_torque).zip_zip_map(
-                &w.min_b_nm,
-                &w.max_b_nm,
-                |t, lo, hi| t.clamp(lo, hi),
+            Some(w) => thrust::spread_wheel_torque(
+                &mut self.burns,
+                &w.command_b_nm,
+                &thrusters_torque,
+                (&w.min_b_nm, &w.max_b_nm),
+                hold_s,
+                &mut self.wheel_scratch,
             ),
-            None => Vector3::zeros(),
+            None => {
+                self.burns
+                    .iter_mut()
+                    .for_each(|b| b.wheel_b_nm = Vector3::zeros());
+                Vector3::zeros()
+            }
         };
         self.applied_torque_b_nm = thrusters_torque + self.wheel_cmd_b_nm;
-        if torque_saturated {
+        // A wheel that cannot deliver its share leaves the torque short, as a saturated law
+        // does.
+        if torque.saturated || allocated.wheels_overloaded {
             self.saturated_ticks += held_ticks;
         }
         if self.delta_v_after_maneuver.is_none() && tick.t_s >= shared.maneuver_s {
             self.delta_v_after_maneuver = Some((self.delta_v_m_s, tick.t_s));
         }
         desired
+    }
+
+    /// A dump period's allocation: the dump's allocator (the torque weighted
+    /// [`DUMP_PRIORITY`] times more, built at the first dump) meets the demand with the dump;
+    /// the allocator of record solves it without, which keeps its warm start and gives what the
+    /// dump costs over `hold_s`: the thrust's propellant, and the Δv of the force it changes.
+    fn allocate_dump(&mut self, tick: Tick, undumped: &Demand, hold_s: f64) -> AllocationResult {
+        let without = self.allocator.step(tick, undumped);
+        let main = &self.allocator;
+        let dumper = self.dumper.get_or_insert_with(|| {
+            let w = main.weights();
+            let weights = AllocationWeights {
+                torque_weight: w.torque_weight * DUMP_PRIORITY,
+                regularization: w.regularization * DUMP_PRIORITY,
+                ..*w
+            };
+            let mut a = Allocator::new(main.thrusters(), &weights)
+                .expect("the scenario's thrusters, with weights scaled from valid ones");
+            for (j, &f) in main.max_thrusts().iter().enumerate() {
+                a.set_max_thrust(j, f).expect("a limit of the allocator of record");
+            }
+            Box::new(a)
+        });
+        // A force beyond all the thrusters together could give is scaled to that: the
+        // dump's weight then outweighs any force error.
+        let reach_n: f64 = dumper.max_thrusts().iter().sum();
+        let force = self.demand.force_b_n;
+        let with = dumper.step(
+            tick,
+            &Demand {
+                force_b_n: force * (reach_n / force.norm()).min(1.0),
+                ..self.demand
+            },
+        );
+        self.dumped = true;
+        if self.propellant_exhausted_s.is_none() {
+            let extra_n: f64 = dumper.thrusts().iter().sum::<f64>()
+                - self.allocator.thrusts().iter().sum::<f64>();
+            self.unload_cost.propellant_kg += extra_n * hold_s / self.exhaust_speed_m_s;
+            self.unload_cost.delta_v_m_s +=
+                (with.force_b_n - without.force_b_n).norm() * hold_s / self.mass_kg;
+        }
+        AllocationResult {
+            wheels_overloaded: with.wheels_overloaded || without.wheels_overloaded,
+            ..with
+        }
     }
 
     /// The range each wheel can deliver over the next `hold_s`: `±τ_max`, and no more than
@@ -595,8 +672,12 @@ impl SatChain {
     /// The period's burns from the allocated thrusts (proportional, or pulses of whole
     /// `min_on_s`), cut where the propellant runs out, and their Δv and propellant.
     fn plan_burns(&mut self, shared: &Shared, t_s: f64, hold_s: f64) {
-        let f = self.allocator.thrusts();
-        let thrusters = self.allocator.thrusters();
+        // The thrusts flown: the dump's allocator's in a dump period.
+        let flown = match (&self.dumper, self.dumped) {
+            (Some(d), true) => d,
+            _ => &self.allocator,
+        };
+        let (f, thrusters) = (flown.thrusts(), flown.thrusters());
         self.burns.clear();
         // The run's last instant holds nothing: its pulses are recorded as a whole period's
         // would be, and not counted.
@@ -621,37 +702,28 @@ impl SatChain {
                 if self.pulses.is_empty() {
                     self.pulses = vec![PulseCount::default(); f.len()];
                 }
-                // On-times, then the burns between consecutive distinct ends.
+                // On-times with the remainders carried, then centred pulses.
                 let on = &mut self.pulse_ends;
                 on.clear();
                 for (j, (t, &fj)) in thrusters.iter().zip(f).enumerate() {
-                    let on_s = if t.max_thrust_n > 0.0 {
-                        ((fj * period_s / t.max_thrust_n / t_min).round() * t_min).min(period_s)
-                    } else {
-                        0.0
-                    };
+                    let (on_s, remainder_s) = thrust::on_time(
+                        fj,
+                        t.max_thrust_n,
+                        period_s,
+                        t_min,
+                        self.pulse_remainder_s[j],
+                    );
                     self.recorded_thrust_n[j] = t.max_thrust_n * on_s / period_s;
-                    if on_s > 0.0 && hold_s > 0.0 {
-                        on.push((on_s, j));
-                        self.pulses[j].pulses += 1;
-                        self.pulses[j].on_time_s += on_s;
+                    if hold_s > 0.0 {
+                        self.pulse_remainder_s[j] = remainder_s;
+                        if on_s > 0.0 {
+                            on.push((on_s, j));
+                            self.pulses[j].pulses += 1;
+                            self.pulses[j].on_time_s += on_s;
+                        }
                     }
                 }
-                on.sort_by(|a, b| a.0.total_cmp(&b.0));
-                for (i, &(end, _)) in on.iter().enumerate() {
-                    if i > 0 && end == on[i - 1].0 {
-                        continue;
-                    }
-                    let mut burn = Burn {
-                        until_s: if end >= period_s { f64::INFINITY } else { end },
-                        ..Burn::default()
-                    };
-                    for &(_, j) in &on[i..] {
-                        let t = &thrusters[j];
-                        burn.fire(t, t.max_thrust_n);
-                    }
-                    self.burns.push(burn);
-                }
+                thrust::centred_pulses(on, thrusters, period_s, &mut self.burns);
             }
         }
         // The tank: burns stop where the propellant on board is spent.
@@ -674,10 +746,10 @@ impl SatChain {
             self.burns.truncate(n);
             let at = self.burns[n - 1].until_s;
             self.propellant_exhausted_s = Some(t_s + at);
-            for j in 0..self.allocator.thrusts().len() {
-                self.allocator
-                    .set_max_thrust(j, 0.0)
-                    .expect("a zero limit is valid");
+            for a in std::iter::once(&mut self.allocator).chain(self.dumper.as_deref_mut()) {
+                for j in 0..a.thrusts().len() {
+                    a.set_max_thrust(j, 0.0).expect("a zero limit is valid");
+                }
             }
         }
         self.inv_mass_kg = 1.0 / self.mass_kg;
@@ -897,6 +969,7 @@ impl SatChain {
             wheel_momentum_b_nms: self.wheel_h_b_nms,
             pointing_rpe_arcsec: None,
             trackers_unavailable: 0,
+            unloading: self.unloader.dumping(),
         }
     }
 
@@ -905,11 +978,7 @@ impl SatChain {
     /// integrated chief). False if the state stopped being finite.
     pub(super) fn integrate(&mut self, shared: &Shared, t_s: f64, lvlh: Option<&Lvlh>) -> bool {
         let dt = shared.dt_s;
-        // The wheels' torque this step, within what fills them to ±h_max.
         let h_max = shared.wheel_max_momentum_nms;
-        let wheel = self.wheel_cmd_b_nm.zip_map(&self.wheel_h_b_nms, |tau, h| {
-            tau.clamp((h - h_max) / dt, (h + h_max) / dt)
-        });
         let into0 = t_s - self.hold_start_s;
         let ballistic = self.drag_area_m2 / self.mass_kg;
         let inertia = self.inertia;
@@ -929,27 +998,31 @@ impl SatChain {
             let to = burn.map_or(dt, |b| (b.until_s - into0).min(dt));
             let h = to - from;
             if h > 1e-9 * dt {
-                let wheel_h_b_nms = self.wheel_h_b_nms - wheel * from;
+                // The wheels' torque in this piece, within what fills them to ±h_max.
+                let hw = self.wheel_h_b_nms;
+                let wheel = burn
+                    .map_or(self.wheel_cmd_b_nm, |b| b.wheel_b_nm)
+                    .zip_map(&hw, |tau, hw| tau.clamp((hw - h_max) / h, (hw + h_max) / h));
                 let u = match burn {
                     Some(b) => Actuation {
                         force_b_n: b.force_b_n,
                         inv_mass_kg: self.inv_mass_kg,
                         torque_b_nm: b.torque_b_nm + wheel,
-                        wheel_h_b_nms,
+                        wheel_h_b_nms: hw,
                         wheel_h_rate_b_nm: -wheel,
                     },
                     None => Actuation {
                         torque_b_nm: wheel,
-                        wheel_h_b_nms,
+                        wheel_h_b_nms: hw,
                         wheel_h_rate_b_nm: -wheel,
                         ..Actuation::default()
                     },
                 };
                 self.step_truth(&world, chief.as_mut(), &u, t_s + from, h);
+                self.wheel_h_b_nms -= wheel * h;
             }
             from = to;
         }
-        self.wheel_h_b_nms -= wheel * dt;
         self.max_wheel_h_nms = self.max_wheel_h_nms.max(self.wheel_h_b_nms.amax());
         self.state.is_finite()
             && self
@@ -1019,6 +1092,28 @@ fn pieces_for(
         .ceil()
         .clamp(1.0, MAX_PIECES)
 }
+
+/// The wheels' constraint `w` narrowed so that the thrusters' torque reaches the wheels only
+/// within `±leak_nm` per axis: `min ≤ command − B_τ f ≤ max` and `|B_τ f| ≤ leak_nm`.
+fn within_leak(w: &WheelTorque, leak_nm: f64) -> WheelTorque {
+    WheelTorque {
+        min_b_nm: w
+            .min_b_nm
+            .zip_map(&w.command_b_nm, |lo, c| lo.max(c - leak_nm)),
+        max_b_nm: w
+            .max_b_nm
+            .zip_map(&w.command_b_nm, |hi, c| hi.min(c + leak_nm)),
+        ..*w
+    }
+}
+
+/// The fraction of the dump torque (`wheels.unload.torque_nm`) the thrusters' torque may give
+/// the wheels per axis outside a dump.
+const LEAK_FRACTION: f64 = 0.25;
+
+/// How many times more a dump period's allocation weighs a torque error than the allocator
+/// of record does (its regularization scaled alike): force is given up before the dump.
+const DUMP_PRIORITY: f64 = 1e4;
 
 /// The largest turn of the body's fastest motion in one RK4 step of the truth \[rad\].
 const MAX_STEP_TURN_RAD: f64 = 0.1;
