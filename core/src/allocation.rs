@@ -341,6 +341,24 @@ pub struct AllocationStats {
     pub wheel_limit_infeasible: u64,
 }
 
+impl AllocationStats {
+    /// Adds the counts `after − before` (the largest residual: the larger of the two).
+    pub fn add_difference(&mut self, after: &AllocationStats, before: &AllocationStats) {
+        self.solves += after.solves - before.solves;
+        self.clarabel_solves += after.clarabel_solves - before.clarabel_solves;
+        self.fast_path_solves += after.fast_path_solves - before.fast_path_solves;
+        self.polished += after.polished - before.polished;
+        self.clarabel_rebuilds += after.clarabel_rebuilds - before.clarabel_rebuilds;
+        self.saturated += after.saturated - before.saturated;
+        self.failures += after.failures - before.failures;
+        self.max_force_residual_n_when_attainable = self
+            .max_force_residual_n_when_attainable
+            .max(after.max_force_residual_n_when_attainable);
+        self.wheel_limited += after.wheel_limited - before.wheel_limited;
+        self.wheel_limit_infeasible += after.wheel_limit_infeasible - before.wheel_limit_infeasible;
+    }
+}
+
 /// Why an allocator cannot be built.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum AllocatorError {

@@ -1,9 +1,10 @@
 //! Pulsed thrusters (DESIGN.md §9) against the proportional run they approximate.
 //!
-//! Truth: each period's pulse of `round(f T / F_max / t_min) t_min` at full thrust carries the
-//! proportional impulse `f T` to within `F_max t_min / 2`, so as `min_on_s` → 0 the pulsed run
-//! tends to the proportional one, until what is left is that a pulse fires from the start of
-//! its period rather than spread over it.
+//! Truth: each period's pulse of `round((f T / F_max + r) / t_min) t_min` at full thrust, with
+//! the remainder `r` carried, carries the proportional impulse `f T` to within
+//! `F_max t_min / 2` and loses none on average; centred in its period it has the proportional
+//! impulse's mean time too. So as `min_on_s` → 0 the pulsed run tends to the proportional one,
+//! in position and in pointing.
 
 use boresight_core::scenario::{Mission, Scenario, ThrusterPulse};
 use boresight_core::sim::{SimRecord, Simulation};
@@ -15,13 +16,16 @@ fn run(min_on_s: Option<f64>) -> SimRecord {
     Simulation::new(&Scenario::new(m).unwrap()).run().unwrap()
 }
 
-/// The largest position \[m\] and pointing \[arcsec\] differences between two runs.
-fn difference(a: &SimRecord, b: &SimRecord) -> (f64, f64) {
+/// The largest position \[m\] and pointing \[arcsec\] differences between two runs, the
+/// pointing from `from_s` on.
+fn difference(a: &SimRecord, b: &SimRecord, from_s: f64) -> (f64, f64) {
     let (mut dr, mut dp) = (0.0f64, 0.0f64);
     for (sa, sb) in a.series.iter().zip(&b.series) {
         for (x, y) in sa.iter().zip(sb) {
             dr = dr.max((x.r_h_m - y.r_h_m).norm());
-            dp = dp.max((x.pointing_error_arcsec - y.pointing_error_arcsec).abs());
+            if x.t_s >= from_s {
+                dp = dp.max((x.pointing_error_arcsec - y.pointing_error_arcsec).abs());
+            }
         }
     }
     (dr, dp)
@@ -30,16 +34,23 @@ fn difference(a: &SimRecord, b: &SimRecord) -> (f64, f64) {
 #[test]
 fn pulses_tend_to_proportional_thrust_as_the_minimum_on_time_shrinks() {
     let proportional = run(None);
-    let coarse = difference(&run(Some(0.02)), &proportional);
-    let fine = difference(&run(Some(0.001)), &proportional);
-    let finest = difference(&run(Some(0.0002)), &proportional);
-    // Measured (release and debug alike): 0.19 m and 1.2e3 arcsec at 20 ms, 8e-3 m and
-    // 1.0e2 arcsec at 1 ms, 4.7e-3 m and 19 arcsec at 0.2 ms.
-    assert!(fine.0 < coarse.0 / 10.0, "{coarse:?} → {fine:?}");
-    assert!(fine.1 < coarse.1 / 5.0, "{coarse:?} → {fine:?}");
-    assert!(finest.1 < fine.1 / 3.0, "{fine:?} → {finest:?}");
-    assert!(finest.0 <= fine.0, "{fine:?} → {finest:?}");
-    assert!(finest.0 < 1e-2, "{finest:?}");
+    // Pointing from 300 s on: the first minutes turn each satellite from its initial attitude
+    // at the torque limit, where any difference is amplified (and shrinks with t_min too).
+    let table: Vec<(f64, (f64, f64))> = [0.02, 0.005, 0.001, 0.0002]
+        .iter()
+        .map(|&t| (t, difference(&run(Some(t)), &proportional, 300.0)))
+        .collect();
+    eprintln!("min_on_s | max position difference [m] | max pointing difference [arcsec]");
+    for (t, (dr, dp)) in &table {
+        eprintln!("{t} | {dr:.3e} | {dp:.3e}");
+    }
+    // Each finer quantum brings both closer, and the finest is close in both.
+    for w in table.windows(2) {
+        let ((_, a), (_, b)) = (w[0], w[1]);
+        assert!(b.0 < a.0 && b.1 < a.1, "{table:?}");
+    }
+    let (_, finest) = table[3];
+    assert!(finest.0 < 1e-4 && finest.1 < 1.0, "{table:?}");
 }
 
 #[test]

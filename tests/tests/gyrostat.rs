@@ -26,7 +26,7 @@ const TORQUE_FREE: &str = r#"Mission(
     )],
     maneuver_s: 0.0,
     control: (position: false, attitude: false),
-    wheels: (initial_momentum_nms: (0.0, 0.0, 5.0)),
+    wheels: (max_momentum_nms: 10.0, initial_momentum_nms: (0.0, 0.0, 5.0)),
     sim: (duration_s: 600.0, dt_s: 0.005, control_dt_s: 0.005, output_interval_s: 1.0),
 )
 "#;

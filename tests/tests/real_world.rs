@@ -1,10 +1,11 @@
-//! The real formation's world on the shipped missions (DESIGN.md §9): a degraded satellite whose
-//! wheels fill, free drift that points, a day of station keeping under J2 and drag, and the
+//! The real formation's world on the shipped missions (DESIGN.md §9, §10): a degraded satellite
+//! whose wheels are unloaded for a day, six satellites on pulsed thrusters with real wheels,
+//! free drift that points, a day of station keeping under J2 and drag, and the
 //! same missions aimed the old way for comparison.
 
 mod common;
 
-use boresight_core::scenario::{Mission, Scenario};
+use boresight_core::scenario::{Mission, Scenario, ThrusterPulse};
 use boresight_core::sim::{SimRecord, Simulation};
 use common::root;
 
@@ -36,48 +37,65 @@ fn position(s: &boresight_core::sim::Sample) -> f64 {
     s.position_error_m
 }
 
-#[test]
-fn the_degraded_satellite_drifts_and_its_wheels_fill_until_it_cannot_hold_its_attitude() {
-    // With the wheels' gyroscopic coupling in the truth (DESIGN.md §10) this mission shows what
-    // it used to hide: B cannot push along body +x, so it drifts off, and the torque its
-    // remaining thrusters cannot balance goes into its wheels. The rigid truth let them absorb
-    // it for ever (220 N·m·s by 9000 s) while B pointed to 7 arcsec; a real gyrostat must carry
-    // that momentum around at orbit rate (|ω × h_w|, 0.1 N·m at 100 N·m·s) and nutates at
-    // |h_w|/J, beyond a 0.5 s loop from about 40 N·m·s: B loses its attitude. Unloading the
-    // wheels with the thrusters is the remedy, and this mission is the case for it.
-    let m = load("kr0865904_degraded.ron");
-    let after = m.maneuver_s;
-    let rec = run(m.clone());
-    let b = 1;
-    let (pointing_b, position_b) = (p95(&rec, b, after, pointing), p95(&rec, b, after, position));
-    let s = &rec.summaries[b];
-    eprintln!(
-        "degraded B: pointing p95 {pointing_b} arcsec, position p95 {position_b} m, largest wheel momentum {} N·m·s",
-        s.max_wheel_momentum_nms
-    );
-    // Torque-first gives force up: B cannot push along body +x at all, so it drifts off.
-    assert!(position_b > 100.0, "{position_b}");
-    assert!(s.allocation.wheel_limited > 0, "{:?}", s.allocation);
-    // Its wheels fill past what its 0.1 N·m can carry around at orbit rate (0.1/n ≈ 97 N·m·s)…
-    let n = Scenario::new(m.clone())
-        .unwrap()
-        .orbit()
-        .mean_motion_rad_s();
-    assert!(
-        s.max_wheel_momentum_nms > m.control.max_torque_nm / n,
-        "{}",
-        s.max_wheel_momentum_nms
-    );
-    // … and it loses its attitude (degrees off), where the rigid truth had it within 10 arcsec.
-    assert!(pointing_b > 3600.0, "{pointing_b}");
-    // The truth stays finite through the tumble (the run completes), and B's wheels stay
-    // within their limit.
-    assert!(s.max_wheel_momentum_nms <= m.wheels.max_momentum_nms);
-    // The healthy satellites are untouched by it.
-    for i in [0, 2] {
-        assert!(p95(&rec, i, after, pointing) < 1e-3, "{i}");
-        assert!(rec.summaries[i].max_wheel_momentum_nms < 1.0, "{i}");
+/// Each satellite's pointing p95 after the manoeuvre \[arcsec\], and that its wheels never
+/// passed their limit nor failed to deliver.
+fn assert_points_with_real_wheels(rec: &SimRecord, m: &Mission, limit_arcsec: f64) {
+    for (i, s) in rec.summaries.iter().enumerate() {
+        let p = p95(rec, i, m.maneuver_s, pointing);
+        let u = s.unload.expect("unloading is on by default");
+        eprintln!(
+            "{}: pointing p95 {p:.3} arcsec, wheels up to {:.3} of {} N·m·s, {} dumps costing {:.4} kg and {:.2e} m/s, {:.4} kg in all, propellant exhausted at {:?} s",
+            s.name,
+            s.max_wheel_momentum_nms,
+            m.wheels.max_momentum_nms,
+            u.episodes,
+            u.propellant_kg,
+            u.delta_v_m_s,
+            s.propellant_kg,
+            s.propellant_exhausted_s
+        );
+        assert!(p <= limit_arcsec, "{}: {p}", s.name);
+        assert!(
+            s.max_wheel_momentum_nms < m.wheels.max_momentum_nms,
+            "{}: {}",
+            s.name,
+            s.max_wheel_momentum_nms
+        );
+        assert_eq!(s.allocation.wheel_limit_infeasible, 0, "{}", s.name);
     }
+}
+
+#[test]
+fn the_degraded_formation_points_for_a_day_with_real_wheels_under_the_gravity_gradient() {
+    // B cannot push along body +x (four failed thrusters), so it drifts, and the torque its
+    // remaining thrusters cannot balance would fill its 4 N·m·s wheels in minutes: without
+    // unloading it lost its attitude (175° off p95). The dumps keep every wheel below its limit
+    // and every satellite on target for a day.
+    let mut m = load("kr0865904_degraded.ron");
+    m.perturbations.gravity_gradient = true;
+    m.sim.duration_s = 86400.0;
+    let rec = run(m.clone());
+    assert_points_with_real_wheels(&rec, &m, 10.0);
+    let b = &rec.summaries[1];
+    assert!(b.unload.unwrap().episodes > 0, "{:?}", b.unload);
+    assert!(b.allocation.wheel_limited > 0, "{:?}", b.allocation);
+    // The healthy satellites keep their position too.
+    for i in [0, 2] {
+        assert!(p95(&rec, i, m.maneuver_s, position) < 1e-3, "{i}");
+    }
+}
+
+#[test]
+fn six_satellites_with_pulsed_thrusters_and_real_wheels_point_within_a_minute_of_arc() {
+    // 20 ms pulses of 1 N thrusters, the gravity gradient and the default wheels: each pulse
+    // carries its rounding into the next period and is centred in its period, and the wheels
+    // take its torque as fired, so neither the quantised impulse nor the pulses' torque fills
+    // the wheels or shakes the pointing.
+    let mut m = load("hexagon6_nadir.ron");
+    m.perturbations.gravity_gradient = true;
+    m.thrusters_pulse = Some(ThrusterPulse { min_on_s: 0.02 });
+    let rec = run(m.clone());
+    assert_points_with_real_wheels(&rec, &m, 60.0);
 }
 
 #[test]

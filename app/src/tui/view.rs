@@ -1203,8 +1203,11 @@ fn summary_panel(app: &App, r: &super::state::Results, frame: &mut Frame, area: 
             _ => "sensing Ideal: the true attitude".to_string(),
         })
         .dim(),
-        Line::from("final pointing error, settle time, Δv, wheel momentum (% of the limit) and dumps, estimation RMS:").dim(),
     ];
+    if let Some(w) = wheels_line(r) {
+        lines.push(Line::from(w).dim());
+    }
+    lines.push(Line::from("final pointing error, settle time, Δv, estimation RMS:").dim());
     lines.push(Line::from(""));
     lines.push(Line::from(vec![
         Span::raw("e").bold().fg(Color::Cyan),
@@ -1294,11 +1297,6 @@ fn results_table(
             Cell::from(format!("{:.3e}", row.final_pointing_arcsec)),
             Cell::from(row.settle_s.map_or("never".to_string(), |s| format!("{s}"))),
             Cell::from(format!("{:.4}", row.delta_v_m_s)),
-            Cell::from(match row.wheels {
-                Some((fill, Some(dumps))) => format!("{:>3.0}% {dumps}", 100.0 * fill),
-                Some((fill, None)) => format!("{:>3.0}%", 100.0 * fill),
-                None => "—".to_string(),
-            }),
             last_cell,
         ])
     });
@@ -1319,7 +1317,6 @@ fn results_table(
             "settle s".to_string()
         },
         mark(SortKey::DeltaV, "Δv m/s"),
-        "wheel dumps".to_string(),
         if position {
             "pos m▼".to_string()
         } else {
@@ -1336,7 +1333,6 @@ fn results_table(
                 Constraint::Length(9),
                 Constraint::Length(8),
                 Constraint::Length(7),
-                Constraint::Length(11),
                 Constraint::Length(if position { 7 } else { 6 }),
             ],
         )
@@ -1385,6 +1381,38 @@ fn results_table(
             &mut bar_state,
         );
     }
+}
+
+/// The wheels' largest momentum against their limit and the dumps: every satellite's when
+/// there are at most four, else the fullest one's and the formation's dumps.
+fn wheels_line(r: &super::state::Results) -> Option<String> {
+    let limit = r.scenario.mission().wheels.max_momentum_nms;
+    let rows: Vec<(&str, f64, Option<u64>)> = r
+        .rows
+        .iter()
+        .filter_map(|x| x.wheels.map(|(fill, dumps)| (x.name.as_str(), fill, dumps)))
+        .collect();
+    let dumps = |d: Option<u64>| d.map_or(String::new(), |d| format!(" {d}×"));
+    if rows.is_empty() {
+        return None;
+    }
+    if rows.len() <= 4 {
+        let each: Vec<String> = rows
+            .iter()
+            .map(|(n, f, d)| format!("{n} {:.0}%{}", 100.0 * f, dumps(*d)))
+            .collect();
+        return Some(format!(
+            "wheels, % of ±{limit} N·m·s (dumps ×): {}",
+            each.join(", ")
+        ));
+    }
+    let (name, fill, _) = rows.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
+    let total: Option<u64> = rows.iter().map(|x| x.2).sum();
+    Some(format!(
+        "wheels: fullest {name} {:.0}% of ±{limit} N·m·s{}",
+        100.0 * fill,
+        total.map_or(String::new(), |d| format!("; {d} dumps in all"))
+    ))
 }
 
 fn log_chart(

@@ -38,12 +38,12 @@ pub use schema::{
 };
 
 use crate::allocation::{self, AttitudeActuator, Thruster as ThrusterConfig};
-use crate::momentum::UnloadConfig;
 use crate::attitude::Quat;
 use crate::chief::{ChiefModel, Lvlh};
 use crate::dynamics::SatState;
 use crate::earth::{self, EarthOrientation, Epoch};
 use crate::guidance::{Motion, SatGuidance};
+use crate::momentum::UnloadConfig;
 use crate::navigation::{FilterStart, NavigationConfig};
 use crate::orbit::CircularOrbit;
 use crate::perturbations::{Atmosphere, Perturbations};
@@ -90,9 +90,10 @@ impl Mission {
         let c = &self.control;
         let wheels = c.attitude && c.attitude_actuator == AttitudeActuator::Wheels;
         let h_max = self.wheels.max_momentum_nms;
-        self.wheels.unload.filter(|_| wheels).map(|u| {
-            UnloadConfig::new(u.start_fraction, u.stop_fraction, u.torque_nm, h_max)
-        })
+        self.wheels
+            .unload
+            .filter(|_| wheels)
+            .map(|u| UnloadConfig::new(u.start_fraction, u.stop_fraction, u.torque_nm, h_max))
     }
 
     /// Each wheel's torque limit [N·m]: `wheels.max_torque_nm`, or `control.max_torque_nm`.

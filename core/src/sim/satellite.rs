@@ -45,7 +45,8 @@ use super::record::{PulseCount, Sample, SatelliteBlock, SatelliteSummary, Unload
 use super::thrust::{self, Burn};
 use crate::aim::Aimer;
 use crate::allocation::{
-    AllocationResult, AllocationWeights, Allocator, AttitudeActuator, G0_M_S2, WheelTorque,
+    AllocationResult, AllocationStats, AllocationWeights, Allocator, AttitudeActuator, G0_M_S2,
+    WheelTorque,
 };
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{Demand, IdealEstimator, IdealSensors, NavState, Stage, Tick};
@@ -180,6 +181,8 @@ pub(super) struct SatChain {
     unload_cost: UnloadSummary,
     dumper: Option<Box<Allocator>>,
     dumped: bool,
+    /// The dump periods' allocations, counted as the allocator of record counts the others.
+    dump_stats: AllocationStats,
     /// Δv at the first control instant after the manoeuvre, and when [m/s, s].
     delta_v_after_maneuver: Option<(f64, f64)>,
     force_cmd_h_n: Vector3<f64>,
@@ -253,6 +256,7 @@ impl SatChain {
             unload_cost: UnloadSummary::default(),
             dumper: None,
             dumped: false,
+            dump_stats: AllocationStats::default(),
             delta_v_after_maneuver: None,
             force_cmd_h_n: Vector3::zeros(),
             demand: Demand::default(),
@@ -372,7 +376,11 @@ impl SatChain {
             torque_saturated_s: self.saturated_ticks as f64 * dt_s,
             final_q_bh: (self.state.q_bn * q_hn_now.conjugate()).with_positive_scalar(),
             estimation: self.navigation.as_ref().map(|n| n.summary()),
-            allocation: *self.allocator.stats(),
+            allocation: {
+                let mut a = *self.allocator.stats();
+                a.add_difference(&self.dump_stats, &AllocationStats::default());
+                a
+            },
             propellant_kg: self.propellant_kg,
             final_r_h_m,
             station_keeping_m_s_per_orbit: self.station_keeping(shared),
@@ -522,7 +530,11 @@ impl SatChain {
         // Outside a dump the thrusters' torque may reach the wheels only within a fraction of
         // the dump torque, so that they cannot fill them faster than a dump empties them.
         let undumped = Demand {
-            torque_b_nm: Vector3::zeros(),
+            torque_b_nm: if wheels.is_some() {
+                Vector3::zeros()
+            } else {
+                cmd.torque_b_nm
+            },
             wheels: match (wheels, &shared.unload) {
                 (Some(w), Some(u)) => Some(within_leak(&w, u.torque_nm * LEAK_FRACTION)),
                 (w, _) => w,
@@ -530,7 +542,7 @@ impl SatChain {
             ..self.demand
         };
         let allocated = match dump {
-            Some(_) => self.allocate_dump(tick, &undumped, hold_s),
+            Some(_) => self.allocate_dump(tick, hold_s),
             None => {
                 self.dumped = false;
                 self.allocator.step(tick, &undumped)
@@ -584,11 +596,12 @@ impl SatChain {
     }
 
     /// A dump period's allocation: the dump's allocator (the torque weighted
-    /// [`DUMP_PRIORITY`] times more, built at the first dump) meets the demand with the dump;
-    /// the allocator of record solves it without, which keeps its warm start and gives what the
-    /// dump costs over `hold_s`: the thrust's propellant, and the Δv of the force it changes.
-    fn allocate_dump(&mut self, tick: Tick, undumped: &Demand, hold_s: f64) -> AllocationResult {
-        let without = self.allocator.step(tick, undumped);
+    /// [`DUMP_PRIORITY`] times more, built at the first dump) meets the demand with the dump,
+    /// a force beyond all the thrusters together scaled to that. It solves the same demand
+    /// without the dump first, which gives what the dump costs over `hold_s`: the thrust's
+    /// propellant, and the Δv of the force it changes. Its solves with the dump are counted
+    /// with the allocator of record's.
+    fn allocate_dump(&mut self, tick: Tick, hold_s: f64) -> AllocationResult {
         let main = &self.allocator;
         let dumper = self.dumper.get_or_insert_with(|| {
             let w = main.weights();
@@ -600,7 +613,8 @@ impl SatChain {
             let mut a = Allocator::new(main.thrusters(), &weights)
                 .expect("the scenario's thrusters, with weights scaled from valid ones");
             for (j, &f) in main.max_thrusts().iter().enumerate() {
-                a.set_max_thrust(j, f).expect("a limit of the allocator of record");
+                a.set_max_thrust(j, f)
+                    .expect("a limit of the allocator of record");
             }
             Box::new(a)
         });
@@ -608,25 +622,29 @@ impl SatChain {
         // dump's weight then outweighs any force error.
         let reach_n: f64 = dumper.max_thrusts().iter().sum();
         let force = self.demand.force_b_n;
-        let with = dumper.step(
+        let demand = Demand {
+            force_b_n: force * (reach_n / force.norm()).min(1.0),
+            ..self.demand
+        };
+        let without = dumper.step(
             tick,
             &Demand {
-                force_b_n: force * (reach_n / force.norm()).min(1.0),
-                ..self.demand
+                torque_b_nm: Vector3::zeros(),
+                ..demand
             },
         );
+        let before = *dumper.stats();
+        let extra_n: f64 = -dumper.thrusts().iter().sum::<f64>();
+        let with = dumper.step(tick, &demand);
+        self.dump_stats.add_difference(dumper.stats(), &before);
         self.dumped = true;
         if self.propellant_exhausted_s.is_none() {
-            let extra_n: f64 = dumper.thrusts().iter().sum::<f64>()
-                - self.allocator.thrusts().iter().sum::<f64>();
+            let extra_n = extra_n + dumper.thrusts().iter().sum::<f64>();
             self.unload_cost.propellant_kg += extra_n * hold_s / self.exhaust_speed_m_s;
             self.unload_cost.delta_v_m_s +=
                 (with.force_b_n - without.force_b_n).norm() * hold_s / self.mass_kg;
         }
-        AllocationResult {
-            wheels_overloaded: with.wheels_overloaded || without.wheels_overloaded,
-            ..with
-        }
+        with
     }
 
     /// The range each wheel can deliver over the next `hold_s`: `±τ_max`, and no more than

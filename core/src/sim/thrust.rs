@@ -153,11 +153,7 @@ pub(super) fn spread_wheel_torque(
                 (d, command[i] - b.torque_b_nm[i])
             })
         };
-        let total = |c: f64| -> f64 {
-            durations()
-                .map(|(d, w)| d * (w + c).max(lo).min(hi))
-                .sum()
-        };
+        let total = |c: f64| -> f64 { durations().map(|(d, w)| d * (w + c).max(lo).min(hi)).sum() };
         // g(c) = Σ d_p clamp(w_p + c) is non-decreasing and linear between the breakpoints
         // lo − w_p, hi − w_p: find the segment holding the target impulse and solve on it.
         let want = target[i] * hold_s;

@@ -204,6 +204,39 @@ pub const BAD: &[(&str, &[&str])] = &[
         ],
     ),
     (
+        "unload_stop_not_below_start.ron",
+        &[
+            "unload_stop_not_below_start.ron:10:44:",
+            "wheels.unload.stop_fraction",
+            "expected less than start_fraction = 0.3",
+        ],
+    ),
+    (
+        "unload_fraction_above_one.ron",
+        &[
+            "unload_fraction_above_one.ron:10:23:",
+            "wheels.unload.start_fraction",
+            "at most 1, got 1.5",
+        ],
+    ),
+    (
+        "negative_dump_torque.ron",
+        &[
+            "negative_dump_torque.ron:10:23:",
+            "wheels.unload.torque_nm",
+            "greater than zero [N·m], got -0.01",
+        ],
+    ),
+    (
+        "unload_without_thrusters.ron",
+        &[
+            "unload_without_thrusters.ron:10:13:",
+            "satellites[1].thrusters",
+            "no working thruster to unload its wheels",
+            "unload: None",
+        ],
+    ),
+    (
         "wheel_momentum_over_limit.ron",
         &[
             "wheel_momentum_over_limit.ron:10:65:",
