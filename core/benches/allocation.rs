@@ -16,6 +16,9 @@
 //!   push, so saturated and with a parasitic torque), wheels commanded a few mN·m within
 //!   ±0.1 N·m: the constraint is active in most periods. Divide by 10,000.
 //!
+//! * `allocation/dump_sequence`: 10,000 periods of a momentum dump (0.02 N·m asked of the
+//!   default layout with a few mN of force, the dump periods' weights). Divide by 10,000.
+//!
 //! The allocators are cloned for every iteration (the clone builds its Clarabel solver outside
 //! the timing); the solver with the wheels' rows is built lazily, at its first use, inside.
 
@@ -135,6 +138,45 @@ fn bench(c: &mut Criterion) {
         b.iter_batched(
             || b_alloc.clone(),
             run_limited,
+            criterion::BatchSize::LargeInput,
+        )
+    });
+
+    // A momentum dump as the simulation asks for it: the dump periods' weights (torque, fuel
+    // price and regularization 10⁴ times the mission's), a slowly turning dump torque of
+    // 0.02 N·m from the default layout with a few mN of force, the wheels commanded a few
+    // mN·m within ±0.1 N·m.
+    let w = spec.allocation;
+    let dump_weights = boresight_core::allocation::AllocationWeights {
+        torque_weight: w.torque_weight * 1e4,
+        fuel_weight: w.fuel_weight * 1e4,
+        regularization: w.regularization * 1e4,
+        ..w
+    };
+    let dumps: Vec<(Vector3<f64>, Vector3<f64>, WheelTorque)> = (0..WHEEL_LIMITED_PERIODS)
+        .map(|k| {
+            let s = k as f64 * 2e-3;
+            let force = Vector3::new(s.cos(), (0.7 * s).sin(), 0.5 * (1.3 * s).cos()) * 0.004;
+            let dump = Vector3::new((0.2 * s).cos(), (0.3 * s).sin(), -0.6) * 0.02;
+            let command = Vector3::new((0.3 * s).sin(), (0.5 * s).cos(), 0.5) * 0.004;
+            (force, dump, range(command))
+        })
+        .collect();
+    let dump_alloc = Allocator::new(&default_layout(), &dump_weights).expect("valid");
+    let run_dumps = |mut a: Allocator| {
+        for (f, t, w) in &dumps {
+            black_box(a.allocate_with_wheels(f, t, Some(w)));
+        }
+        a
+    };
+    println!(
+        "dump_sequence ({WHEEL_LIMITED_PERIODS} allocations): {:?}",
+        run_dumps(dump_alloc.clone()).stats()
+    );
+    c.bench_function("allocation/dump_sequence", |b| {
+        b.iter_batched(
+            || dump_alloc.clone(),
+            run_dumps,
             criterion::BatchSize::LargeInput,
         )
     });

@@ -14,8 +14,9 @@
 //! ```
 //!
 //! i.e. `½ fᵀHf + gᵀf` with `H = w_F B_FᵀB_F + w_τ B_τᵀB_τ + εI` (fixed, built once) and
-//! `g = −w_F B_FᵀF_cmd − w_τ B_τᵀτ_cmd + ρ1`. `τ_cmd = 0` when reaction wheels hold the
-//! attitude ([`AttitudeActuator::Wheels`]): the thrusters are then asked for no torque at all.
+//! `g = −w_F B_FᵀF_cmd − w_τ B_τᵀτ_cmd + ρ1`. With reaction wheels holding the attitude
+//! ([`AttitudeActuator::Wheels`]) `τ_cmd` is zero, or a momentum dump's torque
+//! ([`crate::momentum`]).
 //! `ε > 0` makes `H` positive definite, so the minimiser is unique.
 //!
 //! **Torque-first allocation** (DESIGN.md §9 "Torque-first allocation",

@@ -80,6 +80,12 @@ impl Unloader {
             .then(|| h_w.map(|h| (-k * h).clamp(-c.torque_nm, c.torque_nm)))
     }
 
+    /// Ends a dump under way, and starts none until [`Unloader::update`] is called again (for
+    /// a satellite whose thrusters can no longer deliver one).
+    pub fn cancel(&mut self) {
+        self.dumping = false;
+    }
+
     /// Whether a dump is under way.
     pub fn dumping(&self) -> bool {
         self.dumping

@@ -1166,3 +1166,70 @@ fn a_wheel_with_no_torque_left_holds_its_axis_exactly() {
         }
     }
 }
+
+#[test]
+fn a_momentum_dump_is_certified_with_the_dump_periods_weights() {
+    // The simulation's dump periods (crate::momentum, sim/satellite.rs): a dump torque
+    // −k h_w within ±0.02 N·m asked of the thrusters while the wheels deliver the law's small
+    // command within ±0.1 N·m, the torque weighted 10⁴ times more, the regularization
+    // and the fuel price alike (the same problem as the force weighted 10⁴ times less), the
+    // force demand from well inside the envelope to all the thrusters together.
+    // Truth: the same QP by the reference active-set solver, and its KKT conditions.
+    let mut rng = Rng::new(27);
+    let w = AllocationWeights {
+        torque_weight: 1e4,
+        fuel_weight: 1e-4,
+        regularization: 1e-6,
+        ..AllocationWeights::default()
+    };
+    let (mut cases, mut fast, mut worst) = (0, 0, 0.0f64);
+    for t in [default_layout(), degraded_layout()] {
+        let u = limits(&t);
+        let mut a = Allocator::new(&t, &w).unwrap();
+        for i in 0..200 {
+            let h_w = rng.normal3() * 2.0;
+            let dump = h_w.map(|h| (-0.05 * h).clamp(-0.02, 0.02));
+            let command = rng.normal3() * 0.003;
+            let wheels = WheelTorque {
+                command_b_nm: command,
+                min_b_nm: Vector3::repeat(-0.1),
+                max_b_nm: Vector3::repeat(0.1),
+            };
+            let force = rng.normal3() * [0.01, 0.1, 1.0, 4.0][i % 4];
+            let res = a.allocate_with_wheels(&force, &dump, Some(&wheels));
+            let ctx = format!("demand {i}: {res:?}");
+            assert_ne!(res.status, AllocationStatus::Failed, "{ctx}");
+            assert!(!res.wheels_overloaded, "{ctx}");
+            let (h, g) = qp(&t, &w, &force, &dump);
+            let (ac, bc) = wheel_constraints(&t, &wheels);
+            let f_ref = reference_general(&h, &g, &ac, &bc, &u);
+            let got = a.thrusts();
+            let (o_ref, o_got) = (
+                objective(&t, &w, &f_ref, &force, &dump),
+                objective(&t, &w, got, &force, &dump),
+            );
+            assert!(
+                (o_got - o_ref).abs() <= 1e-8 * o_ref.abs().max(1e-12),
+                "{ctx}\nobjective {o_got:e} vs reference {o_ref:e}"
+            );
+            assert!(wheel_excess(&t, got, &wheels) <= 1e-12, "{ctx}");
+            assert!(
+                got.iter().zip(&u).all(|(f, m)| (0.0..=*m).contains(f)),
+                "{ctx}"
+            );
+            // The dump comes first: at the optimum a force error ΔF the thrusters cannot
+            // remove is traded against a torque error of about (w_F/w_τ)|ΔF| times
+            // |B_F|/|B_τ| (≈ 2 for these arms), 10⁴ times smaller, and the fuel price offsets
+            // it by about 2ρ/w_τ.
+            let miss = (res.torque_b_nm - dump).amax();
+            let ratio = miss / (1e-9 + res.force_residual_n / 1e4 + 2.0 * w.fuel_weight / 1e4);
+            worst = worst.max(ratio);
+            assert!(ratio < 2.5, "{ctx}: dump missed by {miss:e} N·m");
+            cases += 1;
+            fast += usize::from(res.fast_path);
+        }
+    }
+    eprintln!(
+        "{cases} dump allocations, {fast} by the fast path; the dump missed by at most {worst:.2} × |ΔF|/10⁴"
+    );
+}

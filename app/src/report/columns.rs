@@ -246,7 +246,7 @@ pub const COLUMNS: [Column; 40] = [
     col(
         "tbx_cmd_nm",
         "N·m",
-        "torque demand the thrust allocator received, body x; 0 with wheels",
+        "torque demand the thrust allocator received, body x; with wheels the dump torque during a momentum dump, else 0",
         |s| s.torque_cmd_b_nm.x,
     ),
     col(

@@ -120,7 +120,8 @@ pub struct Sample {
     /// The force demand the allocator received, body axes (through the estimated attitude
     /// when estimation is on) \[N\].
     pub force_cmd_b_n: Vector3<f64>,
-    /// The torque demand the allocator received, body axes [N·m]: zero with wheels.
+    /// The torque demand the allocator received, body axes [N·m]: with wheels, the dump
+    /// torque during a momentum dump and zero otherwise.
     pub torque_cmd_b_nm: Vector3<f64>,
     /// Attitude estimation error δθ (true = δq(δθ) ⊗ estimate), body axes \[rad\]; zero
     /// without sensors.

@@ -14,17 +14,30 @@
 //! allocator must leave them able to deliver the law's torque (torque-first). The thrusts are
 //! body-fixed: the truth turns their force with the true attitude inside every RK4 stage.
 //! Proportional thrusters hold `f` for the control period; with `thrusters_pulse` each fires
-//! `t_j = min(T, round(f_j T / F_max,j / t_min) t_min)` at full thrust from the period's start,
-//! and a tick that a pulse ends inside is integrated in pieces. Propellant `∫ Σ thrust / (I_sp
-//! g0)` is taken off the mass at the period's start (the mass is held over the period; the
-//! inertia is not changed); when `propellant_kg` is spent the thrust stops there, and every
-//! thruster stays off.
+//! a whole number of `t_min` at full thrust, centred in the period, carrying what rounding
+//! dropped into the next ([`super::thrust`]), and a tick that a pulse starts or ends inside is
+//! integrated in pieces. Propellant `∫ Σ thrust / (I_sp g0)` is taken off the mass at the
+//! period's start (the mass is held over the period; the inertia is not changed); when
+//! `propellant_kg` is spent the thrust stops there, and every thruster stays off.
 //!
-//! **Wheels:** they deliver the law's torque less the thrusters' (mean) torque, per axis within
-//! `±τ_max` and so that `|h_w| ≤ h_max` (`ḣ_w = −τ_w`, limited at each step of `dt`); without
-//! attitude control they hold their momentum. Their momentum enters the truth as a gyrostat's
-//! ([`crate::dynamics`]), and the law's feed-forward ([`crate::control`]), evaluated for the
-//! middle of the held period, with the momentum then at the last period's wheel torque.
+//! **Wheels:** they deliver the law's torque less the thrusters' torque as fired, per axis within
+//! `±τ_max` and so that `|h_w| ≤ h_max` (`ḣ_w = −τ_w`, limited in each piece of a step), what a
+//! pulse's torque exceeds their limit by made up over the rest of the period
+//! ([`super::thrust`]); without attitude control they hold their momentum. Their momentum
+//! enters the truth as a gyrostat's ([`crate::dynamics`]), and the law's feed-forward
+//! ([`crate::control`]), evaluated for the middle of the held period, with the momentum then at
+//! the last period's mean wheel torque. A wheel that cannot deliver its share of the command
+//! hands the rest to the thrusters ([`crate::allocation`]), and the period counts as saturated.
+//!
+//! **Unloading** (`wheels.unload`, [`crate::momentum`]): during a dump the thrusters are asked
+//! for the dump torque by an allocator of their own that weighs a torque error
+//! [`DUMP_PRIORITY`] times more (its fuel price and regularization scaled alike: the mission's
+//! problem with the force weighted that much less, with the mission's conditioning) and is
+//! handed a force demand no larger than all the thrusters together give, so
+//! the dump comes before force; it solves each dump period without the dump too, and the
+//! difference in thrust and force is the dump's propellant and Δv. Outside a dump the
+//! thrusters' torque may reach the wheels only within [`LEAK_FRACTION`] of the dump torque per
+//! axis, so that they cannot fill them faster than a dump empties them.
 //!
 //! **Integral action:** the law's integral state is carried from one control instant to the
 //! next, frozen until the structure manoeuvre ends (`t < maneuver_s`) and while the torque
@@ -516,8 +529,14 @@ impl SatChain {
         });
         // With the wheels full enough, the thrusters are asked for a dump torque.
         let dump = match (&wheels, &shared.unload) {
-            (Some(_), Some(u)) => self.unloader.update(u, &self.wheel_h_b_nms),
-            _ => None,
+            (Some(_), Some(u)) if self.propellant_exhausted_s.is_none() => {
+                self.unloader.update(u, &self.wheel_h_b_nms)
+            }
+            _ => {
+                // Without propellant no dump can be delivered.
+                self.unloader.cancel();
+                None
+            }
         };
         self.demand = Demand {
             force_b_n: cmd.force_b_n,
@@ -607,6 +626,7 @@ impl SatChain {
             let w = main.weights();
             let weights = AllocationWeights {
                 torque_weight: w.torque_weight * DUMP_PRIORITY,
+                fuel_weight: w.fuel_weight * DUMP_PRIORITY,
                 regularization: w.regularization * DUMP_PRIORITY,
                 ..*w
             };
@@ -1130,7 +1150,8 @@ fn within_leak(w: &WheelTorque, leak_nm: f64) -> WheelTorque {
 const LEAK_FRACTION: f64 = 0.25;
 
 /// How many times more a dump period's allocation weighs a torque error than the allocator
-/// of record does (its regularization scaled alike): force is given up before the dump.
+/// of record does (its fuel price and regularization scaled alike): force is given up before
+/// the dump.
 const DUMP_PRIORITY: f64 = 1e4;
 
 /// The largest turn of the body's fastest motion in one RK4 step of the truth \[rad\].
