@@ -99,10 +99,10 @@ pub struct WheelTorque {
     /// The attitude law's torque command, body axes [N·m].
     pub command_b_nm: Vector3<f64>,
     /// The least torque each axis's wheel can deliver now [N·m] (−τ_max, or 0 for a wheel
-    /// full in the negative direction).
+    /// full in the positive direction: `ḣ_w = −τ_w`, so a negative torque would fill it).
     pub min_b_nm: Vector3<f64>,
     /// The most torque each axis's wheel can deliver now [N·m] (τ_max, or 0 for a wheel full
-    /// in the positive direction).
+    /// in the negative direction).
     pub max_b_nm: Vector3<f64>,
 }
 

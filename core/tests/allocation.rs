@@ -911,7 +911,7 @@ fn a_wheel_overloaded_at_zero_thrust_hands_its_excess_to_the_thrusters() {
             Vector3::repeat(-0.1),
             Vector3::repeat(0.1),
         ),
-        // A wheel full in the negative direction (min 0) asked for a negative torque on z.
+        // A wheel full in the positive direction (min 0) asked for a negative torque on z.
         range(
             Vector3::new(0.0, 0.002, -0.01),
             Vector3::new(-0.1, -0.1, 0.0),

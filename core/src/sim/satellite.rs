@@ -548,7 +548,7 @@ impl SatChain {
         };
         // Outside a dump the thrusters' torque may reach the wheels only within a fraction of
         // the dump torque, so that they cannot fill them faster than a dump empties them.
-        let undumped = Demand {
+        let ordinary = Demand {
             torque_b_nm: if wheels.is_some() {
                 Vector3::zeros()
             } else {
@@ -564,7 +564,7 @@ impl SatChain {
             Some(_) => self.allocate_dump(tick, hold_s),
             None => {
                 self.dumped = false;
-                self.allocator.step(tick, &undumped)
+                self.allocator.step(tick, &ordinary)
             }
         };
         // Write: the period's burns and what they cost; the wheels take up the thrusters'
