@@ -130,6 +130,14 @@ fn reference(h: &DMatrix<f64>, g: &DVector<f64>, u: &[f64]) -> Vec<f64> {
     panic!("the reference active-set method did not converge");
 }
 
+/// The largest difference between two thrust vectors \[N\].
+fn largest_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
 fn limits(t: &[Thruster]) -> Vec<f64> {
     t.iter().map(|x| x.max_thrust_n).collect()
 }
@@ -194,11 +202,7 @@ fn matches_an_independent_active_set_method_on_random_demands() {
             objective(&t, &w, got, &force, &tau),
         );
         let rel = (o_got - o_ref).abs() / o_ref.abs();
-        let df = got
-            .iter()
-            .zip(&f_ref)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max);
+        let df = largest_difference(got, &f_ref);
         worst_obj = worst_obj.max(rel);
         worst_f = worst_f.max(df);
         assert!(
@@ -389,18 +393,8 @@ fn the_fast_path_agrees_with_clarabel() {
         let check = fresh.allocate_with_clarabel(&force, &Vector3::zeros());
         assert!(!check.fast_path);
         assert_eq!(fresh.stats().clarabel_solves, 1);
-        let df = a
-            .thrusts()
-            .iter()
-            .zip(fresh.thrusts())
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max);
-        let raw = a
-            .thrusts()
-            .iter()
-            .zip(fresh.clarabel_iterate())
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max);
+        let df = largest_difference(a.thrusts(), fresh.thrusts());
+        let raw = largest_difference(a.thrusts(), fresh.clarabel_iterate());
         worst_raw = worst_raw.max(raw);
         // Clarabel's own, unpolished iterate keeps every thruster that should be off a
         // complementarity slack (μ/z) away from zero: micronewtons here (1.1e-6 N measured).
@@ -764,11 +758,7 @@ fn the_wheel_constraint_matches_a_general_active_set_method() {
                         fast += 1;
                     }
                     let got = alloc.thrusts();
-                    let df = got
-                        .iter()
-                        .zip(&f_ref)
-                        .map(|(x, y)| (x - y).abs())
-                        .fold(0.0, f64::max);
+                    let df = largest_difference(got, &f_ref);
                     worst_f[wi] = worst_f[wi].max(df);
                     let (o_ref, o_got) = (
                         objective(t, w, &f_ref, &force, &tau),
@@ -947,12 +937,7 @@ fn a_wheel_overloaded_at_zero_thrust_hands_its_excess_to_the_thrusters() {
             let ctx = format!("case {k}, Clarabel only {clarabel_only}: {res:?}");
             assert!(res.wheels_overloaded, "{ctx}");
             assert_eq!(res.status, AllocationStatus::Solved, "{ctx}");
-            let df = a
-                .thrusts()
-                .iter()
-                .zip(&f_ref)
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0, f64::max);
+            let df = largest_difference(a.thrusts(), &f_ref);
             assert!(df <= 1e-9, "{ctx}: thrust differs by {df:e} N");
             // The body gets the command: the thrusters' torque and what the wheel then gives
             // (within its range) add up to it.
@@ -1041,12 +1026,7 @@ fn a_degraded_satellite_keeps_its_parasitic_torque_within_the_wheels() {
         let (h, g) = qp(&t, &w, force, &Vector3::zeros());
         let (ac, bc) = wheel_constraints(&t, &wheels);
         let f_ref = reference_general(&h, &g, &ac, &bc, &u);
-        let df = a
-            .thrusts()
-            .iter()
-            .zip(&f_ref)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max);
+        let df = largest_difference(a.thrusts(), &f_ref);
         assert!(df <= 1e-9, "case {k}: {df:e} N from the reference");
     }
     assert_eq!(a.stats().wheel_limited, 4);
@@ -1086,12 +1066,7 @@ fn the_constrained_fast_path_agrees_with_clarabel_in_closed_loop() {
         let check = fresh.allocate_with_wheels_clarabel(&force, &Vector3::zeros(), Some(&wheels));
         assert!(!check.fast_path);
         assert_eq!(check.wheel_limited, res.wheel_limited, "step {k}");
-        let df = a
-            .thrusts()
-            .iter()
-            .zip(fresh.thrusts())
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max);
+        let df = largest_difference(a.thrusts(), fresh.thrusts());
         assert!(
             df <= 1e-9,
             "step {k}: fast path and Clarabel differ by {df:e} N"
@@ -1150,12 +1125,7 @@ fn a_wheel_with_no_torque_left_holds_its_axis_exactly() {
                 };
                 let ctx = format!("layout {l}, case {i}, Clarabel only {clarabel_only}: {res:?}");
                 assert_ne!(res.status, AllocationStatus::Failed, "{ctx}");
-                let df = alloc
-                    .thrusts()
-                    .iter()
-                    .zip(&f_ref)
-                    .map(|(x, y)| (x - y).abs())
-                    .fold(0.0, f64::max);
+                let df = largest_difference(alloc.thrusts(), &f_ref);
                 assert!(df <= 1e-9, "{ctx}: {df:e} N from the reference");
                 let excess = wheel_excess(t, alloc.thrusts(), &wheels);
                 assert!(
