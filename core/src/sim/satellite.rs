@@ -546,24 +546,20 @@ impl SatChain {
             },
             wheels,
         };
-        // Outside a dump the thrusters' torque may reach the wheels only within a fraction of
-        // the dump torque, so that they cannot fill them faster than a dump empties them.
-        let ordinary = Demand {
-            torque_b_nm: if wheels.is_some() {
-                Vector3::zeros()
-            } else {
-                cmd.torque_b_nm
-            },
-            wheels: match (wheels, &shared.unload) {
-                (Some(w), Some(u)) => Some(within_leak(&w, u.torque_nm * LEAK_FRACTION)),
-                (w, _) => w,
-            },
-            ..self.demand
-        };
         let allocated = match dump {
             Some(_) => self.allocate_dump(tick, hold_s),
             None => {
+                // Outside a dump the thrusters' torque may reach the wheels only within a
+                // fraction of the dump torque, so that they cannot fill them faster than a dump
+                // empties them.
                 self.dumped = false;
+                let ordinary = Demand {
+                    wheels: match (wheels, &shared.unload) {
+                        (Some(w), Some(u)) => Some(within_leak(&w, u.torque_nm * LEAK_FRACTION)),
+                        (w, _) => w,
+                    },
+                    ..self.demand
+                };
                 self.allocator.step(tick, &ordinary)
             }
         };
