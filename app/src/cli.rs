@@ -230,7 +230,13 @@ slew is needed). Errors go to stderr; exit code 2 for unusable input, 1 for any 
         #[arg(long)]
         json: bool,
         /// Plan for the target's position T seconds after the epoch.
-        #[arg(long, value_name = "T", default_value_t = 0.0, value_parser = parse_instant)]
+        #[arg(
+            long,
+            value_name = "T",
+            default_value_t = 0.0,
+            value_parser = parse_instant,
+            allow_negative_numbers = true
+        )]
         at: f64,
     },
     /// Combine the shard directories of a sharded Monte Carlo run (`--monte-carlo N --shard I/K`)
@@ -288,10 +294,14 @@ fn write_out(text: &str) -> Result<(), Failure> {
     }
 }
 
-/// `--at T`: a finite number of seconds.
+/// `--at T`: a finite number of seconds from the epoch, not before it (the chief and the
+/// target start there).
 fn parse_instant(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
-        Ok(t) if t.is_finite() => Ok(t),
+        Ok(t) if t.is_finite() && t >= 0.0 => Ok(t),
+        Ok(t) if t.is_finite() => Err(format!(
+            "expected a time at or after the epoch (0 s): the mission starts there, got {t}"
+        )),
         _ => Err(format!(
             "expected a finite number of seconds, got \"{text}\""
         )),

@@ -175,6 +175,16 @@ fn plan_at_a_time_agrees_with_the_run_at_that_time() {
     let o = boresight(&["plan", &mission, "--at", "soon"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("finite number of seconds"));
+    // A negative one is read as a number and refused for what it is, not taken for a flag
+    // (whose tip, `-- -5`, failed too).
+    let o = boresight(&["plan", &mission, "--at", "-5"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("at or after the epoch (0 s)") && stderr(&o).contains("got -5"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("-- -5"), "{}", stderr(&o));
 }
 
 #[test]

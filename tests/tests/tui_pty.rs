@@ -309,3 +309,39 @@ fn a_batch_run_that_writes_more_than_a_gigabyte_says_so_first() {
     assert_eq!(s.exit_code(), 130);
     assert!(out.join("summary.json").is_file());
 }
+
+#[test]
+fn the_batch_runs_closing_table_fits_the_workbenchs_width() {
+    // The table after a run on a terminal: no line of it wider than 100 columns (the
+    // workbench's minimum width), so it never wraps where the workbench runs.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let args = [
+        "--batch",
+        "missions/kr0865904.ron",
+        "--duration",
+        "20",
+        "--out",
+    ]
+    .map(std::ffi::OsStr::new);
+    let mut all: Vec<&std::ffi::OsStr> = args.to_vec();
+    all.push(out.as_os_str());
+    let mut s = Session::start_with(&all);
+    assert_eq!(s.exit_code(), 0);
+    let text = s.screen.wait_for("the closing table", |t| {
+        t.contains("warnings:") || t.contains("warning:")
+    });
+    let table: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("satellite "))
+        .take_while(|l| !l.trim().is_empty())
+        .collect();
+    assert_eq!(table.len(), 4, "a header and three satellites:\n{text}");
+    for line in table {
+        assert!(
+            line.chars().count() <= 100,
+            "{} columns: {line:?}",
+            line.chars().count()
+        );
+    }
+}

@@ -657,24 +657,31 @@ pub fn markdown(r: &ReportInput) -> String {
         );
         let _ = writeln!(
             md,
-            "| satellite | RMS error x / y / z [arcsec] | mean 3σ x / y / z [arcsec] | NEES (≈ 3) | RMS bias error x / y / z [deg/h] | readings accepted / rejected / excluded (Sun, Earth) |\n|---|---|---|---:|---|---:|"
+            "| satellite | RMS error x / y / z [arcsec] | RMS error, all axes (√(x² + y² + z²)) [arcsec] | mean 3σ x / y / z [arcsec] | NEES (≈ 3) | RMS bias error x / y / z [deg/h] | readings accepted / rejected / excluded (Sun, Earth) |\n|---|---|---:|---|---:|---|---:|"
         );
         for s in listed.iter().map(|&i| &r.summaries[i]) {
             let Some(e) = &s.estimation else { continue };
             let triple =
                 |v: nalgebra::Vector3<f64>| format!("{} / {} / {}", sci(v.x), sci(v.y), sci(v.z));
-            let (rms, sig, nees, bias) = match &e.window {
+            let (rms, all, sig, nees, bias) = match &e.window {
                 Some(w) => (
                     triple(w.rms_attitude_error_rad * ARCSEC_PER_RAD),
+                    sci(w.rms_attitude_error_rad.norm() * ARCSEC_PER_RAD),
                     triple(w.mean_3sigma_rad * ARCSEC_PER_RAD),
                     format!("{:.3}", w.nees_mean),
                     triple(w.rms_bias_error_rad_s * DEG_H_PER_RAD_S),
                 ),
-                None => ("n/a".into(), "n/a".into(), "n/a".into(), "n/a".into()),
+                None => (
+                    "n/a".into(),
+                    "n/a".into(),
+                    "n/a".into(),
+                    "n/a".into(),
+                    "n/a".into(),
+                ),
             };
             let _ = writeln!(
                 md,
-                "| {} | {rms} | {sig} | {nees} | {bias} | {} / {} / {} |",
+                "| {} | {rms} | {all} | {sig} | {nees} | {bias} | {} / {} / {} |",
                 escape(&s.name),
                 e.accepted_measurements,
                 e.rejected_measurements,

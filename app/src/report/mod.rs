@@ -30,6 +30,7 @@ pub const DEFAULT_OUT: &str = "boresight-report";
 pub mod atomic;
 pub mod collect;
 pub mod columns;
+pub mod folder;
 pub mod formation;
 pub mod markdown;
 pub mod merge;
@@ -510,6 +511,24 @@ fn interruption(
 /// The most satellites the terminal table lists; a larger formation lists its worst.
 pub const TABLE_ROWS: usize = PerSatellite::AUTO_ALL_UP_TO;
 
+/// The widest the terminal table is \[columns\]: the workbench's minimum width, so that it
+/// never wraps on a terminal the workbench runs in.
+pub const TABLE_WIDTH: usize = 100;
+
+/// What the terminal table's columns after the name take, separators included \[columns\].
+const TABLE_FIXED_COLUMNS: usize = 6 * 2 + 17 + 12 + 10 + 10 + 15 + 9;
+
+/// `text` in at most `width` characters, cut with an ellipsis.
+fn cut_to(text: &str, width: usize) -> String {
+    if text.chars().count() <= width {
+        text.to_string()
+    } else {
+        let mut cut: String = text.chars().take(width.saturating_sub(1)).collect();
+        cut.push('…');
+        cut
+    }
+}
+
 /// The table printed on stdout after a batch run on a terminal (`simulated_s`: how far the run
 /// got): every satellite of a formation of up to [`TABLE_ROWS`], else the formation's
 /// percentiles and its [`TABLE_ROWS`] worst satellites by final pointing error, worst first.
@@ -533,7 +552,7 @@ pub fn report(scenario: &Scenario, summaries: &[SatelliteSummary], simulated_s: 
             .collect();
         let [p50, p95, max] = formation::p50_p95_max(&mut p);
         out.push_str(&format!(
-            "formation of {}: final pointing p50 {p50:.3e}, p95 {p95:.3e}, max {max:.3e} arcsec; total Δv {:.4} m/s\nits {TABLE_ROWS} worst satellites by final pointing error:\n\n",
+            "formation of {}: final pointing p50 {p50:.3e}, p95 {p95:.3e}, max {max:.3e} arcsec;\ntotal Δv {:.4} m/s; its {TABLE_ROWS} worst satellites by final pointing error:\n\n",
             summaries.len(),
             summaries.iter().map(|s| s.delta_v_m_s).sum::<f64>()
         ));
@@ -541,17 +560,20 @@ pub fn report(scenario: &Scenario, summaries: &[SatelliteSummary], simulated_s: 
     } else {
         summaries.iter().collect()
     };
+    // The columns after the name take TABLE_FIXED_COLUMNS; the name gets the rest of
+    // TABLE_WIDTH, and a longer one is cut with an ellipsis.
     let width = listed
         .iter()
         .map(|s| s.name.chars().count())
         .max()
         .unwrap_or(0)
-        .max("satellite".len());
+        .clamp("satellite".len(), TABLE_WIDTH - TABLE_FIXED_COLUMNS);
+    out.push_str("per satellite (pointing and position: the errors at the end of the run)\n");
     out.push_str(&format!(
-        "{:<width$}  {:>22}  {:>20}  {:>10}  {:>10}  {:>15}  {:>9}\n",
+        "{:<width$}  {:>17}  {:>12}  {:>10}  {:>10}  {:>15}  {:>9}\n",
         "satellite",
-        "final pointing [arcsec]",
-        "final position [m]",
+        "pointing [arcsec]",
+        "position [m]",
         "settle [s]",
         "Δv [m/s]",
         "propellant [kg]",
@@ -562,8 +584,8 @@ pub fn report(scenario: &Scenario, summaries: &[SatelliteSummary], simulated_s: 
             .settle_time_s
             .map_or_else(|| "never".to_string(), |t| format!("{t:.1}"));
         out.push_str(&format!(
-            "{:<width$}  {:>23.3e}  {:>20.3e}  {:>10}  {:>10.4}  {:>15.5}  {:>9}\n",
-            s.name,
+            "{:<width$}  {:>17.3e}  {:>12.3e}  {:>10}  {:>10.4}  {:>15.5}  {:>9}\n",
+            cut_to(&s.name, width),
             s.final_pointing_error_arcsec,
             s.final_position_error_m,
             settle,

@@ -34,6 +34,7 @@
 //! its fields, so comments in an opened file are not kept (the first save over an existing file
 //! keeps its previous content as `FILE.bak`).
 
+pub mod line_edit;
 pub mod sensor_fields;
 pub mod state;
 pub mod track;

@@ -14,6 +14,7 @@
 //! ([`crate::planner::plan_any`]); what is valid but unwise (eq 40, sampled-loop stability) is a
 //! warning ([`super::warnings`]).
 
+use super::limits as L;
 use super::schema::{Mission, Sensing, Sensors, Structure, Unload};
 use crate::allocation::{self, AllocatorError, AttitudeActuator, Thruster};
 use crate::attitude::Quat;
@@ -27,9 +28,6 @@ pub const MAX_SAMPLES: u64 = 10_000_000;
 
 /// Most ticks a run may take.
 pub const MAX_TICKS: u64 = 4_000_000_000;
-
-/// The lowest height a ground site may have \[m\].
-pub const MIN_SITE_ALTITUDE_M: f64 = -11_000.0;
 
 /// The largest misalignment per axis \[arcsec\] (1°): the fault models are small-angle.
 pub const MAX_MISALIGNMENT_ARCSEC: f64 = 3600.0;
@@ -130,64 +128,6 @@ fn finite(field: &FieldPath, v: f64) -> Result<f64, ScenarioError> {
     } else {
         Err(bad(field, format!("expected a finite number, got {v}")))
     }
-}
-
-fn positive(field: &FieldPath, v: f64, unit: &str) -> Result<f64, ScenarioError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(bad(
-            field,
-            format!(
-                "expected a finite number greater than zero{}, got {v}",
-                bracket(unit)
-            ),
-        ))
-    }
-}
-
-fn non_negative(field: &FieldPath, v: f64, unit: &str) -> Result<f64, ScenarioError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(bad(
-            field,
-            format!(
-                "expected a finite number of at least zero{}, got {v}",
-                bracket(unit)
-            ),
-        ))
-    }
-}
-
-fn bracket(unit: &str) -> String {
-    if unit.is_empty() {
-        String::new()
-    } else {
-        format!(" [{unit}]")
-    }
-}
-
-fn finite3(field: &FieldPath, v: &[f64; 3]) -> Result<(), ScenarioError> {
-    if v.iter().all(|c| c.is_finite()) {
-        Ok(())
-    } else {
-        Err(bad(
-            field,
-            format!(
-                "expected three finite numbers, got ({}, {}, {})",
-                v[0], v[1], v[2]
-            ),
-        ))
-    }
-}
-
-/// Every component positive, an error naming `field[i]` otherwise.
-fn positive_each(field: &FieldPath, values: &[f64], unit: &str) -> Result<(), ScenarioError> {
-    for (i, c) in values.iter().enumerate() {
-        positive(&field.index(i), *c, unit)?;
-    }
-    Ok(())
 }
 
 /// Three finite components each within `±limit` (in `unit`), an error naming `field[i]`
@@ -305,10 +245,10 @@ impl Mission {
     pub(crate) fn check_orbit_and_target(&self) -> Result<(), ScenarioError> {
         let root = FieldPath::root();
         let orbit = root.key("orbit");
-        positive(&orbit.key("radius_m"), self.orbit.radius_m, "m")?;
-        finite(&orbit.key("inclination_deg"), self.orbit.inclination_deg)?;
-        finite(&orbit.key("raan_deg"), self.orbit.raan_deg)?;
-        finite(&orbit.key("arg_latitude_deg"), self.orbit.arg_latitude_deg)?;
+        L::ORBIT_RADIUS_M.check(&orbit.key("radius_m"), self.orbit.radius_m)?;
+        L::INCLINATION_DEG.check(&orbit.key("inclination_deg"), self.orbit.inclination_deg)?;
+        L::ORBIT_ANGLE_DEG.check(&orbit.key("raan_deg"), self.orbit.raan_deg)?;
+        L::ORBIT_ANGLE_DEG.check(&orbit.key("arg_latitude_deg"), self.orbit.arg_latitude_deg)?;
 
         let ut1 = finite(&orbit.key("ut1_minus_utc_s"), self.orbit.ut1_minus_utc_s)?;
         if ut1.abs() > 1.0 {
@@ -358,7 +298,7 @@ impl Mission {
             }
         }
         if let Some(p) = &t.position_m {
-            finite3(&target.key("position_m"), p)?;
+            L::POSITION_M.check3(&target.key("position_m"), p)?;
         }
         let angle_within = |field: &FieldPath, v: f64, what: &str| {
             if v.is_finite() && (-90.0..=90.0).contains(&v) {
@@ -373,20 +313,12 @@ impl Mission {
         if let Some(g) = &t.ground {
             let ground = target.key("ground");
             angle_within(&ground.key("latitude_deg"), g.latitude_deg, "a latitude")?;
-            finite(&ground.key("longitude_deg"), g.longitude_deg)?;
-            let h = finite(&ground.key("altitude_m"), g.altitude_m)?;
-            if h < MIN_SITE_ALTITUDE_M {
-                return Err(bad(
-                    &ground.key("altitude_m"),
-                    format!(
-                        "expected a height above {MIN_SITE_ALTITUDE_M} m (the deepest ocean), got {h}"
-                    ),
-                ));
-            }
+            L::LONGITUDE_DEG.check(&ground.key("longitude_deg"), g.longitude_deg)?;
+            L::SITE_ALTITUDE_M.check(&ground.key("altitude_m"), g.altitude_m)?;
         }
         if let Some(c) = &t.celestial {
             let celestial = target.key("celestial");
-            finite(&celestial.key("ra_deg"), c.ra_deg)?;
+            L::RIGHT_ASCENSION_DEG.check(&celestial.key("ra_deg"), c.ra_deg)?;
             angle_within(&celestial.key("dec_deg"), c.dec_deg, "a declination")?;
         }
         if let Some(mask) = t.elevation_mask_deg {
@@ -419,24 +351,21 @@ impl Mission {
         self.check_orbit_and_target()?;
         if let Structure::FixedAt { t_s } = self.guidance.structure {
             let at = root.key("guidance").key("structure").key("t_s");
-            non_negative(&at, t_s, "s")?;
+            L::SPAN_S.check(&at, t_s)?;
         }
 
         self.check_satellites()?;
-        non_negative(&root.key("maneuver_s"), self.maneuver_s, "s")?;
+        L::SPAN_S.check(&root.key("maneuver_s"), self.maneuver_s)?;
 
         let sim = root.key("sim");
         let s = &self.sim;
-        let dt = positive(&sim.key("dt_s"), s.dt_s, "s")?;
-        non_negative(&sim.key("duration_s"), s.duration_s, "s")?;
-        positive(&sim.key("control_dt_s"), s.control_dt_s, "s")?;
-        positive(&sim.key("output_interval_s"), s.output_interval_s, "s")?;
-        positive(
-            &sim.key("settle_pointing_arcsec"),
-            s.settle_pointing_arcsec,
-            "arcsec",
-        )?;
-        positive(&sim.key("settle_position_m"), s.settle_position_m, "m")?;
+        let dt = L::DT_S.check(&sim.key("dt_s"), s.dt_s)?;
+        L::SPAN_S.check(&sim.key("duration_s"), s.duration_s)?;
+        L::PERIOD_S.check(&sim.key("control_dt_s"), s.control_dt_s)?;
+        L::PERIOD_S.check(&sim.key("output_interval_s"), s.output_interval_s)?;
+        L::SETTLE_POINTING_ARCSEC
+            .check(&sim.key("settle_pointing_arcsec"), s.settle_pointing_arcsec)?;
+        L::SETTLE_POSITION_M.check(&sim.key("settle_position_m"), s.settle_position_m)?;
         let total_ticks = whole_ticks(&sim.key("duration_s"), s.duration_s, dt)?;
         let control_ticks = whole_steps(&sim.key("control_dt_s"), s.control_dt_s, dt)?;
         let output_ticks = whole_steps(&sim.key("output_interval_s"), s.output_interval_s, dt)?;
@@ -452,7 +381,7 @@ impl Mission {
         }
 
         let window = root.key("budget").key("window_s");
-        let w = positive(&window, self.budget.window_s, "s")?;
+        let w = L::PERIOD_S.check(&window, self.budget.window_s)?;
         let control_dt = control_ticks as f64 * dt;
         let periods = w / control_dt;
         if periods.round() < 1.0
@@ -468,18 +397,14 @@ impl Mission {
 
         let control = root.key("control");
         let c = &self.control;
-        positive(&control.key("k1"), c.k1, "1/s")?;
-        positive(&control.key("k2"), c.k2, "1/s²")?;
-        positive_each(&control.key("kq"), &c.kq, "N·m")?;
-        positive_each(&control.key("kw"), &c.kw, "N·m·s")?;
-        positive(&control.key("max_torque_nm"), c.max_torque_nm, "N·m")?;
+        L::TRANSLATION_GAIN.check(&control.key("k1"), c.k1)?;
+        L::TRANSLATION_GAIN.check(&control.key("k2"), c.k2)?;
+        L::ATTITUDE_GAIN.check_each(&control.key("kq"), &c.kq)?;
+        L::ATTITUDE_GAIN.check_each(&control.key("kw"), &c.kw)?;
+        L::TORQUE_NM.check(&control.key("max_torque_nm"), c.max_torque_nm)?;
         let integral = control.key("attitude_integral");
-        non_negative(&integral.key("ki"), c.attitude_integral.ki, "1/s")?;
-        positive(
-            &integral.key("limit_rad"),
-            c.attitude_integral.limit_rad,
-            "rad",
-        )?;
+        L::INTEGRAL_GAIN_PER_S.check(&integral.key("ki"), c.attitude_integral.ki)?;
+        L::INTEGRAL_LIMIT_RAD.check(&integral.key("limit_rad"), c.attitude_integral.limit_rad)?;
 
         self.check_world(control_dt)?;
 
@@ -490,10 +415,9 @@ impl Mission {
             other => bad(&root.key("allocation"), other.to_string()),
         })?;
 
-        non_negative(
+        L::SPAN_S.check(
             &sim.key("estimation_window_start_s"),
             s.estimation_window_start_s,
-            "s",
         )?;
         let (gyro_ticks, tracker_ticks) = match &self.sensors {
             None => {
@@ -528,13 +452,14 @@ impl Mission {
         let root = FieldPath::root();
         let p = &self.perturbations;
         if p.j2 || p.drag.is_some() {
-            positive(&root.key("sim").key("dt_s"), self.sim.dt_s, "s")?;
+            L::DT_S.check(&root.key("sim").key("dt_s"), self.sim.dt_s)?;
         }
         if let Some(d) = &p.drag {
             let at = root.key("perturbations").key("drag");
-            positive(&at.key("density_kg_m3"), d.density_kg_m3, "kg/m³")?;
-            finite(&at.key("reference_altitude_m"), d.reference_altitude_m)?;
-            positive(&at.key("scale_height_m"), d.scale_height_m, "m")?;
+            L::DENSITY_KG_M3.check(&at.key("density_kg_m3"), d.density_kg_m3)?;
+            L::REFERENCE_ALTITUDE_M
+                .check(&at.key("reference_altitude_m"), d.reference_altitude_m)?;
+            L::SCALE_HEIGHT_M.check(&at.key("scale_height_m"), d.scale_height_m)?;
         }
         if p.aero_torque && p.drag.is_none() {
             return Err(bad(
@@ -543,22 +468,19 @@ impl Mission {
             ));
         }
         if let Some(m) = &p.magnetic {
-            finite3(
+            L::DIPOLE_AM2.check3(
                 &root.key("perturbations").key("magnetic").key("dipole_am2"),
                 &m.dipole_am2,
             )?;
         }
         let orbit = root.key("orbit");
         if let Some(area) = self.orbit.drag_area_m2 {
-            positive(&orbit.key("drag_area_m2"), area, "m²")?;
-            positive(
-                &orbit.key("drag_coefficient"),
-                self.orbit.drag_coefficient,
-                "",
-            )?;
+            L::DRAG_AREA_M2.check(&orbit.key("drag_area_m2"), area)?;
+            L::DRAG_COEFFICIENT
+                .check(&orbit.key("drag_coefficient"), self.orbit.drag_coefficient)?;
             match self.orbit.mass_kg {
                 Some(m) => {
-                    positive(&orbit.key("mass_kg"), m, "kg")?;
+                    L::MASS_KG.check(&orbit.key("mass_kg"), m)?;
                 }
                 None => {
                     return Err(bad(
@@ -577,12 +499,11 @@ impl Mission {
         let root = FieldPath::root();
         let wheels = root.key("wheels");
         if let Some(t) = self.wheels.max_torque_nm {
-            positive(&wheels.key("max_torque_nm"), t, "N·m")?;
+            L::TORQUE_NM.check(&wheels.key("max_torque_nm"), t)?;
         }
-        let h_max = positive(
+        let h_max = L::MOMENTUM_NMS.check(
             &wheels.key("max_momentum_nms"),
             self.wheels.max_momentum_nms,
-            "N·m·s",
         )?;
         within_each(
             &wheels.key("initial_momentum_nms"),
@@ -596,7 +517,7 @@ impl Mission {
         }
         if let Some(pulse) = &self.thrusters_pulse {
             let at = root.key("thrusters_pulse").key("min_on_s");
-            let t = positive(&at, pulse.min_on_s, "s")?;
+            let t = L::PERIOD_S.check(&at, pulse.min_on_s)?;
             if t > control_dt_s * (1.0 + 1e-12) {
                 return Err(bad(
                     &at,
@@ -634,7 +555,7 @@ impl Mission {
                 ),
             ));
         }
-        positive(&at.key("torque_nm"), u.torque_nm, "N·m")?;
+        L::TORQUE_NM.check(&at.key("torque_nm"), u.torque_nm)?;
         let c = &self.control;
         if !(c.attitude && c.attitude_actuator == AttitudeActuator::Wheels) {
             return Ok(());
@@ -674,8 +595,8 @@ impl Mission {
                 ));
             }
             seen.insert(&s.name, i);
-            finite3(&at.key("position_m"), &s.position_m)?;
-            finite3(&at.key("velocity_m_s"), &s.velocity_m_s)?;
+            L::POSITION_M.check3(&at.key("position_m"), &s.position_m)?;
+            L::VELOCITY_M_S.check3(&at.key("velocity_m_s"), &s.velocity_m_s)?;
             if let Err(norm) = Quat::try_unit(s.attitude_q) {
                 return Err(bad(
                     &at.key("attitude_q"),
@@ -685,9 +606,10 @@ impl Mission {
                     ),
                 ));
             }
-            finite3(&at.key("angular_velocity_rad_s"), &s.angular_velocity_rad_s)?;
-            positive(&at.key("mass_kg"), s.mass_kg, "kg")?;
-            positive_each(&at.key("inertia_kg_m2"), &s.inertia_kg_m2, "kg·m²")?;
+            L::ANGULAR_VELOCITY_RAD_S
+                .check3(&at.key("angular_velocity_rad_s"), &s.angular_velocity_rad_s)?;
+            L::MASS_KG.check(&at.key("mass_kg"), s.mass_kg)?;
+            L::INERTIA_KG_M2.check_each(&at.key("inertia_kg_m2"), &s.inertia_kg_m2)?;
             let [j1, j2, j3] = s.inertia_kg_m2;
             let slack = 1e-12 * (j1 + j2 + j3);
             if j1 > j2 + j3 + slack || j2 > j3 + j1 + slack || j3 > j1 + j2 + slack {
@@ -698,8 +620,8 @@ impl Mission {
                     ),
                 ));
             }
-            positive(&at.key("isp_s"), s.isp_s, "s")?;
-            let propellant = non_negative(&at.key("propellant_kg"), s.propellant(), "kg")?;
+            L::ISP_S.check(&at.key("isp_s"), s.isp_s)?;
+            let propellant = L::PROPELLANT_KG.check(&at.key("propellant_kg"), s.propellant())?;
             if propellant >= s.mass_kg {
                 return Err(bad(
                     &at.key("propellant_kg"),
@@ -709,9 +631,9 @@ impl Mission {
                     ),
                 ));
             }
-            non_negative(&at.key("drag_area_m2"), s.drag_area_m2, "m²")?;
-            finite3(&at.key("cp_offset_m"), &s.cp_offset_m)?;
-            positive(&at.key("drag_coefficient"), s.drag_coefficient, "")?;
+            L::DRAG_AREA_M2.check(&at.key("drag_area_m2"), s.drag_area_m2)?;
+            L::CP_OFFSET_M.check3(&at.key("cp_offset_m"), &s.cp_offset_m)?;
+            L::DRAG_COEFFICIENT.check(&at.key("drag_coefficient"), s.drag_coefficient)?;
             let thrusters: Vec<Thruster> = s.core_thrusters();
             allocation::validate_thrusters(&thrusters).map_err(|e| match e {
                 AllocatorError::Thruster {
@@ -721,6 +643,12 @@ impl Mission {
                 } => bad(&at.key("thrusters").index(index).key(field), message),
                 other => bad(&at.key("thrusters"), other.to_string()),
             })?;
+            for (k, t) in thrusters.iter().enumerate() {
+                let th = at.key("thrusters").index(k);
+                L::THRUSTER_POSITION_M
+                    .check_each(&th.key("position_body_m"), t.position_b_m.as_slice())?;
+                L::THRUST_N.check(&th.key("max_thrust_n"), t.max_thrust_n)?;
+            }
             if thrusters.iter().all(|t| t.max_thrust_n > 0.0)
                 && let Some(d) = allocation::unreachable_force_direction(&thrusters)
             {
@@ -741,19 +669,14 @@ impl Mission {
     fn check_sensors(&self, sensors: &Sensors, dt: f64) -> Result<(u64, Vec<u64>), ScenarioError> {
         let gyro = FieldPath::field("sensors").key("gyro");
         let g = &sensors.gyro;
-        let gyro_dt = positive(&gyro.key("dt_s"), g.dt_s, "s")?;
+        let gyro_dt = L::DT_S.check(&gyro.key("dt_s"), g.dt_s)?;
         let gyro_ticks = whole_steps(&gyro.key("dt_s"), gyro_dt, dt)?;
-        non_negative(
-            &gyro.key("arw_arcsec_per_sqrt_s"),
-            g.arw_arcsec_per_sqrt_s,
-            "arcsec/s^½",
-        )?;
-        non_negative(
+        L::ARW.check(&gyro.key("arw_arcsec_per_sqrt_s"), g.arw_arcsec_per_sqrt_s)?;
+        L::RRW.check(
             &gyro.key("rrw_arcsec_per_s_sqrt_s"),
             g.rrw_arcsec_per_s_sqrt_s,
-            "arcsec/s^3/2",
         )?;
-        finite3(
+        L::GYRO_BIAS_DEG_PER_H.check3(
             &gyro.key("initial_bias_deg_per_h"),
             &g.initial_bias_deg_per_h,
         )?;
@@ -776,7 +699,7 @@ impl Mission {
         for (j, t) in sensors.star_trackers.iter().enumerate() {
             let at = trackers.index(j);
             let direction = at.key("reference_direction");
-            finite3(&direction, &t.reference_direction)?;
+            L::DIRECTION.check3(&direction, &t.reference_direction)?;
             let [x, y, z] = t.reference_direction;
             if x == 0.0 && y == 0.0 && z == 0.0 {
                 return Err(bad(
@@ -784,8 +707,8 @@ impl Mission {
                     "expected a direction: three finite numbers, not all zero, got (0, 0, 0)",
                 ));
             }
-            positive(&at.key("noise_arcsec"), t.noise_arcsec, "arcsec")?;
-            let interval = positive(&at.key("interval_s"), t.interval_s, "s")?;
+            L::TRACKER_NOISE_ARCSEC.check(&at.key("noise_arcsec"), t.noise_arcsec)?;
+            let interval = L::PERIOD_S.check(&at.key("interval_s"), t.interval_s)?;
             let k = whole_ticks(&at.key("interval_s"), interval, gyro_dt)
                 .map_err(|_| {
                     bad(
@@ -817,21 +740,19 @@ impl Mission {
         }
         let e = self.estimator.clone().unwrap_or_default();
         let est = FieldPath::field("estimator");
-        finite3(
+        L::ATTITUDE_ERROR_DEG.check3(
             &est.key("initial_attitude_error_deg"),
             &e.initial_attitude_error_deg,
         )?;
-        positive_each(
+        L::ATTITUDE_SIGMA_DEG.check_each(
             &est.key("initial_attitude_sigma_deg"),
             &e.initial_attitude_sigma_deg,
-            "deg",
         )?;
-        positive_each(
+        L::BIAS_SIGMA_DEG_PER_H.check_each(
             &est.key("initial_bias_sigma_deg_per_h"),
             &e.initial_bias_sigma_deg_per_h,
-            "deg/h",
         )?;
-        positive(&est.key("gate_chi2"), e.gate_chi2, "")?;
+        L::GATE_CHI2.check(&est.key("gate_chi2"), e.gate_chi2)?;
         Ok((gyro_ticks, tracker_ticks))
     }
 }

@@ -23,6 +23,7 @@
 pub mod check;
 mod clearance;
 pub mod examples;
+pub mod limits;
 pub mod schema;
 pub mod warnings;
 
