@@ -8,7 +8,7 @@
 //! * `tui/keypress_100`: a nudge and the redraw, what a key costs.
 
 use boresight::mission::{self, Mission};
-use boresight::tui::{App, Msg, update, view};
+use boresight::tui::{App, Msg, draw, update};
 use criterion::{Criterion, criterion_group, criterion_main};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -44,18 +44,14 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("draw_100", |b| {
         b.iter(|| {
-            terminal
-                .draw(|f| view::draw(black_box(&app), f))
-                .expect("draws");
+            terminal.draw(|f| draw(black_box(&app), f)).expect("draws");
         })
     });
     group.bench_function("keypress_100", |b| {
         b.iter(|| {
             sign = -sign;
             update(&mut app, Msg::Nudge { axis: 1, sign });
-            terminal
-                .draw(|f| view::draw(black_box(&app), f))
-                .expect("draws");
+            terminal.draw(|f| draw(black_box(&app), f)).expect("draws");
         })
     });
     group.finish();

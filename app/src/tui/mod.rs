@@ -3,9 +3,18 @@
 //! **Architecture** (an Elm-style loop). Input becomes a typed [`Msg`] ([`key_message`]); the
 //! one function [`update`] changes the [`App`] state and may ask for an [`Effect`]; the
 //! [`Runtime`] carries effects out (atomic file writes, loading, the simulation and the export
-//! on their own threads) and answers with messages; [`view::draw`] only reads the state. The
+//! on their own threads) and answers with messages; [`draw`] only reads the state. The
 //! loop [`run_loop`] is generic over the ratatui [`Backend`] and the [`Input`] source, so tests
 //! drive the real app on a `TestBackend` with scripted keys.
+//!
+//! **Components.** Each part of the screen is one module that owns its state (a field of
+//! [`App`]), the keys that matter while it is focused or open (a function from a key to an
+//! `Option<Msg>`) and its drawing: [`table`], [`command`] (with the budget preview),
+//! [`geometry`], [`passes`], [`results`], [`prompt`], [`overlay`] (the sensors list and the
+//! dialogs) and [`help`] (the key list and the key line). [`layout`] places them ([`draw`]),
+//! [`keys`] routes a key to the one that takes it, [`update`] applies the messages; the
+//! mission's edits are [`edit`]'s, the plan at the preview time [`preview`]'s, the shared
+//! drawing helpers [`format`]'s, the runtime and the event loop [`runtime`]'s.
 //!
 //! **Frames and units** are the mission file's: LVLH metres (+y radial out, +z orbit normal,
 //! +x = y × z), quaternions Shuster scalar-last LVLH → body with `q4 ≥ 0`, angles in degrees
@@ -29,406 +38,285 @@
 //! terminal is restored, unsaved edits are written to [`recovery_path`], and the exit code is
 //! 128 + the signal (129 for a hang-up). A terminal that fails otherwise keeps them there too.
 //!
-//! **Limits.** A terminal of at least [`view::MIN_WIDTH`] × [`view::MIN_HEIGHT`] cells; a
+//! **Limits.** A terminal of at least [`layout::MIN_WIDTH`] × [`layout::MIN_HEIGHT`] cells; a
 //! smaller one shows a message instead of the screens. Saving writes the mission as RON from
 //! its fields, so comments in an opened file are not kept (the first save over an existing file
-//! keeps its previous content as `FILE.bak`).
 
+pub mod command;
+pub mod edit;
+pub mod format;
+pub mod geometry;
+pub mod help;
+pub mod keys;
+pub mod layout;
+pub mod msg;
+pub mod overlay;
+pub mod passes;
+pub mod preview;
+pub mod prompt;
+pub mod results;
+pub mod runtime;
 pub mod sensor_fields;
-pub mod state;
+pub mod table;
 pub mod track;
-pub mod view;
+pub mod update;
 pub mod worker;
 
 #[cfg(test)]
 mod tests;
 
-pub use state::{App, Effect, Msg, key_message, update};
+pub use keys::key_message;
+pub use layout::draw;
+pub use msg::{Effect, Msg};
+pub use runtime::{Input, Runtime, Scripted, TerminalInput, recovery_path, run, run_loop};
+pub use update::update;
 
-use crate::mission;
-use crate::report;
-use ratatui::Terminal;
-use ratatui::backend::Backend;
-use ratatui::crossterm::event::{self, Event};
-use std::collections::{HashSet, VecDeque};
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{self, Receiver, Sender};
-use std::time::Duration;
+use crate::mission::Mission;
+use command::BudgetPreview;
+use geometry::GeometryView;
+use overlay::SensorsList;
+use preview::Preview;
+use results::ResultsView;
+use std::path::PathBuf;
+use track::{Kind, Remembered, Track};
 
-/// How long the loop waits for a key before it looks at the workers again.
-const POLL: Duration = Duration::from_millis(40);
+/// The nudge steps offered by `[` and `]` \[m\].
+pub const STEPS_M: [f64; 7] = [0.001, 0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
 
-/// A source of terminal events.
-pub trait Input {
-    /// The next event, or `None` if none came within `timeout`.
-    fn next(&mut self, timeout: Duration) -> std::io::Result<Option<Event>>;
-    /// Whether no event will ever come again (a script that ran out).
-    fn is_closed(&self) -> bool {
-        false
+/// The step a session starts with (index into [`STEPS_M`]): 1 m.
+pub const DEFAULT_STEP: usize = 3;
+
+/// Beyond this many formation radii from the centroid the geometry view starts zoomed on the
+/// formation.
+pub const FAR_TARGET: f64 = 20.0;
+
+/// The panel that arrows and `hjkl` act on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Focus {
+    /// The satellite table: arrows select.
+    Table,
+    /// The geometry view: arrows nudge the selection in the projection's plane.
+    Geometry,
+    /// The command panel: arrows select.
+    Command,
+}
+
+impl Focus {
+    fn next(self) -> Focus {
+        match self {
+            Focus::Table => Focus::Geometry,
+            Focus::Geometry => Focus::Command,
+            Focus::Command => Focus::Table,
+        }
+    }
+    fn prev(self) -> Focus {
+        self.next().next()
     }
 }
 
-/// The real terminal's events; closed once SIGTERM or SIGHUP arrives or the terminal hangs
-/// up (an SSH session that drops, a terminal window closed).
-pub struct TerminalInput {
-    /// The signal that arrived (0 for none); set by the signal handlers, and to SIGHUP when
-    /// the terminal is found hung up.
-    signal: Arc<std::sync::atomic::AtomicUsize>,
+/// The main screens.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Screen {
+    /// Satellites, geometry and commands.
+    Editor,
+    /// The last run's charts and figures.
+    Results,
 }
 
-impl TerminalInput {
-    /// Reads the terminal and watches for SIGTERM and SIGHUP (on Unix).
-    pub fn new() -> TerminalInput {
-        let signal = Arc::new(std::sync::atomic::AtomicUsize::new(0));
-        #[cfg(unix)]
-        for s in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP] {
-            // Without a handler the signal keeps its default action: the process ends, and
-            // the terminal is left as it is (the shell's `reset` repairs it).
-            let _ = signal_hook::flag::register_usize(s, Arc::clone(&signal), s as usize);
-        }
-        TerminalInput { signal }
-    }
-
-    /// The signal that closed the input, if one did.
-    pub fn signal(&self) -> Option<i32> {
-        match self.signal.load(Ordering::Relaxed) {
-            0 => None,
-            s => Some(s as i32),
-        }
-    }
+/// Something held back until the user answers about unsaved changes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pending {
+    /// Quit the workbench.
+    Quit,
+    /// Open this mission file.
+    Open(PathBuf),
 }
 
-impl Default for TerminalInput {
-    fn default() -> Self {
-        TerminalInput::new()
-    }
+/// What is drawn over the screen and takes the keys.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Overlay {
+    /// Nothing: the screen has the keys.
+    None,
+    /// The key list.
+    Help,
+    /// The sensors' fields, one of them under the cursor ([`SensorsList`]).
+    Sensors,
+    /// A text prompt.
+    Prompt(prompt::Prompt),
+    /// "Unsaved changes: save, discard or cancel?" before `Pending`.
+    Unsaved(Pending),
+    /// "Replace this existing file?" before saving to it.
+    Overwrite(PathBuf),
 }
 
-impl Input for TerminalInput {
-    fn next(&mut self, timeout: Duration) -> std::io::Result<Option<Event>> {
-        // Wait on stdin here, not in crossterm: its reader loops forever on a hung-up terminal
-        // (end-of-file), where this wait reports the hang-up. crossterm then reads without
-        // waiting, which also picks up a resize (SIGWINCH interrupts this wait).
-        #[cfg(unix)]
-        if wait_for_stdin(timeout)? {
-            self.signal.store(SIGHUP as usize, Ordering::Relaxed);
-            return Ok(None);
-        }
-        // On Unix the wait is done above.
-        let timeout = if cfg!(unix) { Duration::ZERO } else { timeout };
-        if event::poll(timeout)? {
-            event::read().map(Some)
-        } else {
-            Ok(None)
-        }
-    }
-    fn is_closed(&self) -> bool {
-        self.signal().is_some()
-    }
+/// How a status message is shown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Level {
+    /// Something done.
+    Info,
+    /// Something refused or failed.
+    Error,
 }
 
-/// Waits up to `timeout` for stdin to be readable; returns whether the terminal hung up.
-#[cfg(unix)]
-fn wait_for_stdin(timeout: Duration) -> std::io::Result<bool> {
-    use rustix::event::{PollFd, PollFlags, Timespec};
-    use std::os::fd::AsFd;
-    let stdin = std::io::stdin();
-    let fd = stdin.as_fd();
-    let mut fds = [PollFd::new(&fd, PollFlags::IN)];
-    let wait = Timespec {
-        tv_sec: timeout.as_secs() as _,
-        tv_nsec: timeout.subsec_nanos() as _,
-    };
-    match rustix::event::poll(&mut fds, Some(&wait)) {
-        // A signal (a resize, SIGTERM) ends the wait early; the caller looks again.
-        Ok(_) | Err(rustix::io::Errno::INTR) => {}
-        Err(e) => return Err(e.into()),
-    }
-    Ok(fds[0]
-        .revents()
-        .intersects(PollFlags::HUP | PollFlags::ERR | PollFlags::NVAL))
+/// The background simulation, as the UI sees it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunStatus {
+    /// Nothing running.
+    Idle,
+    /// A run in progress.
+    Running {
+        /// Simulated time reached \[s\].
+        t_s: f64,
+        /// The run's duration \[s\].
+        duration_s: f64,
+        /// Whether Esc was pressed and the worker has not stopped yet.
+        cancelling: bool,
+    },
 }
 
-/// The hang-up signal's number, which a hung-up terminal is reported as.
-const SIGHUP: i32 = 1;
-
-/// Whether the terminal has hung up (always false off Unix).
-fn hung_up() -> bool {
-    #[cfg(unix)]
-    return wait_for_stdin(Duration::ZERO).unwrap_or(false);
-    #[cfg(not(unix))]
-    false
+/// The whole state of the workbench.
+#[derive(Debug)]
+pub struct App {
+    /// The mission being edited.
+    pub mission: Mission,
+    /// The mission as last saved or opened: unsaved changes are a difference from it.
+    pub saved: Mission,
+    /// The file it came from or was last saved to; `None` for the built-in example.
+    pub path: Option<PathBuf>,
+    /// The planner's answer for `mission` at [`App::preview_t_s`].
+    pub preview: Preview,
+    /// The instant previewed, in `[0, sim.duration_s]` \[s\].
+    pub preview_t_s: f64,
+    /// The selected satellite's pointing budget.
+    pub budget: BudgetPreview,
+    /// The target's motion, passes and path for `mission`.
+    pub track: Track,
+    /// Each kind's coordinates last seen, for switching back.
+    pub remembered: Remembered,
+    /// Earlier versions, newest last.
+    pub undo: Vec<Mission>,
+    /// Undone versions, newest last.
+    pub redo: Vec<Mission>,
+    /// Selected satellite index; `mission.satellites.len()` is the target.
+    pub selected: usize,
+    /// The panel arrows act on.
+    pub focus: Focus,
+    /// Index into [`STEPS_M`].
+    pub step: usize,
+    /// The geometry view's projection and zoom.
+    pub geometry: GeometryView,
+    /// The screen shown.
+    pub screen: Screen,
+    /// What is drawn over it.
+    pub overlay: Overlay,
+    /// The background simulation.
+    pub run: RunStatus,
+    /// The last run and the results table's order and scroll position.
+    pub results: ResultsView,
+    /// The sensors list's cursor (`m`).
+    pub sensors_list: SensorsList,
+    /// Where `e` exports (shown, changeable at each export).
+    pub export_dir: PathBuf,
+    /// Whether an export is being written.
+    pub exporting: bool,
+    /// The status message.
+    pub message: Option<(Level, String)>,
+    /// What to do once a save asked for by a dialog succeeds.
+    pub after_save: Option<Pending>,
+    /// Set when the loop should end.
+    pub quit: bool,
 }
 
-/// Where unsaved edits go when a signal ends the workbench: `NAME.recovered.ron` beside the
-/// opened file, or `boresight-recovered.ron` for the built-in example.
-pub fn recovery_path(path: Option<&Path>) -> PathBuf {
-    match path {
-        Some(p) => p.with_extension("recovered.ron"),
-        None => PathBuf::from("boresight-recovered.ron"),
+impl App {
+    /// A workbench on `mission`, read from `path` (`None`: the built-in example).
+    pub fn new(mission: Mission, path: Option<PathBuf>) -> App {
+        let mut app = App::blank(mission, path);
+        app.geometry.fit_target = !app.target_is_far();
+        app
     }
-}
 
-/// Events given in advance (for tests); closed once they are used up.
-pub struct Scripted(pub VecDeque<Event>);
-
-impl Input for Scripted {
-    fn next(&mut self, _timeout: Duration) -> std::io::Result<Option<Event>> {
-        Ok(self.0.pop_front())
-    }
-    fn is_closed(&self) -> bool {
-        self.0.is_empty()
-    }
-}
-
-/// Carries out effects and collects the workers' messages.
-pub struct Runtime {
-    tx: Sender<Msg>,
-    rx: Receiver<Msg>,
-    cancel: Option<Arc<AtomicBool>>,
-    /// Files whose previous content this session already kept as `.bak`.
-    backed_up: HashSet<PathBuf>,
-}
-
-impl Default for Runtime {
-    fn default() -> Self {
-        let (tx, rx) = mpsc::channel();
-        Runtime {
-            tx,
-            rx,
-            cancel: None,
-            backed_up: HashSet::new(),
-        }
-    }
-}
-
-impl Runtime {
-    /// Applies `msg` and every message its effects answer with at once.
-    pub fn dispatch(&mut self, app: &mut App, msg: Msg) {
-        let mut queue = VecDeque::from([msg]);
-        while let Some(msg) = queue.pop_front() {
-            if let Some(effect) = update(app, msg)
-                && let Some(answer) = self.execute(app, effect)
-            {
-                queue.push_back(answer);
-            }
+    fn blank(mission: Mission, path: Option<PathBuf>) -> App {
+        let track = Track::of(&mission);
+        let mut remembered = Remembered::default();
+        remembered.keep(&mission.target);
+        let mut budget = BudgetPreview::default();
+        budget.refresh(&mission, 0);
+        App {
+            preview: Preview::of(&mission, &track, 0.0),
+            preview_t_s: 0.0,
+            budget,
+            track,
+            remembered,
+            saved: mission.clone(),
+            mission,
+            path,
+            undo: Vec::new(),
+            redo: Vec::new(),
+            selected: 0,
+            focus: Focus::Table,
+            step: DEFAULT_STEP,
+            geometry: GeometryView::default(),
+            screen: Screen::Editor,
+            overlay: Overlay::None,
+            run: RunStatus::Idle,
+            results: ResultsView::default(),
+            sensors_list: SensorsList::default(),
+            export_dir: PathBuf::from(crate::report::DEFAULT_OUT),
+            exporting: false,
+            message: None,
+            after_save: None,
+            quit: false,
         }
     }
 
-    /// Applies every message the workers have sent; returns whether there was one.
-    pub fn drain(&mut self, app: &mut App) -> bool {
-        let mut any = false;
-        while let Ok(msg) = self.rx.try_recv() {
-            self.dispatch(app, msg);
-            any = true;
-        }
-        any
+    /// Whether the mission differs from the one last saved or opened.
+    pub fn is_modified(&self) -> bool {
+        self.mission != self.saved
     }
 
-    /// Waits up to `timeout` for a worker's message and applies it (for tests and scripts).
-    pub fn wait(&mut self, app: &mut App, timeout: Duration) -> bool {
-        match self.rx.recv_timeout(timeout) {
-            Ok(msg) => {
-                self.dispatch(app, msg);
-                self.drain(app);
-                true
-            }
-            Err(_) => false,
-        }
+    /// The nudge step \[m\].
+    pub fn step_m(&self) -> f64 {
+        STEPS_M[self.step]
     }
 
-    fn execute(&mut self, app: &App, effect: Effect) -> Option<Msg> {
-        match effect {
-            Effect::Run { mission, label } => {
-                let cancel = Arc::new(AtomicBool::new(false));
-                self.cancel = Some(Arc::clone(&cancel));
-                worker::spawn_run(*mission, label, self.tx.clone(), cancel);
-                None
-            }
-            Effect::CancelRun => {
-                if let Some(c) = &self.cancel {
-                    c.store(true, Ordering::Relaxed);
-                }
-                None
-            }
-            Effect::Save {
-                path,
-                text,
-                replace,
-            } => {
-                if !replace && path.exists() {
-                    return Some(Msg::AskOverwrite(path));
-                }
-                Some(Msg::Saved(self.save(&path, &text, &app.mission)))
-            }
-            Effect::Open(path) => Some(Msg::Opened(
-                mission::load(&path)
-                    .map(|m| (Box::new(m), path))
-                    .map_err(|e| format!("not opened: {e}")),
-            )),
-            Effect::Export(dir) => match &app.results {
-                Some(results) => {
-                    worker::spawn_export(dir, results, self.tx.clone());
-                    None
-                }
-                None => Some(Msg::Exported(Err("no results to export".into()))),
-            },
+    /// Whether the target is selected.
+    pub fn target_selected(&self) -> bool {
+        self.selected >= self.mission.satellites.len()
+    }
+
+    /// The selection's name.
+    pub fn selected_name(&self) -> String {
+        match self.mission.satellites.get(self.selected) {
+            Some(s) => s.name.clone(),
+            None => self.mission.target.name.clone(),
         }
     }
 
-    /// Writes `text` to `path` atomically after checking that it reads back to `mission`. The
-    /// first save over an existing file with other content keeps that content as `FILE.bak`.
-    fn save(
-        &mut self,
-        path: &Path,
-        text: &str,
-        mission: &mission::Mission,
-    ) -> Result<PathBuf, String> {
-        match mission::parse(text, &path.display().to_string()) {
-            Ok(m) if m == *mission => {}
-            Ok(_) => return Err("the mission text does not read back to the same mission (please report it); nothing was written".into()),
-            Err(e) => return Err(format!("the mission is not valid, nothing was written: {e}")),
+    /// How reports and the title name the mission file.
+    pub fn label(&self) -> String {
+        match &self.path {
+            Some(p) => p.display().to_string(),
+            None => crate::mission::builtin::LABEL.to_string(),
         }
-        if !self.backed_up.contains(path) {
-            if let Ok(old) = std::fs::read(path)
-                && old != text.as_bytes()
-            {
-                let mut bak = path.as_os_str().to_owned();
-                bak.push(".bak");
-                report::write_atomic(Path::new(&bak), &old).map_err(|e| {
-                    format!(
-                        "cannot keep the previous version as {}: {e}; nothing was written",
-                        Path::new(&bak).display()
-                    )
-                })?;
-            }
-            self.backed_up.insert(path.to_path_buf());
-        }
-        report::write_atomic(path, text.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        Ok(path.to_path_buf())
     }
-}
 
-/// The event loop: draw, wait for a key or a worker, update; until the app quits or `input`
-/// closes. A frame is drawn only after something happened (a key, a resize, a worker's
-/// message), so an idle workbench costs nothing.
-pub fn run_loop<B: Backend, I: Input>(
-    terminal: &mut Terminal<B>,
-    app: &mut App,
-    input: &mut I,
-    runtime: &mut Runtime,
-) -> Result<(), String> {
-    let mut dirty = true;
-    loop {
-        if dirty {
-            terminal
-                .draw(|frame| view::draw(app, frame))
-                .map_err(|e| format!("cannot draw: {e}"))?;
+    fn selected_position(&self) -> [f64; 3] {
+        match self.mission.satellites.get(self.selected) {
+            Some(s) => s.position_m,
+            None => self.mission.target.position_m.unwrap_or_default(),
         }
-        if app.quit || input.is_closed() {
-            return Ok(());
-        }
-        let event = input
-            .next(POLL)
-            .map_err(|e| format!("cannot read the terminal: {e}"))?;
-        dirty = event.is_some();
-        if let Some(Event::Key(key)) = event
-            && let Some(msg) = key_message(app, key)
-        {
-            runtime.dispatch(app, msg);
-        }
-        dirty |= runtime.drain(app);
     }
-}
 
-/// Opens the workbench on `path` (`None`: the built-in patent example) in this terminal.
-pub fn run(path: Option<&Path>) -> Result<(), crate::failure::Failure> {
-    use crate::failure::Failure;
-    use std::io::IsTerminal;
-    let mission = match path {
-        Some(p) => mission::load(p).map_err(|e| Failure::input(format!("error: {e}")))?,
-        None => mission::parse(mission::builtin::TEXT, mission::builtin::LABEL)
-            .map_err(|e| Failure::other(format!("error: the built-in mission: {e}")))?,
-    };
-    if !std::io::stdin().is_terminal() || !std::io::stdout().is_terminal() {
-        return Err(Failure::input(
-            "error: the interactive workbench needs a terminal on stdin and stdout; for a headless run use\n  boresight --batch [MISSION] --out DIR\nor\n  boresight plan MISSION".to_string(),
-        ));
+    fn info(&mut self, text: impl Into<String>) {
+        self.message = Some((Level::Info, text.into()));
     }
-    let mut app = App::new(mission, path.map(Path::to_path_buf));
-    // The process's own hook (main's report of an internal error) is kept; ratatui's, which
-    // restores the terminal and then reports with eprintln! (a second panic, so an abort, on a
-    // terminal that is gone), is replaced by one that restores quietly, only for a panic of
-    // this, the UI thread, while the terminal is ours. A worker's panic is caught by the worker
-    // and shown as an error instead.
-    static TERMINAL_ACTIVE: AtomicBool = AtomicBool::new(false);
-    let report: Arc<dyn Fn(&std::panic::PanicHookInfo) + Send + Sync> =
-        Arc::from(std::panic::take_hook());
-    let terminal = ratatui::try_init().map_err(|e| {
-        let _ = ratatui::try_restore();
-        Failure::other(format!("error: cannot start the terminal interface: {e}"))
-    });
-    drop(std::panic::take_hook());
-    let ui_thread = std::thread::current().id();
-    std::panic::set_hook(Box::new(move |info| {
-        let active = TERMINAL_ACTIVE.load(Ordering::SeqCst);
-        if std::thread::current().id() == ui_thread {
-            if active {
-                let _ = ratatui::try_restore();
-            }
-            report(info);
-        } else if !active {
-            report(info);
-        }
-    }));
-    let mut terminal = terminal?;
-    TERMINAL_ACTIVE.store(true, Ordering::SeqCst);
-    let mut input = TerminalInput::new();
-    let mut runtime = Runtime::default();
-    let result = run_loop(&mut terminal, &mut app, &mut input, &mut runtime);
-    // An export being written is finished before the process ends, so no report is left half
-    // old, half new.
-    if result.is_ok() && app.exporting {
-        app.message = Some((state::Level::Info, "finishing the export …".into()));
-        let _ = terminal.draw(|frame| view::draw(&app, frame));
-        let deadline = std::time::Instant::now() + Duration::from_secs(600);
-        while app.exporting && std::time::Instant::now() < deadline {
-            runtime.wait(&mut app, Duration::from_millis(100));
-        }
+
+    fn error(&mut self, text: impl Into<String>) {
+        self.message = Some((Level::Error, text.into()));
     }
-    // A terminal that is gone cannot be restored, and there is no one to tell. The Terminal is
-    // not dropped: its Drop reports a cursor it cannot show with eprintln!, which panics when
-    // stderr is that terminal.
-    let _ = terminal.show_cursor();
-    std::mem::forget(terminal);
-    let _ = ratatui::try_restore();
-    TERMINAL_ACTIVE.store(false, Ordering::SeqCst);
-    // Ended from outside (kill, a dropped SSH session) or by a terminal that failed: keep the
-    // unsaved edits.
-    // A write error of a terminal that hung up is the hang-up.
-    let ended_by = input.signal().or_else(|| hung_up().then_some(SIGHUP));
-    let kept = if (result.is_err() || ended_by.is_some()) && app.is_modified() {
-        let p = recovery_path(app.path.as_deref());
-        match report::write_atomic(&p, mission::to_ron(&app.mission).as_bytes()) {
-            Ok(()) => format!("; the unsaved changes are in {}", p.display()),
-            Err(e) => format!(
-                "; the unsaved changes could not be kept in {}: {e}",
-                p.display()
-            ),
-        }
-    } else {
-        String::new()
-    };
-    match (result, ended_by) {
-        // A signal explains a terminal error that came with it (a hang-up).
-        (_, Some(signal)) => Err(Failure {
-            code: (128 + signal).clamp(0, 255) as u8,
-            message: format!("boresight: ended by signal {signal}{kept}"),
-        }),
-        (Err(e), None) => Err(Failure::other(format!("error: {e}{kept}"))),
-        (Ok(()), None) => Ok(()),
+
+    /// The target's kind.
+    pub fn target_kind(&self) -> Kind {
+        Kind::of(&self.mission.target)
     }
 }

@@ -5,16 +5,18 @@
 //! (0.162528792, −0.281508125, 0.888073834, 0.325057584), κ = 54.7356103°, γ = 30°, slew from
 //! LVLH-aligned 142.0619°.
 
+use super::prompt::PromptKind;
 use super::sensor_fields::SensorField;
-use super::state::{Focus, Overlay, Pending, PromptKind, Screen};
 use super::*;
 use crate::mission;
 use crate::mission::Sensing;
 use boresight_core::planner;
 use boresight_core::scenario::Scenario;
 use boresight_core::sim::Simulation;
+use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
+use std::sync::Arc;
 
 /// The workbench as it opens without a file: the built-in mission, the patent's formation on
 /// seed 2's sensors and the estimate.
@@ -63,7 +65,7 @@ fn answer(app: &mut App, rt: &mut Runtime, open: &str, text: &str) {
 fn screen(app: &App, w: u16, h: u16) -> String {
     let mut terminal = Terminal::new(TestBackend::new(w, h)).expect("test terminal");
     terminal
-        .draw(|f| view::draw(app, f))
+        .draw(|f| draw(app, f))
         .expect("draw into the test backend");
     terminal.backend().to_string()
 }
@@ -83,7 +85,7 @@ fn finished_run(app: &mut App, duration_s: f64) {
         duration_s,
         0.0,
     );
-    app.run = state::RunStatus::Running {
+    app.run = RunStatus::Running {
         t_s: duration_s,
         duration_s,
         cancelling: false,
@@ -180,7 +182,7 @@ fn collinear_satellites_are_an_inline_error_and_the_app_keeps_going() {
     assert!(screen(&app, 120, 40).contains("degenerate geometry (collinear)"));
     // A run is refused with the reason; undo brings the preview back.
     press(&mut app, &mut rt, "r");
-    assert_eq!(app.run, state::RunStatus::Idle);
+    assert_eq!(app.run, RunStatus::Idle);
     assert!(
         app.message
             .as_ref()
@@ -329,17 +331,17 @@ fn a_background_run_reports_progress_and_can_be_cancelled() {
     let mut app = patent();
     let mut rt = Runtime::default();
     press(&mut app, &mut rt, "r");
-    assert!(matches!(app.run, state::RunStatus::Running { .. }));
+    assert!(matches!(app.run, RunStatus::Running { .. }));
     // The UI thread is free: keys still work while the worker runs.
     press(&mut app, &mut rt, "j");
     assert_eq!(app.selected, 1);
     press_code(&mut app, &mut rt, KeyCode::Esc);
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-    while app.results.is_none() && std::time::Instant::now() < deadline {
+    while app.results.last.is_none() && std::time::Instant::now() < deadline {
         rt.wait(&mut app, std::time::Duration::from_millis(100));
     }
-    let r = app.results.as_ref().expect("results after cancel");
-    assert_eq!(app.run, state::RunStatus::Idle);
+    let r = app.results.last.as_ref().expect("results after cancel");
+    assert_eq!(app.run, RunStatus::Idle);
     assert_eq!(app.screen, Screen::Results);
     // Cancelled at once, or finished first on a fast machine: either way consistent.
     assert!(r.simulated_s <= 9000.0);
@@ -395,13 +397,13 @@ fn a_far_target_starts_the_view_zoomed_on_the_formation() {
     // The ground site is 822 km away, the formation 500 m across: zoomed on the formation,
     // with the target labelled where its lines of sight leave the view.
     let mut app = App::new(m, None);
-    assert!(!app.fit_target);
+    assert!(!app.geometry.fit_target);
     assert!(screen(&app, 120, 40).contains("(822.1 km away)"));
     update(&mut app, Msg::ToggleFit);
-    assert!(app.fit_target);
+    assert!(app.geometry.fit_target);
     assert!(!screen(&app, 120, 40).contains("km away"));
     // The patent's target is 173 m from a 100 m formation: both in view.
-    assert!(patent().fit_target);
+    assert!(patent().geometry.fit_target);
 }
 
 #[test]
@@ -433,7 +435,7 @@ fn a_crowded_formation_names_only_the_selected_satellite() {
 #[test]
 fn the_help_lists_every_key() {
     let app = patent();
-    let help: Vec<&str> = view::KEYS
+    let help: Vec<&str> = help::KEYS
         .iter()
         .flat_map(|(keys, _)| keys.split_whitespace())
         .collect();
@@ -456,11 +458,11 @@ fn the_help_lists_every_key() {
 /// repeat the patent's three lines.
 fn large_results(app: &mut App, n: usize) {
     finished_run(app, 20.0);
-    let r = app.results.as_mut().expect("results");
+    let r = app.results.last.as_mut().expect("results");
     let pointing = r.pointing.clone();
     r.pointing = (0..n).map(|k| pointing[k % 3].clone()).collect();
     r.rows = (0..n)
-        .map(|k| state::ResultRow {
+        .map(|k| results::ResultRow {
             name: format!("S{k:03}"),
             final_pointing_arcsec: ((k * 37) % n) as f64 + 1.0,
             final_position_m: ((k * 53) % n) as f64 * 1e-3,
@@ -484,8 +486,8 @@ fn table_names(text: &str) -> Vec<String> {
         .collect()
 }
 
-fn worst(app: &App, figure: impl Fn(&state::ResultRow) -> f64) -> String {
-    let rows = &app.results.as_ref().expect("results").rows;
+fn worst(app: &App, figure: impl Fn(&results::ResultRow) -> f64) -> String {
+    let rows = &app.results.last.as_ref().expect("results").rows;
     let best = rows
         .iter()
         .max_by(|a, b| figure(a).total_cmp(&figure(b)))
@@ -499,7 +501,7 @@ fn a_large_formation_s_results_start_worst_first_and_scroll() {
     let mut rt = Runtime::default();
     large_results(&mut app, 200);
     let text = screen(&app, 120, 40);
-    let page = app.results_table.page.get();
+    let page = app.results.table.page.get();
     assert!(page > 10 && page < 200, "{page} rows shown");
     // More rows than fit: worst pointing first, the order and the rows shown named.
     assert!(
@@ -521,14 +523,14 @@ fn a_large_formation_s_results_start_worst_first_and_scroll() {
         text.contains(&format!("rows {}–{} of 200", page + 1, 2 * page)),
         "{text}"
     );
-    assert_eq!(app.results_table.selected, Some(page));
+    assert_eq!(app.results.table.selected, Some(page));
     assert!(text.contains(&format!("▶ {} of 200", page + 1)), "{text}");
     // j and ↓ move the highlight a row, k and ↑ back; the view stays.
     press(&mut app, &mut rt, "jj");
     press_code(&mut app, &mut rt, KeyCode::Down);
     press_code(&mut app, &mut rt, KeyCode::Up);
-    assert_eq!(app.results_table.selected, Some(page + 2));
-    assert_eq!(app.results_table.offset, page);
+    assert_eq!(app.results.table.selected, Some(page + 2));
+    assert_eq!(app.results.table.offset, page);
     // End: the last row, the best satellite, at the bottom.
     press_code(&mut app, &mut rt, KeyCode::End);
     let text = screen(&app, 120, 40);
@@ -542,18 +544,18 @@ fn a_large_formation_s_results_start_worst_first_and_scroll() {
     // Further down stays there; PgUp goes back a page; Home to the top.
     press_code(&mut app, &mut rt, KeyCode::Down);
     press_code(&mut app, &mut rt, KeyCode::PageDown);
-    assert_eq!(app.results_table.selected, Some(199));
+    assert_eq!(app.results.table.selected, Some(199));
     press_code(&mut app, &mut rt, KeyCode::PageUp);
-    assert_eq!(app.results_table.selected, Some(199 - page));
-    assert_eq!(app.results_table.offset, 200 - 2 * page);
+    assert_eq!(app.results.table.selected, Some(199 - page));
+    assert_eq!(app.results.table.offset, 200 - 2 * page);
     press_code(&mut app, &mut rt, KeyCode::Home);
-    assert_eq!(app.results_table.selected, Some(0));
+    assert_eq!(app.results.table.selected, Some(0));
     assert!(screen(&app, 120, 40).contains(&format!("rows 1–{page} of 200")));
     // The arrows moved the rows, not the editor's selection.
     assert_eq!(app.selected, 0);
     // On the smallest screen the order, the rows shown and the keys still read whole.
     let small = screen(&app, 100, 30);
-    let page = app.results_table.page.get();
+    let page = app.results.table.page.get();
     assert!(
         small.contains("w sort: worst pointing error first"),
         "{small}"
@@ -581,7 +583,7 @@ fn w_cycles_the_results_order_and_keys_keep_their_meaning() {
     );
     assert!(text.contains("pos m▼"), "{text}");
     assert!(text.contains("1.99e-1"), "the worst is 0.199 m: {text}");
-    assert_eq!(app.results_table.selected, Some(0));
+    assert_eq!(app.results.table.selected, Some(0));
     assert_eq!(
         table_names(&text)[0],
         worst(&app, |r| r.final_position_m),
@@ -608,9 +610,9 @@ fn w_cycles_the_results_order_and_keys_keep_their_meaning() {
     assert!(text.contains("w sort: mission order"), "{text}");
     assert_eq!(table_names(&text)[..3], ["S000", "S001", "S002"]);
     press(&mut app, &mut rt, "w");
-    assert_eq!(app.results_table.sort, Some(state::SortKey::Pointing));
+    assert_eq!(app.results.table.sort, Some(results::SortKey::Pointing));
     // The help names w; s still saves and e still exports on the results screen.
-    assert!(view::KEYS.iter().any(|(k, _)| *k == "w"));
+    assert!(help::KEYS.iter().any(|(k, _)| *k == "w"));
     press(&mut app, &mut rt, "e");
     assert!(matches!(&app.overlay, Overlay::Prompt(p) if p.kind == PromptKind::ExportDir));
     press_code(&mut app, &mut rt, KeyCode::Esc);
@@ -627,9 +629,9 @@ fn w_cycles_the_results_order_and_keys_keep_their_meaning() {
     press(&mut app, &mut rt, "v");
     press_code(&mut app, &mut rt, KeyCode::End);
     finished_run(&mut app, 20.0);
-    assert_eq!(app.results_table.sort, Some(state::SortKey::Pointing));
-    assert_eq!(app.results_table.selected, None);
-    assert_eq!(app.results_table.offset, 0);
+    assert_eq!(app.results.table.sort, Some(results::SortKey::Pointing));
+    assert_eq!(app.results.table.selected, None);
+    assert_eq!(app.results.table.offset, 0);
 }
 
 #[test]
@@ -658,7 +660,7 @@ fn a_small_formation_s_results_stay_in_mission_order_until_sorted() {
     // A row key highlights a row and moves nothing else.
     press(&mut app, &mut rt, "j");
     let text = screen(&app, 120, 40);
-    assert_eq!(app.results_table.selected, Some(0));
+    assert_eq!(app.results.table.selected, Some(0));
     assert_eq!(names(&text), ["A", "B", "C"], "{text}");
     assert!(!text.contains("rows 1–"), "{text}");
     // w sorts it too, and then the order is named: C (1.0e-2″) is the worst, then B (9.6e-3″).
@@ -736,7 +738,7 @@ fn snapshot_unsaved_dialog() {
 #[test]
 fn snapshot_running() {
     let mut app = patent();
-    app.run = state::RunStatus::Running {
+    app.run = RunStatus::Running {
         t_s: 2250.0,
         duration_s: 9000.0,
         cancelling: false,
@@ -1033,7 +1035,7 @@ fn the_preview_time_steps_and_the_plan_follows_a_ground_target() {
     );
     let text = screen(&app, 120, 40);
     assert!(
-        text.contains(&format!("t = {}", state::seconds(top))),
+        text.contains(&format!("t = {}", format::seconds(top))),
         "{text}"
     );
     assert!(text.contains("in pass 1"), "{text}");
@@ -1114,7 +1116,7 @@ fn the_geometry_view_draws_the_target_s_path() {
     assert_eq!(path[0].0, 0.0);
     assert_eq!(path.last().expect("sample").0, 3000.0);
     // Zoomed on the formation at first (the site is far); f takes in the whole path.
-    assert!(!app.fit_target);
+    assert!(!app.geometry.fit_target);
     press(&mut app, &mut rt, "f");
     let text = screen(&app, 120, 40);
     let view: String = text
@@ -1203,7 +1205,7 @@ fn the_built_in_mission_flies_on_the_estimate_and_charts_the_filter_s_error() {
     // The first run charts the estimation error and gives each satellite its RMS (over the
     // window from 250 s).
     finished_run(&mut app, 300.0);
-    let r = app.results.as_ref().expect("results");
+    let r = app.results.last.as_ref().expect("results");
     let est = r.estimation.as_ref().expect("an estimation chart");
     assert_eq!(est.len(), 3);
     assert!(est.iter().all(|s| !s.is_empty()));
@@ -1236,7 +1238,14 @@ fn e_switches_sensing_as_an_edit_and_keeps_the_sensors() {
     );
     // The run flies on the true attitude; the filter still runs alongside and is charted.
     finished_run(&mut app, 60.0);
-    assert!(app.results.as_ref().expect("results").estimation.is_some());
+    assert!(
+        app.results
+            .last
+            .as_ref()
+            .expect("results")
+            .estimation
+            .is_some()
+    );
     let text = screen(&app, 120, 40);
     assert!(
         text.contains("sensing Ideal; the MEKF runs alongside"),
@@ -1268,7 +1277,14 @@ fn e_on_a_mission_without_sensors_adds_seed_2_s_and_the_default_estimator() {
     );
     // Without sensors a run has no filter to chart.
     finished_run(&mut app, 60.0);
-    assert!(app.results.as_ref().expect("results").estimation.is_none());
+    assert!(
+        app.results
+            .last
+            .as_ref()
+            .expect("results")
+            .estimation
+            .is_none()
+    );
     let text = screen(&app, 120, 40);
     assert!(
         text.contains("Ideal sensing: the controllers use the true attitude"),
@@ -1412,6 +1428,7 @@ fn a_noisier_star_tracker_shows_in_the_estimation_summary() {
     finished_run(&mut app, 300.0);
     let rms = |app: &App| -> Vec<f64> {
         app.results
+            .last
             .as_ref()
             .expect("results")
             .rows

@@ -1,7 +1,8 @@
 //! Work done off the UI thread: the closed-loop run and the PNG export. Each sends its answer
 //! (and the run its progress) to the UI as a [`Msg`] on a channel; the UI never waits on them.
 
-use super::state::{Msg, ResultRow, Results};
+use super::msg::Msg;
+use super::results::data::{ResultRow, Results};
 use crate::report;
 use crate::run::{self, Stopwatch, Watch};
 use boresight_core::allocation::AttitudeActuator;

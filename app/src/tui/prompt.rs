@@ -1,0 +1,420 @@
+//! The text prompts: what each asks for ([`PromptKind`]), the open prompt and its text
+//! ([`Prompt`]), its keys, its drawing, the value it starts with and what submitting it does.
+//!
+//! **Units.** As each kind's hint says: positions in LVLH metres, a site's latitude, longitude
+//! and mask and a star's RA and Dec in degrees, altitudes in metres, the time in seconds, K_q
+//! in N·m, inertia in kg·m², a sensor field in the file's unit. **Limits.** One line of text; a
+//! refused submission keeps the prompt open with the reason.
+
+use super::format::{dialog, number_text, short, triple_text};
+use super::msg::{Effect, Msg};
+use super::overlay::sensor_owner;
+use super::sensor_fields::SensorField;
+use super::track::Kind;
+use super::{App, Overlay, Pending};
+use crate::mission::{Celestial, GroundSite};
+use boresight_core::scenario::DEFAULT_ELEVATION_MASK_DEG;
+use ratatui::Frame;
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Stylize};
+use ratatui::text::{Line, Span};
+use std::path::PathBuf;
+
+/// What a text prompt asks for.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum PromptKind {
+    /// The selection's position `x, y, z` \[m\] (a satellite, or a target fixed in LVLH).
+    Coordinates,
+    /// A ground target's `latitude, longitude, altitude[, elevation mask]` \[deg, deg, m,
+    /// deg\].
+    Site,
+    /// A star target's `right ascension, declination` \[deg\].
+    Star,
+    /// The preview time \[s\] (or a pass's AOS, maximum or LOS: `a2`, `m2`, `l2`).
+    Time,
+    /// The selected satellite's new name.
+    Rename,
+    /// The attitude gains K_q `kq1, kq2, kq3` \[N·m\] (mission-wide).
+    Gains,
+    /// The selected satellite's principal inertia `J1, J2, J3` \[kg·m²\].
+    Inertia,
+    /// A file name to save to.
+    SaveAs,
+    /// A mission file to open.
+    Open,
+    /// The directory the PNG report is exported to.
+    ExportDir,
+    /// One of the sensors' fields (one number, or three for a misalignment), in the file's
+    /// unit.
+    Sensor(SensorField),
+}
+
+/// An open text prompt. Its text is changed only through [`Prompt::type_char`] and
+/// [`Prompt::backspace`] and read through [`Prompt::text`], so that a line editor can take the
+/// plain `String`'s place here alone.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Prompt {
+    /// What it asks for.
+    pub kind: PromptKind,
+    /// The text typed so far (it starts with the current value).
+    pub input: String,
+    /// Why the last submission was refused, if it was.
+    pub error: Option<String>,
+}
+
+impl Prompt {
+    /// A prompt for `kind` that starts with `input`.
+    pub fn new(kind: PromptKind, input: String) -> Prompt {
+        Prompt {
+            kind,
+            input,
+            error: None,
+        }
+    }
+
+    /// The text typed so far.
+    pub fn text(&self) -> &str {
+        &self.input
+    }
+
+    /// Types `c` at the end; a new edit clears the refusal.
+    pub fn type_char(&mut self, c: char) {
+        self.input.push(c);
+        self.error = None;
+    }
+
+    /// Deletes the last character.
+    pub fn backspace(&mut self) {
+        self.input.pop();
+        self.error = None;
+    }
+}
+
+/// An open prompt's keys: Enter submits, Esc cancels, Backspace deletes, a character (without
+/// Ctrl) is typed.
+pub fn keys(key: KeyEvent) -> Option<Msg> {
+    let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
+    match key.code {
+        KeyCode::Enter => Some(Msg::Submit),
+        KeyCode::Esc => Some(Msg::Escape),
+        KeyCode::Backspace => Some(Msg::Backspace),
+        KeyCode::Char(c) if !ctrl => Some(Msg::Input(c)),
+        _ => None,
+    }
+}
+
+/// Draws `prompt` as a dialog over `area`: what it asks, the text, the refusal, the keys.
+pub fn draw(app: &App, prompt: &Prompt, frame: &mut Frame, area: Rect) {
+    let (title, hint) = prompt_text(app, &prompt.kind);
+    let mut lines = vec![
+        Line::from(hint).dim(),
+        Line::from(vec![
+            Span::raw("> "),
+            Span::raw(prompt.text().to_string()).bold(),
+            Span::raw("█"),
+        ]),
+    ];
+    if let Some(e) = &prompt.error {
+        lines.push(Line::from(e.clone()).fg(Color::LightRed));
+    }
+    lines.push(Line::from("Enter accept · Esc cancel · Backspace delete").dim());
+    dialog(frame, area, &title, lines);
+}
+
+fn prompt_text(app: &App, kind: &PromptKind) -> (String, String) {
+    let name = app.selected_name();
+    match kind {
+        PromptKind::Coordinates => (
+            format!(" Position of {name} "),
+            "x, y, z in LVLH metres (+y radial out, +z orbit normal)".into(),
+        ),
+        PromptKind::Site => (
+            format!(" Site of {name} "),
+            "latitude, longitude (east +) in degrees, altitude in m; a 4th: the mask in degrees"
+                .into(),
+        ),
+        PromptKind::Star => (
+            format!(" Star {name} "),
+            "right ascension and declination (−90 … 90) in degrees, ICRS".into(),
+        ),
+        PromptKind::Time => (
+            " Preview time ".into(),
+            format!(
+                "seconds from the epoch, 0 … {}; or a2 / m2 / l2: pass 2's AOS, top, LOS",
+                short(app.mission.sim.duration_s, 3)
+            ),
+        ),
+        PromptKind::Rename => (format!(" Rename {name} "), "a new, unique name".into()),
+        PromptKind::Gains => (
+            " Attitude gains K_q ".into(),
+            "kq1, kq2, kq3 in N·m, each > 0 (all satellites); equal gains satisfy eq 40".into(),
+        ),
+        PromptKind::Inertia => (
+            format!(" Inertia of {name} "),
+            "J1, J2, J3 principal moments in kg·m², each > 0".into(),
+        ),
+        PromptKind::SaveAs => (
+            " Save mission as ".into(),
+            "file name (RON); written whole or not at all".into(),
+        ),
+        PromptKind::Open => (" Open mission ".into(), "mission file (RON)".into()),
+        PromptKind::ExportDir => (
+            " Export the PNG report ".into(),
+            "directory for report.md, PNGs, CSVs and summary.json (created if absent)".into(),
+        ),
+        PromptKind::Sensor(field) => (
+            format!(" {} ", sensor_owner(*field)),
+            format!(
+                "{} in {}{}: {}",
+                field.what(),
+                field.unit(),
+                if field.count() == 3 {
+                    ", three numbers"
+                } else {
+                    ""
+                },
+                field.path()
+            ),
+        ),
+    }
+}
+
+impl App {
+    pub(super) fn open_prompt(&mut self, kind: PromptKind) {
+        // The target's coordinates are asked in its own kind's terms.
+        let kind = match (kind, self.target_selected(), self.target_kind()) {
+            (PromptKind::Coordinates, true, Kind::Ground) => PromptKind::Site,
+            (PromptKind::Coordinates, true, Kind::Star) => PromptKind::Star,
+            (kind, ..) => kind,
+        };
+        let t = &self.mission.target;
+        let input = match &kind {
+            PromptKind::Coordinates => {
+                let p = self.selected_position();
+                format!("{}, {}, {}", p[0], p[1], p[2])
+            }
+            PromptKind::Site => match t.ground {
+                Some(g) => format!(
+                    "{}, {}, {}, {}",
+                    g.latitude_deg,
+                    g.longitude_deg,
+                    g.altitude_m,
+                    t.mask_deg()
+                ),
+                None => return self.error("the target is not a ground site (K switches its kind)"),
+            },
+            PromptKind::Star => match t.celestial {
+                Some(c) => format!("{}, {}", c.ra_deg, c.dec_deg),
+                None => return self.error("the target is not a star (K switches its kind)"),
+            },
+            PromptKind::Time => number_text(self.preview_t_s),
+            PromptKind::Rename => match self.mission.satellites.get(self.selected) {
+                Some(s) => s.name.clone(),
+                None => {
+                    return self.error("the target's name is kept: select a satellite to rename");
+                }
+            },
+            PromptKind::Gains => triple_text(self.mission.control.kq),
+            PromptKind::Inertia => match self.mission.satellites.get(self.selected) {
+                Some(s) => triple_text(s.inertia_kg_m2),
+                None => return self.error("the target has no inertia: select a satellite"),
+            },
+            PromptKind::SaveAs => self
+                .path
+                .as_ref()
+                .map_or("mission.ron".to_string(), |p| p.display().to_string()),
+            PromptKind::Open => self
+                .path
+                .as_ref()
+                .map_or("missions/".to_string(), |p| p.display().to_string()),
+            PromptKind::ExportDir => self.export_dir.display().to_string(),
+            PromptKind::Sensor(field) => match &self.mission.sensors {
+                Some(sensors) => field.text(sensors),
+                None => return self.error("the mission has no sensors (E adds seed 2's)"),
+            },
+        };
+        self.overlay = Overlay::Prompt(Prompt {
+            kind,
+            input,
+            error: None,
+        });
+    }
+
+    /// Handles a submitted prompt; `Err` keeps the prompt open with the reason.
+    pub(super) fn submit(
+        &mut self,
+        kind: &PromptKind,
+        text: &str,
+    ) -> Result<Option<Effect>, String> {
+        let text = text.trim();
+        match kind {
+            PromptKind::Coordinates => {
+                let p = parse_triple(text, "coordinates", |_| true, "finite")?;
+                self.set_position(p);
+                Ok(None)
+            }
+            PromptKind::Site => {
+                let v = parse_numbers(
+                    text,
+                    "site",
+                    3..=4,
+                    "latitude, longitude, altitude and optionally the elevation mask",
+                )?;
+                let t = &self.mission.target;
+                let mask = match v.get(3) {
+                    // The default is left unwritten unless the file wrote it.
+                    Some(&m)
+                        if t.elevation_mask_deg.is_some() || m != DEFAULT_ELEVATION_MASK_DEG =>
+                    {
+                        Some(m)
+                    }
+                    Some(_) => None,
+                    None => t.elevation_mask_deg,
+                };
+                let target = crate::mission::Target {
+                    ground: Some(GroundSite {
+                        latitude_deg: v[0],
+                        longitude_deg: v[1],
+                        altitude_m: v[2],
+                    }),
+                    elevation_mask_deg: mask,
+                    ..t.clone()
+                };
+                self.set_target(target).map(|()| None)
+            }
+            PromptKind::Star => {
+                let v = parse_numbers(text, "star", 2..=2, "right ascension and declination")?;
+                let target = crate::mission::Target {
+                    celestial: Some(Celestial {
+                        ra_deg: v[0],
+                        dec_deg: v[1],
+                    }),
+                    ..self.mission.target.clone()
+                };
+                self.set_target(target).map(|()| None)
+            }
+            PromptKind::Time => {
+                let t = self.parse_time(text)?;
+                self.set_time(t);
+                Ok(None)
+            }
+            PromptKind::Rename => {
+                if text.is_empty() {
+                    return Err("a name cannot be empty".into());
+                }
+                let i = self.selected;
+                if self
+                    .mission
+                    .satellites
+                    .iter()
+                    .enumerate()
+                    .any(|(k, s)| k != i && s.name == text)
+                {
+                    return Err(format!("another satellite is already named \"{text}\""));
+                }
+                let old = self.selected_name();
+                self.edit(|m| m.satellites[i].name = text.to_string());
+                self.info(format!("renamed {old} to {text}"));
+                Ok(None)
+            }
+            PromptKind::Gains => {
+                let kq = parse_triple(text, "kq", |v| v > 0.0, "positive")?;
+                self.edit(|m| m.control.kq = kq);
+                Ok(None)
+            }
+            PromptKind::Inertia => {
+                let j = parse_triple(text, "inertia_kg_m2", |v| v > 0.0, "positive")?;
+                let i = self.selected;
+                self.edit(|m| m.satellites[i].inertia_kg_m2 = j);
+                Ok(None)
+            }
+            PromptKind::SaveAs => {
+                if text.is_empty() {
+                    return Err("type a file name".into());
+                }
+                Ok(Some(self.save_effect(PathBuf::from(text), false)))
+            }
+            PromptKind::Open => {
+                if text.is_empty() {
+                    return Err("type a file name".into());
+                }
+                Ok(self.guard(Pending::Open(PathBuf::from(text))))
+            }
+            PromptKind::Sensor(field) => {
+                let n = field.count();
+                let what = if n == 3 { "x, y, z" } else { "value" };
+                let v = parse_numbers(text, &field.path(), n..=n, what)?;
+                self.set_sensor(*field, &v)?;
+                self.overlay = Overlay::Sensors;
+                Ok(None)
+            }
+            PromptKind::ExportDir => {
+                if text.is_empty() {
+                    return Err("type a directory".into());
+                }
+                self.export_dir = PathBuf::from(text);
+                self.exporting = true;
+                self.info(format!("exporting the report into {text} …"));
+                Ok(Some(Effect::Export(self.export_dir.clone())))
+            }
+        }
+    }
+}
+
+/// Numbers separated by commas or spaces, as many as `count` allows, each finite.
+fn parse_numbers(
+    text: &str,
+    field: &str,
+    count: std::ops::RangeInclusive<usize>,
+    what: &str,
+) -> Result<Vec<f64>, String> {
+    let parts: Vec<&str> = text
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|p| !p.is_empty())
+        .collect();
+    if !count.contains(&parts.len()) {
+        return Err(format!(
+            "{field}: expected the {what}, separated by commas; got {} numbers in \"{text}\"",
+            parts.len()
+        ));
+    }
+    parts
+        .iter()
+        .map(|p| match p.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            Ok(v) => Err(format!("{field}: {v} is not finite")),
+            Err(_) => Err(format!("{field}: \"{p}\" is not a number")),
+        })
+        .collect()
+}
+
+/// Three numbers separated by commas or spaces, each accepted by `ok`.
+fn parse_triple(
+    text: &str,
+    field: &str,
+    ok: impl Fn(f64) -> bool,
+    what: &str,
+) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = text
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|p| !p.is_empty())
+        .collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "{field}: expected three numbers separated by commas, got {} in \"{text}\"",
+            parts.len()
+        ));
+    }
+    let mut out = [0.0; 3];
+    for (k, p) in parts.iter().enumerate() {
+        let v: f64 = p
+            .parse()
+            .map_err(|_| format!("{field}: \"{p}\" is not a number"))?;
+        if !v.is_finite() || !ok(v) {
+            return Err(format!("{field}: {v} is not {what}"));
+        }
+        out[k] = v;
+    }
+    Ok(out)
+}
