@@ -19,10 +19,15 @@
 //! written bare, without `Some(…)`.
 //!
 //! * [`spans`]: where each field of the text starts.
+//! * [`preserve`]: saving an edited mission into its original text, comments and layout kept
+//!   ([`to_ron_preserving`]).
 //! * [`builtin`]: the mission built into the binary.
 
 pub mod builtin;
+pub mod preserve;
 pub mod spans;
+
+pub use preserve::to_ron_preserving;
 
 pub use boresight_core::scenario::schema::*;
 
