@@ -29,19 +29,26 @@
 //! * a list whose length changed is matched element by element (the longest common
 //!   subsequence of equal elements): removed elements are deleted with their lines, changed
 //!   ones patched in place, and an added element is written as a copy of its neighbour's text
-//!   patched to the new value (so it has the same layout and leaves the same fields to their
-//!   defaults), or in full if the neighbour holds a comment or the list was empty;
+//!   patched to the new value, its comments left out (so it has the same layout and leaves
+//!   the same fields to their defaults), or in full if the list was empty;
 //! * an enum whose variant changed, or any value whose shape differs, is replaced whole.
 //!
 //! The patched text is then parsed again and compared with the mission; if it differs, or
 //! anything on the way could not be matched, the full [`super::to_ron`] text is returned.
+//! A value written whole (a new section, a replaced value) and a field inserted where the old
+//! value was not serialised (so its default is unknown here) are then trimmed: each field that
+//! the text reads back the same without is dropped, one at a time, so that a new `sensors`
+//! section reads `sensors: (star_trackers: [(reference_direction: (0.0, 0.0, 1.0))])` rather
+//! than every default of the gyro and the tracker. Each trial is a parse of the mission.
 //!
 //! **Limits.** Comments inside a value that is replaced whole (a changed enum variant, a
 //! reshaped value, a list that was empty) are lost with it. New lines are indented with four
 //! spaces a level beyond their siblings'. The fallback to [`super::to_ron`] writes every field
 //! and no comment; it is taken for an original that does not parse (or reads to a mission with
-//! a NaN, which never compares equal), and never otherwise in the mission files shipped. Maps
-//! (`{ … }`) are treated as single values.
+//! a NaN, which never compares equal), and was not needed for any of the edits the tests
+//! make to the mission files shipped. Maps (`{ … }`) are treated as single values. A new
+//! element copies its neighbour's text, so it also copies that neighbour's explicitly written
+//! defaults. Trimming costs a parse of the whole mission per field of a value written whole.
 
 use super::{Mission, ron_options, to_ron};
 
@@ -95,6 +102,27 @@ fn preserve(original: &str, mission: &Mission) -> Option<String> {
             if edits[k].optional {
                 let mut without = edits.clone();
                 without.remove(k);
+                if let Some(shorter) = reads_back(&without) {
+                    (edits, text) = (without, shorter);
+                }
+            }
+        }
+        // And each field of a value written whole that reads back the same without it (it
+        // is at its default), the last first.
+        for k in 0..edits.len() {
+            let Some(value) = edits[k].value.clone() else {
+                continue;
+            };
+            let mut paths = Vec::new();
+            value.out.field_paths(&mut Vec::new(), &mut paths);
+            for path in paths.iter().rev() {
+                let Some(mut trial) = edits[k].value.clone() else {
+                    break;
+                };
+                trial.out.remove(path);
+                let mut without = edits.clone();
+                without[k].text = trial.text();
+                without[k].value = Some(trial);
                 if let Some(shorter) = reads_back(&without) {
                     (edits, text) = (without, shorter);
                 }
@@ -496,6 +524,34 @@ struct Edit {
     /// Made without knowing whether it is needed (a field inserted where the old value was
     /// not serialised): dropped if the text reads back the same without it.
     optional: bool,
+    /// The value written, if `text` is one: its fields are dropped one by one where the text
+    /// reads back the same without them (fields at their defaults).
+    value: Option<Rendered>,
+}
+
+/// A written value: `before`, `lead`, the value, `after`.
+#[derive(Clone, Debug)]
+struct Rendered {
+    before: String,
+    lead: String,
+    out: Out,
+    after: String,
+    /// The indentation of the value's line, and its column.
+    indent: String,
+    column: usize,
+    /// Whether the value may be split over lines.
+    multiline: bool,
+}
+
+impl Rendered {
+    fn text(&self) -> String {
+        let value = if self.multiline {
+            self.out.render(&self.indent, self.column)
+        } else {
+            self.out.flat()
+        };
+        format!("{}{}{value}{}", self.before, self.lead, self.after)
+    }
 }
 
 /// `text` (which starts at byte `base` of the original) with `edits` applied; `None` if two
@@ -516,6 +572,7 @@ fn apply(text: &str, base: usize, edits: &[Edit]) -> Option<String> {
 }
 
 /// A value to write: an atom's text, or a bracketed group of entries.
+#[derive(Clone, Debug)]
 enum Out {
     Atom(String),
     Group {
@@ -569,6 +626,34 @@ impl Out {
                 }
             }
             _ => Out::of(b_src, b),
+        }
+    }
+
+    /// The places of the fields, depth first, parents before children (entry indices from
+    /// the top).
+    fn field_paths(&self, prefix: &mut Vec<usize>, paths: &mut Vec<Vec<usize>>) {
+        if let Out::Group { entries, .. } = self {
+            for (k, (key, value)) in entries.iter().enumerate() {
+                prefix.push(k);
+                if key.is_some() {
+                    paths.push(prefix.clone());
+                }
+                value.field_paths(prefix, paths);
+                prefix.pop();
+            }
+        }
+    }
+
+    /// Removes the entry at `path`.
+    fn remove(&mut self, path: &[usize]) {
+        if let (Out::Group { entries, .. }, Some((&last, up))) = (self, path.split_last()) {
+            if up.is_empty() {
+                entries.remove(last);
+            } else if let Some((_, child)) = entries.get_mut(up[0]) {
+                let mut rest = up[1..].to_vec();
+                rest.push(last);
+                child.remove(&rest);
+            }
         }
     }
 
@@ -636,6 +721,12 @@ impl Out {
 
 fn text<'s>(src: &'s str, node: &Node) -> &'s str {
     &src[node.start..node.end]
+}
+
+/// An entry to insert: text as it is, or a value to write.
+enum Piece {
+    Text(String),
+    Value(Rendered),
 }
 
 /// The walk over the old (`a`) and new (`b`) serialisations and the original (`o`).
@@ -709,6 +800,10 @@ impl Ctx<'_> {
     }
 
     fn push(&mut self, start: usize, end: usize, text: String) {
+        self.push_value(start, end, text, None);
+    }
+
+    fn push_value(&mut self, start: usize, end: usize, text: String, value: Option<Rendered>) {
         let seq = self.edits.len();
         self.edits.push(Edit {
             start,
@@ -716,13 +811,34 @@ impl Ctx<'_> {
             text,
             seq,
             optional: self.uncertain,
+            value,
         });
+    }
+
+    /// Pushes `piece` between `before` and `after` at `at`.
+    fn push_piece(&mut self, at: usize, before: &str, piece: Piece, after: &str) {
+        match piece {
+            Piece::Text(text) => self.push(at, at, format!("{before}{text}{after}")),
+            Piece::Value(mut r) => {
+                r.before = before.to_string();
+                r.after = after.to_string();
+                self.push_value(at, at, r.text(), Some(r));
+            }
+        }
     }
 
     /// Replaces the original's value `o` by `b` whole.
     fn replace(&mut self, b: &Node, o: &Node) -> Option<()> {
-        let value = Out::of(self.b, b).render(&self.line_indent(o.start), self.column(o.start));
-        self.push(o.start, o.end, value);
+        let r = Rendered {
+            before: String::new(),
+            lead: String::new(),
+            out: Out::of(self.b, b),
+            after: String::new(),
+            indent: self.line_indent(o.start),
+            column: self.column(o.start),
+            multiline: true,
+        };
+        self.push_value(o.start, o.end, r.text(), Some(r));
         Some(())
     }
 
@@ -806,16 +922,19 @@ impl Ctx<'_> {
     }
 
     /// `key: value` for insertion into `g` (the value of `node`), in its layout.
-    fn field_text(&self, g: &Group, node: &Node, key: &str, value: Out) -> String {
+    fn field_text(&self, g: &Group, node: &Node, key: &str, value: Out) -> Piece {
         let indent = self.entry_indent(g, node);
         let lead = format!("{key}: ");
         let column = indent.chars().count() + lead.chars().count();
-        let rendered = if self.multiline(g) {
-            value.render(&indent, column)
-        } else {
-            value.flat()
-        };
-        format!("{lead}{rendered}")
+        Piece::Value(Rendered {
+            before: String::new(),
+            lead,
+            out: value,
+            after: String::new(),
+            indent,
+            column,
+            multiline: self.multiline(g),
+        })
     }
 
     /// The fields of a struct.
@@ -827,7 +946,7 @@ impl Ctx<'_> {
                 self.remove(go, k);
             }
         }
-        let mut inserts: Vec<(Option<usize>, String)> = Vec::new();
+        let mut inserts: Vec<(Option<usize>, Piece)> = Vec::new();
         for (j, eb) in gb.entries.iter().enumerate() {
             let key = eb.key.as_deref()?;
             match (ga.field(key), go.field(key)) {
@@ -891,7 +1010,7 @@ impl Ctx<'_> {
             }
         }
         anchors.push((n, m));
-        let mut inserts: Vec<(Option<usize>, String)> = Vec::new();
+        let mut inserts: Vec<(Option<usize>, Piece)> = Vec::new();
         let (mut i0, mut j0) = (0, 0);
         for (i1, j1) in anchors {
             let paired = (i1 - i0).min(j1 - j0);
@@ -908,7 +1027,7 @@ impl Ctx<'_> {
             let after = (i0 + paired).checked_sub(1);
             for eb in &gb.entries[j0 + paired..j1] {
                 let text = self.new_element(ga, go, after, &eb.value)?;
-                inserts.push((after, text));
+                inserts.push((after, Piece::Text(text)));
             }
             (i0, j0) = (i1 + 1, j1 + 1);
         }
@@ -1001,7 +1120,7 @@ impl Ctx<'_> {
 
     /// Inserts entries (`key: value` or an element's text), each after the entry of `g` at
     /// its index (at the start for `None`), in the group's layout.
-    fn insert(&mut self, g: &Group, node: &Node, inserts: Vec<(Option<usize>, String)>) {
+    fn insert(&mut self, g: &Group, node: &Node, inserts: Vec<(Option<usize>, Piece)>) {
         if inserts.is_empty() {
             return;
         }
@@ -1011,7 +1130,6 @@ impl Ctx<'_> {
         let mut comma_added = false;
         for (after, text) in inserts {
             if multiline {
-                let line = format!("\n{indent}{text},");
                 let at = match after {
                     Some(k) => {
                         let e = &g.entries[k];
@@ -1024,21 +1142,15 @@ impl Ctx<'_> {
                     }
                     None => self.end_of_line_after(g.open),
                 };
-                self.push(at, at, line);
+                self.push_piece(at, &format!("\n{indent}"), text, ",");
             } else {
                 match after {
-                    Some(k) => {
-                        let at = g.entries[k].value.end;
-                        self.push(at, at, format!(", {text}"));
-                    }
+                    Some(k) => self.push_piece(g.entries[k].value.end, ", ", text, ""),
                     None if std::mem::take(&mut first_into_empty) => {
-                        self.push(g.open, g.open, text)
+                        self.push_piece(g.open, "", text, "")
                     }
-                    None if g.entries.is_empty() => self.push(g.open, g.open, format!(", {text}")),
-                    None => {
-                        let at = g.entries[0].start;
-                        self.push(at, at, format!("{text}, "));
-                    }
+                    None if g.entries.is_empty() => self.push_piece(g.open, ", ", text, ""),
+                    None => self.push_piece(g.entries[0].start, "", text, ", "),
                 }
             }
         }
@@ -1273,9 +1385,7 @@ mod tests {
         let out = saved(&text, &m);
         assert_eq!(
             changed_lines(&text, &out),
-            [
-                "    target: (name: \"Vega\", ground: (latitude_deg: 36.37, longitude_deg: 127.36, altitude_m: 0.0)),"
-            ]
+            ["    target: (name: \"Vega\", ground: (latitude_deg: 36.37, longitude_deg: 127.36)),"]
         );
     }
 
@@ -1290,6 +1400,31 @@ mod tests {
             ["        (name: \"Ωmega \\\"the third\\\" \\\\ ☄\", position_m: (0.0, 0.0, 100.0)),"]
         );
         assert_eq!(comments(&out), comments(&text));
+    }
+
+    #[test]
+    fn a_new_section_is_written_without_its_defaults() {
+        use boresight_core::scenario::schema::{Sensors, StarTracker};
+        let text = file("ground_pass.ron");
+        let mut m = parse(&text, "m").unwrap();
+        let gyro = boresight_core::scenario::schema::Gyro {
+            dt_s: 1.0,
+            ..Default::default()
+        };
+        m.sensors = Some(Sensors {
+            gyro,
+            star_trackers: vec![StarTracker::seed2([0.0, 0.0, 1.0])],
+        });
+        m.wheels.unload = None;
+        let out = saved(&text, &m);
+        assert_eq!(
+            changed_lines(&text, &out),
+            [
+                "    sensors: (gyro: (dt_s: 1.0), star_trackers: [(reference_direction: (0.0, 0.0, 1.0))]),",
+                "    wheels: (unload: None),",
+            ]
+        );
+        assert!(removed_lines(&text, &out).is_empty());
     }
 
     #[test]
@@ -1336,6 +1471,93 @@ mod tests {
                 path.display()
             );
             assert!(added.len() <= 30, "{}:\n{out}", path.display());
+        }
+    }
+
+    #[test]
+    fn edits_of_every_section_are_patched_not_rewritten() {
+        use boresight_core::scenario::schema::{
+            Drag, Estimator, Magnetic, PerSatellite, Sensors, StarTracker, ThrusterPulse,
+        };
+        type Edit = (&'static str, fn(&mut Mission));
+        let edits: Vec<Edit> = vec![
+            ("j2 and drag", |m| {
+                m.perturbations.j2 = !m.perturbations.j2;
+                m.perturbations.drag = Some(Drag::default());
+            }),
+            ("no drag, a dipole", |m| {
+                m.perturbations.drag = None;
+                m.perturbations.magnetic = Some(Magnetic {
+                    dipole_am2: [0.1, 0.0, -0.2],
+                });
+            }),
+            ("sensors off", |m| {
+                m.sensors = None;
+                m.estimator = None;
+                m.sensing = None;
+            }),
+            ("a tracker more", |m| {
+                let s = m.sensors.get_or_insert(Sensors {
+                    gyro: Default::default(),
+                    star_trackers: Vec::new(),
+                });
+                s.star_trackers.push(StarTracker::seed2([0.0, 0.0, 1.0]));
+                s.gyro.dt_s = 1.0;
+            }),
+            ("estimator", |m| {
+                m.estimator.get_or_insert_with(Estimator::default).gate_chi2 = 30.0;
+            }),
+            ("no unloading", |m| m.wheels.unload = None),
+            ("report", |m| {
+                m.report.per_satellite = PerSatellite::Worst(2)
+            }),
+            ("pulses", |m| {
+                m.thrusters_pulse = match m.thrusters_pulse {
+                    Some(_) => None,
+                    None => Some(ThrusterPulse::default()),
+                }
+            }),
+            ("integral", |m| m.control.attitude_integral.ki = 0.0),
+            ("description", |m| m.description = String::new()),
+            ("outage", |m| {
+                if let Some(t) = m.sensors.as_mut().and_then(|s| s.star_trackers.first_mut()) {
+                    t.outages_s.push((100.0, 200.0));
+                }
+            }),
+            ("thrusters", |m| {
+                let s = &mut m.satellites[0];
+                s.thrusters = Some(vec![
+                    boresight_core::scenario::schema::Thruster {
+                        direction_body: [1.0, 0.0, 0.0],
+                        position_body_m: [0.0, 0.5, 0.0],
+                        max_thrust_n: 1.0,
+                    };
+                    2
+                ]);
+                s.propellant_kg = Some(3.0);
+            }),
+            ("all but the last satellite removed", |m| {
+                m.satellites.drain(..m.satellites.len() - 1);
+            }),
+        ];
+        for entry in std::fs::read_dir(missions_dir()).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_none_or(|x| x != "ron") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).unwrap();
+            for (what, edit) in &edits {
+                let mut m = parse(&text, "m").unwrap();
+                edit(&mut m);
+                let out = to_ron_preserving(&text, &m);
+                assert_eq!(read(&out).as_ref(), Some(&m), "{} {what}", path.display());
+                // `to_ron` names every struct; the mission files name none.
+                assert!(
+                    !out.contains("Orbit("),
+                    "{} {what}: fell back\n{out}",
+                    path.display()
+                );
+            }
         }
     }
 
