@@ -24,7 +24,11 @@ pub fn fresh(dir: &Path) -> PathBuf {
     if !dir.exists() {
         return dir.to_path_buf();
     }
-    let base = dir.as_os_str().to_string_lossy().trim_end_matches('/').to_string();
+    let base = dir
+        .as_os_str()
+        .to_string_lossy()
+        .trim_end_matches('/')
+        .to_string();
     (2..)
         .map(|k| PathBuf::from(format!("{base}-{k}")))
         .find(|p| !p.exists())

@@ -6,14 +6,13 @@
 //! preview time in seconds from the epoch within `[0, sim.duration_s]`. **Limits.** A value is
 //! applied only if `Mission::check` accepts it; undo remembers [`UNDO_DEPTH`] edits.
 
-use super::format::{seconds, site_text};
+use super::format::{number_text, seconds, site_text};
 use super::preview::Preview;
 use super::sensor_fields::SensorField;
 use super::track::{self, Kind};
 use super::{App, FAR_TARGET};
 use crate::mission::{Estimator, Mission, Satellite, Sensing};
 use boresight_core::planner::Aim;
-use boresight_core::scenario::ScenarioError;
 
 /// How many edits undo remembers.
 pub const UNDO_DEPTH: usize = 500;
@@ -39,19 +38,42 @@ impl App {
             })
     }
 
-    /// Applies an edit to the mission, remembering the old one for undo.
-    pub(super) fn edit(&mut self, change: impl FnOnce(&mut Mission)) {
+    /// Applies an edit to the mission, remembering the old one for undo with `what` it did
+    /// (`moved A to (1, 2, 3) m`), which undo and redo name.
+    pub(super) fn edit(&mut self, what: &str, change: impl FnOnce(&mut Mission)) {
         let before = self.mission.clone();
         change(&mut self.mission);
         if self.mission == before {
             return;
         }
-        self.undo.push(before);
+        self.undo.push((before, what.to_string()));
         if self.undo.len() > UNDO_DEPTH {
             self.undo.remove(0);
         }
         self.redo.clear();
         self.refresh();
+    }
+
+    /// Applies `change` if the core's check accepts the mission so changed, or fails it only
+    /// as the mission failed already; `Err` is the check's message (naming the field and the
+    /// value) and the mission is left as it was. On success the status line says `what` was
+    /// done. Every prompt's edit goes through here, so every one is refused the same way,
+    /// inside its prompt.
+    pub(super) fn checked_edit(
+        &mut self,
+        what: &str,
+        change: impl FnOnce(&mut Mission),
+    ) -> Result<(), String> {
+        let mut candidate = self.mission.clone();
+        change(&mut candidate);
+        if let Err(e) = candidate.check()
+            && self.mission.check().err().as_ref() != Some(&e)
+        {
+            return Err(e.to_string());
+        }
+        self.edit(what, |m| *m = candidate);
+        self.info(format!("{what} · u undoes"));
+        Ok(())
     }
 
     /// Recomputes the preview (and the target's track if its fields changed), and keeps the
@@ -158,7 +180,9 @@ impl App {
             track::Origin::Fixed => "a default".to_string(),
         };
         let what = target_text(&target);
-        self.edit(|m| m.target = target);
+        self.edit(&format!("target: {} {what}", kind.name()), |m| {
+            m.target = target
+        });
         // The view starts over as on opening: zoomed on the formation if the target is far.
         self.geometry.fit_target = !self.target_is_far();
         self.info(format!(
@@ -212,38 +236,38 @@ impl App {
 
     /// Applies `target` if the core's check accepts it; `Err` is the check's message.
     pub(super) fn set_target(&mut self, target: crate::mission::Target) -> Result<(), String> {
-        let mut candidate = self.mission.clone();
-        candidate.target = target;
-        // The orbit and the target only: two Earth-orientation nodes, no pass search.
-        if let Err(e) = candidate.target_motion(0.0)
-            && matches!(&e, ScenarioError::Field { field, .. } if field.to_string().starts_with("target"))
-        {
-            return Err(e.to_string());
-        }
-        let text = target_text(&candidate.target);
-        self.edit(|m| m.target = candidate.target);
-        self.info(format!("target: {text}"));
-        Ok(())
+        let what = format!("target: {}", target_text(&target));
+        self.checked_edit(&what, |m| m.target = target)
     }
 
-    pub(super) fn set_position(&mut self, p: [f64; 3]) {
+    /// Moves the selection to `p` \[m\] if the check accepts it; `Err` says why not (a target
+    /// that is not fixed in LVLH has no position to type).
+    pub(super) fn set_position(&mut self, p: [f64; 3]) -> Result<(), String> {
         if self.target_selected() && self.target_kind() != Kind::Lvlh {
-            return self.error(match self.target_kind() {
-                    Kind::Ground => {
-                        "the target is a ground site: c types its latitude, longitude and altitude (K switches its kind)"
-                    }
-                    _ => "the target is a star: c types its right ascension and declination (K switches its kind)",
-                });
+            return Err(match self.target_kind() {
+                Kind::Ground => {
+                    "the target is a ground site: c types its latitude, longitude and altitude (K switches its kind)"
+                }
+                _ => "the target is a star: c types its right ascension and declination (K switches its kind)",
+            }
+            .to_string());
         }
         let i = self.selected;
-        self.edit(|m| match m.satellites.get_mut(i) {
+        let what = format!(
+            "moved {} to ({}, {}, {}) m",
+            self.selected_name(),
+            number_text(p[0]),
+            number_text(p[1]),
+            number_text(p[2])
+        );
+        self.checked_edit(&what, |m| match m.satellites.get_mut(i) {
             Some(s) => s.position_m = p,
             None => {
                 if m.target.position_m.is_some() {
                     m.target.position_m = Some(p);
                 }
             }
-        });
+        })
     }
 
     /// Switches what the controllers use: `Estimated` becomes `Ideal` (the sensors stay, so
@@ -257,7 +281,7 @@ impl App {
         };
         let added = to == Sensing::Estimated && self.mission.sensors.is_none();
         let saved_sensing = self.saved.sensing;
-        self.edit(|m| {
+        self.edit(&format!("sensing: {to:?}"), |m| {
             if m.sensors.is_none() && to == Sensing::Estimated {
                 m.sensors = Some(Mission::seed2_sensors());
                 if m.estimator.is_none() {
@@ -291,35 +315,17 @@ impl App {
     /// Writes `v` into the sensors' `field` if the core's check accepts the mission so changed;
     /// `Err` is the check's message (the mission is left as it was).
     pub(super) fn set_sensor(&mut self, field: SensorField, v: &[f64]) -> Result<(), String> {
-        let mut candidate = self.mission.clone();
-        let Some(sensors) = candidate.sensors.as_mut() else {
+        let Some(mut sensors) = self.mission.sensors.clone() else {
             return Err("the mission has no sensors (E adds seed 2's)".into());
         };
-        field.set(sensors, v);
-        // Refused when the check stops at the sensors, unless it stopped there already.
-        let sensors_error = |m: &Mission| match m.check() {
-            Err(e @ ScenarioError::Field { .. }) if e.to_string().starts_with("sensors") => {
-                Some(e.to_string())
-            }
-            _ => None,
-        };
-        if let Some(e) = sensors_error(&candidate)
-            && sensors_error(&self.mission).as_ref() != Some(&e)
-        {
-            return Err(e);
-        }
-        let text = candidate
-            .sensors
-            .as_ref()
-            .map(|s| field.text(s))
-            .unwrap_or_default();
-        self.edit(|m| *m = candidate);
-        self.info(format!(
-            "{} = {text} {} · u undoes",
+        field.set(&mut sensors, v);
+        let what = format!(
+            "{} = {} {}",
             field.path(),
+            field.text(&sensors),
             field.unit()
-        ));
-        Ok(())
+        );
+        self.checked_edit(&what, |m| m.sensors = Some(sensors))
     }
 
     pub(super) fn add_satellite(&mut self) {
@@ -343,7 +349,7 @@ impl App {
             ..template
         };
         let at = self.selected.min(n - 1) + 1;
-        self.edit(|m| m.satellites.insert(at, sat));
+        self.edit(&format!("added {name}"), |m| m.satellites.insert(at, sat));
         self.selected = at;
         self.info(format!(
             "added {name} at ({:.3}, {:.3}, {:.3}) m",

@@ -194,10 +194,10 @@ pub struct App {
     pub track: Track,
     /// Each kind's coordinates last seen, for switching back.
     pub remembered: Remembered,
-    /// Earlier versions, newest last.
-    pub undo: Vec<Mission>,
-    /// Undone versions, newest last.
-    pub redo: Vec<Mission>,
+    /// Earlier versions, newest last, each with what the edit from it did.
+    pub undo: Vec<(Mission, String)>,
+    /// Undone versions, newest last, each with what redoing it does.
+    pub redo: Vec<(Mission, String)>,
     /// Selected satellite index; `mission.satellites.len()` is the target.
     pub selected: usize,
     /// The panel arrows act on.

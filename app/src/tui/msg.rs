@@ -21,13 +21,17 @@ pub enum Effect {
     },
     /// Ask the running simulation to stop.
     CancelRun,
-    /// Write `text` to `path` atomically; `replace` allows replacing a file other than the
-    /// one opened.
+    /// Write `mission` to `path` atomically, keeping the text (comments, layout, fields left
+    /// to their defaults) of the file there, or else of `origin`, wherever nothing changed;
+    /// `replace` allows replacing a file other than the one opened.
     Save {
         /// Destination.
         path: PathBuf,
-        /// The mission as RON.
-        text: String,
+        /// The mission to write.
+        mission: Box<Mission>,
+        /// The file the mission came from (`None`: the built-in mission), whose text is kept
+        /// when `path` holds no mission yet.
+        origin: Option<PathBuf>,
         /// Whether an existing file there may be replaced without asking.
         replace: bool,
     },
@@ -133,10 +137,8 @@ pub enum Msg {
     SaveAs,
     /// Prompt for a mission file to open.
     Open,
-    /// A character typed into a prompt.
-    Input(char),
-    /// Delete the prompt's last character.
-    Backspace,
+    /// An editing key in a prompt (a character typed, a deletion, a cursor move).
+    EditLine(super::line_edit::Edit),
     /// Submit the prompt.
     Submit,
     /// Answer to a dialog: save first (unsaved changes) or yes (overwrite).

@@ -123,13 +123,35 @@ impl App {
             .copied()
     }
 
-    pub(super) fn save_effect(&self, path: PathBuf, replace: bool) -> Effect {
+    /// The save of the mission to `path`, or why it is refused: a mission that fails the
+    /// check, or whose formation cannot be planned where the run starts, would not load (the
+    /// loader and `boresight plan` refuse it), so it is never written over a good file.
+    pub(super) fn save_effect(&self, path: PathBuf, replace: bool) -> Result<Effect, String> {
+        let refused = |why: String| {
+            format!("not saved: {why} — the file would not load; fix it, or u undoes the edit")
+        };
+        self.mission.check().map_err(|e| refused(e.to_string()))?;
+        self.start_plan().map_err(refused)?;
         // Saving over the file that was opened needs no question.
         let replace = replace || self.path.as_ref() == Some(&path);
-        Effect::Save {
+        Ok(Effect::Save {
             path,
-            text: crate::mission::to_ron(&self.mission),
+            mission: Box::new(self.mission.clone()),
+            origin: self.path.clone(),
             replace,
+        })
+    }
+
+    /// [`App::save_effect`], a refusal shown on the status line (and what was to follow the
+    /// save dropped).
+    pub(super) fn save(&mut self, path: PathBuf, replace: bool) -> Option<Effect> {
+        match self.save_effect(path, replace) {
+            Ok(effect) => Some(effect),
+            Err(e) => {
+                self.after_save = None;
+                self.error(e);
+                None
+            }
         }
     }
 

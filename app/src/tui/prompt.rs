@@ -6,7 +6,8 @@
 //! in N·m, inertia in kg·m², a sensor field in the file's unit. **Limits.** One line of text; a
 //! refused submission keeps the prompt open with the reason.
 
-use super::format::{dialog, number_text, short, triple_text};
+use super::format::{number_text, overlay_box, short, triple_text};
+use super::line_edit::{Edit, LineEdit};
 use super::msg::{Effect, Msg};
 use super::overlay::sensor_owner;
 use super::sensor_fields::SensorField;
@@ -15,7 +16,7 @@ use super::{App, Overlay, Pending};
 use crate::mission::{Celestial, GroundSite};
 use boresight_core::scenario::DEFAULT_ELEVATION_MASK_DEG;
 use ratatui::Frame;
-use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::crossterm::event::{KeyCode, KeyEvent};
 use ratatui::layout::Rect;
 use ratatui::style::{Color, Stylize};
 use ratatui::text::{Line, Span};
@@ -50,76 +51,90 @@ pub enum PromptKind {
     Sensor(SensorField),
 }
 
-/// An open text prompt. Its text is changed only through [`Prompt::type_char`] and
-/// [`Prompt::backspace`] and read through [`Prompt::text`], so that a line editor can take the
-/// plain `String`'s place here alone.
+/// An open text prompt: what it asks for, its line of text ([`LineEdit`]: a prefilled value
+/// starts selected, so the first key typed replaces it) and why the last submission was
+/// refused.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Prompt {
     /// What it asks for.
     pub kind: PromptKind,
-    /// The text typed so far (it starts with the current value).
-    pub input: String,
+    /// The text and its cursor.
+    pub line: LineEdit,
     /// Why the last submission was refused, if it was.
     pub error: Option<String>,
 }
 
 impl Prompt {
-    /// A prompt for `kind` that starts with `input`.
-    pub fn new(kind: PromptKind, input: String) -> Prompt {
+    /// A prompt for `kind` that starts with `input`, selected.
+    pub fn new(kind: PromptKind, input: &str) -> Prompt {
         Prompt {
             kind,
-            input,
+            line: LineEdit::filled(input),
             error: None,
         }
     }
 
     /// The text typed so far.
-    pub fn text(&self) -> &str {
-        &self.input
+    pub fn text(&self) -> String {
+        self.line.text()
     }
 
-    /// Types `c` at the end; a new edit clears the refusal.
-    pub fn type_char(&mut self, c: char) {
-        self.input.push(c);
-        self.error = None;
-    }
-
-    /// Deletes the last character.
-    pub fn backspace(&mut self) {
-        self.input.pop();
+    /// Applies an editing key; a new edit clears the refusal.
+    pub fn edit(&mut self, edit: Edit) {
+        self.line.apply(edit);
         self.error = None;
     }
 }
 
-/// An open prompt's keys: Enter submits, Esc cancels, Backspace deletes, a character (without
-/// Ctrl) is typed.
+/// An open prompt's keys: Enter submits, Esc cancels, the line editor's keys edit
+/// ([`Edit::from_key`]).
 pub fn keys(key: KeyEvent) -> Option<Msg> {
-    let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
     match key.code {
         KeyCode::Enter => Some(Msg::Submit),
         KeyCode::Esc => Some(Msg::Escape),
-        KeyCode::Backspace => Some(Msg::Backspace),
-        KeyCode::Char(c) if !ctrl => Some(Msg::Input(c)),
-        _ => None,
+        _ => Edit::from_key(key).map(Msg::EditLine),
     }
 }
+
+/// The columns the prompt's text gets in its dialog (the box's width less its borders and the
+/// `> ` before the text).
+const TEXT_COLUMNS: usize = PROMPT_WIDTH as usize - 2 - 2;
+
+/// The prompt dialog's width \[columns\].
+const PROMPT_WIDTH: u16 = 84;
 
 /// Draws `prompt` as a dialog over `area`: what it asks, the text, the refusal, the keys.
 pub fn draw(app: &App, prompt: &Prompt, frame: &mut Frame, area: Rect) {
     let (title, hint) = prompt_text(app, &prompt.kind);
+    let (before, under, after) = prompt.line.visible(TEXT_COLUMNS);
+    // A selected (prefilled) value shows reversed: typing replaces it.
+    let text = |t: String| {
+        if prompt.line.is_selected() {
+            Span::raw(t).reversed()
+        } else {
+            Span::raw(t).bold()
+        }
+    };
+    let at_end = prompt.line.cursor() == prompt.text().chars().count();
+    let cursor = if at_end {
+        Span::raw("█")
+    } else {
+        Span::raw(under.to_string()).reversed()
+    };
     let mut lines = vec![
         Line::from(hint).dim(),
-        Line::from(vec![
-            Span::raw("> "),
-            Span::raw(prompt.text().to_string()).bold(),
-            Span::raw("█"),
-        ]),
+        Line::from(vec![Span::raw("> "), text(before), cursor, text(after)]),
     ];
     if let Some(e) = &prompt.error {
         lines.push(Line::from(e.clone()).fg(Color::LightRed));
     }
-    lines.push(Line::from("Enter accept · Esc cancel · Backspace delete").dim());
-    dialog(frame, area, &title, lines);
+    lines.push(
+        Line::from(
+            "Enter accept · Esc cancel · typing replaces the value · ←→ Home End ^U ^W edit",
+        )
+        .dim(),
+    );
+    overlay_box(frame, area, &title, lines, PROMPT_WIDTH, Color::Yellow);
 }
 
 fn prompt_text(app: &App, kind: &PromptKind) -> (String, String) {
@@ -208,7 +223,8 @@ impl App {
                 Some(c) => format!("{}, {}", c.ra_deg, c.dec_deg),
                 None => return self.error("the target is not a star (K switches its kind)"),
             },
-            PromptKind::Time => number_text(self.preview_t_s),
+            // To the millisecond, as the screen shows it.
+            PromptKind::Time => short(self.preview_t_s, 3),
             PromptKind::Rename => match self.mission.satellites.get(self.selected) {
                 Some(s) => s.name.clone(),
                 None => {
@@ -234,11 +250,7 @@ impl App {
                 None => return self.error("the mission has no sensors (E adds seed 2's)"),
             },
         };
-        self.overlay = Overlay::Prompt(Prompt {
-            kind,
-            input,
-            error: None,
-        });
+        self.overlay = Overlay::Prompt(Prompt::new(kind, &input));
     }
 
     /// Handles a submitted prompt; `Err` keeps the prompt open with the reason.
@@ -250,9 +262,8 @@ impl App {
         let text = text.trim();
         match kind {
             PromptKind::Coordinates => {
-                let p = parse_triple(text, "coordinates", |_| true, "finite")?;
-                self.set_position(p);
-                Ok(None)
+                let v = parse_numbers(text, "coordinates", 3..=3, "x, y, z")?;
+                self.set_position([v[0], v[1], v[2]]).map(|()| None)
             }
             PromptKind::Site => {
                 let v = parse_numbers(
@@ -313,27 +324,34 @@ impl App {
                 {
                     return Err(format!("another satellite is already named \"{text}\""));
                 }
-                let old = self.selected_name();
-                self.edit(|m| m.satellites[i].name = text.to_string());
-                self.info(format!("renamed {old} to {text}"));
-                Ok(None)
+                let what = format!("renamed {} to {text}", self.selected_name());
+                self.checked_edit(&what, |m| m.satellites[i].name = text.to_string())
+                    .map(|()| None)
             }
             PromptKind::Gains => {
-                let kq = parse_triple(text, "kq", |v| v > 0.0, "positive")?;
-                self.edit(|m| m.control.kq = kq);
-                Ok(None)
+                let v = parse_numbers(text, "control.kq", 3..=3, "kq1, kq2, kq3")?;
+                let kq = [v[0], v[1], v[2]];
+                let what = format!("K_q = ({}) N·m for every satellite", triple_text(kq));
+                self.checked_edit(&what, |m| m.control.kq = kq)
+                    .map(|()| None)
             }
             PromptKind::Inertia => {
-                let j = parse_triple(text, "inertia_kg_m2", |v| v > 0.0, "positive")?;
+                let v = parse_numbers(text, "inertia_kg_m2", 3..=3, "J1, J2, J3")?;
+                let j = [v[0], v[1], v[2]];
                 let i = self.selected;
-                self.edit(|m| m.satellites[i].inertia_kg_m2 = j);
-                Ok(None)
+                let what = format!(
+                    "inertia of {} = ({}) kg·m²",
+                    self.selected_name(),
+                    triple_text(j)
+                );
+                self.checked_edit(&what, |m| m.satellites[i].inertia_kg_m2 = j)
+                    .map(|()| None)
             }
             PromptKind::SaveAs => {
                 if text.is_empty() {
                     return Err("type a file name".into());
                 }
-                Ok(Some(self.save_effect(PathBuf::from(text), false)))
+                self.save_effect(PathBuf::from(text), false).map(Some)
             }
             PromptKind::Open => {
                 if text.is_empty() {
@@ -362,7 +380,9 @@ impl App {
     }
 }
 
-/// Numbers separated by commas or spaces, as many as `count` allows, each finite.
+/// Numbers separated by commas or spaces, as many as `count` allows, each finite: the first
+/// token that is not a number is named first, then the count (the same words for every
+/// prompt); ranges are the check's ([`App::checked_edit`]).
 fn parse_numbers(
     text: &str,
     field: &str,
@@ -373,48 +393,24 @@ fn parse_numbers(
         .split(|c: char| c == ',' || c.is_whitespace())
         .filter(|p| !p.is_empty())
         .collect();
-    if !count.contains(&parts.len()) {
-        return Err(format!(
-            "{field}: expected the {what}, separated by commas; got {} numbers in \"{text}\"",
-            parts.len()
-        ));
-    }
-    parts
+    let values = parts
         .iter()
         .map(|p| match p.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            Ok(v) => Err(format!("{field}: {v} is not finite")),
+            Ok(_) => Err(format!("{field}: \"{p}\" is not a finite number")),
             Err(_) => Err(format!("{field}: \"{p}\" is not a number")),
         })
-        .collect()
-}
-
-/// Three numbers separated by commas or spaces, each accepted by `ok`.
-fn parse_triple(
-    text: &str,
-    field: &str,
-    ok: impl Fn(f64) -> bool,
-    what: &str,
-) -> Result<[f64; 3], String> {
-    let parts: Vec<&str> = text
-        .split(|c: char| c == ',' || c.is_whitespace())
-        .filter(|p| !p.is_empty())
-        .collect();
-    if parts.len() != 3 {
+        .collect::<Result<Vec<f64>, String>>()?;
+    if !count.contains(&values.len()) {
+        let expected = if count.start() == count.end() {
+            format!("{}", count.start())
+        } else {
+            format!("{} or {}", count.start(), count.end())
+        };
         return Err(format!(
-            "{field}: expected three numbers separated by commas, got {} in \"{text}\"",
-            parts.len()
+            "{field}: expected {expected} numbers ({what}) separated by commas, got {}",
+            values.len()
         ));
     }
-    let mut out = [0.0; 3];
-    for (k, p) in parts.iter().enumerate() {
-        let v: f64 = p
-            .parse()
-            .map_err(|_| format!("{field}: \"{p}\" is not a number"))?;
-        if !v.is_finite() || !ok(v) {
-            return Err(format!("{field}: {v} is not {what}"));
-        }
-        out[k] = v;
-    }
-    Ok(out)
+    Ok(values)
 }

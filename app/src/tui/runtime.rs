@@ -217,13 +217,15 @@ impl Runtime {
             }
             Effect::Save {
                 path,
-                text,
+                mission,
+                origin,
                 replace,
             } => {
                 if !replace && path.exists() {
                     return Some(Msg::AskOverwrite(path));
                 }
-                Some(Msg::Saved(self.save(&path, &text, &app.mission)))
+                let text = saved_text(&path, origin.as_deref(), &mission);
+                Some(Msg::Saved(self.save(&path, &text, &mission)))
             }
             Effect::Open(path) => Some(Msg::Opened(
                 mission::load(&path)
@@ -272,6 +274,18 @@ impl Runtime {
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         Ok(path.to_path_buf())
     }
+}
+
+/// The text a save writes: the mission as RON, keeping the text of the mission file at `path`
+/// (a save over it), else of `origin` (a save under a new name; the built-in mission's text
+/// without one) wherever nothing changed ([`mission::to_ron_preserving`]).
+fn saved_text(path: &Path, origin: Option<&Path>, mission: &mission::Mission) -> String {
+    let read = |p: &Path| std::fs::read_to_string(p).ok();
+    let original = read(path)
+        .filter(|text| mission::parse(text, "").is_ok())
+        .or_else(|| origin.and_then(read))
+        .unwrap_or_else(|| mission::builtin::TEXT.to_string());
+    mission::to_ron_preserving(&original, mission)
 }
 
 /// The event loop: draw, wait for a key or a worker, update; until the app quits or `input`

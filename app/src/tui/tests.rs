@@ -55,7 +55,7 @@ fn press_code(app: &mut App, rt: &mut Runtime, code: KeyCode) {
 /// Enter.
 fn answer(app: &mut App, rt: &mut Runtime, open: &str, text: &str) {
     press(app, rt, open);
-    while matches!(&app.overlay, Overlay::Prompt(p) if !p.input.is_empty()) {
+    while matches!(&app.overlay, Overlay::Prompt(p) if !p.text().is_empty()) {
         press_code(app, rt, KeyCode::Backspace);
     }
     press(app, rt, text);
@@ -205,7 +205,7 @@ fn gains_that_break_eq40_warn() {
     // A zero gain is refused.
     answer(&mut app, &mut rt, "g", "0, 1, 1");
     assert!(
-        matches!(&app.overlay, Overlay::Prompt(p) if p.error.as_deref().is_some_and(|e| e.contains("not positive")))
+        matches!(&app.overlay, Overlay::Prompt(p) if p.error.as_deref().is_some_and(|e| e.contains("control.kq[0]") && e.contains("greater than zero")))
     );
 }
 
@@ -357,7 +357,7 @@ fn export_writes_the_batch_report() {
     let mut rt = Runtime::default();
     finished_run(&mut app, 60.0);
     press(&mut app, &mut rt, "e");
-    assert!(matches!(&app.overlay, Overlay::Prompt(p) if p.input == "boresight-report"));
+    assert!(matches!(&app.overlay, Overlay::Prompt(p) if p.text() == "boresight-report"));
     answer(&mut app, &mut rt, "", &out.display().to_string());
     assert!(app.exporting);
     assert!(rt.wait(&mut app, std::time::Duration::from_secs(120)));
@@ -900,7 +900,7 @@ fn typing_a_latitude_replans_and_updates_the_passes() {
     match &app.overlay {
         Overlay::Prompt(p) => {
             assert_eq!(p.kind, PromptKind::Site);
-            assert_eq!(p.input, "36.37, 127.36, 80, 10");
+            assert_eq!(p.text(), "36.37, 127.36, 80, 10");
         }
         other => panic!("{other:?}"),
     }
@@ -963,7 +963,7 @@ fn a_bad_latitude_is_the_core_check_s_error_in_the_prompt() {
     press_code(&mut app, &mut rt, KeyCode::Esc);
     // Too few numbers, a mask beyond 90° and a site under the ocean floor are refused too.
     for (bad, why) in [
-        ("36", "got 1 numbers"),
+        ("36", "expected 3 or 4 numbers"),
         ("36, 127, 80, 91", "elevation_mask_deg"),
         ("36, 127, -20000", "altitude_m"),
     ] {
@@ -1185,7 +1185,7 @@ fn edit_sensor(app: &mut App, rt: &mut Runtime, field: SensorField, text: &str) 
         "{:?}",
         app.overlay
     );
-    while matches!(&app.overlay, Overlay::Prompt(p) if !p.input.is_empty()) {
+    while matches!(&app.overlay, Overlay::Prompt(p) if !p.text().is_empty()) {
         press_code(app, rt, KeyCode::Backspace);
     }
     press(app, rt, text);
@@ -1395,7 +1395,11 @@ fn a_star_tracker_s_field_is_edited_through_the_list_and_the_check() {
             "-1",
             "sensors.gyro.rrw_arcsec_per_s_sqrt_s",
         ),
-        (SensorField::Misalignment(0), "1, 2", "got 2 numbers"),
+        (
+            SensorField::Misalignment(0),
+            "1, 2",
+            "expected 3 numbers (x, y, z) separated by commas, got 2",
+        ),
         (SensorField::Noise(0), "lots", "\"lots\" is not a number"),
     ] {
         edit_sensor(&mut app, &mut rt, field, bad);
@@ -1540,3 +1544,5 @@ fn the_budget_follows_every_edit_and_the_selection() {
     assert_eq!(app.selected, app.mission.satellites.len());
     assert!(app.budget.value.is_none());
 }
+
+mod in_use;

@@ -60,7 +60,9 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
         Msg::Nudge { axis, sign } => {
             let mut p = app.selected_position();
             p[axis] += sign * app.step_m();
-            app.set_position(p);
+            if let Err(e) = app.set_position(p) {
+                app.error(e);
+            }
         }
         Msg::NudgeView { view_axis, sign } => {
             let (across, up, depth) = app.geometry.projection.axes();
@@ -130,7 +132,7 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
             } else {
                 let i = app.selected;
                 let name = app.selected_name();
-                app.edit(|m| {
+                app.edit(&format!("deleted {name}"), |m| {
                     m.satellites.remove(i);
                 });
                 app.selected = i.min(app.mission.satellites.len() - 1);
@@ -138,18 +140,20 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
             }
         }
         Msg::Undo => match app.undo.pop() {
-            Some(m) => {
-                app.redo.push(std::mem::replace(&mut app.mission, m));
+            Some((m, what)) => {
+                let now = std::mem::replace(&mut app.mission, m);
+                app.redo.push((now, what.clone()));
                 app.refresh();
-                app.info(format!("undone ({} more)", app.undo.len()));
+                app.info(format!("undone: {what} ({} more; U redoes)", app.undo.len()));
             }
             None => app.error("nothing to undo"),
         },
         Msg::Redo => match app.redo.pop() {
-            Some(m) => {
-                app.undo.push(std::mem::replace(&mut app.mission, m));
+            Some((m, what)) => {
+                let now = std::mem::replace(&mut app.mission, m);
+                app.undo.push((now, what.clone()));
                 app.refresh();
-                app.info(format!("redone ({} more)", app.redo.len()));
+                app.info(format!("redone: {what} ({} more)", app.redo.len()));
             }
             None => app.error("nothing to redo"),
         },
@@ -209,25 +213,20 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
             }
         }
         Msg::Save => match app.path.clone() {
-            Some(path) => return Some(app.save_effect(path, true)),
+            Some(path) => return app.save(path, true),
             None => app.open_prompt(PromptKind::SaveAs),
         },
         Msg::SaveAs => app.open_prompt(PromptKind::SaveAs),
         Msg::Open => app.open_prompt(PromptKind::Open),
-        Msg::Input(c) => {
+        Msg::EditLine(edit) => {
             if let Overlay::Prompt(p) = &mut app.overlay {
-                p.type_char(c);
-            }
-        }
-        Msg::Backspace => {
-            if let Overlay::Prompt(p) = &mut app.overlay {
-                p.backspace();
+                p.edit(edit);
             }
         }
         Msg::Submit => {
             if let Overlay::Prompt(p) = app.overlay.clone() {
                 app.overlay = Overlay::None;
-                match app.submit(&p.kind, p.text()) {
+                match app.submit(&p.kind, &p.text()) {
                     Ok(effect) => return effect,
                     Err(e) => {
                         // Keep the prompt (unless submitting opened a dialog) with the reason.
@@ -245,11 +244,11 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
             Overlay::Unsaved(pending) => {
                 app.after_save = Some(pending);
                 match app.path.clone() {
-                    Some(path) => return Some(app.save_effect(path, true)),
+                    Some(path) => return app.save(path, true),
                     None => app.open_prompt(PromptKind::SaveAs),
                 }
             }
-            Overlay::Overwrite(path) => return Some(app.save_effect(path, true)),
+            Overlay::Overwrite(path) => return app.save(path, true),
             other => app.overlay = other,
         },
         Msg::Discard => {
