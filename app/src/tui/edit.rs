@@ -6,11 +6,11 @@
 //! preview time in seconds from the epoch within `[0, sim.duration_s]`. **Limits.** A value is
 //! applied only if `Mission::check` accepts it; undo remembers [`UNDO_DEPTH`] edits.
 
+use super::app::{App, FAR_TARGET};
 use super::format::{number_text, seconds, site_text};
 use super::preview::Preview;
 use super::sensor_fields::SensorField;
 use super::track::{self, Kind};
-use super::{App, FAR_TARGET};
 use crate::mission::{Estimator, Mission, Satellite, Sensing};
 use boresight_core::planner::Aim;
 

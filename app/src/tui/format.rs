@@ -49,12 +49,18 @@ pub fn panel(title: impl Into<Line<'static>>, focused: bool) -> Block<'static> {
 
 /// Three numbers as the prompts show them: `1, 2, 3`.
 pub fn triple_text(v: [f64; 3]) -> String {
-    format!("{}, {}, {}", v[0], v[1], v[2])
+    format!(
+        "{}, {}, {}",
+        number_text(v[0]),
+        number_text(v[1]),
+        number_text(v[2])
+    )
 }
 
-/// `v` as the prompts show it: the shortest text that reads back to it.
+/// `v` as the prompts show it: the shortest text that reads back to it, in exponent form when
+/// that is shorter (`1e300`, never 301 digits).
 pub fn number_text(v: f64) -> String {
-    format!("{v}")
+    boresight_core::scenario::limits::shown(v)
 }
 
 /// A time for the screen: `130 s`, `13620.516 s` (to the millisecond).

@@ -5,10 +5,10 @@
 //! **Limits.** The key line leaves out the less needed keys (focus, select, step, save, in that
 //! order) when they do not fit the terminal's width.
 
+use super::app::{App, Screen};
 use super::format::overlay_box;
 use super::msg::Msg;
 use super::track::Kind;
-use super::{App, Screen};
 use ratatui::Frame;
 use ratatui::crossterm::event::{KeyCode, KeyEvent};
 use ratatui::layout::Rect;

@@ -4,8 +4,8 @@
 //!
 //! **Units.** None. **Limits.** Key releases are ignored; Ctrl-C always quits.
 
+use super::app::{App, Focus, Overlay, Screen};
 use super::msg::Msg;
-use super::{App, Focus, Overlay, Screen};
 use super::{geometry, help, overlay, prompt, results, table};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 

@@ -10,7 +10,7 @@
 //! cells; a smaller one shows a message instead of the screens. The one thing drawing writes
 //! back is the results table's size ([`super::results::ResultsTable`]).
 
-use super::{App, Level, Overlay, RunStatus, Screen};
+use super::app::{App, Level, Overlay, RunStatus, Screen};
 use super::{command, geometry, help, overlay, passes, prompt, results, table};
 use ratatui::Frame;
 use ratatui::layout::{Alignment, Constraint, Layout, Rect};

@@ -6,7 +6,7 @@
 //! **Limits.** Only for a ground target (no rows otherwise); at most a quarter of the column,
 //! the rows shown following the preview time.
 
-use super::App;
+use super::app::App;
 use super::format::{PASS_COLOR, panel, seconds, short};
 use super::track::Kind;
 use ratatui::Frame;

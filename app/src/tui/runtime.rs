@@ -6,7 +6,12 @@
 //! SIGHUP and a terminal that hangs up end the loop; unsaved edits then go to
 //! [`recovery_path`].
 
-use super::{App, Effect, Level, Msg, draw, key_message, update, worker};
+use super::app::{App, Level};
+use super::keys::key_message;
+use super::layout::draw;
+use super::msg::{Effect, Msg};
+use super::update::update;
+use super::worker;
 use crate::mission;
 use crate::report;
 use ratatui::Terminal;

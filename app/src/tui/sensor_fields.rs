@@ -163,7 +163,7 @@ impl SensorField {
             || "—".to_string(),
             |v| {
                 v.iter()
-                    .map(|x| format!("{x}"))
+                    .map(|&x| super::format::number_text(x))
                     .collect::<Vec<_>>()
                     .join(", ")
             },

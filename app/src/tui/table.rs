@@ -5,10 +5,10 @@
 //! **Units.** LVLH metres; a star target's row is its unit direction. **Limits.** It takes at
 //! most half the column; a longer list scrolls with the selection.
 
+use super::app::{App, Focus};
 use super::format::{TARGET_COLOR, color, fixed, panel};
 use super::msg::Msg;
 use super::track::Kind;
-use super::{App, Focus};
 use boresight_core::planner::Aim;
 use ratatui::Frame;
 use ratatui::crossterm::event::{KeyCode, KeyEvent};

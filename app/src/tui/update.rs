@@ -6,11 +6,11 @@
 //! **Units** as in [`super::edit`]. **Limits.** After every message the selected satellite's
 //! budget is brought up to date (recomputed only if the mission or the selection changed).
 
+use super::app::{App, Overlay, Pending, RunStatus, STEPS_M, Screen};
 use super::msg::{Effect, Msg};
 use super::prompt::{Prompt, PromptKind};
 use super::results::ResultsTable;
 use super::track::Remembered;
-use super::{App, Overlay, Pending, RunStatus, STEPS_M, Screen};
 
 /// The one function that changes the state. It returns the work, if any, that the runtime
 /// must do; the runtime answers with a message.

@@ -14,14 +14,13 @@
 //! ([`crate::planner::plan_any`]); what is valid but unwise (eq 40, sampled-loop stability) is a
 //! warning ([`super::warnings`]).
 
+pub use super::error::{FieldPath, ScenarioError, Segment};
 use super::limits as L;
 use super::schema::{Mission, Sensing, Sensors, Structure, Unload};
 use crate::allocation::{self, AllocatorError, AttitudeActuator, Thruster};
 use crate::attitude::Quat;
 use crate::earth::Epoch;
-use crate::planner::PlanError;
 use std::collections::HashMap;
-use std::fmt;
 
 /// Most samples a run may record per satellite.
 pub const MAX_SAMPLES: u64 = 10_000_000;
@@ -37,83 +36,6 @@ pub const MAX_SCALE_FACTOR_PPM: f64 = 1e5;
 
 /// Relative slack when checking that an interval is a whole number of steps.
 const MULTIPLE_TOLERANCE: f64 = 1e-9;
-
-/// One step of a [`FieldPath`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Segment {
-    /// A named field.
-    Key(&'static str),
-    /// An element of a list.
-    Index(usize),
-}
-
-/// Where a field sits in the mission, as a mission file spells it:
-/// `satellites[1].inertia_kg_m2`.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct FieldPath(Vec<Segment>);
-
-impl FieldPath {
-    /// The whole mission.
-    pub fn root() -> FieldPath {
-        FieldPath(Vec::new())
-    }
-
-    /// A top-level field.
-    pub fn field(key: &'static str) -> FieldPath {
-        FieldPath(vec![Segment::Key(key)])
-    }
-
-    /// The field `key` inside this one.
-    pub fn key(&self, key: &'static str) -> FieldPath {
-        let mut p = self.clone();
-        p.0.push(Segment::Key(key));
-        p
-    }
-
-    /// Element `index` of this list.
-    pub fn index(&self, index: usize) -> FieldPath {
-        let mut p = self.clone();
-        p.0.push(Segment::Index(index));
-        p
-    }
-
-    /// The steps from the mission down to the field.
-    pub fn segments(&self) -> &[Segment] {
-        &self.0
-    }
-}
-
-impl fmt::Display for FieldPath {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.0.is_empty() {
-            return f.write_str("mission");
-        }
-        for (i, s) in self.0.iter().enumerate() {
-            match s {
-                Segment::Key(k) if i == 0 => f.write_str(k)?,
-                Segment::Key(k) => write!(f, ".{k}")?,
-                Segment::Index(j) => write!(f, "[{j}]")?,
-            }
-        }
-        Ok(())
-    }
-}
-
-/// Why a mission cannot run.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum ScenarioError {
-    /// A field has an unusable value.
-    #[error("{field}: {message}")]
-    Field {
-        /// Where the field is.
-        field: FieldPath,
-        /// What is wrong, with the value in the field's own unit, and what was expected.
-        message: String,
-    },
-    /// The formation geometry cannot be planned.
-    #[error("degenerate geometry ({case}): {0}", case = .0.case())]
-    Geometry(PlanError),
-}
 
 fn bad(field: &FieldPath, message: impl Into<String>) -> ScenarioError {
     ScenarioError::Field {

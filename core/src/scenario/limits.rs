@@ -12,7 +12,7 @@
 //! inclusive otherwise; angles that wrap are held to one turn so that what is shown is what is
 //! meant (a right ascension of 400° is refused, not shown as "RA 400°").
 
-use super::check::{FieldPath, ScenarioError};
+use super::error::{FieldPath, ScenarioError};
 
 /// Where a [`Limit`]'s range starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -150,14 +150,20 @@ impl Limit {
     }
 }
 
-/// A value as a message writes it: as Rust prints it, or in exponent form when that would be
-/// longer than 16 characters (`1e300`, not 301 digits).
+/// The most characters a number is written in without an exponent: a double's 17 significant
+/// digits with its point.
+pub const PLAIN_WIDTH: usize = 18;
+
+/// A value as a message writes it: the shortest text that reads back to it, as Rust prints it,
+/// or in exponent form when that is longer than [`PLAIN_WIDTH`] and the exponent form is shorter
+/// (`1e300`, not 301 digits; but `0.006`, and `87.60254037844386`, not `8.760254037844386e1`).
 pub fn shown(v: f64) -> String {
     let plain = v.to_string();
-    if plain.len() <= 16 {
-        plain
+    let exponent = format!("{v:e}");
+    if plain.len() > PLAIN_WIDTH && exponent.len() < plain.len() {
+        exponent
     } else {
-        format!("{v:e}")
+        plain
     }
 }
 

@@ -22,6 +22,7 @@
 
 pub mod check;
 mod clearance;
+pub mod error;
 pub mod examples;
 pub mod limits;
 pub mod schema;

@@ -8,12 +8,14 @@
 
 pub mod chart;
 pub mod data;
+pub mod state;
 pub mod table;
 
 pub use data::{ResultRow, Results};
+pub use state::ResultsView;
 pub use table::{ResultsTable, Scroll, SortKey};
 
-use super::App;
+use super::app::App;
 use super::format::{panel, wrapped_rows};
 use super::msg::Msg;
 use crate::mission::Sensing;
@@ -23,16 +25,6 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Stylize};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
-
-/// The results screen's state.
-#[derive(Debug, Default)]
-pub struct ResultsView {
-    /// The last run.
-    pub last: Option<Results>,
-    /// The results table's order and scroll position (a run starts at the top; a mission
-    /// opened, in the default order).
-    pub table: ResultsTable,
-}
 
 /// On the results screen the arrows and `jk`, PgUp, PgDn, Home and End move through the table's
 /// rows, and `w` sorts it by the next figure.

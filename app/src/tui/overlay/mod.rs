@@ -6,10 +6,13 @@
 //! **Units.** A sensor field in the file's unit (its list says which). **Limits.** A list taller
 //! than the screen shows the part around the cursor.
 
+pub mod state;
+pub use state::SensorsList;
+
+use super::app::{App, Overlay, Pending, RunStatus};
 use super::format::{dialog, overlay_box, short};
 use super::msg::{Effect, Msg};
 use super::sensor_fields::{self, SensorField};
-use super::{App, Overlay, Pending, RunStatus};
 use crate::mission::Sensing;
 use ratatui::Frame;
 use ratatui::crossterm::event::{KeyCode, KeyEvent};
@@ -17,14 +20,6 @@ use ratatui::layout::Rect;
 use ratatui::style::{Color, Stylize};
 use ratatui::text::{Line, Span};
 use std::path::{Path, PathBuf};
-
-/// The sensors list's state.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct SensorsList {
-    /// The field under the cursor, an index into [`sensor_fields::fields`]; kept while the list
-    /// is closed.
-    pub cursor: usize,
-}
 
 /// The sensors list's keys: the arrows and `jk` move the cursor, Enter and `c` edit the field,
 /// `E` switches sensing, `u` and `U` undo and redo, Esc and `m` close it.

@@ -7,10 +7,13 @@
 //! **Units.** LVLH metres on both axes. **Limits.** Beyond [`CROWDED`] satellites only the
 //! selected one is named; a star is drawn as directions, 0.4 of the view long.
 
+pub mod state;
+pub use state::GeometryView;
+
+use super::app::{App, Focus};
 use super::format::{PASS_COLOR, TARGET_COLOR, color, panel, seconds};
 use super::msg::Msg;
 use super::track::Kind;
-use super::{App, Focus};
 pub use crate::plots::Projection;
 use boresight_core::planner::Aim;
 use nalgebra::Vector3;
@@ -33,26 +36,6 @@ const EARTH_RADIUS_M: f64 = 6_378_137.0;
 
 /// Above this many satellites the geometry view names only the selected one.
 const CROWDED: usize = 12;
-
-/// The geometry view's state.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GeometryView {
-    /// The projection.
-    pub projection: Projection,
-    /// Whether the bounds take in the target as well as the formation (off, the lines of sight
-    /// leave the view towards it). Starts off when the target is more than
-    /// [`super::FAR_TARGET`] formation radii away.
-    pub fit_target: bool,
-}
-
-impl Default for GeometryView {
-    fn default() -> Self {
-        GeometryView {
-            projection: Projection::XY,
-            fit_target: true,
-        }
-    }
-}
 
 /// Focused, the arrows and `hjkl` nudge the selection across and up the view, PgUp and PgDn
 /// along the depth axis (towards the viewer and away).

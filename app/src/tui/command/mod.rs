@@ -8,60 +8,23 @@
 //! arcsec. **Limits.** No budget beyond [`BUDGET_MAX_EPOCHS`] filter epochs; the lines past the
 //! panel's height are cut. Its keys are the table's (the arrows select).
 
+pub mod budget;
+pub use budget::{BUDGET_MAX_EPOCHS, BudgetPreview};
+
+use super::app::{App, Focus, STEPS_M};
 use super::format::{
     PASS_COLOR, TARGET_COLOR, color, fixed, panel, seconds, short, site_text, vector,
 };
 use super::track::Kind;
-use super::{App, Focus, STEPS_M};
 use crate::mission::{Mission, Sensing, Structure};
-use boresight_core::budget::{self, SatelliteBudget};
 use boresight_core::control::slew_time_at_torque_limit;
 use boresight_core::planner::{Aim, Plan};
-use boresight_core::scenario::Scenario;
 use boresight_core::units::ARCSEC_PER_RAD;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Rect};
 use ratatui::style::{Color, Stylize};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
-
-/// Above this many filter epochs (about 14 h at the default 0.5 s gyro) the workbench does
-/// not predict the budget after each edit (`boresight plan` does).
-pub const BUDGET_MAX_EPOCHS: u64 = 100_000;
-
-/// The selected satellite's pointing budget ([`boresight_core::budget`]) for the mission being
-/// edited, recomputed after an edit or a change of the selection.
-#[derive(Clone, Debug, Default)]
-pub struct BudgetPreview {
-    key: Option<(usize, Mission)>,
-    /// The budget; `None` for the target, a mission without sensors or one too long to predict
-    /// at every edit; `Err` why it cannot be computed.
-    pub value: Option<Result<SatelliteBudget, String>>,
-}
-
-impl BudgetPreview {
-    /// Recomputes the budget if the mission or the selection changed.
-    pub fn refresh(&mut self, mission: &Mission, selected: usize) {
-        if self
-            .key
-            .as_ref()
-            .is_some_and(|(i, m)| *i == selected && m == mission)
-        {
-            return;
-        }
-        let epochs = mission
-            .sensors
-            .as_ref()
-            .map(|s| mission.sim.duration_s / s.gyro.dt_s)
-            .unwrap_or(f64::INFINITY);
-        self.value = (selected < mission.satellites.len() && epochs <= BUDGET_MAX_EPOCHS as f64)
-            .then(|| {
-                let sc = Scenario::new(mission.clone()).map_err(|e| e.to_string())?;
-                budget::satellite(&sc, selected).ok_or_else(|| "no sensors".to_string())
-            });
-        self.key = Some((selected, mission.clone()));
-    }
-}
 
 /// The panel takes the column's rows the table and the passes leave, at least 8.
 pub fn height(_app: &App, _column: Rect) -> Constraint {
