@@ -1139,7 +1139,7 @@ fn a_wheel_with_no_torque_left_holds_its_axis_exactly() {
 
 #[test]
 fn a_momentum_dump_is_certified_with_the_dump_periods_weights() {
-    // The simulation's dump periods (crate::momentum, sim/satellite.rs): a dump torque
+    // The simulation's dump periods (crate::momentum, sim/actuators.rs): a dump torque
     // −k h_w within ±0.02 N·m asked of the thrusters while the wheels deliver the law's small
     // command within ±0.1 N·m, the torque weighted 10⁴ times more, the regularization
     // and the fuel price alike (the same problem as the force weighted 10⁴ times less), the

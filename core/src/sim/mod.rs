@@ -13,9 +13,10 @@
 //! taken. All intervals are whole multiples of `dt` (checked by [`crate::scenario::check`]).
 //!
 //! **Order within a tick.** Filter epoch ([`crate::navigation`], at gyro ticks) → guide →
-//! control → allocate → actuate (at control ticks, `satellite.rs`), evaluate, record (at output
-//! ticks), then integrate to the next tick. A sample at time t therefore shows the state at t,
-//! the command computed from it, and the filter's last epoch at or before t. With
+//! control → allocate → actuate (at control ticks, `satellite.rs`, `actuators.rs`), evaluate,
+//! record (at output ticks), then integrate to the next tick. A sample at time t therefore
+//! shows the state at t, the command computed from it, and the filter's last epoch at or
+//! before t. With
 //! `sensing: Estimated` the controllers use the filter's `q̂` carried forward to the control
 //! instant and `ω̂`; positions and velocities stay true.
 //!
@@ -47,9 +48,12 @@
 //! **Limits.** Ideal position and velocity knowledge; the inertia does not change as
 //! propellant is spent.
 
+mod actuators;
 pub mod record;
 mod satellite;
+mod shared;
 mod thrust;
+mod truth;
 
 pub use record::{
     Block, PulseCount, Recorded, Recorder, Sample, SatelliteBlock, SatelliteSummary, SimError,
@@ -65,7 +69,8 @@ use crate::navigation::Navigation;
 use crate::scenario::Scenario;
 use nalgebra::Vector3;
 use rayon::prelude::*;
-use satellite::{Clock, Instant, SatChain, Shared};
+use satellite::SatChain;
+use shared::{Clock, Instant, Shared};
 
 /// The most samples a satellite buffers between two hand-overs to the recorder.
 pub const BLOCK_SAMPLES: u64 = 32;

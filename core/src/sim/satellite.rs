@@ -1,5 +1,6 @@
 //! One satellite's GN&C chain inside a run: the stages it owns and what it accumulates
-//! (mass, Δv, propellant, settle time), stepped by the scheduler in [`super`].
+//! (settle time, the metrics, the samples; mass, Δv and propellant through its actuators,
+//! [`super::actuators`]), stepped by the scheduler in [`super`].
 //!
 //! Each method is one link of the chain, read → compute → write:
 //! [`SatChain::navigate`] (sensors and filter, on the gyro's clock), [`SatChain::control`]
@@ -12,13 +13,10 @@
 //! with `sensing: Estimated`), with the torque demand — the attitude law's when
 //! `control.attitude_actuator` is `Thrusters`, zero when wheels deliver it; with wheels the
 //! allocator must leave them able to deliver the law's torque (torque-first). The thrusts are
-//! body-fixed: the truth turns their force with the true attitude inside every RK4 stage.
-//! Proportional thrusters hold `f` for the control period; with `thrusters_pulse` each fires
-//! a whole number of `t_min` at full thrust, centred in the period, carrying what rounding
-//! dropped into the next ([`super::thrust`]), and a tick that a pulse starts or ends inside is
-//! integrated in pieces. Propellant `∫ Σ thrust / (I_sp g0)` is taken off the mass at the
-//! period's start (the mass is held over the period; the inertia is not changed); when
-//! `propellant_kg` is spent the thrust stops there, and every thruster stays off.
+//! body-fixed: the truth turns their force with the true attitude inside every RK4 stage. The
+//! actuators turn the allocation into the period's burns — proportional, or pulses centred in
+//! the period — and take their propellant off the mass ([`super::actuators`]); a tick that a
+//! pulse starts or ends inside is integrated in pieces.
 //!
 //! **Wheels:** they deliver the law's torque less the thrusters' torque as fired, per axis within
 //! `±τ_max` and so that `|h_w| ≤ h_max` (`ḣ_w = −τ_w`, limited in each piece of a step), what a
@@ -29,15 +27,10 @@
 //! the last period's mean wheel torque. A wheel that cannot deliver its share of the command
 //! hands the rest to the thrusters ([`crate::allocation`]), and the period counts as saturated.
 //!
-//! **Unloading** (`wheels.unload`, [`crate::momentum`]): during a dump the thrusters are asked
-//! for the dump torque by an allocator of their own that weighs a torque error
-//! [`DUMP_PRIORITY`] times more (its fuel price and regularization scaled alike: the mission's
-//! problem with the force weighted that much less, with the mission's conditioning) and is
-//! handed a force demand no larger than all the thrusters together give, so
-//! the dump comes before force; it solves each dump period without the dump too, and the
-//! difference in thrust and force is the dump's propellant and Δv. Outside a dump the
+//! **Unloading** (`wheels.unload`, [`crate::momentum`]): with the wheels full enough a period
+//! is a dump, allocated by the dump's own allocator ([`super::actuators`]); outside a dump the
 //! thrusters' torque may reach the wheels only within [`LEAK_FRACTION`] of the dump torque per
-//! axis, so that they cannot fill them faster than a dump empties them.
+//! axis.
 //!
 //! **Integral action:** the law's integral state is carried from one control instant to the
 //! next, frozen until the structure manoeuvre ends (`t < maneuver_s`) and while the torque
@@ -54,119 +47,26 @@
 //! `|r − X_d(t)|` \[m\]; Δv `Σ |a| · hold` [m/s]; settle time, the first evaluation after which
 //! every later one is within the bands of the loops that are on.
 
-use super::record::{PulseCount, Sample, SatelliteBlock, SatelliteSummary, UnloadSummary};
-use super::thrust::{self, Burn};
+use super::actuators::{Actuators, LEAK_FRACTION, within_leak};
+use super::record::{Sample, SatelliteBlock, SatelliteSummary, UnloadSummary};
+use super::shared::{Instant, Shared};
+use super::thrust;
+use super::truth::step_truth;
 use crate::aim::Aimer;
-use crate::allocation::{
-    AllocationResult, AllocationStats, AllocationWeights, Allocator, AttitudeActuator, G0_M_S2,
-    WheelTorque,
-};
+use crate::allocation::{AllocationStats, Allocator, AttitudeActuator, WheelTorque};
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{Demand, IdealEstimator, IdealSensors, NavState, Stage, Tick};
-use crate::chief::{ChiefModel, ChiefPath, Lvlh};
-use crate::control::{self, AttitudeLaw, MidPeriod, TorqueCommand};
-use crate::dynamics::{self, Actuation, Inertia, InertialOffset, RelativeOrbit, SatState, World};
-use crate::earth::Epoch;
-use crate::geomagnetic::Dipole;
+use crate::chief::Lvlh;
+use crate::control::{self, MidPeriod, TorqueCommand};
+use crate::dynamics::{Actuation, Inertia, InertialOffset, SatState, World};
 use crate::guidance::{AimFrom, Desired, Frame, SatGuidance};
-use crate::momentum::{UnloadConfig, Unloader};
 use crate::navigation::{NavTruth, Navigation};
 use crate::perturbations::Torques;
 use crate::planner::Aim;
-use crate::scenario::{ControlSettings, Mission, Schedule, Sensing};
+use crate::scenario::{Mission, Sensing};
 use crate::sensors::Sky;
 use crate::units::ARCSEC_PER_RAD;
 use nalgebra::{Vector2, Vector3};
-
-/// The run's clock in ticks (see [`Schedule`]).
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Clock {
-    pub(super) total_ticks: u64,
-    pub(super) control_ticks: u64,
-    pub(super) output_ticks: u64,
-    pub(super) gyro_ticks: u64,
-}
-
-impl Shared {
-    /// The controllers' model of the thrust-free acceleration in LVLH at `r`, `v` [m/s²]: eq
-    /// 1–3 about the circular chief, or about the chief's true frame.
-    fn free_acceleration_h(
-        &self,
-        frame: &Frame,
-        r: &Vector3<f64>,
-        v: &Vector3<f64>,
-    ) -> Vector3<f64> {
-        if self.true_frame {
-            dynamics::relative_acceleration_h(&frame.motion, r, v)
-        } else {
-            self.relative.gravity_h(r, v)
-        }
-    }
-}
-
-impl Clock {
-    pub(super) fn of(s: &Schedule) -> Clock {
-        Clock {
-            total_ticks: s.total_ticks,
-            control_ticks: s.control_ticks,
-            output_ticks: s.output_ticks,
-            gyro_ticks: s.gyro_ticks,
-        }
-    }
-}
-
-/// What every satellite's chain reads and none changes during a run.
-#[derive(Clone, Debug)]
-pub(super) struct Shared {
-    pub(super) clock: Clock,
-    pub(super) relative: RelativeOrbit,
-    pub(super) attitude_law: AttitudeLaw,
-    pub(super) control: ControlSettings,
-    pub(super) sensing: Sensing,
-    pub(super) dt_s: f64,
-    pub(super) settle_pointing_arcsec: f64,
-    /// The relative performance error's window, in control instants (`budget.window_s`).
-    pub(super) rpe_window_controls: usize,
-    pub(super) settle_position_m: f64,
-    pub(super) chief: ChiefModel,
-    /// The chief over the run (the frames every tick reads).
-    pub(super) path: ChiefPath,
-    /// Whether the position law and the aim model the chief's true frame (`control.model:
-    /// TrueFrame` with an integrated chief) rather than eq 1–3's circular one.
-    pub(super) true_frame: bool,
-    /// The Earth's dipole field model, with the magnetic torque.
-    pub(super) field: Option<Dipole>,
-    pub(super) wheel_max_torque_nm: f64,
-    pub(super) wheel_max_momentum_nms: f64,
-    pub(super) min_on_s: Option<f64>,
-    /// Momentum unloading, when it is on and the wheels hold the attitude.
-    pub(super) unload: Option<UnloadConfig>,
-    pub(super) aim_from: AimFrom,
-    pub(super) maneuver_s: f64,
-    /// The epoch, for the Sun's direction, when a star tracker has a Sun or Earth exclusion.
-    pub(super) sky_epoch: Option<Epoch>,
-}
-
-/// What a tick's chains read of the formation's world: the frame and the target, the chief
-/// and its LVLH frame, the Earth's field at the chief (zero without the magnetic torque), and
-/// at an output tick the target's elevation.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Instant {
-    pub(super) frame: Frame,
-    pub(super) lvlh: Lvlh,
-    pub(super) field_n_t: Vector3<f64>,
-    pub(super) elevation_rad: Option<f64>,
-}
-
-/// What a period's burns deliver over its first seconds: the impulse \[N·s\] and angular
-/// impulse [N·m·s] in body axes, the Δv [m/s] and the propellant \[kg\].
-#[derive(Clone, Copy, Debug, Default)]
-struct Delivered {
-    impulse_b_ns: Vector3<f64>,
-    angular_impulse_b_nms: Vector3<f64>,
-    delta_v_m_s: f64,
-    propellant_kg: f64,
-}
 
 /// The running chain of one satellite.
 #[derive(Clone, Debug)]
@@ -177,28 +77,17 @@ pub(super) struct SatChain {
     estimator: IdealEstimator,
     pub(super) guidance: SatGuidance,
     aimer: Aimer,
-    pub(super) allocator: Allocator,
+    /// The thrusters, the wheels and what they have spent.
+    actuators: Actuators,
     pub(super) inertia: Inertia,
-    mass_kg: f64,
-    exhaust_speed_m_s: f64,
-    /// Propellant burned so far, and on board at the start \[kg\].
-    pub(super) propellant_kg: f64,
-    propellant_capacity_kg: f64,
-    propellant_exhausted_s: Option<f64>,
     /// `c_d a` [m²] (divided by the mass for drag).
     drag_area_m2: f64,
     /// The disturbance torques that act on it.
     torques: Torques,
     /// The offset from the chief in N, the truth of record with an integrated chief.
     offset_n: Option<InertialOffset>,
-    /// The period's thrust, piece by piece; the wheels' torque and 1/mass over it.
-    burns: Vec<Burn>,
-    wheel_cmd_b_nm: Vector3<f64>,
-    inv_mass_kg: f64,
     /// The torque applied at the period's start (thrusters' mean and wheels') [N·m].
     applied_torque_b_nm: Vector3<f64>,
-    wheel_h_b_nms: Vector3<f64>,
-    max_wheel_h_nms: f64,
     /// The attitude law's integral state \[rad\] and the last control instant's desired
     /// motion (for the mid-period feed-forward).
     integral_rad: Vector3<f64>,
@@ -208,32 +97,10 @@ pub(super) struct SatChain {
     /// The thrust acceleration the current period delivers on average, LVLH through the
     /// attitude the controllers saw [m/s²]: what aiming from the position feeds forward.
     thrust_accel_h: Vector3<f64>,
-    /// The thrusts recorded at samples: the period's mean thrust of each thruster \[N\].
-    recorded_thrust_n: Vec<f64>,
-    pulses: Vec<PulseCount>,
-    /// The period's pulse on-times and their thrusters (kept to reuse its memory).
-    pulse_ends: Vec<(f64, usize)>,
-    /// Each thruster's on-time that rounding dropped, carried into the next period \[s\].
-    pulse_remainder_s: Vec<f64>,
-    /// Scratch for the wheels' torque under the pulses.
-    wheel_scratch: Vec<f64>,
-    /// The dump's state, what the dumps cost beyond the same periods' allocation without
-    /// them, the dump periods' allocator, and whether this period is one.
-    unloader: Unloader,
-    unload_cost: UnloadSummary,
-    dumper: Option<Box<Allocator>>,
-    dumped: bool,
-    /// The dump periods' allocations, counted as the allocator of record counts the others.
-    dump_stats: AllocationStats,
     /// Δv at the first control instant after the manoeuvre, and when [m/s, s].
     delta_v_after_maneuver: Option<(f64, f64)>,
     force_cmd_h_n: Vector3<f64>,
     demand: Demand,
-    pub(super) delta_v_m_s: f64,
-    /// The current hold period: its start \[s\], the Δv and propellant spent before it, and
-    /// their rates during it, so a sample inside it reads the totals at its own instant.
-    hold_start_s: f64,
-    hold_start_totals: [f64; 2],
     pub(super) saturated_ticks: u64,
     pub(super) settled_since: Option<u64>,
     pub(super) last_pointing_arcsec: f64,
@@ -263,8 +130,13 @@ impl SatChain {
     ) -> SatChain {
         let body = &mission.satellites[index];
         let wheel_h_b_nms = Vector3::from(mission.wheels.initial_momentum_nms);
-        let thrusters = allocator.thrusts().len();
-        let (mass_kg, isp_s) = (body.mass_kg, body.isp_s);
+        let actuators = Actuators::new(
+            allocator,
+            body.mass_kg,
+            body.isp_s,
+            body.propellant(),
+            wheel_h_b_nms,
+        );
         SatChain {
             state,
             navigation,
@@ -272,42 +144,19 @@ impl SatChain {
             estimator: IdealEstimator,
             guidance,
             aimer: Aimer::default(),
-            allocator,
+            actuators,
             inertia: Inertia::new(body.inertia_kg_m2),
-            mass_kg,
-            exhaust_speed_m_s: isp_s * G0_M_S2,
-            propellant_kg: 0.0,
-            propellant_capacity_kg: body.propellant(),
-            propellant_exhausted_s: None,
             drag_area_m2: body.drag_coefficient * body.drag_area_m2,
             torques: mission.torques_on(body),
             offset_n,
-            burns: Vec::new(),
-            wheel_cmd_b_nm: Vector3::zeros(),
-            inv_mass_kg: 0.0,
             applied_torque_b_nm: Vector3::zeros(),
-            wheel_h_b_nms,
-            max_wheel_h_nms: wheel_h_b_nms.amax(),
             integral_rad: Vector3::zeros(),
             mid_period: MidPeriod::default(),
             accel_cmd_h: Vector3::zeros(),
             thrust_accel_h: Vector3::zeros(),
-            recorded_thrust_n: vec![0.0; thrusters],
-            pulses: Vec::new(),
-            pulse_ends: Vec::with_capacity(thrusters),
-            pulse_remainder_s: vec![0.0; thrusters],
-            wheel_scratch: Vec::new(),
-            unloader: Unloader::default(),
-            unload_cost: UnloadSummary::default(),
-            dumper: None,
-            dumped: false,
-            dump_stats: AllocationStats::default(),
             delta_v_after_maneuver: None,
             force_cmd_h_n: Vector3::zeros(),
             demand: Demand::default(),
-            delta_v_m_s: 0.0,
-            hold_start_s: 0.0,
-            hold_start_totals: [0.0; 2],
             saturated_ticks: 0,
             settled_since: None,
             last_pointing_arcsec: 0.0,
@@ -379,7 +228,7 @@ impl SatChain {
                         self.trackers_unavailable(shared, tick.t_s, instant);
                     self.samples.push(sample);
                     self.sample_thrusts_n
-                        .extend_from_slice(&self.recorded_thrust_n);
+                        .extend_from_slice(&self.actuators.recorded_thrust_n);
                 }
             }
             if last {
@@ -399,7 +248,7 @@ impl SatChain {
             satellite,
             samples: &self.samples,
             thrusts_n: &self.sample_thrusts_n,
-            thrusters: self.allocator.thrusts().len(),
+            thrusters: self.actuators.allocator.thrusts().len(),
         }
     }
 
@@ -421,25 +270,25 @@ impl SatChain {
             name: name.to_string(),
             final_pointing_error_arcsec: self.last_pointing_arcsec,
             final_position_error_m: self.last_position_m,
-            delta_v_m_s: self.delta_v_m_s,
+            delta_v_m_s: self.actuators.delta_v_m_s,
             settle_time_s: self.settled_since.map(|k| k as f64 * dt_s),
             torque_saturated_s: self.saturated_ticks as f64 * dt_s,
             final_q_bh: (self.state.q_bn * q_hn_now.conjugate()).with_positive_scalar(),
             estimation: self.navigation.as_ref().map(|n| n.summary()),
             allocation: {
-                let mut a = *self.allocator.stats();
-                a.add_difference(&self.dump_stats, &AllocationStats::default());
+                let mut a = *self.actuators.allocator.stats();
+                a.add_difference(&self.actuators.dump_stats, &AllocationStats::default());
                 a
             },
-            propellant_kg: self.propellant_kg,
+            propellant_kg: self.actuators.propellant_kg,
             final_r_h_m,
             station_keeping_m_s_per_orbit: self.station_keeping(shared),
-            max_wheel_momentum_nms: self.max_wheel_h_nms,
-            propellant_exhausted_s: self.propellant_exhausted_s,
-            pulses: self.pulses.clone(),
+            max_wheel_momentum_nms: self.actuators.max_wheel_h_nms,
+            propellant_exhausted_s: self.actuators.propellant_exhausted_s,
+            pulses: self.actuators.pulses.clone(),
             unload: shared.unload.map(|_| UnloadSummary {
-                episodes: self.unloader.episodes(),
-                ..self.unload_cost
+                episodes: self.actuators.unloader.episodes(),
+                ..self.actuators.unload_cost
             }),
         }
     }
@@ -449,7 +298,9 @@ impl SatChain {
     fn station_keeping(&self, shared: &Shared) -> Option<f64> {
         let (dv0, t0) = self.delta_v_after_maneuver?;
         let t1 = self.last_t_s;
-        (t1 > t0).then(|| (self.delta_v_m_s - dv0) / (t1 - t0) * shared.chief.orbit().period_s())
+        (t1 > t0).then(|| {
+            (self.actuators.delta_v_m_s - dv0) / (t1 - t0) * shared.chief.orbit().period_s()
+        })
     }
 
     /// Sensors and filter: one epoch, at a gyro tick; `instant` is the tick's frame if the
@@ -554,7 +405,8 @@ impl SatChain {
         // The wheels deliver the attitude law's torque; without attitude control they hold
         // their momentum.
         let wheels = (c.attitude && c.attitude_actuator == AttitudeActuator::Wheels).then(|| {
-            let (min, max) = self.wheel_range(shared, hold_s);
+            let limits = (shared.wheel_max_torque_nm, shared.wheel_max_momentum_nms);
+            let (min, max) = self.actuators.wheel_range(limits, shared.dt_s, hold_s);
             WheelTorque {
                 command_b_nm: cmd.torque_b_nm,
                 min_b_nm: min,
@@ -563,12 +415,13 @@ impl SatChain {
         });
         // With the wheels full enough, the thrusters are asked for a dump torque.
         let dump = match (&wheels, &shared.unload) {
-            (Some(_), Some(u)) if self.propellant_exhausted_s.is_none() => {
-                self.unloader.update(u, &self.wheel_h_b_nms)
-            }
+            (Some(_), Some(u)) if self.actuators.propellant_exhausted_s.is_none() => self
+                .actuators
+                .unloader
+                .update(u, &self.actuators.wheel_h_b_nms),
             _ => {
                 // Without propellant no dump can be delivered.
-                self.unloader.cancel();
+                self.actuators.unloader.cancel();
                 None
             }
         };
@@ -581,12 +434,12 @@ impl SatChain {
             wheels,
         };
         let allocated = match dump {
-            Some(_) => self.allocate_dump(tick, hold_s),
+            Some(_) => self.actuators.allocate_dump(tick, hold_s, &self.demand),
             None => {
                 // Outside a dump the thrusters' torque may reach the wheels only within a
                 // fraction of the dump torque, so that they cannot fill them faster than a dump
                 // empties them.
-                self.dumped = false;
+                self.actuators.dumped = false;
                 let ordinary = Demand {
                     wheels: match (wheels, &shared.unload) {
                         (Some(w), Some(u)) => Some(within_leak(&w, u.torque_nm * LEAK_FRACTION)),
@@ -594,15 +447,18 @@ impl SatChain {
                     },
                     ..self.demand
                 };
-                self.allocator.step(tick, &ordinary)
+                self.actuators.allocator.step(tick, &ordinary)
             }
         };
         // Write: the period's burns and what they cost; the wheels take up the thrusters'
         // torque as fired.
-        self.plan_burns(shared, tick.t_s, hold_s);
-        let [thrusters_force, thrusters_torque] = self.mean_thrust(hold_s);
+        let control_period_s = shared.clock.control_ticks as f64 * shared.dt_s;
+        self.actuators
+            .plan_burns(shared.min_on_s, control_period_s, tick.t_s, hold_s);
+        let [thrusters_force, thrusters_torque] = self.actuators.mean_thrust(hold_s);
         let q_bh_est = nav.q_bn * frame.q_hn.conjugate();
-        self.thrust_accel_h = q_bh_est.transform_inverse(&thrusters_force) * self.inv_mass_kg;
+        self.thrust_accel_h =
+            q_bh_est.transform_inverse(&thrusters_force) * self.actuators.inv_mass_kg;
         let (desired, torque) = if shared.aim_from == AimFrom::Position {
             let desired = self.aim(shared, tick.t_s, frame, *guided, true, &free_h);
             let t = self.attitude_law(shared, &nav, &desired, tick.t_s, hold_s);
@@ -616,97 +472,33 @@ impl SatChain {
         };
         self.integral_rad = torque.integral_rad;
         self.mid_period.remember(&desired, tick.t_s);
-        self.wheel_cmd_b_nm = match &self.demand.wheels {
+        self.actuators.wheel_cmd_b_nm = match &self.demand.wheels {
             Some(w) => thrust::spread_wheel_torque(
-                &mut self.burns,
+                &mut self.actuators.burns,
                 &w.command_b_nm,
                 &thrusters_torque,
                 (&w.min_b_nm, &w.max_b_nm),
                 hold_s,
-                &mut self.wheel_scratch,
+                &mut self.actuators.wheel_scratch,
             ),
             None => {
-                self.burns
+                self.actuators
+                    .burns
                     .iter_mut()
                     .for_each(|b| b.wheel_b_nm = Vector3::zeros());
                 Vector3::zeros()
             }
         };
-        self.applied_torque_b_nm = thrusters_torque + self.wheel_cmd_b_nm;
+        self.applied_torque_b_nm = thrusters_torque + self.actuators.wheel_cmd_b_nm;
         // A wheel that cannot deliver its share leaves the torque short, as a saturated law
         // does.
         if torque.saturated || allocated.wheels_overloaded {
             self.saturated_ticks += held_ticks;
         }
         if self.delta_v_after_maneuver.is_none() && tick.t_s >= shared.maneuver_s {
-            self.delta_v_after_maneuver = Some((self.delta_v_m_s, tick.t_s));
+            self.delta_v_after_maneuver = Some((self.actuators.delta_v_m_s, tick.t_s));
         }
         desired
-    }
-
-    /// A dump period's allocation: the dump's allocator (the torque weighted
-    /// [`DUMP_PRIORITY`] times more, built at the first dump) meets the demand with the dump,
-    /// a force beyond all the thrusters together scaled to that. It solves the same demand
-    /// without the dump first, which gives what the dump costs over `hold_s`: the thrust's
-    /// propellant, and the Δv of the force it changes. Its solves with the dump are counted
-    /// with the allocator of record's.
-    fn allocate_dump(&mut self, tick: Tick, hold_s: f64) -> AllocationResult {
-        let main = &self.allocator;
-        let dumper = self.dumper.get_or_insert_with(|| {
-            let w = main.weights();
-            let weights = AllocationWeights {
-                torque_weight: w.torque_weight * DUMP_PRIORITY,
-                fuel_weight: w.fuel_weight * DUMP_PRIORITY,
-                regularization: w.regularization * DUMP_PRIORITY,
-                ..*w
-            };
-            let mut a = Allocator::new(main.thrusters(), &weights)
-                .expect("the scenario's thrusters, with weights scaled from valid ones");
-            for (j, &f) in main.max_thrusts().iter().enumerate() {
-                a.set_max_thrust(j, f)
-                    .expect("a limit of the allocator of record");
-            }
-            Box::new(a)
-        });
-        // A force beyond all the thrusters together could give is scaled to that: the
-        // dump's weight then outweighs any force error.
-        let reach_n: f64 = dumper.max_thrusts().iter().sum();
-        let force = self.demand.force_b_n;
-        let demand = Demand {
-            force_b_n: force * (reach_n / force.norm()).min(1.0),
-            ..self.demand
-        };
-        let without = dumper.step(
-            tick,
-            &Demand {
-                torque_b_nm: Vector3::zeros(),
-                ..demand
-            },
-        );
-        let before = *dumper.stats();
-        let extra_n: f64 = -dumper.thrusts().iter().sum::<f64>();
-        let with = dumper.step(tick, &demand);
-        self.dump_stats.add_difference(dumper.stats(), &before);
-        self.dumped = true;
-        if self.propellant_exhausted_s.is_none() {
-            let extra_n = extra_n + dumper.thrusts().iter().sum::<f64>();
-            self.unload_cost.propellant_kg += extra_n * hold_s / self.exhaust_speed_m_s;
-            self.unload_cost.delta_v_m_s +=
-                (with.force_b_n - without.force_b_n).norm() * hold_s / self.mass_kg;
-        }
-        with
-    }
-
-    /// The range each wheel can deliver over the next `hold_s`: `±τ_max`, and no more than
-    /// fills it to `±h_max` (`ḣ_w = −τ_w`).
-    fn wheel_range(&self, shared: &Shared, hold_s: f64) -> (Vector3<f64>, Vector3<f64>) {
-        let (t, h_max) = (shared.wheel_max_torque_nm, shared.wheel_max_momentum_nms);
-        let h = &self.wheel_h_b_nms;
-        let hold_s = hold_s.max(shared.dt_s);
-        (
-            h.map(|h| ((h - h_max) / hold_s).clamp(-t, 0.0)),
-            h.map(|h| ((h + h_max) / hold_s).clamp(0.0, t)),
-        )
     }
 
     /// Guidance's command aimed as `guidance.aim_from` says: from the satellite's position,
@@ -741,134 +533,6 @@ impl SatChain {
         )
     }
 
-    /// The period's burns from the allocated thrusts (proportional, or pulses of whole
-    /// `min_on_s`), cut where the propellant runs out, and their Δv and propellant.
-    fn plan_burns(&mut self, shared: &Shared, t_s: f64, hold_s: f64) {
-        // The thrusts flown: the dump's allocator's in a dump period.
-        let flown = match (&self.dumper, self.dumped) {
-            (Some(d), true) => d,
-            _ => &self.allocator,
-        };
-        let (f, thrusters) = (flown.thrusts(), flown.thrusters());
-        self.burns.clear();
-        // The run's last instant holds nothing: its pulses are recorded as a whole period's
-        // would be, and not counted.
-        let period_s = if hold_s > 0.0 {
-            hold_s
-        } else {
-            shared.clock.control_ticks as f64 * shared.dt_s
-        };
-        match shared.min_on_s {
-            None => {
-                let mut burn = Burn {
-                    until_s: f64::INFINITY,
-                    ..Burn::default()
-                };
-                for (t, &fj) in thrusters.iter().zip(f) {
-                    burn.fire(t, fj);
-                }
-                self.burns.push(burn);
-                self.recorded_thrust_n.copy_from_slice(f);
-            }
-            Some(t_min) => {
-                if self.pulses.is_empty() {
-                    self.pulses = vec![PulseCount::default(); f.len()];
-                }
-                // On-times with the remainders carried, then centred pulses.
-                let on = &mut self.pulse_ends;
-                on.clear();
-                for (j, (t, &fj)) in thrusters.iter().zip(f).enumerate() {
-                    let (on_s, remainder_s) = thrust::on_time(
-                        fj,
-                        t.max_thrust_n,
-                        period_s,
-                        t_min,
-                        self.pulse_remainder_s[j],
-                    );
-                    self.recorded_thrust_n[j] = t.max_thrust_n * on_s / period_s;
-                    if hold_s > 0.0 {
-                        self.pulse_remainder_s[j] = remainder_s;
-                        if on_s > 0.0 {
-                            on.push((on_s, j));
-                            self.pulses[j].pulses += 1;
-                            self.pulses[j].on_time_s += on_s;
-                        }
-                    }
-                }
-                thrust::centred_pulses(on, thrusters, period_s, &mut self.burns);
-            }
-        }
-        // The tank: burns stop where the propellant on board is spent.
-        let mut left = self.propellant_capacity_kg - self.propellant_kg;
-        let mut from = 0.0;
-        let mut cut = None;
-        for (i, b) in self.burns.iter_mut().enumerate() {
-            let end = b.until_s.min(hold_s);
-            let flow = b.flow_kg_s(self.exhaust_speed_m_s);
-            let need = flow * (end - from);
-            if need > left && flow > 0.0 {
-                b.until_s = from + left / flow;
-                cut = Some(i + 1);
-                break;
-            }
-            left -= need;
-            from = end;
-        }
-        if let Some(n) = cut.filter(|_| self.propellant_exhausted_s.is_none()) {
-            self.burns.truncate(n);
-            let at = self.burns[n - 1].until_s;
-            self.propellant_exhausted_s = Some(t_s + at);
-            for a in std::iter::once(&mut self.allocator).chain(self.dumper.as_deref_mut()) {
-                for j in 0..a.thrusts().len() {
-                    a.set_max_thrust(j, 0.0).expect("a zero limit is valid");
-                }
-            }
-        }
-        self.inv_mass_kg = 1.0 / self.mass_kg;
-        self.hold_start_s = t_s;
-        self.hold_start_totals = [self.delta_v_m_s, self.propellant_kg];
-        let spent = self.delivered(hold_s);
-        self.delta_v_m_s += spent.delta_v_m_s;
-        self.propellant_kg += spent.propellant_kg;
-        self.mass_kg -= spent.propellant_kg;
-    }
-
-    /// The thrusters' force \[N\] and torque [N·m] averaged over the period's first `hold_s`
-    /// (the allocated ones for proportional thrust that runs the whole period), body axes.
-    fn mean_thrust(&self, hold_s: f64) -> [Vector3<f64>; 2] {
-        match self.burns.as_slice() {
-            [b] if b.until_s >= hold_s => [b.force_b_n, b.torque_b_nm],
-            _ => {
-                let d = self.delivered(hold_s);
-                let sum = [d.impulse_b_ns, d.angular_impulse_b_nms];
-                if hold_s > 0.0 {
-                    sum.map(|v| v / hold_s)
-                } else {
-                    sum
-                }
-            }
-        }
-    }
-
-    /// What the current period's burns deliver over its first `into_s` seconds.
-    fn delivered(&self, into_s: f64) -> Delivered {
-        let mut from = 0.0;
-        let mut d = Delivered::default();
-        for b in &self.burns {
-            let end = b.until_s.min(into_s);
-            if end <= from {
-                break;
-            }
-            let dt = end - from;
-            d.impulse_b_ns += b.force_b_n * dt;
-            d.angular_impulse_b_nms += b.torque_b_nm * dt;
-            d.delta_v_m_s += b.force_b_n.norm() * self.inv_mass_kg * dt;
-            d.propellant_kg += b.flow_kg_s(self.exhaust_speed_m_s) * dt;
-            from = end;
-        }
-        d
-    }
-
     /// The demand in body axes: the force m·U through the attitude the controllers see, and
     /// the attitude law's torque (for a period of `hold_s` from `t_s`); the LVLH force demand is
     /// kept for the record.
@@ -880,7 +544,7 @@ impl SatChain {
         q_hn: &Quat,
         (t_s, hold_s): (f64, f64),
     ) -> (Demand, TorqueCommand) {
-        let force_h = self.accel_cmd_h * self.mass_kg;
+        let force_h = self.accel_cmd_h * self.actuators.mass_kg;
         self.force_cmd_h_n = force_h;
         let torque = self.attitude_law(shared, nav, desired, t_s, hold_s);
         let q_bh_est = nav.q_bn * q_hn.conjugate();
@@ -911,7 +575,8 @@ impl SatChain {
             };
         }
         // The wheels' momentum in the middle of the period, at the last period's wheel torque.
-        let wheel_h_mid = self.wheel_h_b_nms - self.wheel_cmd_b_nm * (0.5 * hold_s);
+        let wheel_h_mid =
+            self.actuators.wheel_h_b_nms - self.actuators.wheel_cmd_b_nm * (0.5 * hold_s);
         let ff = self
             .mid_period
             .feedforward(desired, t_s, hold_s, wheel_h_mid);
@@ -1010,8 +675,8 @@ impl SatChain {
             .unwrap_or_default();
         let (q_e, _, w_e) =
             control::tracking_error(&self.state.q_bn, &self.state.omega_bn_b, desired);
-        let [dv0, prop0] = self.hold_start_totals;
-        let spent = self.delivered(t_s - self.hold_start_s);
+        let [dv0, prop0] = self.actuators.hold_start_totals;
+        let spent = self.actuators.delivered(t_s - self.actuators.hold_start_s);
         Sample {
             t_s,
             r_h_m: self.state.r_h_m,
@@ -1038,10 +703,10 @@ impl SatChain {
             propellant_kg: prop0 + spent.propellant_kg,
             target: Aim::Point(Vector3::zeros()),
             target_elevation_rad: None,
-            wheel_momentum_b_nms: self.wheel_h_b_nms,
+            wheel_momentum_b_nms: self.actuators.wheel_h_b_nms,
             pointing_rpe_arcsec: None,
             trackers_unavailable: 0,
-            unloading: self.unloader.dumping(),
+            unloading: self.actuators.unloader.dumping(),
         }
     }
 
@@ -1056,8 +721,8 @@ impl SatChain {
     ) -> bool {
         let dt = shared.dt_s;
         let h_max = shared.wheel_max_momentum_nms;
-        let into0 = t_s - self.hold_start_s;
-        let ballistic = self.drag_area_m2 / self.mass_kg;
+        let into0 = t_s - self.actuators.hold_start_s;
+        let ballistic = self.drag_area_m2 / self.actuators.mass_kg;
         let inertia = self.inertia;
         let world = World {
             relative: &shared.relative,
@@ -1065,27 +730,27 @@ impl SatChain {
             inertia: &inertia,
             torques: self.torques,
             field_n_t: instant.map_or_else(Vector3::zeros, |i| i.field_n_t),
-            mass_kg: self.mass_kg,
+            mass_kg: self.actuators.mass_kg,
             ballistic_m2_kg: ballistic,
         };
         let mut chief = instant.map(|i| i.lvlh.chief);
         let mut from = 0.0;
-        let mut next = self.burns.iter().position(|b| b.until_s > into0);
+        let mut next = self.actuators.burns.iter().position(|b| b.until_s > into0);
         while from < dt {
-            let burn = next.and_then(|i| self.burns.get(i)).copied();
+            let burn = next.and_then(|i| self.actuators.burns.get(i)).copied();
             next = next.map(|i| i + 1);
             let to = burn.map_or(dt, |b| (b.until_s - into0).min(dt));
             let h = to - from;
             if h > 1e-9 * dt {
                 // The wheels' torque in this piece, within what fills them to ±h_max.
-                let hw = self.wheel_h_b_nms;
+                let hw = self.actuators.wheel_h_b_nms;
                 let wheel = burn
-                    .map_or(self.wheel_cmd_b_nm, |b| b.wheel_b_nm)
+                    .map_or(self.actuators.wheel_cmd_b_nm, |b| b.wheel_b_nm)
                     .zip_map(&hw, |tau, hw| tau.clamp((hw - h_max) / h, (hw + h_max) / h));
                 let u = match burn {
                     Some(b) => Actuation {
                         force_b_n: b.force_b_n,
-                        inv_mass_kg: self.inv_mass_kg,
+                        inv_mass_kg: self.actuators.inv_mass_kg,
                         torque_b_nm: b.torque_b_nm + wheel,
                         wheel_h_b_nms: hw,
                         wheel_h_rate_b_nm: -wheel,
@@ -1097,105 +762,26 @@ impl SatChain {
                         ..Actuation::default()
                     },
                 };
-                self.step_truth(&world, chief.as_mut(), &u, t_s + from, h);
-                self.wheel_h_b_nms -= wheel * h;
+                step_truth(
+                    &mut self.state,
+                    self.offset_n.as_mut(),
+                    &world,
+                    chief.as_mut(),
+                    &u,
+                    t_s + from,
+                    h,
+                );
+                self.actuators.wheel_h_b_nms -= wheel * h;
             }
             from = to;
         }
-        self.max_wheel_h_nms = self.max_wheel_h_nms.max(self.wheel_h_b_nms.amax());
+        self.actuators.max_wheel_h_nms = self
+            .actuators
+            .max_wheel_h_nms
+            .max(self.actuators.wheel_h_b_nms.amax());
         self.state.is_finite()
             && self
                 .offset_n
                 .is_none_or(|o| o.iter().all(|v| v.iter().all(|c| c.is_finite())))
     }
-
-    /// The truth from `t_s` over `h_s` under `u`: in LVLH for the circular chief, or with the
-    /// integrated `chief` (advanced in place) and the inertial offset. One RK4 step, or as many
-    /// equal ones as keep each within [`MAX_STEP_TURN_RAD`] of the body's fastest motion, the
-    /// rate bound `|ω| + |h_w|/J_min` (a fast tumble, or the nutation of a body whose wheels
-    /// hold much momentum): RK4 is accurate, and stable, only well inside a radian per step.
-    fn step_truth(
-        &mut self,
-        world: &World,
-        mut chief: Option<&mut crate::chief::ChiefState>,
-        u: &Actuation,
-        t_s: f64,
-        h_s: f64,
-    ) {
-        let pieces = pieces_for(
-            &self.state.omega_bn_b,
-            &u.wheel_h_b_nms,
-            &(u.wheel_h_b_nms + u.wheel_h_rate_b_nm * h_s),
-            world.inertia.moments().min(),
-            h_s,
-        );
-        let h = h_s / pieces;
-        let mut u = *u;
-        for i in 0..pieces as usize {
-            let from = i as f64 * h;
-            match (chief.as_deref_mut(), self.offset_n.as_mut()) {
-                (Some(chief), Some(offset)) => {
-                    let (c, o, q, w) =
-                        dynamics::rk4_step_perturbed(world, chief, offset, &self.state, &u, h);
-                    *chief = c;
-                    *offset = o;
-                    self.state.q_bn = q;
-                    self.state.omega_bn_b = w;
-                }
-                _ => self.state = dynamics::rk4_step(world, &self.state, &u, t_s + from, h),
-            }
-            u.wheel_h_b_nms += u.wheel_h_rate_b_nm * h;
-        }
-    }
 }
-
-/// How many equal RK4 steps of the truth `h_s` takes: enough that each turns the body's fastest
-/// motion, `|ω| + |h_w|/J_min` (`h_w` the larger of the wheels' momentum at the step's ends),
-/// by at most [`MAX_STEP_TURN_RAD`]. One without a square root while both terms are within half
-/// of it, as they are in every ordinary run.
-fn pieces_for(
-    omega: &Vector3<f64>,
-    h0: &Vector3<f64>,
-    h1: &Vector3<f64>,
-    j_min: f64,
-    h_s: f64,
-) -> f64 {
-    let half = 0.5 * MAX_STEP_TURN_RAD / h_s;
-    let wheel2 = h0.norm_squared().max(h1.norm_squared());
-    let scaled = half * j_min;
-    if omega.norm_squared() <= half * half && wheel2 <= scaled * scaled {
-        return 1.0;
-    }
-    let rate = omega.norm() + wheel2.sqrt() / j_min;
-    (rate * h_s / MAX_STEP_TURN_RAD)
-        .ceil()
-        .clamp(1.0, MAX_PIECES)
-}
-
-/// The wheels' constraint `w` narrowed so that the thrusters' torque reaches the wheels only
-/// within `±leak_nm` per axis: `min ≤ command − B_τ f ≤ max` and `|B_τ f| ≤ leak_nm`.
-fn within_leak(w: &WheelTorque, leak_nm: f64) -> WheelTorque {
-    WheelTorque {
-        min_b_nm: w
-            .min_b_nm
-            .zip_map(&w.command_b_nm, |lo, c| lo.max(c - leak_nm)),
-        max_b_nm: w
-            .max_b_nm
-            .zip_map(&w.command_b_nm, |hi, c| hi.min(c + leak_nm)),
-        ..*w
-    }
-}
-
-/// The fraction of the dump torque (`wheels.unload.torque_nm`) the thrusters' torque may give
-/// the wheels per axis outside a dump.
-const LEAK_FRACTION: f64 = 0.25;
-
-/// How many times more a dump period's allocation weighs a torque error than the allocator
-/// of record does (its fuel price and regularization scaled alike): force is given up before
-/// the dump.
-const DUMP_PRIORITY: f64 = 1e4;
-
-/// The largest turn of the body's fastest motion in one RK4 step of the truth \[rad\].
-const MAX_STEP_TURN_RAD: f64 = 0.1;
-/// The most pieces a step of the truth is cut into.
-const MAX_PIECES: f64 = 4096.0;

@@ -7,7 +7,7 @@
 //! LVLH → body. The file format is documented field by field in `missions/README.md`.
 //!
 //! **Defaults.** Each default is written once, here, in the file's unit (the attitude-filter
-//! gate reads [`estimator::DEFAULT_GATE_CHI2`], the thrusters [`allocation::default_layout`]).
+//! gate reads [`crate::estimator::DEFAULT_GATE_CHI2`], the thrusters [`allocation::default_layout`]).
 //! Every field outside the planner's minimal file is optional, nested ones too:
 //! `control: (position: false)` is a whole `control`.
 //!
@@ -15,17 +15,25 @@
 //! decided by [`super::Mission::check`], which names the field and its value in the unit
 //! written here, and the conversion to SI happens once, in [`super::Scenario::new`].
 //!
+//! **Files.** The mission and its sections here; the controllers' section (`control`) and the
+//! sensors' and the filter's (`sensing`) each in a file of their own.
+//!
 //! **Limits.** The schema is format-neutral serde: parsing text (and locating a field in it) is
 //! the application's job.
 
-use crate::allocation::{self, AllocationWeights, AttitudeActuator};
-use crate::chief::ControlModel;
+use crate::allocation::{self, AllocationWeights};
 use crate::earth::DEFAULT_EPOCH_UTC;
-use crate::estimator;
 pub use crate::guidance::{AimFrom, Structure};
-use crate::navigation::InitialErrors;
 use crate::perturbations;
 use serde::{Deserialize, Serialize};
+
+mod control;
+mod sensing;
+
+pub use control::{
+    AttitudeIntegral, ControlSettings, DEFAULT_ATTITUDE_INTEGRAL_LIMIT_RAD, DEFAULT_ATTITUDE_KI,
+};
+pub use sensing::{Estimator, Gyro, Sensing, Sensors, StarTracker};
 
 /// A mission: one formation (or a lone satellite), one target, and everything needed to
 /// simulate it.
@@ -422,6 +430,10 @@ fn is_zero(v: &f64) -> bool {
     *v == 0.0
 }
 
+fn is_zero3(v: &[f64; 3]) -> bool {
+    *v == [0.0; 3]
+}
+
 /// The common target (mission field `target`): exactly one of `position_m` (fixed in LVLH),
 /// `ground` (a site on the turning Earth) and `celestial` (a star).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -635,247 +647,6 @@ impl Default for SimSettings {
             settle_pointing_arcsec: 1.0,
             settle_position_m: 1e-3,
             estimation_window_start_s: 250.0,
-        }
-    }
-}
-
-/// Controller settings (mission field `control`); every field optional.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ControlSettings {
-    /// Position control (eq 36); off: free drift under eq 1–3, no thrust. Default on.
-    pub position: bool,
-    /// Attitude control (eq 38); off: no torque. Default on.
-    pub attitude: bool,
-    /// Attitude feed-forward: the gyrostat's coupling `ω × (Jω + h_w)` and the desired rate and
-    /// acceleration, for the middle of each control period. Default on.
-    pub feedforward: bool,
-    /// Rate gain k1 [1/s], > 0. Default 0.1.
-    pub k1: f64,
-    /// Position gain k2 [1/s²], > 0. Default 0.0025.
-    pub k2: f64,
-    /// Quaternion gains (k_q1, k_q2, k_q3) [N·m], each > 0. Default (0.2, 0.2, 0.2).
-    pub kq: [f64; 3],
-    /// Rate gains (k_ω1, k_ω2, k_ω3) [N·m·s], each > 0. Default (2, 2, 2).
-    pub kw: [f64; 3],
-    /// Per-axis torque limit [N·m], > 0. Default 0.1.
-    pub max_torque_nm: f64,
-    /// What delivers the attitude torque: `Wheels` (default) or `Thrusters`.
-    pub attitude_actuator: AttitudeActuator,
-    /// With the estimate: carry the gyro's rate (a mean over its last interval, so half an
-    /// interval and more old) forward to the control instant with guidance's desired angular
-    /// acceleration, `ω̂ + α_d · age`. Default on; `false` flies on the rate as read.
-    #[serde(skip_serializing_if = "is_true")]
-    pub compensate_gyro_lag: bool,
-    /// Integral action on the attitude error. Default: [`AttitudeIntegral::default`].
-    #[serde(skip_serializing_if = "AttitudeIntegral::is_default")]
-    pub attitude_integral: AttitudeIntegral,
-    /// How the controllers model LVLH's motion: `TrueFrame` (default: the chief's actual rate,
-    /// its derivative and radius, which under J2 or drag differ from the circular orbit's) or
-    /// `Circular` (the patent's: `(0, 0, n)` at the circular radius). The same without J2 and
-    /// drag.
-    #[serde(skip_serializing_if = "ControlModel::is_default")]
-    pub model: ControlModel,
-}
-
-fn is_true(v: &bool) -> bool {
-    *v
-}
-
-/// Mission field `control.attitude_integral`: the attitude law's integral action. Its state is
-/// `z = k_i ∫ e dt` \[rad\] (e = 2 q_e,v, the attitude error as a small rotation), clipped per
-/// axis to `±limit_rad`, and the law adds `−(K_q/2) z`: the integral acts as an attitude offset,
-/// so `k_i` does not depend on the gains' scale. It is frozen during the structure manoeuvre and
-/// while the torque saturates.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct AttitudeIntegral {
-    /// The integral gain k_i [1/s], ≥ 0 (0: no integral action). Default 0.02. The loop
-    /// `J s³ + K_ω s² + (K_q/2) s + (K_q/2) k_i` is stable for `k_i < K_ω/J` on every axis.
-    pub ki: f64,
-    /// The anti-windup clip on `z` per axis \[rad\], > 0. Default 0.01.
-    pub limit_rad: f64,
-}
-
-/// The default integral gain k_i [1/s].
-pub const DEFAULT_ATTITUDE_KI: f64 = 0.02;
-/// The default anti-windup clip of the attitude integral \[rad\].
-pub const DEFAULT_ATTITUDE_INTEGRAL_LIMIT_RAD: f64 = 0.01;
-
-impl Default for AttitudeIntegral {
-    fn default() -> Self {
-        AttitudeIntegral {
-            ki: DEFAULT_ATTITUDE_KI,
-            limit_rad: DEFAULT_ATTITUDE_INTEGRAL_LIMIT_RAD,
-        }
-    }
-}
-
-impl AttitudeIntegral {
-    /// Whether every field has its default (the field is then left out of a saved file).
-    pub fn is_default(&self) -> bool {
-        *self == AttitudeIntegral::default()
-    }
-}
-
-impl Default for ControlSettings {
-    fn default() -> Self {
-        ControlSettings {
-            position: true,
-            attitude: true,
-            feedforward: true,
-            k1: 0.1,
-            k2: 0.0025,
-            kq: [0.2; 3],
-            kw: [2.0; 3],
-            max_torque_nm: 0.1,
-            attitude_actuator: AttitudeActuator::Wheels,
-            compensate_gyro_lag: true,
-            attitude_integral: AttitudeIntegral::default(),
-            model: ControlModel::default(),
-        }
-    }
-}
-
-/// Which attitude and rate the attitude law and the force demand use (mission field
-/// `sensing`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Sensing {
-    /// The true attitude and rate.
-    #[default]
-    Ideal,
-    /// The filter's q̂ and ω̂ = u − b̂ (needs `sensors`).
-    Estimated,
-}
-
-/// Mission field `sensors`: the attitude sensors every satellite carries.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Sensors {
-    /// The gyro. Default: seed 2's.
-    #[serde(default)]
-    pub gyro: Gyro,
-    /// The star trackers, any number. Default: none.
-    #[serde(default)]
-    pub star_trackers: Vec<StarTracker>,
-}
-
-/// Mission field `sensors.gyro`; every field optional, defaults from seed 2 (§7 of the paper).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Gyro {
-    /// Sample interval \[s\], a whole multiple of `sim.dt_s`. Default 0.5.
-    pub dt_s: f64,
-    /// Angle random walk σ_v [arcsec/s^½], ≥ 0. Default 0.006.
-    pub arw_arcsec_per_sqrt_s: f64,
-    /// Rate random walk σ_u [arcsec/s^{3/2}], ≥ 0. Default 0.000023.
-    pub rrw_arcsec_per_s_sqrt_s: f64,
-    /// True bias at t = 0, body axes \[deg/h\]. Default (0.1, 0.1, 0.1).
-    pub initial_bias_deg_per_h: [f64; 3],
-    /// Scale-factor error per axis \[ppm\], truth only: the gyro reads `(I + S) R(m) ω`.
-    /// Default (0, 0, 0).
-    #[serde(skip_serializing_if = "is_zero3")]
-    pub scale_factor_ppm: [f64; 3],
-    /// Misalignment of the gyro's axes, a small rotation vector m from body to gyro axes
-    /// \[arcsec\], truth only. Default (0, 0, 0).
-    #[serde(skip_serializing_if = "is_zero3")]
-    pub misalignment_arcsec: [f64; 3],
-}
-
-fn is_zero3(v: &[f64; 3]) -> bool {
-    *v == [0.0; 3]
-}
-
-impl Default for Gyro {
-    fn default() -> Self {
-        Gyro {
-            dt_s: 0.5,
-            arw_arcsec_per_sqrt_s: 0.006,
-            rrw_arcsec_per_s_sqrt_s: 0.000023,
-            initial_bias_deg_per_h: [0.1; 3],
-            scale_factor_ppm: [0.0; 3],
-            misalignment_arcsec: [0.0; 3],
-        }
-    }
-}
-
-/// One entry of `sensors.star_trackers`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StarTracker {
-    /// The reference direction it measures, inertial axes; any non-zero length (normalised).
-    pub reference_direction: [f64; 3],
-    /// Noise σ per axis \[arcsec\], > 0. Default 5.33 (seed 2).
-    #[serde(default = "default_tracker_noise")]
-    pub noise_arcsec: f64,
-    /// Interval between readings \[s\], a whole multiple of `sensors.gyro.dt_s`. Default 30.
-    #[serde(default = "default_tracker_interval")]
-    pub interval_s: f64,
-    /// Windows `(start, end)` \[s\] without readings, 0 ≤ start < end. Default: none.
-    #[serde(default)]
-    pub outages_s: Vec<(f64, f64)>,
-    /// The small rotation m from the mounting the filter assumes to the tracker's true one
-    /// \[arcsec\], truth only: the reading is `R(m) A(q) y + v`. Default (0, 0, 0).
-    #[serde(default, skip_serializing_if = "is_zero3")]
-    pub misalignment_arcsec: [f64; 3],
-    /// No reading while the Sun is within this angle of the tracker's line of sight (its
-    /// reference direction) \[deg\], 0 ≤ · < 180; 0: no exclusion. Default 0.
-    #[serde(default, skip_serializing_if = "is_zero")]
-    pub sun_exclusion_deg: f64,
-    /// No reading while any part of the Earth's disc seen from the satellite is within this
-    /// angle of the line of sight \[deg\], 0 ≤ · < 180; 0: no exclusion. Default 0.
-    #[serde(default, skip_serializing_if = "is_zero")]
-    pub earth_exclusion_deg: f64,
-}
-
-fn default_tracker_noise() -> f64 {
-    5.33
-}
-
-fn default_tracker_interval() -> f64 {
-    30.0
-}
-
-impl StarTracker {
-    /// A tracker of `reference_direction` with seed 2's noise and interval.
-    pub fn seed2(reference_direction: [f64; 3]) -> StarTracker {
-        StarTracker {
-            reference_direction,
-            noise_arcsec: default_tracker_noise(),
-            interval_s: default_tracker_interval(),
-            outages_s: Vec::new(),
-            misalignment_arcsec: [0.0; 3],
-            sun_exclusion_deg: 0.0,
-            earth_exclusion_deg: 0.0,
-        }
-    }
-}
-
-/// Mission field `estimator`: the filter's start; every field optional.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Estimator {
-    /// Initial attitude error δθ₀ per body axis \[deg\] (true = δq(δθ₀) ⊗ estimate), with
-    /// `Given`. Default (0.1, 0.1, 0.1).
-    pub initial_attitude_error_deg: [f64; 3],
-    /// Initial attitude σ per axis \[deg\], each > 0. Default (0.1, 0.1, 0.1).
-    pub initial_attitude_sigma_deg: [f64; 3],
-    /// Initial bias σ per axis \[deg/h\], each > 0. Default (0.2, 0.2, 0.2).
-    pub initial_bias_sigma_deg_per_h: [f64; 3],
-    /// `Given` or `Drawn`. Default `Given`.
-    pub initial_errors: InitialErrors,
-    /// Innovation χ² gate (3 degrees of freedom), > 0. Default 16.27 (99.9 %).
-    pub gate_chi2: f64,
-}
-
-impl Default for Estimator {
-    fn default() -> Self {
-        Estimator {
-            initial_attitude_error_deg: [0.1; 3],
-            initial_attitude_sigma_deg: [0.1; 3],
-            initial_bias_sigma_deg_per_h: [0.2; 3],
-            initial_errors: InitialErrors::Given,
-            gate_chi2: estimator::DEFAULT_GATE_CHI2,
         }
     }
 }
