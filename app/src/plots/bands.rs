@@ -5,8 +5,7 @@
 //! **Units.** Time \[s\]; pointing and estimation errors \[arcsec\].
 //!
 //! **Limits.** The bands hold at most [`crate::monte_carlo::TRACE_POINTS`] instants; an
-//! ensemble without band points draws no figure. The estimation panels' y range comes from
-//! the steady part (the last 80 % of the instants).
+//! ensemble without band points draws no figure. Every panel's y range holds all its data.
 
 use super::engine::{Band, GREY, HEIGHT, Job, Panel, color, draw_time_panels, heading, job};
 use crate::monte_carlo::{Bands, Ensemble};
@@ -83,24 +82,14 @@ pub(super) fn ensemble_jobs<'a>(e: &'a Ensemble, mission: &'a str, t: (f64, f64)
             .iter()
             .enumerate()
             .map(|(k, b)| {
-                let mut p = band_panel(
+                // As for a single run: the y range is the data's, every instant's.
+                band_panel(
                     format!("Attitude estimation error about body {}", b.label),
                     "δθ [arcsec]",
                     &e.t_s,
                     b,
                     color(k),
-                );
-                // As for a single run: the range from the steady part (the last 80 %).
-                let from = e.t_s.len() / 5;
-                let m = b.p95[from..]
-                    .iter()
-                    .chain(&b.p05[from..])
-                    .chain(&b.reference[from.min(b.reference.len())..])
-                    .map(|v| v.abs())
-                    .fold(0.0, f64::max);
-                let m = if m > 0.0 { 1.2 * m } else { 1.0 };
-                p.y_range = Some((-m, m));
-                p
+                )
             })
             .collect();
         let runs = e.runs;

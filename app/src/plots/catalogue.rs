@@ -2,7 +2,8 @@
 //! caption, size and what it draws (only what the mission has: the target figure for a ground
 //! target, position plots with position control, torque and Lyapunov plots with attitude
 //! control, the wheel-momentum plot when wheels hold the attitude, thruster, Δv and propellant
-//! plots when thrusters fire (with `thrusters_pulse`, each control period's mean thrust),
+//! plots when thrusters fire (with `thrusters_pulse`, each control period's mean thrust; each
+//! thruster in a colour of its own, a failed one, limit 0, dashed and labelled "failed"),
 //! estimation plots with sensors, the Monte Carlo bands with an ensemble). The estimation plots
 //! shade, per star tracker, the spans without readings (an outage window or Sun or Earth
 //! exclusion, the samples' `trackers_unavailable`), each from the first sample without to the
@@ -21,7 +22,8 @@
 use super::bands::ensemble_jobs;
 use super::engine::{
     Band, HEIGHT, Job, Line, Panel, Spans, TALL_HEIGHT, color, draw_time_panels,
-    draw_zoomed_panels, heading, job, series_of, short_number, spans_where, time_span, zoom_end,
+    draw_zoomed_panels, heading, job, palette, series_of, short_number, spans_where, time_span,
+    zoom_end,
 };
 use super::formation::formation_jobs;
 use super::geometry::geometry;
@@ -29,9 +31,9 @@ use super::target::target_job;
 use crate::monte_carlo::Ensemble;
 use crate::report::columns::{axis_label, column};
 use crate::report::timeseries::file_stem;
-use boresight_core::allocation::AttitudeActuator;
+use boresight_core::allocation::{AttitudeActuator, Thruster};
 use boresight_core::scenario::Scenario;
-use boresight_core::sim::{Sample, SatelliteSummary, SimRecord};
+use boresight_core::sim::{Sample, SatelliteSummary, SimRecord, ThrustSeries};
 use boresight_core::units::ARCSEC_PER_RAD;
 use nalgebra::Vector3;
 
@@ -80,6 +82,81 @@ pub(super) fn thrust_used(sc: &Scenario) -> bool {
     let spec = sc.mission();
     (0..spec.satellites.len()).any(|i| !sc.thrusters(i).is_empty())
         && (spec.control.position || spec.control.attitude_actuator == AttitudeActuator::Thrusters)
+}
+
+/// One line per thruster of `layout` over the sample times `t_s`, each in a colour of its own
+/// ([`palette`]); a failed thruster (limit 0) is dashed and labelled "failed". Returns the
+/// lines and the failed thrusters' indices.
+fn thruster_lines(
+    layout: &[Thruster],
+    t_s: &[f64],
+    thrusts: &ThrustSeries,
+) -> (Vec<Line>, Vec<usize>) {
+    let failed: Vec<usize> = (0..thrusts.thrusters)
+        .filter(|&j| layout.get(j).is_some_and(|x| x.max_thrust_n == 0.0))
+        .collect();
+    let lines = palette(thrusts.thrusters)
+        .into_iter()
+        .enumerate()
+        .map(|(j, color)| {
+            let dashed = failed.contains(&j);
+            Line {
+                label: if dashed {
+                    format!("#{j} (failed)")
+                } else {
+                    format!("#{j}")
+                },
+                color,
+                points: t_s
+                    .iter()
+                    .enumerate()
+                    .map(|(k, t)| (*t, thrusts.sample(k)[j]))
+                    .collect(),
+                dashed,
+            }
+        })
+        .collect();
+    (lines, failed)
+}
+
+/// The three estimation panels of one satellite's samples `s` with `trackers` star trackers:
+/// per body axis the error, the filter's ±3σ band and each tracker's spans without readings.
+/// The y range is the data's: every stored sample of the error and of the band, the first
+/// seconds of convergence too.
+fn estimation_panels(s: &[Sample], trackers: usize) -> Vec<Panel> {
+    let times: Vec<f64> = s.iter().map(|x| x.t_s).collect();
+    let outages: Vec<Spans> = (0..trackers.min(32))
+        .map(|j| Spans {
+            label: format!("tracker {} without readings (outage, Sun or Earth)", j + 1),
+            color: color(4 + j),
+            ranges: spans_where(&times, |k| s[k].trackers_unavailable & (1 << j) != 0),
+        })
+        .filter(|sp| !sp.ranges.is_empty())
+        .collect();
+    (0..3)
+        .map(|k| {
+            let (y_desc, err) =
+                plotted(["est_err_x_arcsec", "est_err_y_arcsec", "est_err_z_arcsec"][k]);
+            let sig = |x: &Sample| 3.0 * x.sigma_b_rad[k] * ARCSEC_PER_RAD;
+            let mut p = Panel::new(
+                format!(
+                    "Attitude estimation error about body {}",
+                    ["x", "y", "z"][k]
+                ),
+                y_desc,
+            );
+            p.bands.push(Band {
+                label: "±3σ (filter)".to_string(),
+                color: color(0),
+                x: times.clone(),
+                lower: s.iter().map(|x| -sig(x)).collect(),
+                upper: s.iter().map(sig).collect(),
+            });
+            p.spans = outages.clone();
+            p.line("error (true − estimate)", color(3), series_of(s, err));
+            p
+        })
+        .collect()
 }
 
 pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
@@ -363,13 +440,12 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
                 ),
             };
             let mut p = Panel::new("", y_desc);
-            for j in 0..thrusts.thrusters {
-                let pts = s
-                    .iter()
-                    .enumerate()
-                    .map(|(k, x)| (x.t_s, thrusts.sample(k)[j]))
-                    .collect();
-                p.line(format!("#{j}"), color(j), pts);
+            let times: Vec<f64> = s.iter().map(|x| x.t_s).collect();
+            let failed;
+            (p.lines, failed) = thruster_lines(layout, &times, thrusts);
+            if !failed.is_empty() {
+                let list: Vec<String> = failed.iter().map(|j| format!("#{j}")).collect();
+                notes.push(format!("{} failed: {}", failed.len(), list.join(", ")));
             }
             let max = layout.iter().map(|t| t.max_thrust_n).fold(0.0, f64::max);
             let peak = thrusts.values_n.iter().copied().fold(0.0, f64::max);
@@ -421,58 +497,9 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
     }
 
     if spec.sensors.is_some() {
-        let window = spec.sim.estimation_window_start_s;
         for (i, s) in rec.series.iter().enumerate().filter(|(i, _)| own[*i]) {
-            // The first seconds of convergence can be orders larger than the steady state:
-            // the y range covers the samples from the statistics window on.
-            let steady: Vec<&Sample> = s.iter().filter(|x| x.t_s >= window).collect();
-            let steady = if steady.is_empty() {
-                s.iter().collect()
-            } else {
-                steady
-            };
-            let times: Vec<f64> = s.iter().map(|x| x.t_s).collect();
-            let trackers = spec
-                .sensors
-                .as_ref()
-                .map_or(0, |x| x.star_trackers.len())
-                .min(32);
-            let outages: Vec<Spans> = (0..trackers)
-                .map(|j| Spans {
-                    label: format!("tracker {} without readings (outage, Sun or Earth)", j + 1),
-                    color: color(4 + j),
-                    ranges: spans_where(&times, |k| s[k].trackers_unavailable & (1 << j) != 0),
-                })
-                .filter(|sp| !sp.ranges.is_empty())
-                .collect();
-            let panels: Vec<Panel> = (0..3)
-                .map(|k| {
-                    let (y_desc, err) =
-                        plotted(["est_err_x_arcsec", "est_err_y_arcsec", "est_err_z_arcsec"][k]);
-                    let sig = |x: &Sample| 3.0 * x.sigma_b_rad[k] * ARCSEC_PER_RAD;
-                    let mut p = Panel::new(
-                        format!("Attitude estimation error about body {}", axes[k]),
-                        y_desc,
-                    );
-                    let band = Band {
-                        label: "±3σ (filter)".to_string(),
-                        color: color(0),
-                        x: s.iter().map(|x| x.t_s).collect(),
-                        lower: s.iter().map(|x| -sig(x)).collect(),
-                        upper: s.iter().map(sig).collect(),
-                    };
-                    p.bands.push(band);
-                    p.spans = outages.clone();
-                    p.line("error (true − estimate)", color(3), series_of(s, err));
-                    let m = steady
-                        .iter()
-                        .map(|x| err(x).abs().max(sig(x)))
-                        .fold(0.0, f64::max);
-                    let m = if m > 0.0 { 1.15 * m } else { 1.0 };
-                    p.y_range = Some((-m, m));
-                    p
-                })
-                .collect();
+            let trackers = spec.sensors.as_ref().map_or(0, |x| x.star_trackers.len());
+            let panels = estimation_panels(s, trackers);
             let name = names[i];
             jobs.push(job(
                 format!("estimation_{}.png", stems[i]),
@@ -520,4 +547,102 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
         jobs.extend(ensemble_jobs(e, mission, t));
     }
     jobs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use boresight_core::attitude::Quat;
+    use boresight_core::planner::Aim;
+    use std::path::Path;
+
+    /// A sample at `t` \[s\] with estimation error `err` and 1σ `sigma` \[arcsec\] about every
+    /// body axis.
+    fn sample(t: f64, err: f64, sigma: f64) -> Sample {
+        let z = Vector3::zeros();
+        Sample {
+            t_s: t,
+            r_h_m: z,
+            v_h_m_s: z,
+            q_bh: Quat::from_array([0.0, 0.0, 0.0, 1.0]),
+            omega_bn_b: z,
+            pointing_error_arcsec: 1.0,
+            position_error_m: 1.0,
+            force_cmd_h_n: z,
+            torque_b_nm: z,
+            force_cmd_b_n: z,
+            torque_cmd_b_nm: z,
+            est_err_b_rad: Vector3::repeat(err / ARCSEC_PER_RAD),
+            sigma_b_rad: Vector3::repeat(sigma / ARCSEC_PER_RAD),
+            bias_err_b_rad_s: z,
+            q_cmd_bh: Quat::from_array([0.0, 0.0, 0.0, 1.0]),
+            lyapunov: 1.0,
+            delta_v_m_s: 0.0,
+            propellant_kg: 0.0,
+            target: Aim::Direction(Vector3::new(0.0, 0.0, 1.0)),
+            target_elevation_rad: None,
+            wheel_momentum_b_nms: z,
+            pointing_rpe_arcsec: None,
+            trackers_unavailable: 0,
+            unloading: false,
+        }
+    }
+
+    #[test]
+    fn estimation_axes_hold_all_the_data() {
+        // A convergence transient (−20 arcsec at 20 s) beyond the steady error (±3 arcsec)
+        // and a 3σ envelope that is widest at the start. Truth: the extremes of the samples,
+        // written here; each panel's y range must hold them.
+        let s: Vec<Sample> = (0..400)
+            .map(|k| {
+                let t = 10.0 * f64::from(k);
+                let err = match k {
+                    2 => -20.0,
+                    5 => 9.0,
+                    _ => 3.0 * (0.01 * t).sin(),
+                };
+                let sigma = if t < 100.0 { 8.0 } else { 1.5 };
+                sample(t, err, sigma)
+            })
+            .collect();
+        for p in estimation_panels(&s, 0) {
+            let (lo, hi) = p.range();
+            assert!(lo <= -24.0 && hi >= 24.0, "{}: {lo} to {hi}", p.title);
+            let data = p.lines[0].points.iter().map(|q| q.1);
+            let (min, max) = data.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+            assert!((min + 20.0).abs() < 1e-9 && (max - 9.0).abs() < 1e-9);
+            assert!(lo <= min && hi >= max);
+        }
+    }
+
+    #[test]
+    fn failed_thrusters_are_marked_and_every_thruster_has_its_colour() {
+        // Truth: the degraded mission's file, whose comments name thrusters 0, 1, 4 and 7 of
+        // satellite B failed (limit 0).
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/kr0865904_degraded.ron");
+        let sc = Scenario::new(crate::mission::load(&path).unwrap()).unwrap();
+        let layout = sc.thrusters(1);
+        assert_eq!(layout.len(), 12);
+        let thrusts = ThrustSeries {
+            thrusters: 12,
+            values_n: vec![0.5; 24],
+        };
+        let (lines, failed) = thruster_lines(layout, &[0.0, 1.0], &thrusts);
+        assert_eq!(failed, [0, 1, 4, 7]);
+        assert_eq!(lines.len(), 12);
+        for (j, l) in lines.iter().enumerate() {
+            let is_failed = [0, 1, 4, 7].contains(&j);
+            assert_eq!(l.dashed, is_failed, "#{j}");
+            assert_eq!(l.label.contains("failed"), is_failed, "{}", l.label);
+            assert!(
+                lines[..j].iter().all(|m| m.color != l.color),
+                "#{j} repeats a colour"
+            );
+        }
+        // Satellite A keeps the default layout: none failed, all solid.
+        let (lines, failed) = thruster_lines(sc.thrusters(0), &[0.0, 1.0], &thrusts);
+        assert!(failed.is_empty() && lines.iter().all(|l| !l.dashed));
+    }
 }

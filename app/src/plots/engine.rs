@@ -11,13 +11,22 @@
 //!
 //! **Limits.** Log-scale panels show values at or below zero at the panel's floor (the largest
 //! of the smallest positive value and 1e-16 of the largest); a quantity that is zero throughout
-//! is drawn on a linear axis. Lines are clipped to the view (plotters would pull outside points
-//! onto the frame); the legend goes to the corner the data leave free.
+//! is drawn on a linear axis; every decade of a log axis is labelled. A linear axis holds all
+//! the panel's data (lines, bands and reference lines) unless the panel fixes its range. Lines
+//! are clipped to the view (plotters would pull outside points onto the frame).
+//!
+//! **Legends** are drawn here, not by plotters: a swatch per labelled item in the item's own
+//! stroke, dash pattern or fill, in a corner of the plot no line, band or reference line
+//! passes through, else beside the plot (a column's panels then all keep that room, so their
+//! time axes stay aligned). Series colours: [`color`] cycles ten; [`palette`] gives as many
+//! distinct ones as asked.
 
 use boresight_core::sim::{Sample, SimRecord};
 use plotters::coord::Shift;
+use plotters::coord::combinators::{LogCoord, WithKeyPoints};
 use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::sync::OnceLock;
 
 /// Width of every figure \[px\].
@@ -58,8 +67,10 @@ pub struct PlotError {
     pub message: String,
 }
 
-/// Line colours (Tableau 10), one per satellite or series, cycled.
-const COLORS: [RGBColor; 10] = [
+/// Line colours: Tableau 20, its ten strong colours first (one per satellite or series,
+/// cycled by [`color`]) and then their light companions (which [`palette`] adds for more than
+/// ten series that must all differ).
+const COLORS: [RGBColor; 20] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -70,10 +81,42 @@ const COLORS: [RGBColor; 10] = [
     RGBColor(127, 127, 127),
     RGBColor(188, 189, 34),
     RGBColor(23, 190, 207),
+    RGBColor(174, 199, 232),
+    RGBColor(255, 187, 120),
+    RGBColor(152, 223, 138),
+    RGBColor(255, 152, 150),
+    RGBColor(197, 176, 213),
+    RGBColor(196, 156, 148),
+    RGBColor(247, 182, 210),
+    RGBColor(199, 199, 199),
+    RGBColor(219, 219, 141),
+    RGBColor(158, 218, 229),
 ];
 
+/// How many of [`COLORS`] are the strong ones [`color`] cycles.
+const STRONG: usize = 10;
+
+/// The `i`-th strong colour, cycled every ten.
 pub(super) fn color(i: usize) -> RGBColor {
-    COLORS[i % COLORS.len()]
+    COLORS[i % STRONG]
+}
+
+/// `n` distinct colours: the first `n` of [`COLORS`] (the strong ten agree with [`color`]),
+/// then hues a golden angle apart at two lightnesses, skipping any colour already taken.
+pub(super) fn palette(n: usize) -> Vec<RGBColor> {
+    let mut out: Vec<RGBColor> = COLORS.iter().copied().take(n).collect();
+    let mut k = 0_u32;
+    while out.len() < n {
+        let hue = (f64::from(k) * 0.381_966_011_250_105).fract();
+        let light = if k.is_multiple_of(2) { 0.35 } else { 0.55 };
+        let (r, g, b) = HSLColor(hue, 0.7, light).rgb();
+        let c = RGBColor(r, g, b);
+        if !out.contains(&c) {
+            out.push(c);
+        }
+        k += 1;
+    }
+    out
 }
 
 pub(super) const GREY: RGBColor = RGBColor(90, 90, 90);
@@ -229,10 +272,18 @@ impl Panel {
                 .filter(|v| *v > 0.0)
                 .fold(f64::INFINITY, f64::min)
                 .max(max * LOG_DECADES_FLOOR);
-            let lo = 10f64.powf(min.log10().floor());
-            // Headroom: a value on a decade (a threshold line) stays off the frame.
-            let hi = 10f64.powf((2.0 * max).log10().ceil());
-            (lo, if hi > lo { hi } else { lo * 10.0 })
+            // The decades round the data out (a bound computed a rounding off a power of ten
+            // steps one further); headroom: a value on a decade (a threshold line) stays off
+            // the frame.
+            let mut k_lo = min.log10().floor() as i32;
+            if decade(k_lo) > min {
+                k_lo -= 1;
+            }
+            let mut k_hi = (2.0 * max).log10().ceil() as i32;
+            if decade(k_hi) < 2.0 * max {
+                k_hi += 1;
+            }
+            (decade(k_lo), decade(k_hi.max(k_lo + 1)))
         } else {
             let (lo, hi) = self
                 .y_values()
@@ -320,9 +371,142 @@ fn log_tick_label(v: f64) -> String {
     }
 }
 
-/// Where a panel's legend covers the least data: the first corner whose box (the outer 40 %
-/// of the height in the outer 35 % of the width) holds no point.
-fn legend_corner(p: &Panel, t: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
+/// A stroke's dash pattern: `on` pixels drawn, then `off` blank, repeated along the line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Dash {
+    pub(super) on: u32,
+    pub(super) off: u32,
+}
+
+/// A dashed series line (a commanded attitude, a reference curve, a failed thruster).
+const LINE_DASH: Dash = Dash { on: 12, off: 8 };
+/// A horizontal reference line (a threshold, a limit).
+const HLINE_DASH: Dash = Dash { on: 10, off: 6 };
+/// A vertical reference line (an event's time): dotted.
+const VLINE_DASH: Dash = Dash { on: 4, off: 6 };
+
+/// How a series line is stroked: its width (the panel's, else 3 px, dashed 2 px) and dash.
+fn line_stroke(p: &Panel, l: &Line) -> (ShapeStyle, Option<Dash>) {
+    let width = p.line_width.unwrap_or(if l.dashed { 2 } else { 3 });
+    (
+        ShapeStyle::from(&l.color).stroke_width(width),
+        l.dashed.then_some(LINE_DASH),
+    )
+}
+
+/// How a horizontal reference line is stroked.
+fn hline_stroke() -> (ShapeStyle, Option<Dash>) {
+    (ShapeStyle::from(&GREY).stroke_width(2), Some(HLINE_DASH))
+}
+
+/// How a vertical reference line is stroked.
+fn vline_stroke() -> (ShapeStyle, Option<Dash>) {
+    (
+        ShapeStyle::from(&GREY.mix(0.7)).stroke_width(2),
+        Some(VLINE_DASH),
+    )
+}
+
+/// A band's fill.
+fn band_fill(c: RGBColor) -> ShapeStyle {
+    c.mix(0.25).filled()
+}
+
+/// A span's shading.
+fn span_fill(c: RGBColor) -> ShapeStyle {
+    c.mix(0.18).filled()
+}
+
+/// What a legend entry shows before its label.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Swatch {
+    /// A stroke in the series' style and dash pattern (`None`: solid).
+    Stroke(ShapeStyle, Option<Dash>),
+    /// A box filled as the band or span is.
+    Fill(ShapeStyle),
+}
+
+/// The legend's text size \[px\].
+const LEGEND_FONT: f64 = 18.0;
+/// The length of a swatch \[px\]: two dashes of the longest pattern.
+const SWATCH_W: i32 = 40;
+/// The room between the legend's frame and its content \[px\].
+const LEGEND_PAD: i32 = 10;
+/// The room between the legend and the plot's frame, and the data it must keep clear of \[px\].
+const LEGEND_GAP: i32 = 10;
+/// The legend's frame.
+const LEGEND_BORDER: RGBColor = RGBColor(160, 160, 160);
+
+/// A pixel rectangle of the canvas, `x0 ≤ x < x1`, `y0 ≤ y < y1`, y down.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Rect {
+    pub(super) x0: i32,
+    pub(super) y0: i32,
+    pub(super) x1: i32,
+    pub(super) y1: i32,
+}
+
+#[cfg(test)]
+impl Rect {
+    fn intersects(&self, o: &Rect) -> bool {
+        self.x0 < o.x1 && o.x0 < self.x1 && self.y0 < o.y1 && o.y0 < self.y1
+    }
+}
+
+/// A panel's legend: each labelled item in drawing order (spans, bands, reference lines,
+/// series) with its swatch, and the box's size.
+struct Legend {
+    entries: Vec<(String, Swatch)>,
+    w: i32,
+    h: i32,
+    row: i32,
+}
+
+/// The legend of `p` over the time axis `t`, measured with the font on `area`; `None` without
+/// labelled items.
+fn legend_of(area: &Area, p: &Panel, t: (f64, f64)) -> Result<Option<Legend>, String> {
+    let mut entries = Vec::new();
+    for sp in p.spans.iter().filter(|s| !s.label.is_empty()) {
+        if sp.ranges.iter().any(|&(a, b)| b.min(t.1) > a.max(t.0)) {
+            entries.push((sp.label.clone(), Swatch::Fill(span_fill(sp.color))));
+        }
+    }
+    for b in p.bands.iter().filter(|b| !b.label.is_empty()) {
+        entries.push((b.label.clone(), Swatch::Fill(band_fill(b.color))));
+    }
+    for (_, label) in p.hlines.iter().filter(|h| !h.1.is_empty()) {
+        let (s, d) = hline_stroke();
+        entries.push((label.clone(), Swatch::Stroke(s, d)));
+    }
+    for (_, label) in p.vlines.iter().filter(|v| v.0 > t.0 && v.0 < t.1) {
+        let (s, d) = vline_stroke();
+        entries.push((label.clone(), Swatch::Stroke(s, d)));
+    }
+    for l in p.lines.iter().filter(|l| !l.label.is_empty()) {
+        let (s, d) = line_stroke(p, l);
+        entries.push((l.label.clone(), Swatch::Stroke(s, d)));
+    }
+    if entries.is_empty() {
+        return Ok(None);
+    }
+    let style = text_style(LEGEND_FONT);
+    let mut text_w = 0;
+    for (label, _) in &entries {
+        text_w = text_w.max(area.estimate_text_size(label, &style).map_err(err)?.0 as i32);
+    }
+    let row = area.estimate_text_size("Ag", &style).map_err(err)?.1 as i32 + 6;
+    Ok(Some(Legend {
+        w: 2 * LEGEND_PAD + SWATCH_W + 8 + text_w,
+        h: 2 * LEGEND_PAD + row * entries.len() as i32,
+        row,
+        entries,
+    }))
+}
+
+/// What a panel draws, as pixel polylines in `plot` for the y range `y` (log-scaled for a log
+/// panel): its lines, each band's edges and its fill as one vertical stroke per sample, and
+/// the reference lines. A value at or below a log axis's floor is at the floor, as drawn.
+fn drawn_polylines(p: &Panel, t: (f64, f64), y: (f64, f64), plot: Rect) -> Vec<Vec<(f64, f64)>> {
     let log = p.is_log();
     let fy = |v: f64| {
         if log {
@@ -331,41 +515,177 @@ fn legend_corner(p: &Panel, t: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition
             (v - y.0) / (y.1 - y.0)
         }
     };
-    let fx = |x: f64| (x - t.0) / (t.1 - t.0);
-    let occupied = |right: bool, top: bool| {
-        p.lines
-            .iter()
-            .flat_map(|l| l.points.iter())
-            .chain(
-                p.bands
-                    .iter()
-                    .flat_map(|b| {
-                        b.x.iter()
-                            .zip(&b.upper)
-                            .chain(b.x.iter().zip(&b.lower))
-                            .map(|(x, v)| (*x, *v))
-                            .collect::<Vec<_>>()
-                    })
-                    .collect::<Vec<_>>()
-                    .iter(),
-            )
-            .any(|(x, v)| {
-                let (a, b) = (fx(*x), fy(*v));
-                (if right { a >= 0.65 } else { a <= 0.35 })
-                    && (if top { b >= 0.6 } else { b <= 0.4 })
-            })
+    let px = |x: f64, v: f64| {
+        (
+            f64::from(plot.x0) + (x - t.0) / (t.1 - t.0) * f64::from(plot.x1 - 1 - plot.x0),
+            f64::from(plot.y1 - 1) - fy(v) * f64::from(plot.y1 - 1 - plot.y0),
+        )
     };
-    for (right, top, pos) in [
-        (true, true, SeriesLabelPosition::UpperRight),
-        (true, false, SeriesLabelPosition::LowerRight),
-        (false, true, SeriesLabelPosition::UpperLeft),
-        (false, false, SeriesLabelPosition::LowerLeft),
-    ] {
-        if !occupied(right, top) {
-            return pos;
-        }
+    let mut out: Vec<Vec<(f64, f64)>> = p
+        .lines
+        .iter()
+        .map(|l| l.points.iter().map(|&(x, v)| px(x, v)).collect())
+        .collect();
+    for b in &p.bands {
+        out.push(b.x.iter().zip(&b.upper).map(|(&x, &v)| px(x, v)).collect());
+        out.push(b.x.iter().zip(&b.lower).map(|(&x, &v)| px(x, v)).collect());
+        out.extend(
+            b.x.iter()
+                .zip(b.lower.iter().zip(&b.upper))
+                .map(|(&x, (&l, &u))| vec![px(x, l), px(x, u)]),
+        );
     }
-    SeriesLabelPosition::UpperRight
+    out.extend(p.hlines.iter().map(|h| vec![px(t.0, h.0), px(t.1, h.0)]));
+    out.extend(
+        p.vlines
+            .iter()
+            .filter(|v| v.0 > t.0 && v.0 < t.1)
+            .map(|v| vec![px(v.0, y.0), px(v.0, y.1)]),
+    );
+    out
+}
+
+/// Whether any of `polylines` passes through `r`.
+fn crosses(polylines: &[Vec<(f64, f64)>], r: Rect) -> bool {
+    let view = [
+        f64::from(r.x0),
+        f64::from(r.x1),
+        f64::from(r.y0),
+        f64::from(r.y1),
+    ];
+    let finite = |q: &(f64, f64)| q.0.is_finite() && q.1.is_finite();
+    let inside =
+        |q: &(f64, f64)| q.0 >= view[0] && q.0 <= view[1] && q.1 >= view[2] && q.1 <= view[3];
+    polylines.iter().any(|l| {
+        (l.len() == 1 && finite(&l[0]) && inside(&l[0]))
+            || l.windows(2)
+                .any(|w| finite(&w[0]) && finite(&w[1]) && clip_segment(w[0], w[1], view).is_some())
+    })
+}
+
+/// Where a legend `w × h` goes in `plot`: the first corner (upper right, lower right, upper
+/// left, lower left), [`LEGEND_GAP`] inside the frame, whose box, widened by the gap, none of
+/// `polylines` crosses; `None` if there is none (or the box does not fit).
+fn free_corner(polylines: &[Vec<(f64, f64)>], plot: Rect, w: i32, h: i32) -> Option<Rect> {
+    let g = LEGEND_GAP;
+    if w + 2 * g > plot.x1 - plot.x0 || h + 2 * g > plot.y1 - plot.y0 {
+        return None;
+    }
+    let (left, right) = (plot.x0 + g, plot.x1 - g - w);
+    let (top, bottom) = (plot.y0 + g, plot.y1 - g - h);
+    [(right, top), (right, bottom), (left, top), (left, bottom)]
+        .into_iter()
+        .map(|(x, y)| Rect {
+            x0: x,
+            y0: y,
+            x1: x + w,
+            y1: y + h,
+        })
+        .find(|r| {
+            let wide = Rect {
+                x0: r.x0 - g,
+                y0: r.y0 - g,
+                x1: r.x1 + g,
+                y1: r.y1 + g,
+            };
+            !crosses(polylines, wide)
+        })
+}
+
+/// The room a panel keeps on the right of its plot for a legend outside it \[px\].
+fn outside_room(w: i32) -> i32 {
+    w + 2 * LEGEND_GAP
+}
+
+/// A legend beside `plot` (in the room [`outside_room`] kept on its right), top-aligned.
+fn outside_spot(plot: Rect, w: i32, h: i32) -> Rect {
+    let x0 = plot.x1 + 2 * LEGEND_GAP;
+    Rect {
+        x0,
+        y0: plot.y0,
+        x1: x0 + w,
+        y1: plot.y0 + h,
+    }
+}
+
+/// The pieces `[a, b)` drawn of a stroke `len` px long with `dash` (`None`: all of it).
+fn dash_pieces(len: i32, dash: Option<Dash>) -> Vec<(i32, i32)> {
+    let Some(d) = dash else {
+        return vec![(0, len)];
+    };
+    let (on, period) = (d.on as i32, (d.on + d.off).max(1) as i32);
+    (0..len)
+        .step_by(period as usize)
+        .map(|a| (a, (a + on).min(len)))
+        .collect()
+}
+
+/// Draws `legend` at `at` (canvas pixels) on `area`: a frame, then per entry its swatch and
+/// label.
+fn draw_legend(area: &Area, legend: &Legend, at: Rect) -> DrawResult {
+    let (bx, by) = area.get_base_pixel();
+    let rel = |x: i32, y: i32| (x - bx, y - by);
+    let corners = [rel(at.x0, at.y0), rel(at.x1, at.y1)];
+    area.draw(&Rectangle::new(corners, WHITE.mix(0.85).filled()))
+        .map_err(err)?;
+    area.draw(&Rectangle::new(corners, ShapeStyle::from(&LEGEND_BORDER)))
+        .map_err(err)?;
+    let text = text_style(LEGEND_FONT).pos(Pos::new(HPos::Left, VPos::Center));
+    for (k, (label, swatch)) in legend.entries.iter().enumerate() {
+        let x = at.x0 + LEGEND_PAD;
+        let y = at.y0 + LEGEND_PAD + legend.row * k as i32 + legend.row / 2;
+        match *swatch {
+            Swatch::Fill(style) => area
+                .draw(&Rectangle::new(
+                    [rel(x, y - 7), rel(x + SWATCH_W, y + 7)],
+                    style,
+                ))
+                .map_err(err)?,
+            Swatch::Stroke(style, dash) => {
+                for (a, b) in dash_pieces(SWATCH_W, dash) {
+                    area.draw(&PathElement::new([rel(x + a, y), rel(x + b, y)], style))
+                        .map_err(err)?;
+                }
+            }
+        }
+        area.draw(&Text::new(
+            label.as_str(),
+            rel(x + SWATCH_W + 8, y),
+            text.clone(),
+        ))
+        .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The double nearest 10^k.
+fn decade(k: i32) -> f64 {
+    format!("1e{k}").parse().unwrap_or(f64::NAN)
+}
+
+/// Every power of ten in `[lo, hi]` (0 < lo ≤ hi; a bound within rounding of one counts).
+pub(super) fn decades(lo: f64, hi: f64) -> Vec<f64> {
+    let tol = 1e-9;
+    let (a, b) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    (a..=b)
+        .map(decade)
+        .filter(|d| *d >= lo * (1.0 - tol) && *d <= hi * (1.0 + tol))
+        .collect()
+}
+
+/// A log axis over `[lo, hi]` with a labelled tick at every decade (plotters' own ticks skip
+/// the lowest when `lo` is a power of ten, and decades when there are many) and the light
+/// grid at 2–9 times each.
+fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
+    let minor: Vec<f64> = decades(lo / 10.0, hi)
+        .iter()
+        .flat_map(|d| (2..10).map(move |m| f64::from(m) * d))
+        .filter(|v| *v > lo && *v < hi)
+        .collect();
+    (lo..hi)
+        .log_scale()
+        .with_key_points(decades(lo, hi))
+        .with_light_points(minor)
 }
 
 /// Renders `panels` stacked in one column, sharing the time axis `[t0, t1]`.
@@ -409,30 +729,132 @@ pub(super) fn zoom_end(record: &SimRecord, t: (f64, f64)) -> f64 {
     }
 }
 
-fn draw_column(area: &Area, t: (f64, f64), panels: &[Panel], legend: bool) -> DrawResult {
+/// How one panel of a column is laid out.
+struct Layout {
+    /// Whether the time axis description goes under it (the column's last panel).
+    last: bool,
+    /// The room kept on the right of the plot for legends outside it \[px\].
+    room: i32,
+    /// The legend and where it goes (canvas pixels).
+    legend: Option<(Legend, Rect)>,
+}
+
+/// The chart of a panel on `area` (below its title): the label areas, and `room` \[px\] kept
+/// on the right.
+fn chart_builder<'a, 'b>(
+    area: &'a Area<'b>,
+    last: bool,
+    room: i32,
+) -> ChartBuilder<'a, 'b, BitMapBackend<'b>> {
+    let mut b = ChartBuilder::on(area);
+    b.margin_right(room.max(0) as u32)
+        .x_label_area_size(if last { 60 } else { 36 })
+        .y_label_area_size(110);
+    b
+}
+
+/// The plot (the area inside the axes) of [`chart_builder`]'s chart, in canvas pixels.
+fn plot_rect(area: &Area, last: bool, room: i32) -> Result<Rect, String> {
+    let chart = chart_builder(area, last, room)
+        .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+        .map_err(err)?;
+    let (x, y) = chart.plotting_area().get_pixel_range();
+    Ok(Rect {
+        x0: x.start,
+        y0: y.start,
+        x1: x.end,
+        y1: y.end,
+    })
+}
+
+/// The layout of a column: each panel's area below its title (drawn here), and where its
+/// legend goes. A legend goes to a corner of its plot that the data leave free; when some
+/// panel has none, every panel of the column keeps the widest legend's room on the right (so
+/// the time axes stay aligned), and a legend without a free corner of its narrower plot goes
+/// into that room, outside the plot.
+fn column_layout<'b>(
+    area: &Area<'b>,
+    t: (f64, f64),
+    panels: &[Panel],
+    legend: bool,
+) -> Result<Vec<(Area<'b>, Layout)>, String> {
     let areas = area.split_evenly((panels.len(), 1));
-    for (i, (a, p)) in areas.iter().zip(panels).enumerate() {
-        let last = i + 1 == panels.len();
+    let mut out = Vec::new();
+    for (i, (a, p)) in areas.into_iter().zip(panels).enumerate() {
+        let mut inner = a.margin(12, 12, 12, 24);
+        if !p.title.is_empty() {
+            inner = inner.titled(&p.title, bold_style(24.0)).map_err(err)?;
+        }
+        let key = if legend {
+            legend_of(&inner, p, t)?
+        } else {
+            None
+        };
+        out.push((inner, i + 1 == panels.len(), key));
+    }
+    let spots = |room: i32| -> Result<Vec<(Rect, Option<Rect>)>, String> {
+        out.iter()
+            .zip(panels)
+            .map(|((inner, last, key), p)| {
+                let plot = plot_rect(inner, *last, room)?;
+                let spot = key.as_ref().and_then(|k| {
+                    free_corner(&drawn_polylines(p, t, p.range(), plot), plot, k.w, k.h)
+                });
+                Ok((plot, spot))
+            })
+            .collect()
+    };
+    let mut room = 0;
+    let mut placed = spots(0)?;
+    let crowded = |placed: &[(Rect, Option<Rect>)]| {
+        out.iter()
+            .zip(placed)
+            .any(|((_, _, key), (_, spot))| key.is_some() && spot.is_none())
+    };
+    if crowded(&placed) {
+        room = out
+            .iter()
+            .filter_map(|(_, _, key)| key.as_ref().map(|k| outside_room(k.w)))
+            .max()
+            .unwrap_or(0);
+        placed = spots(room)?;
+    }
+    Ok(out
+        .into_iter()
+        .zip(placed)
+        .map(|((inner, last, key), (plot, spot))| {
+            let legend = key.map(|k| {
+                let at = spot.unwrap_or_else(|| outside_spot(plot, k.w, k.h));
+                (k, at)
+            });
+            (inner, Layout { last, room, legend })
+        })
+        .collect())
+}
+
+fn draw_column(area: &Area, t: (f64, f64), panels: &[Panel], legend: bool) -> DrawResult {
+    for ((inner, layout), p) in column_layout(area, t, panels, legend)?.iter().zip(panels) {
         let (lo, hi) = p.range();
         if p.is_log() {
-            draw_panel(a, p, t, (lo..hi).log_scale(), (lo, hi), last, legend)?;
+            draw_panel(inner, p, t, log_axis(lo, hi), (lo, hi), layout)?;
         } else {
-            draw_panel(a, p, t, lo..hi, (lo, hi), last, legend)?;
+            draw_panel(inner, p, t, lo..hi, (lo, hi), layout)?;
+        }
+        if let Some((key, at)) = &layout.legend {
+            draw_legend(inner, key, *at)?;
         }
     }
     Ok(())
 }
 
-/// One panel on `area`: `y` is the y axis built from `(y_lo, y_hi)`, `last` puts the time axis
-/// description under it, `legend` draws the series labels.
+/// One panel on `area` (below its title): `y` is the y axis built from `(y_lo, y_hi)`.
 fn draw_panel<Y>(
     area: &Area,
     p: &Panel,
     t: (f64, f64),
     y: Y,
     (y_lo, y_hi): (f64, f64),
-    last: bool,
-    legend: bool,
+    layout: &Layout,
 ) -> DrawResult
 where
     Y: AsRangedCoord<Value = f64>,
@@ -447,51 +869,40 @@ where
             axis_label(*v, y_hi - y_lo)
         }
     };
-    let mut builder = ChartBuilder::on(area);
-    if !p.title.is_empty() {
-        builder.caption(&p.title, bold_style(24.0));
-    }
-    let mut chart = builder
-        .margin(12)
-        .margin_right(24)
-        .x_label_area_size(if last { 60 } else { 36 })
-        .y_label_area_size(110)
+    let mut chart = chart_builder(area, layout.last, layout.room)
         .build_cartesian_2d(t.0..t.1, y)
         .map_err(err)?;
+    // Every decade of a log axis is labelled: the labels shrink (to 10 px) to fit many.
+    let y_font = if log {
+        let (_, px) = chart.plotting_area().get_pixel_range();
+        let per = f64::from(px.end - px.start) / (decades(y_lo, y_hi).len().max(2) - 1) as f64;
+        (0.9 * per).clamp(10.0, 18.0)
+    } else {
+        18.0
+    };
     let mut mesh = chart.configure_mesh();
     mesh.y_desc(p.y_desc.as_str())
         .label_style(text_style(18.0))
+        .y_label_style(text_style(y_font))
         .axis_desc_style(text_style(20.0))
         .x_label_formatter(&|v| short_number(*v))
         .y_label_formatter(&y_label)
         .light_line_style(RGBColor(246, 246, 246))
         .bold_line_style(RGBColor(210, 210, 210));
-    if last {
+    if layout.last {
         mesh.x_desc("time [s]");
     }
     mesh.draw().map_err(err)?;
     for sp in &p.spans {
-        let fill = sp.color.mix(0.18).filled();
-        let visible: Vec<(f64, f64)> = sp
+        let fill = span_fill(sp.color);
+        let visible = sp
             .ranges
             .iter()
             .map(|&(a, b)| (a.max(t.0), b.min(t.1)))
-            .filter(|(a, b)| b > a)
-            .collect();
-        if visible.is_empty() {
-            continue;
-        }
-        let anno = chart
-            .draw_series(
-                visible
-                    .iter()
-                    .map(|&(a, b)| Rectangle::new([(a, y_lo), (b, y_hi)], fill)),
-            )
+            .filter(|(a, b)| b > a);
+        chart
+            .draw_series(visible.map(|(a, b)| Rectangle::new([(a, y_lo), (b, y_hi)], fill)))
             .map_err(err)?;
-        if !sp.label.is_empty() {
-            anno.label(&sp.label)
-                .legend(move |(x, y)| Rectangle::new([(x, y - 7), (x + 24, y + 7)], fill));
-        }
     }
     for b in &p.bands {
         let mut poly: Vec<(f64, f64)> =
@@ -500,36 +911,23 @@ where
                 .map(|(x, u)| (*x, floor(*u)))
                 .collect();
         poly.extend(b.x.iter().zip(&b.lower).rev().map(|(x, l)| (*x, floor(*l))));
-        let fill = b.color.mix(0.25).filled();
-        let anno = chart
-            .draw_series(std::iter::once(Polygon::new(poly, fill)))
-            .map_err(err)?;
-        // A band without a label (the second and later of one kind) has no legend entry.
-        if !b.label.is_empty() {
-            anno.label(&b.label)
-                .legend(move |(x, y)| Rectangle::new([(x, y - 7), (x + 24, y + 7)], fill));
-        }
-    }
-    for (v, label) in &p.hlines {
-        let style = ShapeStyle::from(&GREY).stroke_width(2);
-        let anno = chart
-            .draw_series(DashedLineSeries::new([(t.0, *v), (t.1, *v)], 10, 6, style))
-            .map_err(err)?;
-        if !label.is_empty() {
-            anno.label(label.as_str())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style));
-        }
-    }
-    for (v, label) in &p.vlines {
-        if *v <= t.0 || *v >= t.1 {
-            continue;
-        }
-        let style = ShapeStyle::from(&GREY.mix(0.7)).stroke_width(2);
         chart
-            .draw_series(DashedLineSeries::new([(*v, y_lo), (*v, y_hi)], 4, 6, style))
-            .map_err(err)?
-            .label(label.as_str())
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style));
+            .draw_series(std::iter::once(Polygon::new(poly, band_fill(b.color))))
+            .map_err(err)?;
+    }
+    let mut stroke = |pts: Vec<(f64, f64)>, (style, dash): (ShapeStyle, Option<Dash>)| {
+        match dash {
+            Some(d) => chart.draw_series(DashedLineSeries::new(pts, d.on, d.off, style)),
+            None => chart.draw_series(LineSeries::new(pts, style)),
+        }
+        .map(|_| ())
+        .map_err(err)
+    };
+    for (v, _) in &p.hlines {
+        stroke(vec![(t.0, *v), (t.1, *v)], hline_stroke())?;
+    }
+    for (v, _) in p.vlines.iter().filter(|v| v.0 > t.0 && v.0 < t.1) {
+        stroke(vec![(*v, y_lo), (*v, y_hi)], vline_stroke())?;
     }
     // plotters pulls points outside the ranges onto the frame, which would draw false
     // edges: lines are clipped to the view here (in log space for a log axis).
@@ -537,46 +935,15 @@ where
     let from_axis = |v: f64| if log { v.exp() } else { v };
     let view = [t.0, t.1, to_axis(y_lo), to_axis(y_hi)];
     for l in &p.lines {
-        let width = p.line_width.unwrap_or(if l.dashed { 2 } else { 3 });
-        let style = ShapeStyle::from(&l.color).stroke_width(width);
         let axis_pts: Vec<(f64, f64)> = l
             .points
             .iter()
             .map(|(x, v)| (*x, to_axis(floor(*v))))
             .collect();
-        let pieces = clip_polyline(&axis_pts, view);
-        for (k, piece) in pieces.iter().enumerate() {
-            let pts = piece.iter().map(|(x, v)| (*x, from_axis(*v)));
-            let anno = if l.dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(pts, 12, 8, style))
-                    .map_err(err)?
-            } else {
-                chart
-                    .draw_series(LineSeries::new(pts, style))
-                    .map_err(err)?
-            };
-            if k == 0 && !l.label.is_empty() {
-                anno.label(l.label.as_str())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style));
-            }
+        for piece in clip_polyline(&axis_pts, view) {
+            let pts = piece.iter().map(|(x, v)| (*x, from_axis(*v))).collect();
+            stroke(pts, line_stroke(p, l))?;
         }
-    }
-    if legend
-        && (p.lines.iter().any(|l| !l.label.is_empty())
-            || p.bands.iter().any(|b| !b.label.is_empty())
-            || p.spans.iter().any(|s| !s.label.is_empty())
-            || p.hlines.iter().any(|h| !h.1.is_empty()))
-    {
-        chart
-            .configure_series_labels()
-            .position(legend_corner(p, t, (y_lo, y_hi)))
-            .label_font(text_style(18.0))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .margin(10)
-            .draw()
-            .map_err(err)?;
     }
     Ok(())
 }
@@ -803,5 +1170,228 @@ mod tests {
             .map_err(err)
         });
         assert!(missing.is_err());
+    }
+
+    /// The decoded RGB pixels of `panels` drawn as one column over `t = [0, 10]` on a
+    /// `w × h` canvas.
+    fn draw_pixels(w: u32, h: u32, panels: &[Panel]) -> Vec<u8> {
+        let png = render("t.png", w, h, |a| draw_time_panels(a, (0.0, 10.0), panels)).unwrap();
+        let dec = png::Decoder::new(std::io::Cursor::new(png));
+        let mut r = dec.read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size().unwrap()];
+        r.next_frame(&mut buf).unwrap();
+        buf
+    }
+
+    fn px(rgb: &[u8], w: u32, x: i32, y: i32) -> (u8, u8, u8) {
+        let i = 3 * (y as usize * w as usize + x as usize);
+        (rgb[i], rgb[i + 1], rgb[i + 2])
+    }
+
+    fn near(a: (u8, u8, u8), b: (u8, u8, u8)) -> bool {
+        let d = |p: u8, q: u8| (i32::from(p) - i32::from(q)).abs() <= 2;
+        d(a.0, b.0) && d(a.1, b.1) && d(a.2, b.2)
+    }
+
+    fn rgb(c: RGBColor) -> (u8, u8, u8) {
+        (c.0, c.1, c.2)
+    }
+
+    /// The legend's frame, found in the pixels independently of the layout code: the rows
+    /// holding a run of at least 30 frame-coloured pixels (text antialiasing makes no such
+    /// run) give its top, bottom, left and right.
+    fn legend_frame(rgb_px: &[u8], w: u32, h: u32) -> Rect {
+        let frame = rgb(LEGEND_BORDER);
+        let (mut x0, mut y0, mut x1, mut y1) = (i32::MAX, i32::MAX, i32::MIN, i32::MIN);
+        for y in 0..h as i32 {
+            let mut run = 0;
+            for x in 0..w as i32 {
+                if px(rgb_px, w, x, y) == frame {
+                    run += 1;
+                    if run >= 30 {
+                        (x0, y0) = (x0.min(x - run + 1), y0.min(y));
+                        (x1, y1) = (x1.max(x), y1.max(y));
+                    }
+                } else {
+                    run = 0;
+                }
+            }
+        }
+        assert!(x0 < x1 && y0 < y1, "no legend frame");
+        Rect { x0, y0, x1, y1 }
+    }
+
+    /// A trace of colour `c` under the legend's translucent background: that colour at 15 %
+    /// over white.
+    fn covered(c: RGBColor) -> (u8, u8, u8) {
+        let f = |v: u8| (0.85 * 255.0 + 0.15 * f64::from(v)).round() as u8;
+        (f(c.0), f(c.1), f(c.2))
+    }
+
+    #[test]
+    fn legends_keep_off_the_traces() {
+        // Two diagonals through every corner of the plot: no corner is free, so the legend
+        // must go beside the plot. Truth: the pixels under the legend's box hold no trace seen
+        // through its translucent background.
+        let (w, h) = (1000, 500);
+        let mut p = Panel::new("", "y");
+        p.line("up", color(0), vec![(0.0, 0.0), (10.0, 1.0)]);
+        p.line("down", color(3), vec![(0.0, 1.0), (10.0, 0.0)]);
+        let px_rgb = draw_pixels(w, h, std::slice::from_ref(&p));
+        let f = legend_frame(&px_rgb, w, h);
+        for c in [color(0), color(3)] {
+            let under = (f.y0..=f.y1)
+                .flat_map(|y| (f.x0..=f.x1).map(move |x| (x, y)))
+                .filter(|&(x, y)| near(px(&px_rgb, w, x, y), covered(c)))
+                .count();
+            assert_eq!(under, 0, "{c:?} under the legend at {f:?}");
+        }
+        // The layout's own account: beside the plot, clear of it.
+        let mut seen = None;
+        render("t.png", w, h, |a| {
+            let layout = column_layout(a, (0.0, 10.0), std::slice::from_ref(&p), true)?;
+            let (inner, l) = &layout[0];
+            seen = Some((
+                plot_rect(inner, l.last, l.room)?,
+                l.legend.as_ref().unwrap().1,
+            ));
+            Ok(())
+        })
+        .unwrap();
+        let (plot, at) = seen.unwrap();
+        assert!(
+            !at.intersects(&plot) && at.x0 >= plot.x1,
+            "{at:?} in {plot:?}"
+        );
+        // A corner the data leave free holds the legend inside the plot, off every drawn line.
+        let mut q = Panel::new("", "y");
+        q.y_range = Some((0.0, 1.0));
+        q.line("low", color(0), vec![(0.0, 0.05), (5.0, 0.3), (10.0, 0.1)]);
+        q.hlines.push((0.5, "half".to_string()));
+        let mut seen = None;
+        render("t.png", w, h, |a| {
+            let layout = column_layout(a, (0.0, 10.0), std::slice::from_ref(&q), true)?;
+            let (inner, l) = &layout[0];
+            seen = Some((
+                plot_rect(inner, l.last, l.room)?,
+                l.legend.as_ref().unwrap().1,
+            ));
+            Ok(())
+        })
+        .unwrap();
+        let (plot, at) = seen.unwrap();
+        assert!(
+            at.x0 > plot.x0 && at.x1 < plot.x1 && at.y0 > plot.y0 && at.y1 < plot.y1,
+            "{at:?} not inside {plot:?}"
+        );
+        let drawn = drawn_polylines(&q, (0.0, 10.0), (0.0, 1.0), plot);
+        assert!(!crosses(&drawn, at));
+        let px_rgb = draw_pixels(w, h, std::slice::from_ref(&q));
+        let f = legend_frame(&px_rgb, w, h);
+        let under = (f.y0..=f.y1)
+            .flat_map(|y| (f.x0..=f.x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| near(px(&px_rgb, w, x, y), covered(color(0))))
+            .count();
+        assert_eq!(under, 0);
+    }
+
+    #[test]
+    fn swatches_show_the_dash_pattern() {
+        // Truth: the pieces counted along each swatch's row of its colour's pixels; over the
+        // 40 px swatch a 12/8 dash gives 2 pieces, a 10/6 one 3, the 4/6 dots 4, solid 1.
+        let (w, h) = (1000, 500);
+        let mut p = Panel::new("", "y");
+        p.y_range = Some((0.0, 10.0));
+        p.line("solid", color(0), vec![(0.0, 1.0), (10.0, 1.0)]);
+        p.dashed("dashed", color(3), vec![(0.0, 2.0), (10.0, 2.0)]);
+        p.hlines.push((3.0, "limit".to_string()));
+        p.vlines.push((1.0, "event".to_string()));
+        let px_rgb = draw_pixels(w, h, std::slice::from_ref(&p));
+        let f = legend_frame(&px_rgb, w, h);
+        // The vertical line's grey at 70 % over white.
+        let vline = {
+            let f = |v: u8| (0.7 * f64::from(v) + 0.3 * 255.0).round() as u8;
+            (f(GREY.0), f(GREY.1), f(GREY.2))
+        };
+        for (c, pieces) in [
+            (rgb(color(0)), 1),
+            (rgb(color(3)), 2),
+            (rgb(GREY), 3),
+            (vline, 4),
+        ] {
+            // The swatches' columns, before the labels' text, and the swatch's row: the one
+            // with most pixels of the colour there.
+            let cols = f.x0 + 1..f.x0 + LEGEND_PAD + SWATCH_W + 4;
+            let count = |y: i32| {
+                cols.clone()
+                    .filter(|&x| near(px(&px_rgb, w, x, y), c))
+                    .count()
+            };
+            let row = (f.y0..f.y1).max_by_key(|&y| count(y)).unwrap();
+            let on: Vec<bool> = cols
+                .clone()
+                .map(|x| near(px(&px_rgb, w, x, row), c))
+                .collect();
+            let found = on.windows(2).filter(|w| w[1] && !w[0]).count() + usize::from(on[0]);
+            assert_eq!(found, pieces, "{c:?} in row {row} of {f:?}");
+        }
+    }
+
+    #[test]
+    fn every_decade_of_a_log_axis_is_labelled() {
+        // Truth: the decades written out by hand, and their labels.
+        let labels = |lo: f64, hi: f64| -> Vec<String> {
+            log_axis(lo, hi)
+                .key_points(plotters::coord::ranged1d::BoldPoints(10))
+                .iter()
+                .map(|v| log_tick_label(*v))
+                .collect()
+        };
+        assert_eq!(
+            labels(0.1, 1e6),
+            ["0.1", "1", "10", "100", "1000", "1e4", "1e5", "1e6"]
+        );
+        assert_eq!(labels(1e-3, 1e2), ["1e-3", "0.01", "0.1", "1", "10", "100"]);
+        assert_eq!(labels(1e-5, 1e-4), ["1e-5", "1e-4"]);
+        // Sixteen decades, more than plotters' own ticks would label.
+        assert_eq!(labels(1e-16, 1.0).len(), 17);
+        // A panel's range rounds out to decades around its data, and each is labelled.
+        let mut p = Panel::new("", "y").log();
+        p.line("e", color(0), vec![(0.0, 0.5), (1.0, 3e5), (2.0, 0.0)]);
+        let (lo, hi) = p.range();
+        assert_eq!((lo, hi), (0.1, 1e6));
+        assert_eq!(labels(lo, hi)[0], "0.1");
+    }
+
+    #[test]
+    fn palettes_are_distinct() {
+        // Truth: pairwise comparison; the first ten are the cycled colours.
+        for n in [1, 10, 12, 20, 24, 64] {
+            let pal = palette(n);
+            assert_eq!(pal.len(), n);
+            for (i, a) in pal.iter().enumerate() {
+                assert!(
+                    pal[..i].iter().all(|b| b != a),
+                    "n = {n}: colour {i} repeats"
+                );
+            }
+            for (i, c) in pal.iter().enumerate().take(10) {
+                assert_eq!(*c, color(i));
+            }
+        }
+    }
+
+    #[test]
+    fn dash_pieces_follow_the_pattern() {
+        assert_eq!(dash_pieces(40, None), [(0, 40)]);
+        assert_eq!(dash_pieces(40, Some(LINE_DASH)), [(0, 12), (20, 32)]);
+        assert_eq!(
+            dash_pieces(40, Some(HLINE_DASH)),
+            [(0, 10), (16, 26), (32, 40)]
+        );
+        assert_eq!(
+            dash_pieces(40, Some(VLINE_DASH)),
+            [(0, 4), (10, 14), (20, 24), (30, 34)]
+        );
     }
 }

@@ -31,7 +31,8 @@
 //! **Limits.** Log-scale plots show values at or below zero at the plot's floor (the largest of
 //! the smallest positive value and 1e-16 of the largest). Lines are drawn through every stored
 //! sample: every recorded one for up to [`crate::store::RAW_ROWS`] samples, else each pixel
-//! column's extremes; the legend goes to the corner the data leave free.
+//! column's extremes. Axes hold all the data (a log axis shows values at or below zero at its
+//! floor, as said); the legend goes to a corner the data leave free, else beside the plot.
 
 mod bands;
 mod catalogue;
