@@ -16,8 +16,8 @@
 //! are clipped to the view (plotters would pull outside points onto the frame).
 //!
 //! **Legends** are drawn here, not by plotters: a swatch per labelled item in the item's own
-//! stroke, dash pattern or fill, in a corner of the plot no line, band or reference line
-//! passes through, else beside the plot (a column's panels then all keep that room, so their
+//! stroke, dash pattern or fill, in a corner of the plot no line or band passes through (it
+//! may cover a stretch of a reference line), else beside the plot (a column's panels then all keep that room, so their
 //! time axes stay aligned). Series colours: [`color`] cycles ten; [`palette`] gives as many
 //! distinct ones as asked.
 
@@ -503,9 +503,11 @@ fn legend_of(area: &Area, p: &Panel, t: (f64, f64)) -> Result<Option<Legend>, St
     }))
 }
 
-/// What a panel draws, as pixel polylines in `plot` for the y range `y` (log-scaled for a log
-/// panel): its lines, each band's edges and its fill as one vertical stroke per sample, and
-/// the reference lines. A value at or below a log axis's floor is at the floor, as drawn.
+/// The data a legend must not cover, as pixel polylines in `plot` for the y range `y`
+/// (log-scaled for a log panel): the panel's lines, and each band's edges and its fill as one
+/// vertical stroke per sample. A value at or below a log axis's floor is at the floor, as
+/// drawn. Reference lines are not among them (they cross the whole plot; a legend hides only
+/// a stretch of one), nor are the shaded spans (the whole height).
 fn drawn_polylines(p: &Panel, t: (f64, f64), y: (f64, f64), plot: Rect) -> Vec<Vec<(f64, f64)>> {
     let log = p.is_log();
     let fy = |v: f64| {
@@ -535,13 +537,6 @@ fn drawn_polylines(p: &Panel, t: (f64, f64), y: (f64, f64), plot: Rect) -> Vec<V
                 .map(|(&x, (&l, &u))| vec![px(x, l), px(x, u)]),
         );
     }
-    out.extend(p.hlines.iter().map(|h| vec![px(t.0, h.0), px(t.1, h.0)]));
-    out.extend(
-        p.vlines
-            .iter()
-            .filter(|v| v.0 > t.0 && v.0 < t.1)
-            .map(|v| vec![px(v.0, y.0), px(v.0, y.1)]),
-    );
     out
 }
 
@@ -565,7 +560,8 @@ fn crosses(polylines: &[Vec<(f64, f64)>], r: Rect) -> bool {
 
 /// Where a legend `w × h` goes in `plot`: the first corner (upper right, lower right, upper
 /// left, lower left), [`LEGEND_GAP`] inside the frame, whose box, widened by the gap, none of
-/// `polylines` crosses; `None` if there is none (or the box does not fit).
+/// `polylines` ([`drawn_polylines`]) crosses; `None` if there is none (or the box does not
+/// fit).
 fn free_corner(polylines: &[Vec<(f64, f64)>], plot: Rect, w: i32, h: i32) -> Option<Rect> {
     let g = LEGEND_GAP;
     if w + 2 * g > plot.x1 - plot.x0 || h + 2 * g > plot.y1 - plot.y0 {
