@@ -657,7 +657,7 @@ pub fn markdown(r: &ReportInput) -> String {
         );
         let _ = writeln!(
             md,
-            "| satellite | RMS error x / y / z [arcsec] | RMS error, all axes (√(x² + y² + z²)) [arcsec] | mean 3σ x / y / z [arcsec] | NEES (≈ 3) | RMS bias error x / y / z [deg/h] | readings accepted / rejected / excluded (Sun, Earth) |\n|---|---|---:|---|---:|---|---:|"
+            "| satellite | RMS error x / y / z [arcsec] | RMS error, all axes √(x²+y²+z²) [arcsec] | mean 3σ x / y / z [arcsec] | NEES (≈ 3) | RMS bias error x / y / z [deg/h] | readings accepted / rejected / excluded (Sun, Earth) |\n|---|---|---:|---|---:|---|---:|"
         );
         for s in listed.iter().map(|&i| &r.summaries[i]) {
             let Some(e) = &s.estimation else { continue };

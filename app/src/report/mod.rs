@@ -518,8 +518,9 @@ pub const TABLE_WIDTH: usize = 100;
 /// What the terminal table's columns after the name take, separators included \[columns\].
 const TABLE_FIXED_COLUMNS: usize = 6 * 2 + 17 + 12 + 10 + 10 + 15 + 9;
 
-/// `text` in at most `width` characters, cut with an ellipsis.
-fn cut_to(text: &str, width: usize) -> String {
+/// `text` in at most `width` characters (a terminal's columns), cut with an ellipsis: for a
+/// line that must not wrap.
+pub fn cut_to(text: &str, width: usize) -> String {
     if text.chars().count() <= width {
         text.to_string()
     } else {

@@ -8,6 +8,7 @@
 //! **Limits.** Data and plain accessors only: no I/O.
 
 use super::command::budget::BudgetPreview;
+use super::command::state::CommandView;
 use super::geometry::state::GeometryView;
 use super::overlay::state::SensorsList;
 use super::preview::Preview;
@@ -83,6 +84,17 @@ pub enum Overlay {
     Unsaved(Pending),
     /// "Replace this existing file?" before saving to it.
     Overwrite(PathBuf),
+    /// "This folder holds another mission's report: a fresh folder, or write into it anyway?"
+    ExportOccupied {
+        /// The folder asked for.
+        dir: PathBuf,
+        /// The other mission's name and file.
+        other: (String, String),
+        /// The fresh folder offered instead.
+        fresh: PathBuf,
+    },
+    /// "A recovery file holds unsaved edits of this mission: restore, delete or keep it?"
+    Recovery(PathBuf),
 }
 
 /// How a status message is shown.
@@ -125,6 +137,8 @@ pub struct App {
     pub preview_t_s: f64,
     /// The selected satellite's pointing budget.
     pub budget: BudgetPreview,
+    /// The command panel's scroll position.
+    pub command: CommandView,
     /// The target's motion, passes and path for `mission`.
     pub track: Track,
     /// Each kind's coordinates last seen, for switching back.
@@ -177,10 +191,12 @@ impl App {
         remembered.keep(&mission.target);
         let mut budget = BudgetPreview::default();
         budget.refresh(&mission, 0);
+        let export_dir = crate::report::folder::default_for(path.as_deref());
         App {
             preview: Preview::of(&mission, &track, 0.0),
             preview_t_s: 0.0,
             budget,
+            command: CommandView::default(),
             track,
             remembered,
             saved: mission.clone(),
@@ -197,7 +213,7 @@ impl App {
             run: RunStatus::Idle,
             results: ResultsView::default(),
             sensors_list: SensorsList::default(),
-            export_dir: PathBuf::from(crate::report::DEFAULT_OUT),
+            export_dir,
             exporting: false,
             message: None,
             after_save: None,

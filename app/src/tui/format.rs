@@ -80,9 +80,23 @@ pub fn site_text(g: &GroundSite) -> String {
     )
 }
 
-/// `v` to at most `decimals` decimals, without trailing zeros.
-pub fn short(v: f64, decimals: usize) -> String {
+/// `v` to `decimals` decimals; in exponent form (`1.000e200`) when that would take more than
+/// a double's digits, so that a screen's number never takes more.
+pub fn rounded(v: f64, decimals: usize) -> String {
     let text = format!("{v:.decimals$}");
+    if text.len() > boresight_core::scenario::limits::PLAIN_WIDTH {
+        format!("{v:.3e}")
+    } else {
+        text
+    }
+}
+
+/// `v` to at most `decimals` decimals, without trailing zeros ([`rounded`]'s limit on width).
+pub fn short(v: f64, decimals: usize) -> String {
+    let text = rounded(v, decimals);
+    if text.contains('e') {
+        return text;
+    }
     let text = if text.contains('.') {
         text.trim_end_matches('0').trim_end_matches('.')
     } else {
@@ -167,3 +181,5 @@ pub fn wrapped_rows(lines: &[Line], width: u16) -> usize {
         })
         .sum()
 }
+
+pub use crate::report::cut_to;

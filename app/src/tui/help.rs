@@ -43,7 +43,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ),
     (
         "PgUp PgDn",
-        "nudge along the depth axis (geometry); results: a page, Home End first/last",
+        "depth nudge (geometry), scroll (command); results: page, Home End first/last",
     ),
     (
         "w",
@@ -74,7 +74,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("d  Delete", "delete the selected satellite"),
     (
         "n  i  g",
-        "rename the selected satellite; edit its inertia; g: the gains K_q (eq 40)",
+        "rename the selection, target too; edit its inertia; g: the gains K_q (eq 40)",
     ),
     (
         "E  m",

@@ -6,7 +6,7 @@
 
 use super::app::{App, Focus, Overlay, Screen};
 use super::msg::Msg;
-use super::{geometry, help, overlay, prompt, results, table};
+use super::{command, geometry, help, overlay, prompt, results, table};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
 /// Turns a key press into a message, given what is open. `None`: the key means nothing here.
@@ -24,6 +24,8 @@ pub fn key_message(app: &App, key: KeyEvent) -> Option<Msg> {
         Overlay::Prompt(_) => return prompt::keys(key),
         Overlay::Unsaved(_) => return overlay::unsaved_keys(key),
         Overlay::Overwrite(_) => return overlay::overwrite_keys(key),
+        Overlay::ExportOccupied { .. } => return overlay::export_occupied_keys(key),
+        Overlay::Recovery(_) => return overlay::recovery_keys(key),
         Overlay::None => {}
     }
     if ctrl {
@@ -36,6 +38,7 @@ pub fn key_message(app: &App, key: KeyEvent) -> Option<Msg> {
     let focused = match (app.screen, app.focus) {
         (Screen::Results, _) => results::keys(key),
         (Screen::Editor, Focus::Geometry) => geometry::keys(key),
+        (Screen::Editor, Focus::Command) => command::keys(key),
         (Screen::Editor, _) => None,
     };
     focused

@@ -85,6 +85,10 @@ pub fn draw(app: &App, frame: &mut Frame) {
         Overlay::Prompt(p) => prompt::draw(app, p, frame, area),
         Overlay::Unsaved(pending) => overlay::draw_unsaved(pending, frame, area),
         Overlay::Overwrite(path) => overlay::draw_overwrite(path, frame, area),
+        Overlay::ExportOccupied { dir, other, fresh } => {
+            overlay::draw_export_occupied(dir, other, fresh, frame, area)
+        }
+        Overlay::Recovery(path) => overlay::draw_recovery(path, frame, area),
     }
 }
 

@@ -37,8 +37,18 @@ pub enum Effect {
     },
     /// Load this mission file.
     Open(PathBuf),
-    /// Write the PNG report of the last run into this directory.
-    Export(PathBuf),
+    /// Write the PNG report of the last run into `dir`; unless `anyway`, first make sure the
+    /// folder holds no other mission's report.
+    Export {
+        /// The folder.
+        dir: PathBuf,
+        /// Write even into a folder that holds another mission's report.
+        anyway: bool,
+    },
+    /// Read the unsaved edits kept in this recovery file.
+    ReadRecovery(PathBuf),
+    /// Delete this recovery file.
+    DeleteRecovery(PathBuf),
 }
 
 /// A typed message: from a key, or from the runtime.
@@ -127,6 +137,8 @@ pub enum Msg {
     ToggleResults,
     /// Move through the results table's rows.
     ScrollResults(Scroll),
+    /// Scroll the command panel by this many pages (+ down).
+    ScrollCommand(i32),
     /// Sort the results table by the next figure (worst first), or back to mission order.
     NextSort,
     /// Prompt for the export directory, then export.
@@ -158,6 +170,28 @@ pub enum Msg {
     },
     /// The simulation ended (or could not start).
     RunFinished(Result<Box<Results>, String>),
+    /// The export's folder holds the report of another mission (its name and file), so the
+    /// export waits for an answer; `fresh` is a folder beside it that does not exist yet.
+    ExportOccupied {
+        /// The folder asked for.
+        dir: PathBuf,
+        /// The other mission's name and file, as its summary.json gives them.
+        other: (String, String),
+        /// A new folder to write into instead.
+        fresh: PathBuf,
+    },
+    /// Answer to the export dialog: write into the fresh folder instead.
+    ExportFresh,
+    /// A recovery file with unsaved edits of the mission just opened was found.
+    RecoveryFound(PathBuf),
+    /// Answer to the recovery dialog: restore the edits.
+    RestoreRecovery,
+    /// Answer to the recovery dialog: delete the file.
+    DeleteRecovery,
+    /// The recovery file was read: its mission, or why not.
+    Recovered(Result<(Box<Mission>, PathBuf), String>),
+    /// The recovery file was deleted (or why not).
+    RecoveryDeleted(Result<PathBuf, String>),
     /// The report was written: the directory and the number of files.
     Exported(Result<(PathBuf, usize), String>),
 }

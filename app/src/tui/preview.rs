@@ -27,6 +27,8 @@ pub struct Preview {
     pub problem: Option<String>,
     /// Warnings: eq 40 failing for the gains and a satellite's inertia.
     pub warnings: Vec<String>,
+    /// The satellite (index) each of `warnings` is about, in the same order.
+    pub warned: Vec<usize>,
 }
 
 impl Preview {
@@ -48,21 +50,22 @@ impl Preview {
             _ => None,
         };
         let kq = mission.control.kq;
-        let warnings = if mission.control.attitude {
+        let (warned, warnings) = if mission.control.attitude {
             mission
                 .satellites
                 .iter()
-                .filter(|s| !control::eq40_holds(&s.inertia_kg_m2, &kq))
-                .map(|s| {
-                    format!(
+                .enumerate()
+                .filter(|(_, s)| !control::eq40_holds(&s.inertia_kg_m2, &kq))
+                .map(|(i, s)| {
+                    (i, format!(
                         "eq 40 fails for {}: (J2−J3)/kq1 + (J3−J1)/kq2 + (J1−J2)/kq3 = {:.4e} s² ≠ 0 (equal kq satisfy it)",
                         s.name,
                         control::eq40_residual(&s.inertia_kg_m2, &kq)
-                    )
+                    ))
                 })
-                .collect()
+                .unzip()
         } else {
-            Vec::new()
+            (Vec::new(), Vec::new())
         };
         Preview {
             plan,
@@ -71,6 +74,7 @@ impl Preview {
             range_m,
             problem,
             warnings,
+            warned,
         }
     }
 }

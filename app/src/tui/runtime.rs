@@ -176,10 +176,8 @@ impl Runtime {
     pub fn dispatch(&mut self, app: &mut App, msg: Msg) {
         let mut queue = VecDeque::from([msg]);
         while let Some(msg) = queue.pop_front() {
-            if let Some(effect) = update(app, msg)
-                && let Some(answer) = self.execute(app, effect)
-            {
-                queue.push_back(answer);
+            if let Some(effect) = update(app, msg) {
+                queue.extend(self.execute(app, effect));
             }
         }
     }
@@ -206,7 +204,23 @@ impl Runtime {
         }
     }
 
-    fn execute(&mut self, app: &App, effect: Effect) -> Option<Msg> {
+    /// Carries out `effect`; the messages it answers with at once (a worker answers later).
+    fn execute(&mut self, app: &App, effect: Effect) -> Vec<Msg> {
+        // A mission opened with unsaved edits kept from an earlier session: offer them.
+        let recovery = match &effect {
+            Effect::Open(path) => Some(recovery_path(Some(path))),
+            _ => None,
+        };
+        let mut answers: Vec<Msg> = self.execute_one(app, effect).into_iter().collect();
+        if let (Some(r), Some(Msg::Opened(Ok(_)))) = (recovery, answers.first())
+            && r.is_file()
+        {
+            answers.push(Msg::RecoveryFound(r));
+        }
+        answers
+    }
+
+    fn execute_one(&mut self, app: &App, effect: Effect) -> Option<Msg> {
         match effect {
             Effect::Run { mission, label } => {
                 let cancel = Arc::new(AtomicBool::new(false));
@@ -237,13 +251,29 @@ impl Runtime {
                     .map(|m| (Box::new(m), path))
                     .map_err(|e| format!("not opened: {e}")),
             )),
-            Effect::Export(dir) => match &app.results.last {
+            Effect::Export { dir, anyway } => match &app.results.last {
                 Some(results) => {
+                    if !anyway
+                        && let Some(other) = report::folder::other_mission(&dir, &results.label)
+                    {
+                        let fresh = report::folder::fresh(&dir);
+                        return Some(Msg::ExportOccupied { dir, other, fresh });
+                    }
                     worker::spawn_export(dir, results, self.tx.clone());
                     None
                 }
                 None => Some(Msg::Exported(Err("no results to export".into()))),
             },
+            Effect::ReadRecovery(path) => Some(Msg::Recovered(
+                mission::load(&path)
+                    .map(|m| (Box::new(m), path))
+                    .map_err(|e| e.to_string()),
+            )),
+            Effect::DeleteRecovery(path) => Some(Msg::RecoveryDeleted(
+                std::fs::remove_file(&path)
+                    .map(|()| path.clone())
+                    .map_err(|e| format!("cannot delete {}: {e}", path.display())),
+            )),
         }
     }
 
@@ -340,6 +370,10 @@ pub fn run(path: Option<&Path>) -> Result<(), crate::failure::Failure> {
         ));
     }
     let mut app = App::new(mission, path.map(Path::to_path_buf));
+    let recovery = recovery_path(path);
+    if recovery.is_file() {
+        update(&mut app, Msg::RecoveryFound(recovery));
+    }
     // The process's own hook (main's report of an internal error) is kept; ratatui's, which
     // restores the terminal and then reports with eprintln! (a second panic, so an abort, on a
     // terminal that is gone), is replaced by one that restores quietly, only for a panic of

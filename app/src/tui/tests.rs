@@ -837,7 +837,7 @@ fn switching_the_target_s_kind_starts_from_where_it_is_and_undoes() {
     app.mission.check().expect("a valid mission");
     let text = screen(&app, 120, 40);
     assert!(text.contains("ground site · K switches the kind"), "{text}");
-    assert!(text.contains("Passes over target"), "{text}");
+    assert!(text.contains("Passes over site"), "{text}");
     // The site is straight below the chief: the target at t = 0 is ℜ − |r_site| below it.
     match app.preview.aim {
         Some(planner::Aim::Point(p)) => {
@@ -1128,7 +1128,7 @@ fn the_geometry_view_draws_the_target_s_path() {
     assert!(view.contains("path in pass"), "{text}");
     // A star is drawn on the sky around the centroid and labelled.
     press(&mut app, &mut rt, "tK");
-    assert!(screen(&app, 120, 40).contains("⊕ Daejeon (star)"));
+    assert!(screen(&app, 120, 40).contains("⊕ star (star)"));
 }
 
 #[test]

@@ -65,6 +65,24 @@ impl Kind {
         }
     }
 
+    /// Its place in per-kind tables.
+    pub fn index(self) -> usize {
+        match self {
+            Kind::Lvlh => 0,
+            Kind::Ground => 1,
+            Kind::Star => 2,
+        }
+    }
+
+    /// The name a target of this kind gets when it is made from another kind.
+    pub fn default_name(self) -> &'static str {
+        match self {
+            Kind::Lvlh => "point",
+            Kind::Ground => "site",
+            Kind::Star => "star",
+        }
+    }
+
     /// How the screen names it.
     pub fn name(self) -> &'static str {
         match self {
@@ -209,8 +227,8 @@ pub fn star_along(mission: &Mission, d_h: &Vector3<f64>, t_s: f64) -> Option<Cel
     })
 }
 
-/// The coordinates of each kind last seen in this session, so that switching kinds and back
-/// returns to them.
+/// The coordinates (and the name) of each kind last seen in this session, so that switching
+/// kinds and back returns to them.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Remembered {
     /// The last LVLH point \[m\].
@@ -219,6 +237,8 @@ pub struct Remembered {
     pub ground: Option<(GroundSite, Option<f64>)>,
     /// The last star.
     pub star: Option<Celestial>,
+    /// The name the target had as each kind, in [`Kind::index`] order.
+    pub names: [Option<String>; 3],
 }
 
 impl Remembered {
@@ -233,6 +253,7 @@ impl Remembered {
         if let Some(c) = target.celestial {
             self.star = Some(c);
         }
+        self.names[Kind::of(target).index()] = Some(target.name.clone());
     }
 }
 
@@ -250,8 +271,10 @@ pub enum Origin {
 /// `target` switched to `kind`: the coordinates it had earlier in the session, else ones
 /// derived from where it is at `t_s` (a site at the chief's sub-satellite point; a star along
 /// the line of sight from `centroid_h_m`; an LVLH point where the target is, or for a star
-/// [`STAR_TO_POINT_M`] along its direction), else a fixed default. The name is kept; every
-/// other kind's field, and the mask off a site, is cleared.
+/// [`STAR_TO_POINT_M`] along its direction), else a fixed default. The name is the one the
+/// target had as that kind, else the kind's own ([`Kind::default_name`]: a star made from a
+/// site is not named after the site); every other kind's field, and the mask off a site, is
+/// cleared.
 pub fn switched(
     mission: &Mission,
     track: &Track,
@@ -262,7 +285,9 @@ pub fn switched(
 ) -> (Target, Origin) {
     let mut target = Target {
         position_m: None,
-        name: mission.target.name.clone(),
+        name: remembered.names[kind.index()]
+            .clone()
+            .unwrap_or_else(|| kind.default_name().to_string()),
         ground: None,
         celestial: None,
         elevation_mask_deg: None,

@@ -172,6 +172,7 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
                     cancelling: false,
                 };
                 app.info("simulating … (Esc cancels)");
+                app.results.starting = Some(app.mission.clone());
                 let label = if app.is_modified() {
                     format!("{} (unsaved changes)", app.label())
                 } else {
@@ -188,6 +189,14 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
             (_, Screen::Results) => app.screen = Screen::Editor,
             (None, Screen::Editor) => app.error("no results yet: r runs the simulation"),
         },
+        Msg::ScrollCommand(pages) => {
+            // A page is the panel's smallest height less its borders; the drawing clamps.
+            let c = &mut app.command;
+            let from = i32::from(c.offset(app.selected).min(c.hidden.get()));
+            let to = (from + 6 * pages).clamp(0, i32::from(c.hidden.get()));
+            c.scroll = u16::try_from(to).unwrap_or(0);
+            c.selected = app.selected;
+        }
         Msg::ScrollResults(scroll) => {
             let n = app.results.last.as_ref().map_or(0, |r| r.rows.len());
             let t = &mut app.results.table;
@@ -249,6 +258,7 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
                 }
             }
             Overlay::Overwrite(path) => return app.save(path, true),
+            Overlay::ExportOccupied { dir, .. } => return Some(app.export_into(dir, true)),
             other => app.overlay = other,
         },
         Msg::Discard => {
@@ -272,6 +282,7 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
         Msg::Opened(Ok((mission, path))) => {
             app.mission = *mission;
             app.saved = app.mission.clone();
+            app.export_dir = crate::report::folder::default_for(Some(&path));
             app.path = Some(path.clone());
             app.undo.clear();
             app.redo.clear();
@@ -307,6 +318,7 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
                         )
                     });
                     app.results.last = Some(*results);
+                    app.results.ran = app.results.starting.take().or(Some(app.mission.clone()));
                     // A new run starts at the top, in the order chosen for the last one.
                     app.results.table = ResultsTable {
                         sort: app.results.table.sort,
@@ -319,6 +331,37 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
                 Err(e) => app.error(format!("the run failed: {e}")),
             }
         }
+        Msg::ExportOccupied { dir, other, fresh } => {
+            app.exporting = false;
+            app.message = None;
+            app.overlay = Overlay::ExportOccupied { dir, other, fresh };
+        }
+        Msg::ExportFresh => {
+            if let Overlay::ExportOccupied { fresh, .. } =
+                std::mem::replace(&mut app.overlay, Overlay::None)
+            {
+                return Some(app.export_into(fresh, false));
+            }
+        }
+        Msg::RecoveryFound(path) => app.overlay = Overlay::Recovery(path),
+        Msg::RestoreRecovery => {
+            if let Overlay::Recovery(path) = std::mem::replace(&mut app.overlay, Overlay::None) {
+                return Some(Effect::ReadRecovery(path));
+            }
+        }
+        Msg::DeleteRecovery => {
+            if let Overlay::Recovery(path) = std::mem::replace(&mut app.overlay, Overlay::None) {
+                return Some(Effect::DeleteRecovery(path));
+            }
+        }
+        Msg::Recovered(Ok((mission, path))) => {
+            let what = format!("restored the unsaved edits from {}", path.display());
+            app.edit(&what, |m| *m = *mission);
+            app.info(format!("{what} · s saves them · u undoes"));
+        }
+        Msg::Recovered(Err(e)) => app.error(format!("not restored: {e}")),
+        Msg::RecoveryDeleted(Ok(path)) => app.info(format!("deleted {}", path.display())),
+        Msg::RecoveryDeleted(Err(e)) => app.error(e),
         Msg::Exported(result) => {
             app.exporting = false;
             match result {

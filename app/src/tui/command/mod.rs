@@ -9,22 +9,37 @@
 //! panel's height are cut. Its keys are the table's (the arrows select).
 
 pub mod budget;
+pub mod state;
 pub use budget::{BUDGET_MAX_EPOCHS, BudgetPreview};
+pub use state::CommandView;
 
 use super::app::{App, Focus, STEPS_M};
 use super::format::{
-    PASS_COLOR, TARGET_COLOR, color, fixed, panel, seconds, short, site_text, vector,
+    PASS_COLOR, TARGET_COLOR, color, cut_to, fixed, panel, rounded, seconds, short, site_text,
+    vector, wrapped_rows,
 };
+use super::msg::Msg;
 use super::track::Kind;
 use crate::mission::{Mission, Sensing, Structure};
 use boresight_core::control::slew_time_at_torque_limit;
 use boresight_core::planner::{Aim, Plan};
 use boresight_core::units::ARCSEC_PER_RAD;
 use ratatui::Frame;
+use ratatui::crossterm::event::{KeyCode, KeyEvent};
 use ratatui::layout::{Constraint, Rect};
 use ratatui::style::{Color, Stylize};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
+
+/// Focused, PgDn and PgUp scroll the panel (when its lines do not fit); the arrows still
+/// select.
+pub fn keys(key: KeyEvent) -> Option<Msg> {
+    match key.code {
+        KeyCode::PageDown => Some(Msg::ScrollCommand(1)),
+        KeyCode::PageUp => Some(Msg::ScrollCommand(-1)),
+        _ => None,
+    }
+}
 
 /// The panel takes the column's rows the table and the passes leave, at least 8.
 pub fn height(_app: &App, _column: Rect) -> Constraint {
@@ -66,24 +81,70 @@ pub fn draw(app: &App, frame: &mut Frame, area: Rect) {
     if let Some(p) = &app.preview.problem {
         lines.push(Line::from(format!("✖ {p}")).fg(Color::LightRed));
     }
-    for w in &app.preview.warnings {
-        lines.push(Line::from(format!("⚠ {w}")).fg(Color::Yellow));
-    }
     budget_lines(app, &mut lines, &label);
+    let width = area.width.saturating_sub(2);
+    warning_lines(app, &mut lines, usize::from(width));
+    // What does not fit is a scroll away, and the bottom border says so.
+    let rows = u16::try_from(wrapped_rows(&lines, width)).unwrap_or(u16::MAX);
+    let shown = area.height.saturating_sub(2);
+    let hidden = rows.saturating_sub(shown);
+    app.command.hidden.set(hidden);
+    let offset = app.command.offset(app.selected).min(hidden);
+    let mut block = panel(
+        format!(
+            " Command · {} · step {} m · t = {} ",
+            app.selected_name(),
+            STEPS_M[app.step],
+            seconds(app.preview_t_s)
+        ),
+        app.focus == Focus::Command,
+    );
+    if hidden > offset {
+        block = block.title_bottom(Line::from(format!(
+            " ▼ {} more rows: Tab here, PgDn ",
+            hidden - offset
+        )));
+    } else if offset > 0 {
+        block = block.title_bottom(Line::from(" ▲ PgUp "));
+    }
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
-            .block(panel(
-                format!(
-                    " Command · {} · step {} m · t = {} ",
-                    app.selected_name(),
-                    STEPS_M[app.step],
-                    seconds(app.preview_t_s)
-                ),
-                app.focus == Focus::Command,
-            )),
+            .scroll((offset, 0))
+            .block(block),
         area,
     );
+}
+
+/// The warnings, in a bounded number of rows whatever the formation's size: the selected
+/// satellite's in full, then one row of `width` columns naming the other satellites warned
+/// about (as many names as fit).
+fn warning_lines(app: &App, lines: &mut Vec<Line>, width: usize) {
+    let p = &app.preview;
+    if let Some(k) = p.warned.iter().position(|&i| i == app.selected) {
+        lines.push(Line::from(format!("⚠ {}", p.warnings[k])).fg(Color::Yellow));
+    }
+    let others: Vec<&str> = p
+        .warned
+        .iter()
+        .filter(|&&i| i != app.selected)
+        .filter_map(|&i| app.mission.satellites.get(i).map(|s| s.name.as_str()))
+        .collect();
+    if others.is_empty() {
+        return;
+    }
+    let which = if p.warned.contains(&app.selected) {
+        "other "
+    } else {
+        ""
+    };
+    let text = format!(
+        "⚠ eq 40 fails for {} {which}satellite{}: {} (select one for its residual)",
+        others.len(),
+        if others.len() == 1 { "" } else { "s" },
+        others.join(", ")
+    );
+    lines.push(Line::from(cut_to(&text, width)).fg(Color::Yellow));
 }
 
 /// The selected satellite's pointing budget, predicted: knowledge RMS per body axis, the
@@ -109,6 +170,17 @@ fn budget_lines<'a>(app: &App, lines: &mut Vec<Line<'a>>, label: &dyn Fn(&str) -
     let arcsec = |v: f64| format!("{:.3}″", v * ARCSEC_PER_RAD);
     let k = b.knowledge_rms_rad * ARCSEC_PER_RAD;
     let f = b.filter_sigma_rad * ARCSEC_PER_RAD;
+    // Never a NaN or an overflow on screen: a budget that is not finite is said to be so.
+    let figures = [b.ake95_rad, b.ape95_rad, b.rpe95_rad];
+    if !(k.iter().chain(f.iter()).all(|v| v.is_finite())
+        && figures.iter().flatten().all(|v| v.is_finite()))
+    {
+        lines.push(Line::from(vec![
+            label("budget"),
+            Span::raw("none: the prediction is not finite for these values").dim(),
+        ]));
+        return;
+    }
     lines.push(Line::from(vec![
         label("budget"),
         Span::raw(format!("knowledge RMS {:.3} {:.3} {:.3}″", k.x, k.y, k.z)).bold(),
@@ -225,7 +297,7 @@ fn satellite_lines<'a>(
     ]));
     lines.push(Line::from(vec![
         label("slew time"),
-        Span::raw(format!("{slew_s:.1} s")).bold(),
+        Span::raw(format!("{} s", rounded(slew_s, 1))).bold(),
         Span::raw(format!(" rest to rest at {torque} N·m per axis")).dim(),
     ]));
 }

@@ -57,6 +57,87 @@ pub fn overwrite_keys(key: KeyEvent) -> Option<Msg> {
     }
 }
 
+/// The export dialog's keys: `f` writes into the fresh folder, `y` into the one asked for,
+/// Esc or `n` goes back.
+pub fn export_occupied_keys(key: KeyEvent) -> Option<Msg> {
+    match key.code {
+        KeyCode::Char('f') => Some(Msg::ExportFresh),
+        KeyCode::Char('y') => Some(Msg::Confirm),
+        KeyCode::Esc | KeyCode::Char('n') => Some(Msg::Escape),
+        _ => None,
+    }
+}
+
+/// The recovery dialog's keys: `r` restores the edits, `d` deletes the file, Esc keeps it
+/// for later.
+pub fn recovery_keys(key: KeyEvent) -> Option<Msg> {
+    match key.code {
+        KeyCode::Char('r') => Some(Msg::RestoreRecovery),
+        KeyCode::Char('d') => Some(Msg::DeleteRecovery),
+        KeyCode::Esc => Some(Msg::Escape),
+        _ => None,
+    }
+}
+
+/// The dialog for an export into `dir`, which holds `other`'s report.
+pub fn draw_export_occupied(
+    dir: &Path,
+    other: &(String, String),
+    fresh: &Path,
+    frame: &mut Frame,
+    area: Rect,
+) {
+    dialog(
+        frame,
+        area,
+        "Folder holds another report",
+        vec![
+            Line::from(format!(
+                "{} holds the report of \"{}\" ({}).",
+                dir.display(),
+                other.0,
+                other.1
+            )),
+            Line::from("Written into it, the two missions' files would be mixed."),
+            Line::from(""),
+            Line::from(vec![
+                Span::raw("f").bold(),
+                Span::raw(format!(" write into {} instead   ", fresh.display())),
+            ]),
+            Line::from(vec![
+                Span::raw("y").bold(),
+                Span::raw(" write into it anyway   "),
+                Span::raw("Esc").bold(),
+                Span::raw(" go back"),
+            ]),
+        ],
+    );
+}
+
+/// The dialog offering the recovery file `path`.
+pub fn draw_recovery(path: &Path, frame: &mut Frame, area: Rect) {
+    dialog(
+        frame,
+        area,
+        "Unsaved edits found",
+        vec![
+            Line::from(format!(
+                "{} holds edits of this mission that were not saved when the workbench was ended.",
+                path.display()
+            )),
+            Line::from(""),
+            Line::from(vec![
+                Span::raw("r").bold(),
+                Span::raw(" restore them (then s saves)   "),
+                Span::raw("d").bold(),
+                Span::raw(" delete the file   "),
+                Span::raw("Esc").bold(),
+                Span::raw(" keep it for later"),
+            ]),
+        ],
+    );
+}
+
 /// The unsaved-changes dialog, before `pending`.
 pub fn draw_unsaved(pending: &Pending, frame: &mut Frame, area: Rect) {
     let what = match pending {
@@ -148,6 +229,15 @@ impl App {
                 None
             }
         }
+    }
+
+    /// The export of the last run into `dir` (`anyway`: even over another mission's report),
+    /// which `e` remembers for the next export.
+    pub(super) fn export_into(&mut self, dir: PathBuf, anyway: bool) -> Effect {
+        self.export_dir = dir.clone();
+        self.exporting = true;
+        self.info(format!("exporting the report into {} …", dir.display()));
+        Effect::Export { dir, anyway }
     }
 
     /// Runs `pending` now, or asks first when there are unsaved changes.

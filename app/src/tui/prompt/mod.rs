@@ -163,12 +163,7 @@ impl App {
             },
             // To the millisecond, as the screen shows it.
             PromptKind::Time => short(self.preview_t_s, 3),
-            PromptKind::Rename => match self.mission.satellites.get(self.selected) {
-                Some(s) => s.name.clone(),
-                None => {
-                    return self.error("the target's name is kept: select a satellite to rename");
-                }
-            },
+            PromptKind::Rename => self.selected_name(),
             PromptKind::Gains => triple_text(self.mission.control.kq),
             PromptKind::Inertia => match self.mission.satellites.get(self.selected) {
                 Some(s) => triple_text(s.inertia_kg_m2),
@@ -263,8 +258,11 @@ impl App {
                     return Err(format!("another satellite is already named \"{text}\""));
                 }
                 let what = format!("renamed {} to {text}", self.selected_name());
-                self.checked_edit(&what, |m| m.satellites[i].name = text.to_string())
-                    .map(|()| None)
+                self.checked_edit(&what, |m| match m.satellites.get_mut(i) {
+                    Some(s) => s.name = text.to_string(),
+                    None => m.target.name = text.to_string(),
+                })
+                .map(|()| None)
             }
             PromptKind::Gains => {
                 let v = parse_numbers(text, "control.kq", 3..=3, "kq1, kq2, kq3")?;
@@ -309,10 +307,7 @@ impl App {
                 if text.is_empty() {
                     return Err("type a directory".into());
                 }
-                self.export_dir = PathBuf::from(text);
-                self.exporting = true;
-                self.info(format!("exporting the report into {text} …"));
-                Ok(Some(Effect::Export(self.export_dir.clone())))
+                Ok(Some(self.export_into(PathBuf::from(text), false)))
             }
         }
     }

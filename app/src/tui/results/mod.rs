@@ -92,7 +92,15 @@ pub fn draw(app: &App, frame: &mut Frame, area: Rect) {
 
 fn summary_panel(app: &App, r: &Results, frame: &mut Frame, area: Rect) {
     let spec = r.scenario.mission();
-    let mut lines = vec![
+    let mut lines = Vec::new();
+    if app.results.is_stale(&app.mission) {
+        lines.push(
+            Line::from("⚠ stale: the mission was edited after this run · r runs it again")
+                .fg(Color::Yellow)
+                .bold(),
+        );
+    }
+    lines.extend([
         Line::from(if r.complete {
             Span::raw(format!("complete: {} s simulated", r.simulated_s)).fg(Color::Green)
         } else {
@@ -118,11 +126,16 @@ fn summary_panel(app: &App, r: &Results, frame: &mut Frame, area: Rect) {
             _ => "sensing Ideal: the true attitude".to_string(),
         })
         .dim(),
-    ];
+    ]);
     if let Some(w) = wheels_line(r) {
         lines.push(Line::from(w).dim());
     }
-    lines.push(Line::from("final pointing error, settle time, Δv, estimation RMS:").dim());
+    lines.push(
+        Line::from(
+            "final pointing error, settle time, Δv; est: estimation RMS √(x²+y²+z²) of the axes:",
+        )
+        .dim(),
+    );
     lines.push(Line::from(""));
     lines.push(Line::from(vec![
         Span::raw("e").bold().fg(Color::Cyan),
