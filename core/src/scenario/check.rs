@@ -504,6 +504,7 @@ impl Mission {
         }
         // Where each name was first seen: one pass, not a scan of the earlier ones per satellite.
         let mut seen: HashMap<&str, usize> = HashMap::with_capacity(self.satellites.len());
+        let mut good_layouts: Vec<Vec<Thruster>> = Vec::new();
         for (i, s) in self.satellites.iter().enumerate() {
             let at = list.index(i);
             name(&at.key("name"), &s.name)?;
@@ -557,6 +558,11 @@ impl Mission {
             L::CP_OFFSET_M.check3(&at.key("cp_offset_m"), &s.cp_offset_m)?;
             L::DRAG_COEFFICIENT.check(&at.key("drag_coefficient"), s.drag_coefficient)?;
             let thrusters: Vec<Thruster> = s.core_thrusters();
+            // A layout already found good (every satellite's is the default, usually) is
+            // good again: its reach is not computed again for each satellite.
+            if good_layouts.contains(&thrusters) {
+                continue;
+            }
             allocation::validate_thrusters(&thrusters).map_err(|e| match e {
                 AllocatorError::Thruster {
                     index,
@@ -582,6 +588,7 @@ impl Mission {
                     ),
                 ));
             }
+            good_layouts.push(thrusters);
         }
         Ok(())
     }
