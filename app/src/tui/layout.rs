@@ -11,6 +11,7 @@
 //! back is the results table's size ([`super::results::ResultsTable`]).
 
 use super::app::{App, Level, Overlay, RunStatus, Screen};
+use super::format::cut_to;
 use super::{command, geometry, help, overlay, passes, prompt, results, table};
 use ratatui::Frame;
 use ratatui::layout::{Alignment, Constraint, Layout, Rect};
@@ -66,7 +67,7 @@ pub fn draw(app: &App, frame: &mut Frame) {
         let [title, body, message, keys] = Layout::vertical([
             Constraint::Length(1),
             Constraint::Min(10),
-            Constraint::Length(1),
+            Constraint::Length(message_rows(app, area.width)),
             Constraint::Length(1),
         ])
         .areas(area);
@@ -139,6 +140,26 @@ fn title_line(app: &App) -> Line<'static> {
     Line::from(spans)
 }
 
+/// The most rows the status message takes; a longer one is cut there with an ellipsis.
+const MESSAGE_ROWS: u16 = 3;
+
+/// The status message as shown: a space before it.
+fn message_text(app: &App) -> Option<String> {
+    app.message.as_ref().map(|(_, m)| format!(" {m}"))
+}
+
+/// The rows the status line takes at `width`: a long message wraps onto up to
+/// [`MESSAGE_ROWS`] rows, so that nothing is cut at the edge of the screen.
+fn message_rows(app: &App, width: u16) -> u16 {
+    if matches!(app.run, RunStatus::Running { .. }) {
+        return 1;
+    }
+    let chars = message_text(app).map_or(0, |m| m.chars().count());
+    u16::try_from(chars.div_ceil(usize::from(width.max(1))))
+        .unwrap_or(MESSAGE_ROWS)
+        .clamp(1, MESSAGE_ROWS)
+}
+
 fn message_line(app: &App, frame: &mut Frame, area: Rect) {
     if let RunStatus::Running {
         t_s,
@@ -172,10 +193,22 @@ fn message_line(app: &App, frame: &mut Frame, area: Rect) {
         );
         return;
     }
-    let line = match &app.message {
-        Some((Level::Info, m)) => Line::from(format!(" {m}")).fg(Color::Green),
-        Some((Level::Error, m)) => Line::from(format!(" {m}")).fg(Color::LightRed).bold(),
-        None => Line::from(""),
-    };
-    frame.render_widget(line, area);
+    // Wrapped by characters (a path or a number is not broken at a word), cut at the last row.
+    let width = usize::from(area.width.max(1));
+    let room = width * usize::from(area.height);
+    let text = message_text(app)
+        .map(|m| cut_to(&m, room))
+        .unwrap_or_default();
+    let chars: Vec<char> = text.chars().collect();
+    let rows: Vec<Line> = chars
+        .chunks(width)
+        .map(|row| {
+            let line = Line::from(row.iter().collect::<String>());
+            match &app.message {
+                Some((Level::Error, _)) => line.fg(Color::LightRed).bold(),
+                _ => line.fg(Color::Green),
+            }
+        })
+        .collect();
+    frame.render_widget(Paragraph::new(rows), area);
 }

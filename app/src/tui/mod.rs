@@ -4,17 +4,20 @@
 //! one function [`update`] changes the [`App`] state and may ask for an [`Effect`]; the
 //! [`Runtime`] carries effects out (atomic file writes, loading, the simulation and the export
 //! on their own threads) and answers with messages; [`draw`] only reads the state. The
-//! loop [`run_loop`] is generic over the ratatui [`Backend`] and the [`Input`] source, so tests
+//! loop [`run_loop`] is generic over the ratatui [`Backend`](ratatui::backend::Backend) and the [`Input`] source, so tests
 //! drive the real app on a `TestBackend` with scripted keys.
 //!
 //! **Components.** Each part of the screen is one module that owns its state (a field of
-//! [`App`]), the keys that matter while it is focused or open (a function from a key to an
-//! `Option<Msg>`) and its drawing: [`table`], [`command`] (with the budget preview),
-//! [`geometry`], [`passes`], [`results`], [`prompt`], [`overlay`] (the sensors list and the
-//! dialogs) and [`help`] (the key list and the key line). [`layout`] places them ([`draw`]),
-//! [`keys`] routes a key to the one that takes it, [`update`] applies the messages; the
-//! mission's edits are [`edit`]'s, the plan at the preview time [`preview`]'s, the shared
-//! drawing helpers [`format`]'s, the runtime and the event loop [`runtime`]'s.
+//! [`App`], defined in the component's own `state` child so that [`app`] depends on the state
+//! and not on the drawing), the keys that matter while it is focused or open (a function from
+//! a key to an `Option<Msg>`) and its drawing: [`table`], [`command`] (with the budget preview
+//! and its scroll), [`geometry`], [`passes`], [`results`], [`prompt`] (with the line editor
+//! [`line_edit`]), [`overlay`] (the sensors list and the dialogs) and [`help`] (the key list and
+//! the key line). [`layout`] places them ([`draw`]), [`keys`] routes a key to the one that takes
+//! it, [`update`] applies the messages; the mission's edits are [`edit`]'s (every prompt's edit
+//! goes through the mission check inside its prompt), the plan at the preview time
+//! [`preview`]'s, the shared drawing helpers [`format`]'s, the runtime and the event loop
+//! [`runtime`]'s.
 //!
 //! **Frames and units** are the mission file's: LVLH metres (+y radial out, +z orbit normal,
 //! +x = y × z), quaternions Shuster scalar-last LVLH → body with `q4 ≥ 0`, angles in degrees
@@ -38,9 +41,13 @@
 //! terminal is restored, unsaved edits are written to [`recovery_path`], and the exit code is
 //! 128 + the signal (129 for a hang-up). A terminal that fails otherwise keeps them there too.
 //!
+//! **Saving** keeps the file's text (comments, layout, fields left to their defaults) wherever
+//! nothing changed ([`crate::mission::to_ron_preserving`]); a mission that fails its check or
+//! cannot be planned where the run starts is not saved. The first save over an existing file
+//! keeps its previous content as `FILE.bak`.
+//!
 //! **Limits.** A terminal of at least [`layout::MIN_WIDTH`] × [`layout::MIN_HEIGHT`] cells; a
-//! smaller one shows a message instead of the screens. Saving writes the mission as RON from
-//! its fields, so comments in an opened file are not kept (the first save over an existing file
+//! smaller one shows a message instead of the screens.
 
 pub mod app;
 pub mod command;

@@ -368,3 +368,19 @@ fn a_star_gets_its_own_name_and_a_right_ascension_its_range() {
     finished_run(&mut app, 20.0);
     assert!(screen(&app, 120, 40).contains("estimation RMS √(x²+y²+z²) of the axes"));
 }
+
+// 7 (continued). A long status message was cut at the edge of the screen.
+#[test]
+fn a_long_status_message_wraps_instead_of_being_cut() {
+    let (_dir, _path, mut app) = opened_copy("ground_pass.ron");
+    let mut rt = Runtime::default();
+    press(&mut app, &mut rt, "tKK");
+    answer(&mut app, &mut rt, "c", "0,0,0");
+    press(&mut app, &mut rt, "s");
+    let message = status(&app);
+    assert!(message.chars().count() > 100, "{message}");
+    // Its end is on screen, on a row of its own under the first.
+    let text = screen(&app, 100, 30);
+    let end: String = message.chars().skip(message.chars().count() - 12).collect();
+    assert!(text.contains(end.trim()), "{end:?} not on screen:\n{text}");
+}
