@@ -7,13 +7,24 @@
 
 use std::path::{Path, PathBuf};
 
+/// What the workbench adds to a mission file's label for a run of it with unsaved edits
+/// (`missions/a.ron (unsaved changes)`): still that file's mission.
+pub const UNSAVED_SUFFIX: &str = " (unsaved changes)";
+
 /// The report another mission left in `dir`: that mission's name and file, when `dir`'s
-/// `summary.json` was written from a mission file other than `mission_file`.
+/// `summary.json` was written from a mission file other than `mission_file` (a run with
+/// unsaved edits, [`UNSAVED_SUFFIX`], is of the same file).
 pub fn other_mission(dir: &Path, mission_file: &str) -> Option<(String, String)> {
     let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
     let value: serde_json::Value = serde_json::from_str(&text).ok()?;
     let file = value.get("mission_file")?.as_str()?;
-    (file != mission_file).then(|| {
+    let base = |label: &str| {
+        label
+            .strip_suffix(UNSAVED_SUFFIX)
+            .unwrap_or(label)
+            .to_string()
+    };
+    (base(file) != base(mission_file)).then(|| {
         let name = value.get("mission").and_then(|v| v.as_str()).unwrap_or("");
         (name.to_string(), file.to_string())
     })
@@ -62,6 +73,9 @@ mod tests {
         )
         .unwrap();
         assert_eq!(other_mission(dir.path(), "missions/ground_pass.ron"), None);
+        // The same file run with unsaved edits is the same mission.
+        let edited = format!("missions/ground_pass.ron{UNSAVED_SUFFIX}");
+        assert_eq!(other_mission(dir.path(), &edited), None);
         assert_eq!(
             other_mission(dir.path(), "(built-in)"),
             Some((

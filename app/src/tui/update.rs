@@ -174,7 +174,7 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
                 app.info("simulating … (Esc cancels)");
                 app.results.starting = Some(app.mission.clone());
                 let label = if app.is_modified() {
-                    format!("{} (unsaved changes)", app.label())
+                    format!("{}{}", app.label(), crate::report::folder::UNSAVED_SUFFIX)
                 } else {
                     app.label()
                 };
