@@ -285,23 +285,29 @@ fn a_terminal_that_hangs_up_ends_the_workbench_and_keeps_unsaved_edits() {
     );
 }
 
+/// `boresight --batch missions/kr0865904.ron --duration DURATION --out OUT` in a new
+/// pseudo-terminal.
+fn batch_session(duration: &str, out: &std::path::Path) -> Session {
+    let args = [
+        "--batch",
+        "missions/kr0865904.ron",
+        "--duration",
+        duration,
+        "--out",
+    ]
+    .map(std::ffi::OsStr::new);
+    let mut all: Vec<&std::ffi::OsStr> = args.to_vec();
+    all.push(out.as_os_str());
+    Session::start_with(&all)
+}
+
 #[test]
 fn a_batch_run_that_writes_more_than_a_gigabyte_says_so_first() {
     // 5e6 s of the patent mission, a row every 10 s for each of its 3 satellites: 1.4 GB
     // of CSV. On a terminal the run says so before it starts; Ctrl-C then stops it (exit 130).
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let args = [
-        "--batch",
-        "missions/kr0865904.ron",
-        "--duration",
-        "5000000",
-        "--out",
-    ]
-    .map(std::ffi::OsStr::new);
-    let mut all: Vec<&std::ffi::OsStr> = args.to_vec();
-    all.push(out.as_os_str());
-    let mut s = Session::start_with(&all);
+    let mut s = batch_session("5000000", &out);
     s.screen.wait_for("the size note, then the run", |t| {
         t.contains("note: this run will write about 1.5 GB into") && t.contains("t = ")
     });
@@ -316,17 +322,7 @@ fn the_batch_runs_closing_table_fits_the_workbenchs_width() {
     // workbench's minimum width), so it never wraps where the workbench runs.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let args = [
-        "--batch",
-        "missions/kr0865904.ron",
-        "--duration",
-        "20",
-        "--out",
-    ]
-    .map(std::ffi::OsStr::new);
-    let mut all: Vec<&std::ffi::OsStr> = args.to_vec();
-    all.push(out.as_os_str());
-    let mut s = Session::start_with(&all);
+    let mut s = batch_session("20", &out);
     assert_eq!(s.exit_code(), 0);
     let text = s.screen.wait_for("the closing table", |t| {
         t.contains("warnings:") || t.contains("warning:")

@@ -1243,18 +1243,21 @@ mod tests {
             assert_eq!(under, 0, "{c:?} under the legend at {f:?}");
         }
         // The layout's own account: beside the plot, clear of it.
-        let mut seen = None;
-        render("t.png", w, h, |a| {
-            let layout = column_layout(a, (0.0, 10.0), std::slice::from_ref(&p), true)?;
-            let (inner, l) = &layout[0];
-            seen = Some((
-                plot_rect(inner, l.last, l.room)?,
-                l.legend.as_ref().unwrap().1,
-            ));
-            Ok(())
-        })
-        .unwrap();
-        let (plot, at) = seen.unwrap();
+        let placed = |panel: &Panel| {
+            let mut seen = None;
+            render("t.png", w, h, |a| {
+                let layout = column_layout(a, (0.0, 10.0), std::slice::from_ref(panel), true)?;
+                let (inner, l) = &layout[0];
+                seen = Some((
+                    plot_rect(inner, l.last, l.room)?,
+                    l.legend.as_ref().unwrap().1,
+                ));
+                Ok(())
+            })
+            .unwrap();
+            seen.unwrap()
+        };
+        let (plot, at) = placed(&p);
         assert!(
             !at.intersects(&plot) && at.x0 >= plot.x1,
             "{at:?} in {plot:?}"
@@ -1264,18 +1267,7 @@ mod tests {
         q.y_range = Some((0.0, 1.0));
         q.line("low", color(0), vec![(0.0, 0.05), (5.0, 0.3), (10.0, 0.1)]);
         q.hlines.push((0.5, "half".to_string()));
-        let mut seen = None;
-        render("t.png", w, h, |a| {
-            let layout = column_layout(a, (0.0, 10.0), std::slice::from_ref(&q), true)?;
-            let (inner, l) = &layout[0];
-            seen = Some((
-                plot_rect(inner, l.last, l.room)?,
-                l.legend.as_ref().unwrap().1,
-            ));
-            Ok(())
-        })
-        .unwrap();
-        let (plot, at) = seen.unwrap();
+        let (plot, at) = placed(&q);
         assert!(
             at.x0 > plot.x0 && at.x1 < plot.x1 && at.y0 > plot.y0 && at.y1 < plot.y1,
             "{at:?} not inside {plot:?}"

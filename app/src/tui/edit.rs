@@ -7,7 +7,7 @@
 //! applied only if `Mission::check` accepts it; undo remembers [`UNDO_DEPTH`] edits.
 
 use super::app::{App, FAR_TARGET};
-use super::format::{number_text, seconds, site_text};
+use super::format::{seconds, site_text, triple_text};
 use super::preview::Preview;
 use super::sensor_fields::SensorField;
 use super::track::{self, Kind};
@@ -52,6 +52,19 @@ impl App {
         }
         self.redo.clear();
         self.refresh();
+    }
+
+    /// Goes back (or forward) to `step`'s mission, keeping the one left on the other stack
+    /// (`other`: redo for an undo, undo for a redo); returns what the step's edit did.
+    pub(super) fn restore(
+        &mut self,
+        (mission, what): (Mission, String),
+        other: fn(&mut App) -> &mut Vec<(Mission, String)>,
+    ) -> String {
+        let left = std::mem::replace(&mut self.mission, mission);
+        other(self).push((left, what.clone()));
+        self.refresh();
+        what
     }
 
     /// Applies `change` if the core's check accepts the mission so changed, or fails it only
@@ -253,13 +266,7 @@ impl App {
             .to_string());
         }
         let i = self.selected;
-        let what = format!(
-            "moved {} to ({}, {}, {}) m",
-            self.selected_name(),
-            number_text(p[0]),
-            number_text(p[1]),
-            number_text(p[2])
-        );
+        let what = format!("moved {} to ({}) m", self.selected_name(), triple_text(p));
         self.checked_edit(&what, |m| match m.satellites.get_mut(i) {
             Some(s) => s.position_m = p,
             None => {

@@ -140,19 +140,15 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
             }
         }
         Msg::Undo => match app.undo.pop() {
-            Some((m, what)) => {
-                let now = std::mem::replace(&mut app.mission, m);
-                app.redo.push((now, what.clone()));
-                app.refresh();
+            Some(step) => {
+                let what = app.restore(step, |app| &mut app.redo);
                 app.info(format!("undone: {what} ({} more; U redoes)", app.undo.len()));
             }
             None => app.error("nothing to undo"),
         },
         Msg::Redo => match app.redo.pop() {
-            Some((m, what)) => {
-                let now = std::mem::replace(&mut app.mission, m);
-                app.undo.push((now, what.clone()));
-                app.refresh();
+            Some(step) => {
+                let what = app.restore(step, |app| &mut app.undo);
                 app.info(format!("redone: {what} ({} more)", app.redo.len()));
             }
             None => app.error("nothing to redo"),
