@@ -59,6 +59,61 @@ fn minimal_rotation(a: &Vector3<f64>, b: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::identity() + k + k * k / (1.0 + a.dot(b))
 }
 
+/// The unit line of sight `(u, u̇, ü)` from `from` = (position, velocity, acceleration) in
+/// LVLH to `target` (its direction for a star).
+fn line_of_sight(
+    target: &TargetState,
+    from: &[Vector3<f64>; 3],
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let u_jet: JVec = if target.direction {
+        target.jet
+    } else {
+        let r: JVec = std::array::from_fn(|i| jet::Jet::new(from[0][i], from[1][i], from[2][i]));
+        jet::sub(&target.jet, &r)
+    };
+    let u_jet = jet::scale(&u_jet, jet::dot(&u_jet, &u_jet).sqrt().recip());
+    jet::split_vec(&u_jet)
+}
+
+/// A command aimed at one instant, before the satellite's acceleration is known: everything
+/// but the angular acceleration, which alone reads the acceleration (through `ü`).
+/// [`Aimed::desired`] completes it, as often as the acceleration changes.
+#[derive(Clone, Debug)]
+pub struct Aimed {
+    guided: Desired,
+    target: TargetState,
+    /// Position and velocity aimed from (LVLH).
+    r_v: [Vector3<f64>; 2],
+    /// `Dᵀ` (LVLH → body) of the command.
+    d_t: Matrix3<f64>,
+    q_bh: Quat,
+    q_bn: Quat,
+    omega_bn_b: Vector3<f64>,
+    /// `ω_h`, the roll rate `ρ`, `w ω̇_∥` and the frame's `ω_f`, `ω̇_f`.
+    omega_h: Vector3<f64>,
+    roll_rate: f64,
+    w_omega_par_dot: f64,
+    w_f: Vector3<f64>,
+    w_f_dot: Vector3<f64>,
+}
+
+impl Aimed {
+    /// The command with the satellite's acceleration `a_h` (LVLH [m/s²]): bit for bit what
+    /// [`Aimer::aim`] gives from `(r, v, a_h)`.
+    pub fn desired(&self, a_h: &Vector3<f64>) -> Desired {
+        let [r, v] = self.r_v;
+        let (u, u_dot, u_ddot) = line_of_sight(&self.target, &[r, v, *a_h]);
+        let alpha_h = u.cross(&u_ddot) + u * self.w_omega_par_dot + u_dot * self.roll_rate;
+        Desired {
+            q_bh: self.q_bh,
+            q_bn: self.q_bn,
+            omega_bn_b: self.omega_bn_b,
+            alpha_bn_b: self.d_t * (alpha_h - self.omega_h.cross(&self.w_f) + self.w_f_dot),
+            ..self.guided
+        }
+    }
+}
+
 impl Aimer {
     /// Guidance's command `guided` at `t_s` aimed from `from` = (position, velocity, acceleration) in
     /// LVLH [m, m/s, m/s²] at `target`; `q_hn` is LVLH's attitude and `frame` its motion in
@@ -75,15 +130,26 @@ impl Aimer {
         from: &[Vector3<f64>; 3],
         keep: bool,
     ) -> Desired {
-        let u_jet: JVec = if target.direction {
-            target.jet
-        } else {
-            let r: JVec =
-                std::array::from_fn(|i| jet::Jet::new(from[0][i], from[1][i], from[2][i]));
-            jet::sub(&target.jet, &r)
-        };
-        let u_jet = jet::scale(&u_jet, jet::dot(&u_jet, &u_jet).sqrt().recip());
-        let (u, u_dot, u_ddot) = jet::split_vec(&u_jet);
+        self.orient(t_s, guided, q_hn, frame, target, &[from[0], from[1]], keep)
+            .desired(&from[2])
+    }
+
+    /// [`Aimer::aim`] from position and velocity alone: the command's attitude and rate, which
+    /// do not depend on the acceleration, computed once however many accelerations
+    /// [`Aimed::desired`] is then given.
+    #[allow(clippy::too_many_arguments)]
+    pub fn orient(
+        &mut self,
+        t_s: f64,
+        guided: &Desired,
+        q_hn: &Quat,
+        frame: &FrameMotion,
+        target: &TargetState,
+        r_v: &[Vector3<f64>; 2],
+        keep: bool,
+    ) -> Aimed {
+        // `u` and `u̇` do not read the acceleration.
+        let (u, u_dot, _) = line_of_sight(target, &[r_v[0], r_v[1], Vector3::zeros()]);
         let (w_f, w_f_dot) = (frame.omega_hn_h, frame.omega_dot_hn_h);
         // Guidance's command in H: attitude, rate, acceleration.
         let d_g = guided.q_bh.attitude_matrix().transpose();
@@ -112,14 +178,21 @@ impl Aimer {
             self.last = Some((d, roll_rate, t_s));
         }
         let omega_h = u.cross(&u_dot) + u * roll_rate;
-        let alpha_h = u.cross(&u_ddot) + u * (w * omega_par_dot) + u_dot * roll_rate;
-        let q_bh = Quat::from_attitude_matrix(&d.transpose()).with_positive_scalar();
-        Desired {
+        let d_t = d.transpose();
+        let q_bh = Quat::from_attitude_matrix(&d_t).with_positive_scalar();
+        Aimed {
+            guided: *guided,
+            target: *target,
+            r_v: *r_v,
+            d_t,
             q_bh,
             q_bn: q_bh * *q_hn,
-            omega_bn_b: d.transpose() * (omega_h + w_f),
-            alpha_bn_b: d.transpose() * (alpha_h - omega_h.cross(&w_f) + w_f_dot),
-            ..*guided
+            omega_bn_b: d_t * (omega_h + w_f),
+            omega_h,
+            roll_rate,
+            w_omega_par_dot: w * omega_par_dot,
+            w_f,
+            w_f_dot,
         }
     }
 }

@@ -66,9 +66,10 @@
 
 use crate::attitude::Quat;
 use crate::chief::{ChiefModel, ChiefState, FrameMotion};
+use crate::orbit::CircularOrbit;
 use crate::perturbations::{TorqueEnvironment, Torques, drag_acceleration};
 use crate::rk4;
-use nalgebra::{SVector, Vector3};
+use nalgebra::{Matrix3, SVector, Vector3};
 
 /// The full truth state of one satellite.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -310,16 +311,40 @@ impl<'a> World<'a> {
 /// H, eq 1–3); the quaternion is renormalised afterwards. The body-fixed force and the
 /// gravity gradient read LVLH's attitude at each stage, `dcm_nh(t)` of the circular orbit.
 pub fn rk4_step(world: &World, state: &SatState, u: &Actuation, t0_s: f64, h_s: f64) -> SatState {
+    rk4_step_in(world, state, u, t0_s, h_s, None)
+}
+
+/// LVLH's attitude at an RK4 step's three stage times `t0`, `t0 + h/2`, `t0 + h`:
+/// `dcm_nh` of the circular orbit (the same for every satellite stepped over the same times).
+pub type StageFrames = [Matrix3<f64>; 3];
+
+/// The circular orbit's [`StageFrames`] of a step of `h_s` from `t0_s`.
+pub fn stage_frames(orbit: &CircularOrbit, t0_s: f64, h_s: f64) -> StageFrames {
+    [
+        orbit.dcm_nh(t0_s),
+        orbit.dcm_nh(t0_s + 0.5 * h_s),
+        orbit.dcm_nh(t0_s + h_s),
+    ]
+}
+
+/// [`rk4_step`] with the step's [`StageFrames`] when they were computed once for the
+/// formation (`frames`, for exactly this `t0_s` and `h_s`): bit for bit the same step.
+pub fn rk4_step_in(
+    world: &World,
+    state: &SatState,
+    u: &Actuation,
+    t0_s: f64,
+    h_s: f64,
+    frames: Option<&StageFrames>,
+) -> SatState {
     let x = pack(state);
     let orbit = world.chief.orbit();
     let thrust = u.force_b_n != Vector3::zeros();
     let gravity_gradient = world.torques.gravity_gradient;
     let frames = (thrust || gravity_gradient).then(|| {
-        [
-            orbit.dcm_nh(t0_s),
-            orbit.dcm_nh(t0_s + 0.5 * h_s),
-            orbit.dcm_nh(t0_s + h_s),
-        ]
+        frames
+            .copied()
+            .unwrap_or_else(|| stage_frames(orbit, t0_s, h_s))
     });
     let radius = orbit.radius_m();
     let y = rk4::step(&x, h_s, |stage, x| {

@@ -63,7 +63,7 @@ pub use record::{
 use crate::allocation::Allocator;
 use crate::chief::ControlModel;
 use crate::control::AttitudeLaw;
-use crate::dynamics::RelativeOrbit;
+use crate::dynamics::{self, RelativeOrbit};
 use crate::guidance::Frame;
 use crate::navigation::Navigation;
 use crate::scenario::Scenario;
@@ -309,6 +309,8 @@ impl Simulation {
                     } else {
                         None
                     },
+                    stage_frames: (!path.integrated())
+                        .then(|| dynamics::stage_frames(self.shared.chief.orbit(), t, dt)),
                 }
             }));
         }

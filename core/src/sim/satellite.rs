@@ -52,7 +52,7 @@ use super::record::{Sample, SatelliteBlock, SatelliteSummary, UnloadSummary};
 use super::shared::{Instant, Shared};
 use super::thrust;
 use super::truth::step_truth;
-use crate::aim::Aimer;
+use crate::aim::{Aimed, Aimer};
 use crate::allocation::{AllocationStats, Allocator, AttitudeActuator, WheelTorque};
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{Demand, IdealEstimator, IdealSensors, NavState, Stage, Tick};
@@ -209,7 +209,8 @@ impl SatChain {
                         &self.state.r_h_m,
                         &self.state.v_h_m_s,
                     );
-                    self.aim(shared, tick.t_s, &instant.frame, guided, false, &free_h)
+                    self.aim(shared, tick.t_s, &instant.frame, &guided, false)
+                        .map_or(guided, |a| self.aimed_with(&a, &free_h))
                 };
                 let aim = instant.frame.target.aim();
                 let (errors, across) = self.errors(&q_bh_true, &desired, &aim);
@@ -398,7 +399,12 @@ impl SatChain {
         };
         // Aimed with the last period's thrust for the allocation's wheel constraint, then
         // again with this period's, which is the acceleration the satellite will have.
-        let first = self.aim(shared, tick.t_s, frame, *guided, false, &free_h);
+        // The aim's attitude and rate are computed once; only its acceleration reads the
+        // thrust.
+        let aimed = self.aim(shared, tick.t_s, frame, guided, true);
+        let first = aimed
+            .as_ref()
+            .map_or(*guided, |a| self.aimed_with(a, &free_h));
         let hold_s = held_ticks as f64 * shared.dt_s;
         let period = (tick.t_s, hold_s);
         let (cmd, first_torque) = self.laws(shared, &nav, &first, &frame.q_hn, period);
@@ -459,8 +465,8 @@ impl SatChain {
         let q_bh_est = nav.q_bn * frame.q_hn.conjugate();
         self.thrust_accel_h =
             q_bh_est.transform_inverse(&thrusters_force) * self.actuators.inv_mass_kg;
-        let (desired, torque) = if shared.aim_from == AimFrom::Position {
-            let desired = self.aim(shared, tick.t_s, frame, *guided, true, &free_h);
+        let (desired, torque) = if let Some(aimed) = &aimed {
+            let desired = self.aimed_with(aimed, &free_h);
             let t = self.attitude_law(shared, &nav, &desired, tick.t_s, hold_s);
             self.demand.wheels = wheels.map(|w| WheelTorque {
                 command_b_nm: t.torque_b_nm,
@@ -501,36 +507,37 @@ impl SatChain {
         desired
     }
 
-    /// Guidance's command aimed as `guidance.aim_from` says: from the satellite's position,
-    /// velocity and model acceleration `F(X, Ẋ) + a_thrust` (the thrust acceleration of the
-    /// current period: the commanded U can be far beyond what saturated thrusters give), or as
-    /// guided. `keep` (at control instants) makes it the aim's new state.
-    /// `free_h` is the model's thrust-free acceleration at the satellite's state
-    /// ([`Shared::free_acceleration_h`]).
-    #[allow(clippy::too_many_arguments)]
+    /// Guidance's command aimed as `guidance.aim_from` says, before the acceleration is
+    /// known: from the satellite's position and velocity ([`Aimer::orient`]); `None` to fly it
+    /// as guided. `keep` (at control instants) makes it the aim's new state.
     fn aim(
         &mut self,
         shared: &Shared,
         t_s: f64,
         frame: &Frame,
-        guided: Desired,
+        guided: &Desired,
         keep: bool,
-        free_h: &Vector3<f64>,
-    ) -> Desired {
-        if shared.aim_from == AimFrom::Guidance || !shared.control.attitude {
-            return guided;
-        }
-        let (r, v) = (self.state.r_h_m, self.state.v_h_m_s);
-        let a = free_h + self.thrust_accel_h;
-        self.aimer.aim(
-            t_s,
-            &guided,
-            &frame.q_hn,
-            &frame.motion,
-            &frame.target,
-            &[r, v, a],
-            keep,
-        )
+    ) -> Option<Aimed> {
+        (shared.aim_from == AimFrom::Position && shared.control.attitude).then(|| {
+            let r_v = [self.state.r_h_m, self.state.v_h_m_s];
+            self.aimer.orient(
+                t_s,
+                guided,
+                &frame.q_hn,
+                &frame.motion,
+                &frame.target,
+                &r_v,
+                keep,
+            )
+        })
+    }
+
+    /// The aimed command with the model acceleration `F(X, Ẋ) + a_thrust`, `a_thrust` the thrust
+    /// acceleration of the current period (the commanded U can be far beyond what saturated
+    /// thrusters give); `free_h` is the model's thrust-free acceleration at the satellite's
+    /// state ([`Shared::free_acceleration_h`]).
+    fn aimed_with(&self, aimed: &Aimed, free_h: &Vector3<f64>) -> Desired {
+        aimed.desired(&(free_h + self.thrust_accel_h))
     }
 
     /// The demand in body axes: the force m·U through the attitude the controllers see, and
@@ -762,14 +769,18 @@ impl SatChain {
                         ..Actuation::default()
                     },
                 };
+                // The formation's frames are those of the whole tick.
+                let frames = instant
+                    .and_then(|i| i.stage_frames.as_ref())
+                    .filter(|_| from == 0.0 && to == dt);
                 step_truth(
                     &mut self.state,
                     self.offset_n.as_mut(),
                     &world,
                     chief.as_mut(),
                     &u,
-                    t_s + from,
-                    h,
+                    (t_s + from, h),
+                    frames,
                 );
                 self.actuators.wheel_h_b_nms -= wheel * h;
             }

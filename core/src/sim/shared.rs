@@ -13,7 +13,7 @@
 
 use crate::chief::{ChiefModel, ChiefPath, Lvlh};
 use crate::control::AttitudeLaw;
-use crate::dynamics::{self, RelativeOrbit};
+use crate::dynamics::{self, RelativeOrbit, StageFrames};
 use crate::earth::Epoch;
 use crate::geomagnetic::Dipole;
 use crate::guidance::{AimFrom, Frame};
@@ -99,4 +99,7 @@ pub(super) struct Instant {
     pub(super) lvlh: Lvlh,
     pub(super) field_n_t: Vector3<f64>,
     pub(super) elevation_rad: Option<f64>,
+    /// The circular chief's frames at the RK4 stages of the step from this tick to the next
+    /// (computed once for the formation; `None` with an integrated chief).
+    pub(super) stage_frames: Option<StageFrames>,
 }

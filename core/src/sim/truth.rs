@@ -16,10 +16,11 @@
 //! ends); RK4's error is not estimated, only its step bounded.
 
 use crate::chief::ChiefState;
-use crate::dynamics::{self, Actuation, InertialOffset, SatState, World};
+use crate::dynamics::{self, Actuation, InertialOffset, SatState, StageFrames, World};
 use nalgebra::Vector3;
 
-/// The truth from `t_s` over `h_s` under `u`, `state` (and `offset_n`) advanced in place: in LVLH for the circular chief, or with the
+/// The truth from `t_s` over `h_s` under `u`, `state` (and `offset_n`) advanced in place: in LVLH for the circular chief (`frames`, when given, its
+/// [`StageFrames`] for exactly this `t_s` and `h_s`), or with the
 /// integrated `chief` (advanced in place) and the inertial offset. One RK4 step, or as many
 /// equal ones as keep each within [`MAX_STEP_TURN_RAD`] of the body's fastest motion, the
 /// rate bound `|ω| + |h_w|/J_min` (a fast tumble, or the nutation of a body whose wheels
@@ -30,8 +31,8 @@ pub(super) fn step_truth(
     world: &World,
     mut chief: Option<&mut ChiefState>,
     u: &Actuation,
-    t_s: f64,
-    h_s: f64,
+    (t_s, h_s): (f64, f64),
+    frames: Option<&StageFrames>,
 ) {
     let pieces = pieces_for(
         &state.omega_bn_b,
@@ -52,7 +53,11 @@ pub(super) fn step_truth(
                 state.q_bn = q;
                 state.omega_bn_b = w;
             }
-            _ => *state = dynamics::rk4_step(world, state, &u, t_s + from, h),
+            // The formation's frames are for the whole piece, one step.
+            _ => {
+                let frames = frames.filter(|_| pieces == 1.0);
+                *state = dynamics::rk4_step_in(world, state, &u, t_s + from, h, frames);
+            }
         }
         u.wheel_h_b_nms += u.wheel_h_rate_b_nm * h;
     }
