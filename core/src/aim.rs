@@ -35,7 +35,9 @@
 use crate::attitude::Quat;
 use crate::chief::FrameMotion;
 use crate::guidance::Desired;
-use crate::jet::{self, JVec};
+use crate::jet;
+#[cfg(test)]
+use crate::jet::JVec;
 use crate::target::TargetState;
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
@@ -60,7 +62,9 @@ fn minimal_rotation(a: &Vector3<f64>, b: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// The unit line of sight `(u, u̇, ü)` from `from` = (position, velocity, acceleration) in
-/// LVLH to `target` (its direction for a star).
+/// LVLH to `target` (its direction for a star), by jets: what [`LineOfSight`] computes in two
+/// parts.
+#[cfg(test)]
 fn line_of_sight(
     target: &TargetState,
     from: &[Vector3<f64>; 3],
@@ -75,15 +79,102 @@ fn line_of_sight(
     jet::split_vec(&u_jet)
 }
 
+/// [`line_of_sight`] split at the acceleration: `u` and `u̇` from the position and velocity,
+/// and what `ü` needs of them, so that `ü` for each acceleration costs a few products. With
+/// `ℓ = T − r` (or the star's direction), `n = ℓ·ℓ`, `s = √n`, `k = 1/s`: `u = k ℓ`, and the
+/// second derivatives are the jets' own formulas (the same operations in the same order, so
+/// `ü` is bit for bit [`line_of_sight`]'s).
+#[derive(Clone, Copy, Debug)]
+struct LineOfSight {
+    /// `ℓ`'s second derivative without the satellite's acceleration (the target's), its value
+    /// and `2ℓ̇`.
+    l_dd0: Vector3<f64>,
+    l_v: Vector3<f64>,
+    two_l_d: Vector3<f64>,
+    /// `2 ℓ̇ᵢ ℓ̇ᵢ` per axis (in `n̈`), `ṡ²`, `2 ṡ ṡ k` (in `k̈`), `s`, `k`, `k²`, `k̇`.
+    n_dd_parts: Vector3<f64>,
+    s_d2: f64,
+    k_dd_part: f64,
+    s: f64,
+    k: f64,
+    k2: f64,
+    k_d: f64,
+    /// Whether the satellite's acceleration enters (a point target).
+    moving: bool,
+}
+
+impl LineOfSight {
+    /// The line of sight from position and velocity `r_v` to `target`, and `(u, u̇)`.
+    fn new(
+        target: &TargetState,
+        r_v: &[Vector3<f64>; 2],
+    ) -> (LineOfSight, Vector3<f64>, Vector3<f64>) {
+        let moving = !target.direction;
+        let t = &target.jet;
+        let (r, v) = if moving {
+            (r_v[0], r_v[1])
+        } else {
+            (Vector3::zeros(), Vector3::zeros())
+        };
+        let l: [jet::Jet; 3] = std::array::from_fn(|i| {
+            if moving {
+                jet::Jet::new(t[i].v - r[i], t[i].d - v[i], t[i].dd)
+            } else {
+                t[i]
+            }
+        });
+        let n = jet::dot(&l, &l);
+        let s = n.v.sqrt();
+        let s_d = 0.5 * n.d / s;
+        let k = 1.0 / s;
+        let k2 = k * k;
+        let k_d = -s_d * k2;
+        let los = LineOfSight {
+            l_dd0: Vector3::new(l[0].dd, l[1].dd, l[2].dd),
+            l_v: Vector3::new(l[0].v, l[1].v, l[2].v),
+            two_l_d: Vector3::new(2.0 * l[0].d, 2.0 * l[1].d, 2.0 * l[2].d),
+            n_dd_parts: Vector3::new(
+                2.0 * l[0].d * l[0].d,
+                2.0 * l[1].d * l[1].d,
+                2.0 * l[2].d * l[2].d,
+            ),
+            s_d2: s_d * s_d,
+            k_dd_part: 2.0 * s_d * s_d * k,
+            s,
+            k,
+            k2,
+            k_d,
+            moving,
+        };
+        let u = los.l_v * k;
+        let u_dot = Vector3::from_fn(|i, _| l[i].d * k + l[i].v * k_d);
+        (los, u, u_dot)
+    }
+
+    /// `ü` with the satellite's acceleration `a_h`.
+    fn u_ddot(&self, a_h: &Vector3<f64>) -> Vector3<f64> {
+        let l_dd = if self.moving {
+            self.l_dd0 - a_h
+        } else {
+            self.l_dd0
+        };
+        let p = Vector3::from_fn(|i, _| {
+            l_dd[i] * self.l_v[i] + self.n_dd_parts[i] + self.l_v[i] * l_dd[i]
+        });
+        let n_dd = p[0] + p[1] + p[2];
+        let s_dd = (0.5 * n_dd - self.s_d2) / self.s;
+        let k_dd = (self.k_dd_part - s_dd) * self.k2;
+        Vector3::from_fn(|i, _| l_dd[i] * self.k + self.two_l_d[i] * self.k_d + self.l_v[i] * k_dd)
+    }
+}
+
 /// A command aimed at one instant, before the satellite's acceleration is known: everything
 /// but the angular acceleration, which alone reads the acceleration (through `ü`).
 /// [`Aimed::desired`] completes it, as often as the acceleration changes.
 #[derive(Clone, Debug)]
 pub struct Aimed {
     guided: Desired,
-    target: TargetState,
-    /// Position and velocity aimed from (LVLH).
-    r_v: [Vector3<f64>; 2],
+    los: LineOfSight,
     /// `Dᵀ` (LVLH → body) of the command.
     d_t: Matrix3<f64>,
     q_bh: Quat,
@@ -93,6 +184,8 @@ pub struct Aimed {
     omega_h: Vector3<f64>,
     roll_rate: f64,
     w_omega_par_dot: f64,
+    u: Vector3<f64>,
+    u_dot: Vector3<f64>,
     w_f: Vector3<f64>,
     w_f_dot: Vector3<f64>,
 }
@@ -101,8 +194,8 @@ impl Aimed {
     /// The command with the satellite's acceleration `a_h` (LVLH [m/s²]): bit for bit what
     /// [`Aimer::aim`] gives from `(r, v, a_h)`.
     pub fn desired(&self, a_h: &Vector3<f64>) -> Desired {
-        let [r, v] = self.r_v;
-        let (u, u_dot, u_ddot) = line_of_sight(&self.target, &[r, v, *a_h]);
+        let (u, u_dot) = (self.u, self.u_dot);
+        let u_ddot = self.los.u_ddot(a_h);
         let alpha_h = u.cross(&u_ddot) + u * self.w_omega_par_dot + u_dot * self.roll_rate;
         Desired {
             q_bh: self.q_bh,
@@ -149,7 +242,7 @@ impl Aimer {
         keep: bool,
     ) -> Aimed {
         // `u` and `u̇` do not read the acceleration.
-        let (u, u_dot, _) = line_of_sight(target, &[r_v[0], r_v[1], Vector3::zeros()]);
+        let (los, u, u_dot) = LineOfSight::new(target, r_v);
         let (w_f, w_f_dot) = (frame.omega_hn_h, frame.omega_dot_hn_h);
         // Guidance's command in H: attitude, rate, acceleration.
         let d_g = guided.q_bh.attitude_matrix().transpose();
@@ -182,8 +275,7 @@ impl Aimer {
         let q_bh = Quat::from_attitude_matrix(&d_t).with_positive_scalar();
         Aimed {
             guided: *guided,
-            target: *target,
-            r_v: *r_v,
+            los,
             d_t,
             q_bh,
             q_bn: q_bh * *q_hn,
@@ -191,6 +283,8 @@ impl Aimer {
             omega_h,
             roll_rate,
             w_omega_par_dot: w * omega_par_dot,
+            u,
+            u_dot,
             w_f,
             w_f_dot,
         }
@@ -228,6 +322,41 @@ mod tests {
 
     fn command_on(u: &Vector3<f64>, roll: f64, n: f64) -> Desired {
         command_in(u, roll, &circular(n))
+    }
+
+    #[test]
+    fn the_split_line_of_sight_is_the_jets_bit_for_bit() {
+        // Truth: the jets' own arithmetic (`line_of_sight`), for a moving point target and a
+        // star, from a moving, accelerating satellite.
+        let moving = TargetState {
+            jet: std::array::from_fn(|i| {
+                jet::Jet::new(
+                    100.0 - 37.0 * i as f64,
+                    0.3 + 0.1 * i as f64,
+                    -2e-3 * i as f64,
+                )
+            }),
+            direction: false,
+        };
+        let star = TargetState {
+            jet: [
+                jet::Jet::new(0.6, 1e-4, -3e-7),
+                jet::Jet::new(0.0, -2e-4, 1e-7),
+                jet::Jet::new(0.8, 0.5e-4, 2e-7),
+            ],
+            direction: true,
+        };
+        let r_v = [
+            Vector3::new(-86.6, 1.5, -50.0),
+            Vector3::new(0.02, -0.01, 0.3),
+        ];
+        for target in [moving, star] {
+            let (los, u, u_dot) = LineOfSight::new(&target, &r_v);
+            for a in [Vector3::zeros(), Vector3::new(1e-4, -3e-5, 7e-6)] {
+                let (u0, u_dot0, u_ddot0) = line_of_sight(&target, &[r_v[0], r_v[1], a]);
+                assert_eq!((u, u_dot, los.u_ddot(&a)), (u0, u_dot0, u_ddot0));
+            }
+        }
     }
 
     #[test]

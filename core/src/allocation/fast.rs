@@ -42,8 +42,11 @@ pub(super) struct ActiveSet {
     free: Vec<usize>,
     /// The thrusters at their limit, in order; valid when `factored`.
     upper: Vec<usize>,
-    /// Lower-triangular factor, `free.len()²`, row-major; valid when `factored`.
+    /// Lower-triangular factor, `free.len()²`, row-major, and the reciprocals of its diagonal
+    /// (the substitutions multiply by them: a division's latency is several multiplications');
+    /// valid when `factored`.
     chol: Vec<f64>,
+    inv_diag: Vec<f64>,
     pub(super) factored: bool,
     /// Scratch of [`solve_on_set`], `m` long each (every entry is written before it is read,
     /// so nothing is cleared between solves).
@@ -59,6 +62,7 @@ impl ActiveSet {
             free: Vec::with_capacity(m),
             upper: Vec::with_capacity(m),
             chol: vec![0.0; m * m],
+            inv_diag: vec![0.0; m],
             factored: false,
             y: vec![0.0; m],
             grad: vec![0.0; m],
@@ -102,6 +106,9 @@ impl ActiveSet {
                     l[r * k + c] = s / l[c * k + c];
                 }
             }
+        }
+        for r in 0..k {
+            self.inv_diag[r] = 1.0 / l[r * k + r];
         }
         self.factored = true;
         true
@@ -327,6 +334,7 @@ fn solve_on_wheel_set(set: &mut WheelSet, p: &Problem, f: &mut [f64]) -> Result<
     let na = set.active.len();
     let free = &set.base.free;
     let l = &set.base.chol[..k * k];
+    let inv_diag = &set.base.inv_diag[..k];
     // u = L⁻¹ r_F, r_F = −(g_F + H_FU f_U).
     let u = &mut set.u[..k];
     for r in 0..k {
@@ -339,7 +347,7 @@ fn solve_on_wheel_set(set: &mut WheelSet, p: &Problem, f: &mut [f64]) -> Result<
         for (lp, up) in l[r * k..r * k + r].iter().zip(&u[..r]) {
             s -= lp * up;
         }
-        u[r] = s / l[r * k + r];
+        u[r] = s * inv_diag[r];
     }
     // d_a = c_a − C_aU f_U; λ = S⁻¹ (Vᵀu − d).
     for (a, &row) in set.active.iter().enumerate() {
@@ -363,7 +371,7 @@ fn solve_on_wheel_set(set: &mut WheelSet, p: &Problem, f: &mut [f64]) -> Result<
             for q in r + 1..k {
                 s -= l[q * k + r] * y[q];
             }
-            y[r] = s / l[r * k + r];
+            y[r] = s * inv_diag[r];
         }
     };
     for (r, yr) in y.iter_mut().enumerate() {
@@ -530,6 +538,7 @@ pub(super) fn solve_on_set(
     if k > 0 {
         // rhs = −(g_F + H_FU f_U), then forward and back substitution with L Lᵀ.
         let l = &set.chol[..k * k];
+        let inv_diag = &set.inv_diag[..k];
         let y = &mut set.y[..k];
         for r in 0..k {
             let i = set.free[r];
@@ -541,14 +550,14 @@ pub(super) fn solve_on_set(
             for (lp, yp) in l[r * k..r * k + r].iter().zip(&y[..r]) {
                 s -= lp * yp;
             }
-            y[r] = s / l[r * k + r];
+            y[r] = s * inv_diag[r];
         }
         for r in (0..k).rev() {
             let mut s = y[r];
             for p in r + 1..k {
                 s -= l[p * k + r] * y[p];
             }
-            y[r] = s / l[r * k + r];
+            y[r] = s * inv_diag[r];
         }
         for r in 0..k {
             f[set.free[r]] = y[r];

@@ -68,12 +68,15 @@ use crate::guidance::Frame;
 use crate::navigation::Navigation;
 use crate::scenario::Scenario;
 use nalgebra::Vector3;
-use rayon::prelude::*;
 use satellite::SatChain;
 use shared::{Clock, Instant, Shared};
 
 /// The most samples a satellite buffers between two hand-overs to the recorder.
 pub const BLOCK_SAMPLES: u64 = 32;
+
+/// How many pieces a block of each chain's ticks is cut into on several threads, so that a
+/// formation of a few satellites keeps every thread busy.
+const SEGMENTS: u64 = 4;
 
 /// A run in progress. Advance it ([`Simulation::advance`]) or run it to the end
 /// ([`Simulation::run`]); it owns its data, so it can move to a worker thread.
@@ -229,29 +232,7 @@ impl Simulation {
             // Ticks k0..=k1 are processed; k1 is the block's last or the run's last.
             let k1 = (k0 + (steps - done).min(block) - 1).min(clock.total_ticks);
             self.prepare_block(k0, k1);
-            let (shared, instants) = (&self.shared, &self.instants);
-            let run = |(j, chain): (usize, &mut SatChain)| {
-                chain
-                    .run_block(shared, instants, k0, k1)
-                    .err()
-                    .map(|k| (k, j))
-            };
-            let earliest = |d: &Option<(u64, usize)>| d.unwrap_or((u64::MAX, usize::MAX));
-            // One thread: on this one, without handing the block to the pool.
-            let diverged = if rayon::current_num_threads() == 1 || self.chains.len() == 1 {
-                self.chains
-                    .iter_mut()
-                    .enumerate()
-                    .map(run)
-                    .min_by_key(earliest)
-            } else {
-                self.chains
-                    .par_iter_mut()
-                    .enumerate()
-                    .map(run)
-                    .min_by_key(earliest)
-            }
-            .flatten();
+            let diverged = self.run_chains(k0, k1);
             if let Some((k, j)) = diverged {
                 self.finished = true;
                 return Err(SimError::Diverged {
@@ -271,6 +252,71 @@ impl Simulation {
             }
         }
         Ok(done)
+    }
+
+    /// Every chain through ticks `k0..=k1`; the earliest divergence `(tick, chain)` (the first
+    /// chain at one tick), if any. On one thread, in turn; on several, each chain's ticks in
+    /// [`SEGMENTS`] segments taken by the threads from one queue, so that a chain's segments can
+    /// go to whichever thread is free (three chains on two threads keep both busy).
+    fn run_chains(&mut self, k0: u64, k1: u64) -> Option<(u64, usize)> {
+        let (shared, instants) = (&self.shared, &self.instants);
+        let run = |chain: &mut SatChain, a: u64, b: u64| {
+            chain
+                .run_block(shared, &instants[(a - k0) as usize..], a, b)
+                .err()
+        };
+        let earliest = |d: &Option<(u64, usize)>| d.unwrap_or((u64::MAX, usize::MAX));
+        let threads = rayon::current_num_threads();
+        if threads == 1 || self.chains.len() == 1 {
+            return self
+                .chains
+                .iter_mut()
+                .enumerate()
+                .map(|(j, c)| run(c, k0, k1).map(|k| (k, j)))
+                .min_by_key(earliest)
+                .flatten();
+        }
+        // The segments' first ticks, then the queue of chains with a segment to run (each
+        // chain's next segment), and the divergences.
+        let length = (k1 - k0 + 1).div_ceil(SEGMENTS);
+        let chains: Vec<std::sync::Mutex<(&mut SatChain, u64)>> = self
+            .chains
+            .iter_mut()
+            .map(|c| std::sync::Mutex::new((c, k0)))
+            .collect();
+        let queue = std::sync::Mutex::new((
+            (0..chains.len()).collect::<std::collections::VecDeque<usize>>(),
+            Vec::<(u64, usize)>::new(),
+        ));
+        let work = || {
+            loop {
+                let Some(j) = queue.lock().expect("no panic holds it").0.pop_front() else {
+                    return;
+                };
+                let mut slot = chains[j].lock().expect("one thread at a time");
+                let (chain, from) = &mut *slot;
+                let a = *from;
+                let b = (a + length - 1).min(k1);
+                let diverged = run(chain, a, b);
+                *from = b + 1;
+                let mut q = queue.lock().expect("no panic holds it");
+                match diverged {
+                    Some(k) => q.1.push((k, j)),
+                    None if b < k1 => q.0.push_back(j),
+                    None => {}
+                }
+            }
+        };
+        // Workers for the pool's other threads, which take them when idle (inside a pool
+        // already busy, e.g. with other runs, this thread may work the whole queue alone).
+        rayon::scope(|s| {
+            for _ in 1..threads.min(chains.len()) {
+                s.spawn(|_| work());
+            }
+            work();
+        });
+        let (_, diverged) = queue.into_inner().expect("no panic holds it");
+        diverged.into_iter().min()
     }
 
     /// `q_hn`, the chief and the target at the ticks of `k0..=k1` where a chain runs or a
