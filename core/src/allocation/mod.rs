@@ -386,7 +386,8 @@ impl Allocator {
     /// Force and torque of the thrusts `f`.
     fn wrench(&self, f: &[f64]) -> [f64; 6] {
         let mut w = [0.0; 6];
-        for (col, fj) in self.cols.iter().zip(f) {
+        // An idle thruster adds ±0 to sums that start at +0: nothing.
+        for (col, fj) in self.cols.iter().zip(f).filter(|(_, fj)| **fj != 0.0) {
             for r in 0..6 {
                 w[r] += col[r] * fj;
             }

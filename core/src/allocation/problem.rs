@@ -386,7 +386,8 @@ impl TorqueRows {
     /// (the same sums as [`TorqueRows::row`], both rows of an axis at once).
     pub(super) fn feasible(&self, cols: &[[f64; 6]], f: &[f64]) -> bool {
         let (mut t, mut mag) = ([0.0; 3], [0.0; 3]);
-        for (col, fj) in cols.iter().zip(f) {
+        // An idle thruster adds ±0 to sums that start at +0: nothing.
+        for (col, fj) in cols.iter().zip(f).filter(|(_, fj)| **fj != 0.0) {
             for i in 0..3 {
                 let v = col[3 + i] * fj;
                 t[i] += v;

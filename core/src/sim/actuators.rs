@@ -50,6 +50,8 @@ pub(super) struct Actuators {
     pub(super) propellant_kg: f64,
     propellant_capacity_kg: f64,
     pub(super) propellant_exhausted_s: Option<f64>,
+    /// Each thruster's torque per newton ([`thrust::torque_arms`]).
+    torque_arms: Vec<Vector3<f64>>,
     /// The period's thrust, piece by piece; the wheels' torque and 1/mass over it.
     pub(super) burns: Vec<Burn>,
     pub(super) wheel_cmd_b_nm: Vector3<f64>,
@@ -93,6 +95,7 @@ impl Actuators {
     ) -> Actuators {
         let thrusters = allocator.thrusts().len();
         Actuators {
+            torque_arms: thrust::torque_arms(allocator.thrusters()),
             allocator,
             mass_kg,
             exhaust_speed_m_s: isp_s * G0_M_S2,
@@ -224,8 +227,11 @@ impl Actuators {
                     until_s: f64::INFINITY,
                     ..Burn::default()
                 };
-                for (t, &fj) in thrusters.iter().zip(f) {
-                    burn.fire(t, fj);
+                // An idle thruster adds nothing (±0 to sums that start at +0).
+                for ((t, arm), &fj) in thrusters.iter().zip(&self.torque_arms).zip(f) {
+                    if fj != 0.0 {
+                        burn.fire(t, arm, fj);
+                    }
                 }
                 self.burns.push(burn);
                 self.recorded_thrust_n.copy_from_slice(f);
@@ -255,7 +261,7 @@ impl Actuators {
                         }
                     }
                 }
-                thrust::centred_pulses(on, thrusters, period_s, &mut self.burns);
+                thrust::centred_pulses(on, (thrusters, &self.torque_arms), period_s, &mut self.burns);
             }
         }
         // The tank: burns stop where the propellant on board is spent.

@@ -44,12 +44,24 @@ pub(super) struct Burn {
 }
 
 impl Burn {
-    /// Adds thruster `t` firing at `thrust_n`.
-    pub(super) fn fire(&mut self, t: &Thruster, thrust_n: f64) {
+    /// Adds thruster `t` firing at `thrust_n`; `arm` is its torque per newton, `ρ × d`
+    /// ([`torque_arms`]).
+    pub(super) fn fire(&mut self, t: &Thruster, arm: &Vector3<f64>, thrust_n: f64) {
         self.force_b_n += t.direction_b * thrust_n;
-        self.torque_b_nm += t.position_b_m.cross(&t.direction_b) * thrust_n;
+        self.torque_b_nm += arm * thrust_n;
         self.thrust_n += thrust_n;
     }
+}
+
+/// Each thruster's torque per newton, `ρ × d` [N·m/N], computed once for the run.
+pub(super) fn torque_arms(thrusters: &[Thruster]) -> Vec<Vector3<f64>> {
+    thrusters
+        .iter()
+        .map(|t| t.position_b_m.cross(&t.direction_b))
+        .collect()
+}
+
+impl Burn {
 
     /// Its propellant flow \[kg/s\], `Σ thrust / (I_sp g0)`.
     pub(super) fn flow_kg_s(&self, exhaust_speed_m_s: f64) -> f64 {
@@ -80,7 +92,7 @@ pub(super) fn on_time(
 /// period's start, the last without end. `on` is sorted, longest first.
 pub(super) fn centred_pulses(
     on: &mut [(f64, usize)],
-    thrusters: &[Thruster],
+    (thrusters, arms): (&[Thruster], &[Vector3<f64>]),
     period_s: f64,
     burns: &mut Vec<Burn>,
 ) {
@@ -94,7 +106,7 @@ pub(super) fn centred_pulses(
         };
         for &(_, j) in active {
             let t = &thrusters[j];
-            b.fire(t, t.max_thrust_n);
+            b.fire(t, &arms[j], t.max_thrust_n);
         }
         b
     };
@@ -228,7 +240,7 @@ mod tests {
         let t = default_layout();
         let mut burns = Vec::new();
         let mut on = vec![(0.1, 0), (0.3, 1), (0.1, 2)];
-        centred_pulses(&mut on, &t, 0.5, &mut burns);
+        centred_pulses(&mut on, (&t, &torque_arms(&t)), 0.5, &mut burns);
         let ends: Vec<f64> = burns.iter().map(|b| b.until_s).collect();
         assert_eq!(ends, vec![0.1, 0.2, 0.3, 0.4, f64::INFINITY]);
         let thrust: Vec<f64> = burns.iter().map(|b| b.thrust_n).collect();
@@ -251,7 +263,7 @@ mod tests {
         let mut burns = Vec::new();
         // One thruster alone for 0.1 s: its torque is beyond the wheels' 0.1 N·m.
         let mut on = vec![(0.1, 0)];
-        centred_pulses(&mut on, &t, 0.5, &mut burns);
+        centred_pulses(&mut on, (&t, &torque_arms(&t)), 0.5, &mut burns);
         let tau = burns[1].torque_b_nm;
         assert!(tau.amax() > 0.1, "{tau:?}");
         let command = Vector3::new(0.01, -0.02, 0.0);
