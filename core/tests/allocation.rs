@@ -423,6 +423,40 @@ fn the_fast_path_agrees_with_clarabel() {
 }
 
 #[test]
+fn the_repaired_fast_path_follows_a_turning_demand_and_agrees_with_clarabel() {
+    // A demand turning 0.05 rad per period: the thrusters that fire change often, so the
+    // cached set fails and a few repairs of it must find the optimum, which a fresh Clarabel
+    // solve with its polish (the independent truth) confirms.
+    let t = default_layout();
+    let w = AllocationWeights::default();
+    let mut a = Allocator::new(&t, &w).unwrap();
+    let mut changes = 0;
+    let mut last_firing: Vec<bool> = vec![];
+    for k in 0..400 {
+        let s = k as f64 * 0.05;
+        let force = Vector3::new(s.cos(), (0.7 * s).sin(), 0.3 * (1.3 * s).cos()) * 0.05;
+        let res = a.allocate(&force, &Vector3::zeros());
+        assert_eq!(res.status, AllocationStatus::Solved, "step {k}");
+        let firing: Vec<bool> = a.thrusts().iter().map(|&f| f > 0.0).collect();
+        if k > 0 && firing != last_firing {
+            changes += 1;
+        }
+        last_firing = firing;
+        let mut fresh = Allocator::new(&t, &w).unwrap();
+        fresh.allocate_with_clarabel(&force, &Vector3::zeros());
+        let df = largest_difference(a.thrusts(), fresh.thrusts());
+        assert!(df <= 1e-9, "step {k}: differs from Clarabel by {df:e} N");
+    }
+    let st = a.stats();
+    assert!(changes >= 20, "the firing set changed only {changes} times");
+    assert!(
+        st.clarabel_solves <= 4,
+        "{} Clarabel solves for {changes} changes of the set: {st:?}",
+        st.clarabel_solves
+    );
+}
+
+#[test]
 fn thrusters_deliver_a_torque_demand() {
     let t = default_layout();
     let mut a = Allocator::new(&t, &AllocationWeights::default()).unwrap();

@@ -70,6 +70,16 @@ impl ActiveSet {
         }
     }
 
+    /// Becomes a copy of `other`, factor included, in the memory it has.
+    fn copy_from(&mut self, other: &ActiveSet) {
+        self.bounds.clone_from(&other.bounds);
+        self.free.clone_from(&other.free);
+        self.upper.clone_from(&other.upper);
+        self.chol.clone_from(&other.chol);
+        self.inv_diag.clone_from(&other.inv_diag);
+        self.factored = other.factored;
+    }
+
     /// Adopt `bounds`, keeping the factor if nothing changed.
     pub(super) fn set(&mut self, bounds: &[Bound]) {
         if self.bounds != bounds {
@@ -296,6 +306,29 @@ pub(super) fn solve_with_repairs(
         }
     }
     false
+}
+
+/// [`solve_on_set`] on `set`, and on failure up to `repairs` changes of its bounds by the worst
+/// violation, as [`solve_with_repairs`] does (`p.rows` is [`TorqueRows::none`]: the bounds
+/// alone), with `scratch` for the trial sets. On success the optimum is in `f` and the set
+/// certified replaces `set`: the same set, so the same thrusts, as Clarabel's polish would
+/// certify (the problem is strictly convex).
+pub(super) fn solve_bounds_with_repairs(
+    set: &mut ActiveSet,
+    scratch: &mut WheelSet,
+    p: &Problem,
+    f: &mut [f64],
+    repairs: usize,
+) -> bool {
+    scratch.base.copy_from(set);
+    scratch.rows = [false; 6];
+    scratch.factored = false;
+    if solve_with_repairs(scratch, p, f, repairs) {
+        set.copy_from(&scratch.base);
+        true
+    } else {
+        false
+    }
 }
 
 /// The equality-constrained optimum on `set` (bounds fixed, active torque rows held as

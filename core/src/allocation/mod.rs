@@ -61,7 +61,11 @@
 //! every bound multiplier `∇_j = (Hf + g)_j` (≥ 0 for a thruster off, ≤ 0 at its limit) and
 //! stationarity `∇_j = 0` on the free ones — each to [`KKT_TOLERANCE`] relative to the size of
 //! the terms in `∇_j`. A point that passes is *the* optimum (the problem is strictly convex),
-//! so Clarabel is skipped.
+//! so Clarabel is skipped. A set that fails is changed by its worst violation (a negative
+//! multiplier's bound released, a crossed bound held), up to 3 times (`FAST_REPAIRS`), each
+//! certified in full again, before Clarabel is called: a change of which thrusters fire costs a
+//! few equality solves rather than an interior-point solve (and it gives the set Clarabel's
+//! polish would certify, so the same thrusts, where that polish succeeds).
 //!
 //! With the torque rows the fast path first tries the set above (today's problem); if its
 //! optimum meets the rows it is the answer. Otherwise the cached *constrained* set is tried:
@@ -166,7 +170,10 @@ pub use status::{ATTAINABLE_TOLERANCE, AllocationResult, AllocationStats, Alloca
 
 use crate::chain::{Demand, Stage, Tick};
 use clarabel::solver::DefaultSolver;
-use fast::{ActiveSet, Bound, FAST_REPAIRS, Problem, WheelSet, solve_on_set, solve_with_repairs};
+use fast::{
+    ActiveSet, Bound, FAST_REPAIRS, Problem, WheelSet, solve_bounds_with_repairs, solve_on_set,
+    solve_with_repairs,
+};
 use nalgebra::Vector3;
 use problem::{Hessian, TorqueRows};
 use solve::{build_solver, clarabel_scale, constraint_bounds};
@@ -205,6 +212,8 @@ pub struct Allocator {
     /// The constrained problem's active sets: the objective's and the reach check's.
     wheel_main: WheelSet,
     wheel_reach: WheelSet,
+    /// Scratch for the repairs of `main` and `reach`.
+    repair: WheelSet,
     g: Vec<f64>,
     q: Vec<f64>,
     f: Vec<f64>,
@@ -297,6 +306,7 @@ impl Allocator {
             reach: ActiveSet::all_off(m),
             wheel_main: WheelSet::all_off(m),
             wheel_reach: WheelSet::all_off(m),
+            repair: WheelSet::all_off(m),
             g: vec![0.0; m],
             q: vec![0.0; m],
             f: vec![0.0; m],
@@ -503,7 +513,7 @@ impl Allocator {
             self.linear_term(&demand, true);
             match &rows {
                 None => {
-                    fast = try_fast && self.fast_path(true);
+                    fast = try_fast && (self.fast_path(true) || self.repaired_fast_path(true));
                     fast || self.clarabel(true)
                 }
                 Some(rows) => match self.solve_with_rows(rows, true, try_fast) {
@@ -549,7 +559,11 @@ impl Allocator {
                 // proves the demand out of reach.
                 self.linear_term(&demand, false);
                 let solved = match &rows {
-                    None => self.fast_path(false) || self.clarabel(false),
+                    None => {
+                        self.fast_path(false)
+                            || self.repaired_fast_path(false)
+                            || self.clarabel(false)
+                    }
                     Some(rows) => self.solve_with_rows(rows, false, true).is_some(),
                 };
                 let (rf, rt) = residuals(&self.wrench(&self.f), &demand);
@@ -590,7 +604,7 @@ impl Allocator {
     ) -> Option<(bool, bool)> {
         let mut violates = false;
         if try_fast {
-            if self.fast_path(main) {
+            if self.fast_path(main) || self.repaired_fast_path(main) {
                 if rows.feasible(&self.cols, &self.f) {
                     return Some((true, false));
                 }
@@ -632,6 +646,30 @@ impl Allocator {
             rows,
         };
         solve_with_repairs(set, &p, &mut self.f, FAST_REPAIRS).then(|| set.has_rows())
+    }
+
+    /// After the cached set of the objective (`main`) or of the reach check failed: up to
+    /// [`FAST_REPAIRS`] changes of its bounds (torque rows aside), each certified in full; on
+    /// success the optimum is in `self.f` and the set is kept for the next period.
+    fn repaired_fast_path(&mut self, main: bool) -> bool {
+        let set = if main {
+            &mut self.main
+        } else {
+            &mut self.reach
+        };
+        let rows = TorqueRows::none();
+        let p = Problem {
+            h: Hessian {
+                rows: &self.h,
+                cols: &self.h_cols,
+                finite: self.h_finite,
+            },
+            cols: &self.cols,
+            g: &self.g,
+            fmax: &self.max_thrust,
+            rows: &rows,
+        };
+        solve_bounds_with_repairs(set, &mut self.repair, &p, &mut self.f, FAST_REPAIRS)
     }
 
     /// Whether residuals `fr` \[N\] and `tr` [N·m] meet the demand on the weighted rows.

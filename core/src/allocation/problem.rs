@@ -354,6 +354,15 @@ impl TorqueRows {
         }
     }
 
+    /// No rows: every `c` is +∞, so nothing violates one.
+    pub(super) fn none() -> TorqueRows {
+        TorqueRows {
+            c: [f64::INFINITY; 6],
+            mag: [0.0; 6],
+            equal: [false; 3],
+        }
+    }
+
     /// Whether `f = 0` satisfies every row (`min ≤ command ≤ max` on every axis).
     pub(super) fn zero_feasible(&self) -> bool {
         self.c.iter().all(|&c| c >= 0.0)

@@ -261,7 +261,12 @@ impl Actuators {
                         }
                     }
                 }
-                thrust::centred_pulses(on, (thrusters, &self.torque_arms), period_s, &mut self.burns);
+                thrust::centred_pulses(
+                    on,
+                    (thrusters, &self.torque_arms),
+                    period_s,
+                    &mut self.burns,
+                );
             }
         }
         // The tank: burns stop where the propellant on board is spent.

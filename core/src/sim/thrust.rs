@@ -62,7 +62,6 @@ pub(super) fn torque_arms(thrusters: &[Thruster]) -> Vec<Vector3<f64>> {
 }
 
 impl Burn {
-
     /// Its propellant flow \[kg/s\], `Σ thrust / (I_sp g0)`.
     pub(super) fn flow_kg_s(&self, exhaust_speed_m_s: f64) -> f64 {
         self.thrust_n / exhaust_speed_m_s
