@@ -28,6 +28,7 @@
 //! χ² = νᵀ S⁻¹ ν   — rejected, counted and not applied if χ² > gate
 //! K = P Hᵀ S⁻¹,  δx = K ν
 //! P ← (I − K H) P (I − K H)ᵀ + σ² K Kᵀ                  (Joseph form, seed 2 eq 27)
+//!   = M − M[:, 0..3] Gᵀ + σ² K Kᵀ,  M = P − G P[0..3, :],  G = K [ŷ×]   (H's zero block skipped)
 //! q̂ ← normalise([δθ/2, 1] ⊗ q̂),  b̂ ← b̂ + δb            (multiplicative reset)
 //! ```
 //!
@@ -46,7 +47,7 @@
 use crate::attitude::Quat;
 pub use crate::attitude::{attitude_error, rotation};
 use crate::sensors::VectorMeasurement;
-use nalgebra::{Matrix3, Matrix3x6, Matrix6, Matrix6x3, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Matrix6x3, Vector3, Vector6};
 
 /// Innovation gate: the 99.9 % point of the χ² distribution with 3 degrees of freedom.
 pub const DEFAULT_GATE_CHI2: f64 = 16.266_236_196_238_13;
@@ -262,12 +263,12 @@ impl Mekf {
     /// Apply one vector measurement, unless its innovation fails the χ² gate.
     pub fn update(&mut self, m: &VectorMeasurement) -> UpdateOutcome {
         let y_b = self.q.transform(&m.reference_n);
+        // H = [Hθ, 0]: only P's first three columns (and rows) meet it.
         let h_theta = y_b.cross_matrix();
-        let mut h = Matrix3x6::zeros();
-        h.fixed_view_mut::<3, 3>(0, 0).copy_from(&h_theta);
         let r = m.sigma_rad * m.sigma_rad;
-        let pht: Matrix6x3<f64> = self.p * h.transpose();
-        let s = h * pht + Matrix3::identity() * r;
+        let p = &self.p;
+        let pht: Matrix6x3<f64> = p.fixed_view::<6, 3>(0, 0) * h_theta.transpose();
+        let s = h_theta * pht.fixed_view::<3, 3>(0, 0) + Matrix3::identity() * r;
         let nu = m.z_b - y_b;
         let Some(s_inv) = s.try_inverse() else {
             self.rejected += 1;
@@ -280,8 +281,12 @@ impl Mekf {
         }
         let k = pht * s_inv;
         let dx: Vector6<f64> = k * nu;
-        let ikh = Matrix6::identity() - k * h;
-        let p = ikh * self.p * ikh.transpose() + k * k.transpose() * r;
+        // Joseph form by blocks: with G = K Hθ (6×3), I − K H = I − [G, 0], so
+        // M = (I − KH) P = P − G P[0..3, :] and M (I − KH)ᵀ = M − M[:, 0..3] Gᵀ.
+        let g = k * h_theta;
+        let m_p = p - g * p.fixed_view::<3, 6>(0, 0);
+        let joseph = m_p - m_p.fixed_view::<6, 3>(0, 0) * g.transpose();
+        let p = joseph + k * k.transpose() * r;
         self.p = (p + p.transpose()) * 0.5;
         let dtheta = dx.fixed_rows::<3>(0).into_owned();
         let dq = Quat {
