@@ -1,6 +1,7 @@
 //! One whole closed-loop run of the patent mission: 3 satellites, 9000 s, dt = control_dt =
 //! 0.5 s, thrust allocation in the loop (default layout and weights), samples every 10 s.
-//! Simulated seconds per wall second = 9000 / the median.
+//! Simulated seconds per wall second = 9000 / the median. Each benchmark's throughput is its
+//! satellite-steps (satellites × ticks), so criterion also reports the cost per satellite-step.
 //!
 //! * `sim/patent_3sat_9000s`: ideal sensors.
 //! * `sim/patent_3sat_9000s_estimated_st1hz`: every satellite with seed 2's gyro (0.5 s) and two
@@ -25,7 +26,7 @@ use boresight_core::scenario::{
     GroundSite, Mission, Orbit, Scenario, Sensing, SimSettings, Structure, Target,
 };
 use boresight_core::sim::Simulation;
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn patent() -> Mission {
@@ -39,12 +40,20 @@ fn patent() -> Mission {
     spec
 }
 
+/// Satellite-steps of a run of `sc`: its satellites times its ticks.
+fn satellite_steps(sc: &Scenario) -> Throughput {
+    Throughput::Elements(sc.mission().satellites.len() as u64 * sc.total_ticks())
+}
+
 fn bench(c: &mut Criterion) {
-    let ideal = Scenario::new(patent()).expect("the patent scenario is valid");
-    c.bench_function("sim/patent_3sat_9000s", |b| {
-        b.iter(|| Simulation::new(black_box(&ideal)).run().expect("runs"))
+    c.bench_function("scenario/ground_new_3000s", |b| {
+        b.iter(|| Scenario::new(black_box(ground())).expect("valid"))
     });
 
+    let mut runs = vec![(
+        "patent_3sat_9000s".to_string(),
+        Scenario::new(patent()).expect("the patent scenario is valid"),
+    )];
     let mut spec = patent();
     let mut sensors = Mission::seed2_sensors();
     for t in &mut sensors.star_trackers {
@@ -52,50 +61,53 @@ fn bench(c: &mut Criterion) {
     }
     spec.sensors = Some(sensors);
     spec.sensing = Some(Sensing::Estimated);
-    let estimated = Scenario::new(spec).expect("valid");
-    c.bench_function("sim/patent_3sat_9000s_estimated_st1hz", |b| {
-        b.iter(|| Simulation::new(black_box(&estimated)).run().expect("runs"))
-    });
-
+    runs.push((
+        "patent_3sat_9000s_estimated_st1hz".into(),
+        Scenario::new(spec).expect("valid"),
+    ));
     for (name, structure) in [
-        ("sim/ground_track_3sat_3000s", Structure::Track),
+        ("ground_track_3sat_3000s", Structure::Track),
         (
-            "sim/ground_fixedat_3sat_3000s",
+            "ground_fixedat_3sat_3000s",
             Structure::FixedAt { t_s: 2260.0 },
         ),
     ] {
         let mut spec = ground();
         spec.guidance.structure = structure;
-        let sc = Scenario::new(spec).expect("the ground pass is valid");
-        c.bench_function(name, |b| {
-            b.iter(|| Simulation::new(black_box(&sc)).run().expect("runs"))
-        });
+        runs.push((
+            name.into(),
+            Scenario::new(spec).expect("the ground pass is valid"),
+        ));
     }
-    c.bench_function("scenario/ground_new_3000s", |b| {
-        b.iter(|| Scenario::new(black_box(ground())).expect("valid"))
-    });
-
     let mut spec = patent();
     spec.orbit.radius_m = 6_878_137.0;
     spec.orbit.inclination_deg = 97.4;
     spec.perturbations.j2 = true;
     spec.perturbations.drag = Some(Default::default());
     spec.perturbations.gravity_gradient = true;
-    let perturbed = Scenario::new(spec).expect("valid");
-    c.bench_function("sim/patent_3sat_9000s_j2_drag_gg", |b| {
-        b.iter(|| Simulation::new(black_box(&perturbed)).run().expect("runs"))
-    });
+    runs.push((
+        "patent_3sat_9000s_j2_drag_gg".into(),
+        Scenario::new(spec).expect("valid"),
+    ));
     let mut spec = patent();
     spec.thrusters_pulse = Some(Default::default());
-    let pulsed = Scenario::new(spec).expect("valid");
-    c.bench_function("sim/patent_3sat_9000s_pulsed", |b| {
-        b.iter(|| Simulation::new(black_box(&pulsed)).run().expect("runs"))
-    });
+    runs.push((
+        "patent_3sat_9000s_pulsed".into(),
+        Scenario::new(spec).expect("valid"),
+    ));
+    runs.push((
+        "ring100_estimated_900s".into(),
+        Scenario::new(ring100()).expect("the ring is valid"),
+    ));
 
-    let ring = Scenario::new(ring100()).expect("the ring is valid");
-    c.bench_function("sim/ring100_estimated_900s", |b| {
-        b.iter(|| Simulation::new(black_box(&ring)).run().expect("runs"))
-    });
+    let mut group = c.benchmark_group("sim");
+    for (name, sc) in &runs {
+        group.throughput(satellite_steps(sc));
+        group.bench_function(name.as_str(), |b| {
+            b.iter(|| Simulation::new(black_box(sc)).run().expect("runs"))
+        });
+    }
+    group.finish();
 }
 
 /// The patent formation on a 500 km sun-synchronous orbit pointing at Daejeon, with an

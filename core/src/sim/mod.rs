@@ -24,7 +24,10 @@
 //! satellite's chain (control, allocation, dynamics, sensors, estimator) depends on nothing
 //! else, so [`Simulation::advance`] steps the satellites on rayon's pool, each through a short
 //! block of ticks, and then hands the block's samples to the recorder in time order and, at one
-//! instant, in mission order. No clocks, no hashing, no shared mutable state: a scenario and a
+//! instant, in mission order. On several threads each chain's block is cut into [`SEGMENTS`]
+//! pieces that the threads take from one queue, a chain's next piece going back to its end, so
+//! that a formation of fewer chains than threads × segments still keeps every thread busy
+//! (three satellites on two threads: 1.5 chains' time per block, not 2). No clocks, no hashing, no shared mutable state: a scenario and a
 //! seed give bit-for-bit the same samples whatever the number of threads. Each satellite's
 //! random sources have their own streams derived from `sim.seed` and its index in the mission,
 //! so a run of some of the satellites ([`Simulation::of_satellites`]) repeats their samples
@@ -33,6 +36,11 @@
 //! **Memory.** A run holds its satellites' chains and at most [`BLOCK_SAMPLES`] samples per
 //! satellite; what is kept of the samples is the recorder's choice. [`SimRecord`] keeps every
 //! one (for tests and short runs).
+//!
+//! **Once per tick, for every satellite:** LVLH's attitude, its rate and the target; the
+//! circular chief's frames at the RK4 stages of the step to the next tick
+//! ([`crate::dynamics::stage_frames`]), so each satellite's truth does not evaluate the orbit's
+//! rotation three times a step.
 //!
 //! **The world** (DESIGN.md §9): the chief is the circular orbit, or with J2 or drag a free point
 //! integrated once before the run ([`crate::chief::ChiefTrack`], the same chief the target and

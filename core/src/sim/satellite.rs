@@ -38,8 +38,10 @@
 //!
 //! **Aim:** with `guidance.aim_from: Position` the desired attitude is aimed from the
 //! satellite's (true = navigated) position, velocity and model acceleration `F(X, Ẋ) + a_thrust`
-//! ([`crate::aim`]), `a_thrust` the period's delivered thrust: aimed once with the last
-//! period's for the allocation's wheel constraint, and again after it.
+//! ([`crate::aim`]), `a_thrust` the period's delivered thrust: the command's attitude and
+//! rate once per control instant (they do not read the acceleration), its angular
+//! acceleration with the last period's thrust for the allocation's wheel constraint, and again
+//! with this period's after it.
 //!
 //! **Metrics:** pointing error, the angle between the true boresight `A(q_bh)ᵀ e_z` and the
 //! unit line of sight from the true position to the target at that instant (for a star, its
