@@ -125,14 +125,14 @@ pub fn attitude_error(q: &Quat, q_d: &Quat) -> Quat {
     (*q * q_d.conjugate()).with_positive_scalar()
 }
 
+/// `(q_e, ω_r, ω − ω_r)`: the attitude error, the reference rate in body axes and the rate
+/// error ([`tracking_error`]).
+pub type TrackingError = (Quat, Vector3<f64>, Vector3<f64>);
+
 /// The tracking errors of eq 38 for attitude `q_bn` and rate `omega_bn_b` against `desired`:
 /// `q_e` (eq 39) and the reference rate `ω_r = A(q_e) ω_d` in the actual body axes, so the rate
 /// error is `ω − ω_r`.
-pub fn tracking_error(
-    q_bn: &Quat,
-    omega_bn_b: &Vector3<f64>,
-    desired: &Desired,
-) -> (Quat, Vector3<f64>, Vector3<f64>) {
+pub fn tracking_error(q_bn: &Quat, omega_bn_b: &Vector3<f64>, desired: &Desired) -> TrackingError {
     let q_e = attitude_error(q_bn, &desired.q_bn);
     let w_r = q_e.transform(&desired.omega_bn_b);
     (q_e, w_r, omega_bn_b - w_r)
@@ -209,7 +209,22 @@ impl AttitudeLaw {
         integral_rad: &Vector3<f64>,
         integrate_s: f64,
     ) -> TorqueCommand {
-        let (q_e, w_r, w_e) = tracking_error(q_bn, omega_bn_b, desired);
+        let error = tracking_error(q_bn, omega_bn_b, desired);
+        self.torque_on(inertia, omega_bn_b, &error, ff, integral_rad, integrate_s)
+    }
+
+    /// [`AttitudeLaw::torque`] given the [`tracking_error`] of `omega_bn_b` (and its
+    /// attitude) against the desired attitude and rate: the same torque, for callers that
+    /// evaluate several feed-forwards against one command.
+    pub fn torque_on(
+        &self,
+        inertia: &Inertia,
+        omega_bn_b: &Vector3<f64>,
+        &(q_e, w_r, w_e): &TrackingError,
+        ff: &FeedForward,
+        integral_rad: &Vector3<f64>,
+        integrate_s: f64,
+    ) -> TorqueCommand {
         let mut tau = -self.kq.component_mul(&q_e.v) - self.kw.component_mul(&w_e);
         if self.feedforward {
             let w_rm = q_e.transform(&ff.omega_bn_b);

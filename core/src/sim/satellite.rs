@@ -59,7 +59,7 @@ use crate::allocation::{AllocationStats, Allocator, AttitudeActuator, WheelTorqu
 use crate::attitude::{Quat, angle_between};
 use crate::chain::{Demand, IdealEstimator, IdealSensors, NavState, Stage, Tick};
 use crate::chief::Lvlh;
-use crate::control::{self, MidPeriod, TorqueCommand};
+use crate::control::{self, MidPeriod, TorqueCommand, TrackingError};
 use crate::dynamics::{Actuation, Inertia, InertialOffset, SatState, World};
 use crate::guidance::{AimFrom, Desired, Frame, SatGuidance};
 use crate::navigation::{NavTruth, Navigation};
@@ -409,7 +409,10 @@ impl SatChain {
             .map_or(*guided, |a| self.aimed_with(a, &free_h));
         let hold_s = held_ticks as f64 * shared.dt_s;
         let period = (tick.t_s, hold_s);
-        let (cmd, first_torque) = self.laws(shared, &nav, &first, &frame.q_hn, period);
+        // The tracking error reads the command's attitude and rate only: one for both of the
+        // control instant's accelerations.
+        let error = control::tracking_error(&nav.q_bn, &nav.omega_bn_b, &first);
+        let (cmd, first_torque) = self.laws(shared, &nav, (&first, &error), &frame.q_hn, period);
         // The wheels deliver the attitude law's torque; without attitude control they hold
         // their momentum.
         let wheels = (c.attitude && c.attitude_actuator == AttitudeActuator::Wheels).then(|| {
@@ -469,7 +472,7 @@ impl SatChain {
             q_bh_est.transform_inverse(&thrusters_force) * self.actuators.inv_mass_kg;
         let (desired, torque) = if let Some(aimed) = &aimed {
             let desired = self.aimed_with(aimed, &free_h);
-            let t = self.attitude_law(shared, &nav, &desired, tick.t_s, hold_s);
+            let t = self.attitude_law(shared, &nav, (&desired, &error), tick.t_s, hold_s);
             self.demand.wheels = wheels.map(|w| WheelTorque {
                 command_b_nm: t.torque_b_nm,
                 ..w
@@ -549,7 +552,7 @@ impl SatChain {
         &mut self,
         shared: &Shared,
         nav: &NavState,
-        desired: &Desired,
+        desired: (&Desired, &TrackingError),
         q_hn: &Quat,
         (t_s, hold_s): (f64, f64),
     ) -> (Demand, TorqueCommand) {
@@ -572,7 +575,7 @@ impl SatChain {
         &self,
         shared: &Shared,
         nav: &NavState,
-        desired: &Desired,
+        (desired, error): (&Desired, &TrackingError),
         t_s: f64,
         hold_s: f64,
     ) -> TorqueCommand {
@@ -594,11 +597,10 @@ impl SatChain {
         } else {
             0.0
         };
-        shared.attitude_law.torque(
+        shared.attitude_law.torque_on(
             &self.inertia,
-            &nav.q_bn,
             &nav.omega_bn_b,
-            desired,
+            error,
             &ff,
             &self.integral_rad,
             integrate_s,
