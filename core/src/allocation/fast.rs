@@ -561,9 +561,9 @@ pub(super) fn solve_on_set(
     if !set.factor(h.rows, m) {
         return false;
     }
-    for j in 0..m {
-        f[j] = match set.bounds[j] {
-            Bound::Upper => fmax[j],
+    for ((fj, &fmax_j), bound) in f.iter_mut().zip(fmax).zip(&set.bounds) {
+        *fj = match bound {
+            Bound::Upper => fmax_j,
             _ => 0.0,
         };
     }
@@ -600,41 +600,47 @@ pub(super) fn solve_on_set(
     // order for every j at once (column by column of H). A thrust of exactly zero adds ±0 to
     // every ∇_j and nothing to its magnitude when H is finite; the tests below compare ∇_j
     // with ±tol and cannot tell −0 from +0, so such a column is skipped.
+    // (Slices of one length zipped, so the loops carry no bounds checks; the order of every
+    // sum is as written.)
     let (grad, mag) = (&mut set.grad[..m], &mut set.mag[..m]);
-    for j in 0..m {
-        grad[j] = g[j];
-        mag[j] = g[j].abs();
+    let (f, fmax, g) = (&mut f[..m], &fmax[..m], &g[..m]);
+    for ((gr, mg), &gj) in grad.iter_mut().zip(mag.iter_mut()).zip(g) {
+        *gr = gj;
+        *mg = gj.abs();
     }
-    for (i, &fi) in f.iter().enumerate().take(m) {
+    for (&fi, col) in f.iter().zip(h.cols.chunks_exact(m)) {
         if fi == 0.0 && h.finite {
             continue;
         }
-        let col = &h.cols[i * m..(i + 1) * m];
-        for j in 0..m {
-            let t = col[j] * fi;
-            grad[j] += t;
-            mag[j] += t.abs();
+        for ((gr, mg), &c) in grad.iter_mut().zip(mag.iter_mut()).zip(col) {
+            let t = c * fi;
+            *gr += t;
+            *mg += t.abs();
         }
     }
-    for j in 0..m {
-        let grad = grad[j];
-        let tol = KKT_TOLERANCE * mag[j].max(f64::MIN_POSITIVE);
-        let ok = match set.bounds[j] {
+    for (((&grad, &mag), (&fj, &fmax_j)), bound) in grad
+        .iter()
+        .zip(mag.iter())
+        .zip(f.iter().zip(fmax))
+        .zip(&set.bounds)
+    {
+        let tol = KKT_TOLERANCE * mag.max(f64::MIN_POSITIVE);
+        let ok = match bound {
             // A failed thruster (0 ≤ f ≤ 0) has both bounds active: either sign will do.
-            Bound::Lower if fmax[j] == 0.0 => true,
+            Bound::Lower if fmax_j == 0.0 => true,
             Bound::Lower => grad >= -tol,
             Bound::Upper => grad <= tol,
             Bound::Free => {
-                let slack = KKT_TOLERANCE * fmax[j];
-                grad.abs() <= tol && f[j] >= -slack && f[j] <= fmax[j] + slack
+                let slack = KKT_TOLERANCE * fmax_j;
+                grad.abs() <= tol && fj >= -slack && fj <= fmax_j + slack
             }
         };
         if !ok {
             return false;
         }
     }
-    for j in 0..m {
-        f[j] = f[j].clamp(0.0, fmax[j]);
+    for (fj, &fmax_j) in f.iter_mut().zip(fmax) {
+        *fj = fj.clamp(0.0, fmax_j);
     }
     true
 }
