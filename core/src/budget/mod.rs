@@ -72,6 +72,11 @@
 //! axis is `√(mean(diag P_t + μ²))` over every filter epoch from
 //! `sim.estimation_window_start_s`, as the run's estimation statistics are taken.
 //!
+//! **Memory.** The window's instants are known before the analysis runs (the output instants in
+//! the pointing window; for the RPE those that end a whole window), so each index keeps only
+//! the at most [`MAX_NODES`] instants its percentile reads ([`Nodes`]): the budget's memory does
+//! not grow with the run, and its figures are those of every instant kept, bit for bit.
+//!
 //! **Geometry.** Positions are known exactly (navigation uses the true position) and the
 //! aim is taken from the satellite's own position, so the geometry term (position error across
 //! the line of sight over the range) is zero; it is reported as such.
@@ -107,7 +112,7 @@ type LoopMatrix = SMatrix<f64, 9, 9>;
 type LoopEps = SMatrix<f64, 9, 6>;
 
 mod percentile;
-pub use percentile::{MAX_NODES, Spread, norm_quantile};
+pub use percentile::{MAX_NODES, Nodes, Spread, norm_quantile};
 
 /// The probability of the "95 %" figures.
 pub const LEVEL: f64 = 0.95;
@@ -319,8 +324,57 @@ fn right_phi<const R: usize>(
         .copy_from(&(ca * phi11.transpose() + cb * phi12.transpose()));
 }
 
+/// What the analysis keeps of an index's instants for its 95 % figure.
+trait Keep {
+    fn push(&mut self, s: Spread);
+    fn is_empty(&self) -> bool;
+    fn quantile(&self, p: f64) -> f64;
+}
+
+impl Keep for Nodes {
+    fn push(&mut self, s: Spread) {
+        Nodes::push(self, s);
+    }
+    fn is_empty(&self) -> bool {
+        Nodes::is_empty(self)
+    }
+    fn quantile(&self, p: f64) -> f64 {
+        Nodes::quantile(self, p)
+    }
+}
+
+/// How many output instants the pointing window takes, and how many of them end a whole RPE
+/// window of `window_controls` control periods (with attitude control on the estimate: an
+/// output instant on a control tick at least `window_controls − 1` periods after t = 0). The
+/// same tests as [`satellite`]'s loop, instant by instant.
+fn window_instants(scenario: &Scenario, controlled: bool) -> (usize, usize) {
+    let clock = scenario.schedule();
+    let dt = scenario.mission().sim.dt_s;
+    let window = scenario.pointing_window();
+    let first_rpe = (scenario.mission().rpe_window_controls() - 1) * clock.control_ticks;
+    let (mut outputs, mut rpe) = (0, 0);
+    for k in (0..=clock.total_ticks).step_by(clock.output_ticks as usize) {
+        if window.contains(k as f64 * dt) {
+            outputs += 1;
+            if controlled && k.is_multiple_of(clock.control_ticks) && k >= first_rpe {
+                rpe += 1;
+            }
+        }
+    }
+    (outputs, rpe)
+}
+
 /// Satellite `i`'s budget; `None` without sensors.
 pub fn satellite(scenario: &Scenario, i: usize) -> Option<SatelliteBudget> {
+    satellite_keeping(scenario, i, Nodes::new)
+}
+
+/// [`satellite`], each index's instants kept by `keep(expected instants)`.
+fn satellite_keeping<K: Keep>(
+    scenario: &Scenario,
+    i: usize,
+    keep: impl Fn(usize) -> K,
+) -> Option<SatelliteBudget> {
     let nav = scenario.navigation()?;
     let m = scenario.mission();
     let clock = scenario.schedule();
@@ -457,7 +511,14 @@ pub fn satellite(scenario: &Scenario, i: usize) -> Option<SatelliteBudget> {
     let window = scenario.pointing_window();
     let (mut epochs, mut sq, mut mean, mut sigma) =
         (0u64, Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
-    let (mut ake, mut ape, mut rpe, mut miss) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (outputs, rpe_instants) = window_instants(scenario, controlled);
+    let at_range = matches!(target.state(0.0).aim(), Aim::Point(_));
+    let (mut ake, mut ape, mut rpe, mut miss) = (
+        keep(outputs),
+        keep(if controlled { outputs } else { 0 }),
+        keep(rpe_instants),
+        keep(if controlled && at_range { outputs } else { 0 }),
+    );
     let (mut ape_sq, mut ape_n) = (Vector3::zeros(), 0u64);
     let mut excluded = 0u64;
     let mut beyond_gate = 0u64;
@@ -631,12 +692,12 @@ pub fn satellite(scenario: &Scenario, i: usize) -> Option<SatelliteBudget> {
         knowledge_mean_rad: mean / n,
         filter_sigma_rad: sigma / n,
         final_filter_sigma_rad: Vector3::new(p_f[(0, 0)], p_f[(1, 1)], p_f[(2, 2)]).map(f64::sqrt),
-        ake95_rad: (!ake.is_empty()).then(|| norm_quantile(&ake, LEVEL)),
-        ape95_rad: (controlled && !ape.is_empty()).then(|| norm_quantile(&ape, LEVEL)),
+        ake95_rad: (!ake.is_empty()).then(|| ake.quantile(LEVEL)),
+        ape95_rad: (controlled && !ape.is_empty()).then(|| ape.quantile(LEVEL)),
         ape_rms_rad: (controlled && ape_n > 0).then(|| (ape_sq / ape_n as f64).map(f64::sqrt)),
-        rpe95_rad: (controlled && !rpe.is_empty()).then(|| norm_quantile(&rpe, LEVEL)),
+        rpe95_rad: (controlled && !rpe.is_empty()).then(|| rpe.quantile(LEVEL)),
         geometry_rad: 0.0,
-        miss_at_target_m95: (controlled && !miss.is_empty()).then(|| norm_quantile(&miss, LEVEL)),
+        miss_at_target_m95: (controlled && !miss.is_empty()).then(|| miss.quantile(LEVEL)),
         excluded_readings: excluded,
         readings_beyond_gate: beyond_gate,
     })
@@ -644,4 +705,106 @@ pub fn satellite(scenario: &Scenario, i: usize) -> Option<SatelliteBudget> {
 
 fn me3<const R: usize>(v: &SVector<f64, R>) -> Vector3<f64> {
     v.fixed_rows::<3>(0).into_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::{Celestial, GroundSite, Mission};
+
+    /// The old way: every instant of the window, each index's percentile taken of them all.
+    /// It also checks that the instants counted before the analysis are the ones that come.
+    struct All {
+        expected: usize,
+        items: Vec<Spread>,
+    }
+
+    impl Keep for All {
+        fn push(&mut self, s: Spread) {
+            self.items.push(s);
+        }
+        fn is_empty(&self) -> bool {
+            self.items.is_empty()
+        }
+        fn quantile(&self, p: f64) -> f64 {
+            assert_eq!(
+                self.items.len(),
+                self.expected,
+                "instants counted in advance"
+            );
+            norm_quantile(&self.items, p)
+        }
+    }
+
+    fn estimated(mut m: Mission, duration_s: f64) -> Mission {
+        m.sensors = Some(Mission::seed2_sensors());
+        m.sensing = Some(Sensing::Estimated);
+        m.sim.duration_s = duration_s;
+        m
+    }
+
+    /// Satellite `i`'s budget kept bounded against the budget of every instant: equal in every
+    /// field, bit for bit; and the longest window's instant count.
+    fn same_as_every_instant(m: Mission, i: usize) -> usize {
+        let sc = Scenario::new(m).expect("valid");
+        let every = satellite_keeping(&sc, i, |expected| All {
+            expected,
+            items: Vec::new(),
+        })
+        .expect("sensors");
+        let bounded = satellite(&sc, i).expect("sensors");
+        assert_eq!(bounded, every);
+        let controlled = sc.mission().control.attitude && sc.sensing() == Sensing::Estimated;
+        window_instants(&sc, controlled).0
+    }
+
+    /// The patent's formation on estimated attitude over 9000 s (721 instants after the
+    /// manoeuvre: a stride of 6) and over 30 days at 1 s steps (259,021 instants: a stride of
+    /// 2024), the same figures as from every instant.
+    #[test]
+    fn bounded_budget_is_the_budget_of_every_instant() {
+        let short = estimated(Mission::patent_example(), 9000.0);
+        assert_eq!(same_as_every_instant(short, 0), 721);
+        let mut long = estimated(Mission::patent_example(), 30.0 * 86400.0);
+        long.sim.dt_s = 1.0;
+        long.sim.control_dt_s = 1.0;
+        if let Some(s) = long.sensors.as_mut() {
+            s.gyro.dt_s = 1.0;
+        }
+        assert_eq!(same_as_every_instant(long, 2), 259_021);
+    }
+
+    /// A window with gaps (a ground site's pass, samples every 2 s), a star (no miss distance)
+    /// and no attitude control (knowledge only): the same figures as from every instant.
+    #[test]
+    fn bounded_budget_matches_with_passes_a_star_and_no_control() {
+        let mut ground = estimated(Mission::patent_example(), 3000.0);
+        ground.orbit.radius_m = 6_878_137.0;
+        ground.orbit.inclination_deg = 97.4;
+        ground.orbit.raan_deg = 149.6;
+        ground.orbit.arg_latitude_deg = 35.8;
+        ground.orbit.epoch_utc = "2027-03-21T01:30:00Z".into();
+        ground.target.position_m = None;
+        ground.target.ground = Some(GroundSite {
+            latitude_deg: 36.37,
+            longitude_deg: 127.36,
+            altitude_m: 80.0,
+        });
+        ground.maneuver_s = 600.0;
+        ground.sim.output_interval_s = 2.0;
+        let n = same_as_every_instant(ground, 1);
+        assert!(n > MAX_NODES && n < 300, "{n} instants in the pass");
+
+        let mut star = estimated(Mission::patent_example(), 4000.0);
+        star.target.position_m = None;
+        star.target.celestial = Some(Celestial {
+            ra_deg: 101.3,
+            dec_deg: -16.7,
+        });
+        same_as_every_instant(star, 0);
+
+        let mut free = estimated(Mission::patent_example(), 4000.0);
+        free.control.attitude = false;
+        same_as_every_instant(free, 0);
+    }
 }

@@ -16,6 +16,11 @@
 //!
 //! **Units.** Whatever the errors are in (rad, m). **Limits.** At most [`MAX_NODES`] instants
 //! enter (evenly spaced); a deterministic error is given a spread 1e-6 of its size.
+//!
+//! **Memory.** [`norm_quantile`] of N instants reads those at `0, s, 2s, …` with the stride
+//! `s = ⌈N / MAX_NODES⌉`. A series whose length N is known before it starts needs to keep only
+//! those: [`Nodes`] keeps them as they come (at most [`MAX_NODES`], whatever N), and its
+//! quantile is `norm_quantile` of all N instants bit for bit.
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
@@ -100,6 +105,63 @@ pub fn norm_quantile(items: &[Spread], p: f64) -> f64 {
         }
     }
     r
+}
+
+/// The instants [`norm_quantile`] reads of a series of `expected` instants, kept as they come:
+/// those at `0, s, 2s, …` with `s = ⌈expected / MAX_NODES⌉` (every one up to [`MAX_NODES`]).
+///
+/// **Why the same percentile.** `norm_quantile` of the whole series takes the instants at
+/// multiples of that very stride, in order. `⌈N/s⌉ ≤ MAX_NODES` of them are kept, so
+/// `norm_quantile` of the kept ones has stride 1 and reads the same instants in the same order:
+/// the same sums, the same Newton steps, the same result bit for bit. This holds when exactly
+/// `expected` instants are pushed (checked in debug builds).
+#[derive(Clone, Debug)]
+pub struct Nodes {
+    stride: usize,
+    expected: usize,
+    seen: usize,
+    kept: Vec<Spread>,
+}
+
+impl Nodes {
+    /// Empty, for a series of `expected` instants.
+    pub fn new(expected: usize) -> Nodes {
+        Nodes {
+            stride: expected.div_ceil(MAX_NODES).max(1),
+            expected,
+            seen: 0,
+            kept: Vec::with_capacity(expected.min(MAX_NODES)),
+        }
+    }
+
+    /// The next instant of the series.
+    pub fn push(&mut self, s: Spread) {
+        debug_assert!(
+            self.seen < self.expected,
+            "more than the {} instants expected",
+            self.expected
+        );
+        if self.seen.is_multiple_of(self.stride) {
+            self.kept.push(s);
+        }
+        self.seen += 1;
+    }
+
+    /// Whether no instant was pushed.
+    pub fn is_empty(&self) -> bool {
+        self.seen == 0
+    }
+
+    /// The instants kept, in order.
+    pub fn kept(&self) -> &[Spread] {
+        &self.kept
+    }
+
+    /// [`norm_quantile`] of the whole series (see the type's docs).
+    pub fn quantile(&self, p: f64) -> f64 {
+        debug_assert_eq!(self.seen, self.expected, "instants pushed against expected");
+        norm_quantile(&self.kept, p)
+    }
 }
 
 /// The directions of the trapezoidal rule, (cos φ_k, sin φ_k).
@@ -235,6 +297,38 @@ mod tests {
         let sampled = norms[(0.95 * norms.len() as f64) as usize];
         let q = norm_quantile(&items, 0.95);
         assert!((q - sampled).abs() < 5e-3 * sampled, "{q} vs {sampled}");
+    }
+
+    /// A series of N instants kept by [`Nodes`] against every instant: for N from 1 to 1000
+    /// (so the stride runs from 1 to 8, with and without a remainder) the same quantile bit
+    /// for bit, from at most MAX_NODES instants.
+    #[test]
+    fn nodes_give_the_quantile_of_the_whole_series() {
+        let mut rng = crate::rng::Rng::new(11);
+        let all: Vec<Spread> = (0..1000)
+            .map(|_| {
+                let (a, b, c) = (rng.normal(), rng.normal(), rng.normal());
+                Spread {
+                    mean: Vector2::new(a, 0.3 * b),
+                    cov: Matrix2::new(1.0 + a * a, 0.2 * c, 0.2 * c, 0.5 + b * b),
+                }
+            })
+            .collect();
+        for n in (1..=1000)
+            .step_by(37)
+            .chain([127, 128, 129, 256, 257, 1000])
+        {
+            let mut nodes = Nodes::new(n);
+            for s in &all[..n] {
+                nodes.push(*s);
+            }
+            assert!(nodes.kept().len() <= MAX_NODES, "{n}");
+            assert_eq!(
+                nodes.quantile(0.95).to_bits(),
+                norm_quantile(&all[..n], 0.95).to_bits(),
+                "{n} instants"
+            );
+        }
     }
 
     /// A deterministic error: its norm, whatever the level.
