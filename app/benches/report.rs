@@ -5,7 +5,12 @@
 //!   ([`boresight::report::write_report`]): the simulation with its CSV files streamed, the 17
 //!   PNG plots drawn in parallel, report.md and summary.json.
 //! * `report/estimated_simulation`: the simulation alone, keeping nothing. The report's own
-//!   cost is the difference of the two medians.
+//!   cost is the difference of the two medians (the CSV rows it streams during the run
+//!   included).
+//! * `report/estimated_after_simulation`: what the report does once the simulation has ended
+//!   ([`boresight::report::write_simulated`]: commit the CSV files, the budget check, the PNG
+//!   plots, report.md, summary.json), one median; the simulation and the CSV rows it streams
+//!   are its untimed setup ([`boresight::report::simulate`]).
 //! * `report/estimated_figures`: the plots alone, from every sample.
 
 use boresight::mission;
@@ -14,7 +19,7 @@ use boresight::report;
 use boresight::run::{self, Stopwatch, Unwatched};
 use boresight_core::scenario::Scenario;
 use boresight_core::sim::Simulation;
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -46,6 +51,23 @@ fn bench(c: &mut Criterion) {
             )
             .expect("writes")
         })
+    });
+    group.bench_function("estimated_after_simulation", |b| {
+        let clock = Stopwatch::start();
+        let job = report::Job {
+            mission_file: MISSION,
+            scenario: &scenario,
+            out: out.path(),
+            monte_carlo: None,
+            steps: u64::MAX,
+            context: report::Context::Batch,
+            clock: &clock,
+        };
+        b.iter_batched(
+            || report::simulate(&job, &Unwatched).expect("runs"),
+            |simulated| report::write_simulated(black_box(&job), simulated).expect("writes"),
+            BatchSize::PerIteration,
+        )
     });
     group.bench_function("estimated_simulation", |b| {
         b.iter(|| {

@@ -13,7 +13,7 @@
 //! **The check.** A row whose predicted figure differs from the achieved one (the ensemble's
 //! when there is one, else the run's) by more than [`TOLERANCE`] of the achieved is flagged.
 
-use crate::monte_carlo::{Run, WindowSamples, nearest_rank};
+use crate::monte_carlo::{BudgetValues, Run, nearest_rank};
 use boresight_core::budget::{FormationBudget, SatelliteBudget};
 use boresight_core::sim::SatelliteSummary;
 use boresight_core::units::ARCSEC_PER_RAD;
@@ -121,22 +121,150 @@ pub struct Achieved {
     pub miss95: Option<f64>,
 }
 
+/// The level of the achieved figures.
+const LEVEL: f64 = 0.95;
+
 fn p95(mut v: Vec<f64>) -> Option<f64> {
     v.sort_by(f64::total_cmp);
-    nearest_rank(&v, 0.95)
+    nearest_rank(&v, LEVEL)
+}
+
+/// The nearest-rank 95th percentile of a series of at most `most` values, taken as they come in
+/// bounded memory: the same value, bit for bit, as sorting them all ([`nearest_rank`]).
+///
+/// **What is kept.** Of n values sorted ascending the percentile is the one at rank
+/// `r(n) = ⌈0.95 n⌉`, the `k(n) = n − r(n) + 1`-th largest. `k` never falls as n grows (r grows by
+/// 0 or 1 per value), so the `k(most)` largest values seen (a min-heap, by `f64::total_cmp` as the
+/// sort) hold, for any n ≤ most, the `k(n)` largest: the `k(n)`-th largest of them is the
+/// percentile. Memory: `k(most) ≈ most / 20 + 1` values, a twentieth of keeping them all.
+#[derive(Clone, Debug)]
+pub struct Tail {
+    most: usize,
+    seen: usize,
+    largest: std::collections::BinaryHeap<std::cmp::Reverse<Ordered>>,
+    keep: usize,
+}
+
+/// An `f64` ordered by `total_cmp`.
+#[derive(Clone, Copy, Debug)]
+struct Ordered(f64);
+
+impl PartialEq for Ordered {
+    fn eq(&self, o: &Self) -> bool {
+        self.0.total_cmp(&o.0).is_eq()
+    }
+}
+impl Eq for Ordered {}
+impl PartialOrd for Ordered {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Ordered {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
+
+/// `k(n)` of [`Tail`]: how many of n values are at or above the nearest-rank percentile.
+fn from_top(n: usize) -> usize {
+    let rank = (LEVEL * n as f64).ceil().max(1.0) as usize;
+    n + 1 - rank.min(n.max(1))
+}
+
+impl Tail {
+    /// Empty, for at most `most` values.
+    pub fn new(most: usize) -> Tail {
+        let keep = from_top(most);
+        Tail {
+            most,
+            seen: 0,
+            largest: std::collections::BinaryHeap::with_capacity(keep + 1),
+            keep,
+        }
+    }
+
+    /// The next value.
+    pub fn push(&mut self, v: f64) {
+        debug_assert!(self.seen < self.most, "more than {} values", self.most);
+        self.seen += 1;
+        let v = std::cmp::Reverse(Ordered(v));
+        if self.largest.len() < self.keep {
+            self.largest.push(v);
+        } else if let Some(mut low) = self.largest.peek_mut()
+            && v < *low
+        {
+            // Larger than the smallest kept: it takes its place.
+            *low = v;
+        }
+    }
+
+    /// Whether no value came.
+    pub fn is_empty(&self) -> bool {
+        self.seen == 0
+    }
+
+    /// The nearest-rank 95th percentile of the values so far; `None` for none.
+    pub fn value(&self) -> Option<f64> {
+        if self.seen == 0 {
+            return None;
+        }
+        let mut top: Vec<f64> = self.largest.iter().map(|v| v.0.0).collect();
+        top.sort_by(|a, b| b.total_cmp(a));
+        top.get(from_top(self.seen) - 1).copied()
+    }
+}
+
+/// One satellite's samples in the pointing window, reduced as a run goes (see [`Tail`]): the
+/// pointing error and the budget's other indices.
+#[derive(Clone, Debug)]
+pub struct RunWindow {
+    /// The pointing error \[arcsec\] (the APE).
+    pub pointing: Tail,
+    /// |δθ| across the boresight \[arcsec\].
+    pub ake: Tail,
+    /// The RPE \[arcsec\].
+    pub rpe: Tail,
+    /// The miss at the target \[m\].
+    pub miss: Tail,
+}
+
+impl RunWindow {
+    /// Empty, for a run that records at most `most` samples.
+    pub fn new(most: usize) -> RunWindow {
+        RunWindow {
+            pointing: Tail::new(most),
+            ake: Tail::new(most),
+            rpe: Tail::new(most),
+            miss: Tail::new(most),
+        }
+    }
+
+    /// Adds `x`, a sample inside the pointing window.
+    pub fn record(&mut self, x: &boresight_core::sim::Sample) {
+        let v = BudgetValues::of(x);
+        self.pointing.push(x.pointing_error_arcsec);
+        self.ake.push(v.ake_arcsec);
+        if let Some(r) = v.rpe_arcsec {
+            self.rpe.push(r);
+        }
+        if let Some(m) = v.miss_m {
+            self.miss.push(m);
+        }
+    }
 }
 
 impl Achieved {
-    /// One run's: its summary `s`, its window's pointing errors and samples.
-    pub fn of_run(s: &SatelliteSummary, pointing: &[f64], w: &WindowSamples) -> Achieved {
+    /// One run's: its summary `s` and its window's samples, reduced as they came.
+    pub fn of_run(s: &SatelliteSummary, w: &RunWindow) -> Achieved {
         let window = s.estimation.as_ref().and_then(|e| e.window.as_ref());
         Achieved {
             knowledge_rms_arcsec: window.map(|w| arcsec3(&w.rms_attitude_error_rad)),
             filter_sigma_arcsec: window.map(|w| arcsec3(&(w.mean_3sigma_rad / 3.0))),
-            ake95: p95(w.ake_arcsec.clone()),
-            ape95: p95(pointing.to_vec()),
-            rpe95: p95(w.rpe_arcsec.clone()),
-            miss95: p95(w.miss_m.clone()),
+            ake95: w.ake.value(),
+            ape95: w.pointing.value(),
+            rpe95: w.rpe.value(),
+            miss95: w.miss.value(),
         }
     }
 
@@ -352,4 +480,50 @@ pub fn checks(
             SatelliteCheck::new(&summaries[*i].name, b, run, ensemble.as_ref())
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The truth: sorting every value ([`p95`]). Series of 0 to 2000 values with many ties,
+    /// signed zeros and a NaN, taken in bounded memory with `most` at the count and above it:
+    /// the same value bit for bit, from at most a twentieth of them plus one.
+    #[test]
+    fn a_tail_is_the_percentile_of_every_value() {
+        let mut x: u64 = 7;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 33) as f64 / (1u64 << 31) as f64
+        };
+        let all: Vec<f64> = (0..2000)
+            .map(|k| match k % 97 {
+                0 => -0.0,
+                1 => 0.0,
+                2 if k == 2 => f64::NAN,
+                3..=20 => (next() * 8.0).floor(),
+                _ => next() * 10.0 - 2.0,
+            })
+            .collect();
+        for n in (0..=2000)
+            .step_by(13)
+            .chain([1, 2, 19, 20, 21, 39, 40, 41, 1999])
+        {
+            for most in [n, n + 1, 2 * n + 57] {
+                let mut tail = Tail::new(most);
+                for v in &all[..n] {
+                    tail.push(*v);
+                }
+                let truth = p95(all[..n].to_vec());
+                assert_eq!(
+                    tail.value().map(f64::to_bits),
+                    truth.map(f64::to_bits),
+                    "{n} of {most}"
+                );
+                assert!(tail.largest.len() <= most / 20 + 2, "{n} of {most}");
+            }
+        }
+    }
 }

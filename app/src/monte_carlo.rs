@@ -142,14 +142,37 @@ pub struct WindowSamples {
 impl WindowSamples {
     /// Keeps what `x` (a sample inside the pointing window) adds.
     pub fn record(&mut self, x: &Sample) {
+        let v = BudgetValues::of(x);
+        self.ake_arcsec.push(v.ake_arcsec);
+        self.rpe_arcsec.extend(v.rpe_arcsec);
+        self.miss_m.extend(v.miss_m);
+    }
+}
+
+/// What one sample inside the pointing window adds to the budget's indices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BudgetValues {
+    /// |δθ| across the boresight \[arcsec\].
+    pub ake_arcsec: f64,
+    /// The relative performance error \[arcsec\], with a full window.
+    pub rpe_arcsec: Option<f64>,
+    /// The miss at the target \[m\], for a target at a finite range.
+    pub miss_m: Option<f64>,
+}
+
+impl BudgetValues {
+    /// The values of `x`.
+    pub fn of(x: &Sample) -> BudgetValues {
         let e = &x.est_err_b_rad;
-        self.ake_arcsec.push(e.x.hypot(e.y) * ARCSEC_PER_RAD);
-        if let Some(r) = x.pointing_rpe_arcsec {
-            self.rpe_arcsec.push(r);
-        }
-        if let Aim::Point(p) = x.target {
-            self.miss_m
-                .push(x.pointing_error_arcsec * RAD_PER_ARCSEC * (p - x.r_h_m).norm());
+        BudgetValues {
+            ake_arcsec: e.x.hypot(e.y) * ARCSEC_PER_RAD,
+            rpe_arcsec: x.pointing_rpe_arcsec,
+            miss_m: match x.target {
+                Aim::Point(p) => {
+                    Some(x.pointing_error_arcsec * RAD_PER_ARCSEC * (p - x.r_h_m).norm())
+                }
+                Aim::Direction(_) => None,
+            },
         }
     }
 }

@@ -1005,8 +1005,21 @@ pub(super) fn clip_polyline(points: &[(f64, f64)], view: [f64; 4]) -> Vec<Vec<(f
     out
 }
 
-/// Draws into an RGB buffer of `w × h` and encodes it as PNG.
+/// Draws into a fresh RGB buffer of `w × h` and encodes it as PNG.
+#[cfg(test)]
 pub(super) fn render(
+    file: &str,
+    w: u32,
+    h: u32,
+    draw: impl FnOnce(&Area) -> DrawResult,
+) -> Result<Vec<u8>, PlotError> {
+    render_on(&mut Vec::new(), file, w, h, draw)
+}
+
+/// Draws into `canvas`, made a white RGB buffer of `w × h` (`w·h·3` bytes; its allocation is
+/// kept for the caller's next figure), and encodes it as PNG.
+pub(super) fn render_on(
+    canvas: &mut Vec<u8>,
     file: &str,
     w: u32,
     h: u32,
@@ -1017,28 +1030,23 @@ pub(super) fn render(
         message,
     };
     register_fonts().map_err(fail)?;
-    thread_local! {
-        /// Each drawing thread's canvas, kept between figures (a fresh 5 MB buffer per figure
-        /// costs its page faults again).
-        static CANVAS: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+    // A white canvas: no fill needed.
+    canvas.clear();
+    canvas.resize((w * h * 3) as usize, 255);
+    {
+        let root = BitMapBackend::with_buffer(canvas, (w, h)).into_drawing_area();
+        draw(&root).map_err(fail)?;
+        root.present().map_err(|e| fail(err(e)))?;
     }
-    CANVAS.with_borrow_mut(|buf| {
-        // A white canvas: no fill needed.
-        buf.clear();
-        buf.resize((w * h * 3) as usize, 255);
-        {
-            let root = BitMapBackend::with_buffer(buf, (w, h)).into_drawing_area();
-            draw(&root).map_err(fail)?;
-            root.present().map_err(|e| fail(err(e)))?;
-        }
-        encode_png(buf, w, h).map_err(|e| fail(e.to_string()))
-    })
+    encode_png(canvas, w, h).map_err(|e| fail(e.to_string()))
 }
 
 /// PNG encoding of an 8-bit RGB buffer: each row filtered against the one above (`Up`: a plot
-/// is mostly white, with horizontal text and grid lines) and deflated at level 1. On the
-/// patent's estimated mission's 16 figures this encodes as fast as fdeflate's adaptive
-/// filtering and gives files 2.5 times smaller (2.5 MB against 6.5 MB in all).
+/// is mostly white, with horizontal text and grid lines) and deflated at level 1 by zlib-rs
+/// (flate2's `zlib-rs` backend, selected in the manifest). On the patent's estimated mission's
+/// 17 figures this encodes in about half the time of miniz_oxide's level 1 (files 2.9 MB against
+/// 2.7 MB in all), and faster than fdeflate's adaptive filtering with files 2.4 times smaller;
+/// `Up` is both faster and smaller than the other filters, adaptive included, on these plots.
 pub fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError> {
     // Room for a typical plot (about a thirtieth of the raw pixels) without regrowing.
     let mut out = Vec::with_capacity(rgb.len() / 16);

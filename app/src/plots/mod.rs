@@ -50,7 +50,7 @@ pub use engine::{
 
 use crate::monte_carlo::Ensemble;
 use boresight_core::scenario::Scenario;
-use engine::render;
+use engine::render_on;
 
 /// One rendered figure.
 #[derive(Clone, Debug)]
@@ -81,17 +81,51 @@ pub fn ensemble_figures(
     draw(bands::ensemble_jobs(ensemble, &scenario.mission().name, t))
 }
 
-/// Renders `jobs` in parallel, in order.
+/// At most this many figures are drawn at once (fewer with fewer threads in rayon's pool).
+pub const FIGURES_IN_FLIGHT: usize = 4;
+
+/// Renders `jobs` in parallel, returned in order.
+///
+/// **Memory bound.** `min(FIGURES_IN_FLIGHT, rayon's threads, jobs)` workers each draw one
+/// figure at a time into their own canvas, allocated once for the call and freed with it: at
+/// most that many canvases of `WIDTH × height × 3` bytes (5.8 MB for the tallest,
+/// [`TALL_HEIGHT`]) and that many figures' drawing state (panels, glyphs, the encoder's
+/// tables) at once, whatever the number of cores. The figures' lines come from bounded stores
+/// ([`crate::store`]), so their size does not grow with the run; the encoded PNGs (about 0.15
+/// MB each) are kept until the caller writes them.
 fn draw(jobs: Vec<engine::Job>) -> Result<Vec<Figure>, PlotError> {
-    use rayon::prelude::*;
-    jobs.into_par_iter()
-        .map(|job| {
-            let png = render(&job.file, WIDTH, job.height, |a| (job.draw)(a))?;
-            Ok(Figure {
-                file: job.file,
-                title: job.title,
-                png,
-            })
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let workers = rayon::current_num_threads()
+        .clamp(1, FIGURES_IN_FLIGHT)
+        .min(jobs.len());
+    let next = AtomicUsize::new(0);
+    let done: Vec<Mutex<Option<Result<Figure, PlotError>>>> =
+        jobs.iter().map(|_| Mutex::new(None)).collect();
+    rayon::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|_| {
+                let mut canvas = Vec::new();
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(job) = jobs.get(k) else { break };
+                    let png =
+                        render_on(&mut canvas, &job.file, WIDTH, job.height, |a| (job.draw)(a));
+                    let figure = png.map(|png| Figure {
+                        file: job.file.clone(),
+                        title: job.title.clone(),
+                        png,
+                    });
+                    *done[k].lock().unwrap_or_else(|p| p.into_inner()) = Some(figure);
+                }
+            });
+        }
+    });
+    done.into_iter()
+        .map(|slot| {
+            slot.into_inner()
+                .unwrap_or_else(|p| p.into_inner())
+                .expect("every job is drawn")
         })
         .collect()
 }

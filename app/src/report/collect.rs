@@ -8,13 +8,17 @@
 //! [`Collector::finish`] renames over the target. A run stopped early (Ctrl-C) finishes with
 //! every row simulated so far; a run that fails leaves the old files (or none).
 //!
-//! **Memory.** A few buffers per file and the bounded stores: nothing grows with the duration.
+//! **Memory.** A few buffers per file and the bounded stores, bounded whatever the duration;
+//! the budget check's samples in the pointing window reduced as they come to the largest
+//! twentieth of each index, which is what their exact 95th percentiles need ([`RunWindow`]).
+//! One store grows with the run: for a ground target, the pointing errors inside the passes
+//! (summary.json's exact median of them needs half of them; passes are a small part of a run).
 
 use super::atomic::CsvStream;
 use super::columns::{Column, csv_header, target_columns};
 use super::formation::{self, FormationRow};
 use super::timeseries::{write_row, write_values};
-use crate::monte_carlo::WindowSamples;
+use crate::budget_report::RunWindow;
 use crate::store::{SampleStore, Store};
 use boresight_core::scenario::{PointingWindow, Scenario};
 use boresight_core::sim::{Block, Recorded, Recorder, SatelliteBlock};
@@ -63,20 +67,19 @@ impl InPass {
 }
 
 /// Every satellite's samples in the pointing window that the pointing budget is checked on
-/// (a formation with sensors, not a large one): the pointing errors and the other indices.
+/// (a formation with sensors, not a large one), reduced as they come to what their 95th
+/// percentiles need ([`RunWindow`]).
 #[derive(Debug)]
 struct InWindow {
     window: PointingWindow,
     /// By the satellite's index in the mission.
-    values: Vec<(Vec<f64>, WindowSamples)>,
+    values: Vec<RunWindow>,
 }
 
 impl InWindow {
     fn record(&mut self, r: &Recorded<'_>) {
         if self.window.contains(r.sample.t_s) {
-            let (pointing, other) = &mut self.values[r.satellite];
-            pointing.push(r.sample.pointing_error_arcsec);
-            other.record(r.sample);
+            self.values[r.satellite].record(r.sample);
         }
     }
 }
@@ -111,9 +114,9 @@ pub struct Collected {
     pub in_pass: Vec<Option<[f64; 3]>>,
     /// The same p50, p95 and maximum per pass: by satellite, then by pass.
     pub by_pass: Vec<Vec<Option<[f64; 3]>>>,
-    /// Every satellite's pointing errors and budget samples in the pointing window (see
-    /// [`crate::budget_report`]); empty without sensors or for a large formation.
-    pub in_window: Vec<(Vec<f64>, WindowSamples)>,
+    /// Every satellite's pointing errors and budget samples in the pointing window, reduced
+    /// (see [`crate::budget_report`]); empty without sensors or for a large formation.
+    pub in_window: Vec<RunWindow>,
 }
 
 impl Collector {
@@ -162,7 +165,7 @@ impl Collector {
         let spec = scenario.mission();
         let in_window = (spec.sensors.is_some() && formation.is_none()).then(|| InWindow {
             window: scenario.pointing_window(),
-            values: vec![Default::default(); n],
+            values: vec![RunWindow::new(samples); n],
         });
         Ok(Collector {
             satellites,

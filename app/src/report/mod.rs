@@ -212,6 +212,40 @@ pub fn write_report(
     watch: &(impl Watch + Sync),
     phase: &dyn Fn(&str),
 ) -> Result<Written, Failure> {
+    let simulated = simulate(job, watch)?;
+    if let Simulated::Run(run) = &simulated {
+        phase(&format!(
+            "{}; writing the report into {}",
+            if interruption(job, &run.nominal, run.runs.as_ref()).is_none() {
+                "simulated"
+            } else {
+                "interrupted"
+            },
+            job.out.display()
+        ));
+    }
+    write_simulated(job, simulated)
+}
+
+/// A report's run as [`simulate`] leaves it: its CSV files streamed (not yet committed) and its
+/// samples in the collector's bounded stores, or a shard without run 0 already written.
+pub enum Simulated {
+    /// A shard without run 0: its file is written, nothing else is.
+    Written(Written),
+    /// The run (and ensemble) simulated.
+    Run(Box<RunState>),
+}
+
+/// The run behind a report, simulated (see [`Simulated`]).
+pub struct RunState {
+    first: Collector,
+    nominal: run::Outcome,
+    runs: Option<(Vec<Run>, usize)>,
+    simulation_s: f64,
+}
+
+/// The first half of [`write_report`]: runs `job`, streaming its time series into `job.out`.
+pub fn simulate(job: &Job, watch: &(impl Watch + Sync)) -> Result<Simulated, Failure> {
     let (sc, out) = (job.scenario, job.out);
     let spec = sc.mission();
     let n = spec.satellites.len();
@@ -241,7 +275,7 @@ pub fn write_report(
         let file = ShardFile::new(spec, job.mission_file, m.count, s, runs, None);
         out_dir.write(shard::FILE, file.to_json().map_err(io)?.as_bytes())?;
         let requested = m.runs().len();
-        return Ok(Written {
+        return Ok(Simulated::Written(Written {
             summary: None,
             files: 1,
             summaries: Vec::new(),
@@ -252,7 +286,7 @@ pub fn write_report(
                 )
             }),
             simulated_s: 0.0,
-        });
+        }));
     }
     let mut first = Collector::new(out, sc, &csv_now, stored_now, large).map_err(io)?;
     let (nominal, runs) = match job.monte_carlo {
@@ -276,16 +310,39 @@ pub fn write_report(
         }
     };
     let simulation_s = job.clock.elapsed_s();
+    Ok(Simulated::Run(Box::new(RunState {
+        first,
+        nominal,
+        runs,
+        simulation_s,
+    })))
+}
+
+/// The second half of [`write_report`]: commits the CSV files of `simulated` and writes the
+/// rest of the report (the budget check, the PNG plots, report.md, summary.json).
+pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failure> {
+    let run = match simulated {
+        Simulated::Written(w) => return Ok(w),
+        Simulated::Run(run) => *run,
+    };
+    let RunState {
+        first,
+        nominal,
+        runs,
+        simulation_s,
+    } = run;
+    let (sc, out) = (job.scenario, job.out);
+    let spec = sc.mission();
+    let n = spec.satellites.len();
+    let io = |e: String| Failure::other(format!("error: {e}"));
+    let out_dir = OutDir::create(out)?;
+    let csv_files = scenario_csv_names(sc).map_err(|e| Failure::input(format!("error: {e}")))?;
+    let worst = spec.report.per_satellite.worst(n);
+    let large = PerSatellite::formation_level(n);
+    let replay = large && worst.is_some();
+    let all: Vec<usize> = (0..n).collect();
+    let diverged = |e: String| Failure::input(format!("error: {}: {e}", job.mission_file));
     let interruption = interruption(job, &nominal, runs.as_ref());
-    phase(&format!(
-        "{}; writing the report into {}",
-        if interruption.is_none() {
-            "simulated"
-        } else {
-            "interrupted"
-        },
-        out.display()
-    ));
     let chosen = chosen(&nominal.summaries, worst);
     let (mut stores, formation, in_pass, by_pass, in_window) = if replay {
         let csv: Vec<(usize, &str)> = chosen.iter().map(|&i| (i, csv_files[i].as_str())).collect();
@@ -364,15 +421,42 @@ pub fn write_report(
     );
     let mut written = 0;
     let write = |name: &str, bytes: &[u8]| out_dir.write(name, bytes);
-    // The pointing budget, predicted, against what the run and the ensemble achieved.
+    // The ensemble's bands (not for a shard: the merge draws them).
+    let bands = match (&runs, job.monte_carlo) {
+        (Some((runs, _)), Some(m)) if m.shard.is_none() => {
+            monte_carlo::ensemble(sc, runs, &plotted)
+        }
+        _ => None,
+    };
+    let formation_rows = formation.as_ref().map(|f| {
+        f.rows()
+            .iter()
+            .map(|(r, _)| <[f64; 8]>::try_from(r.as_slice()).unwrap_or_default())
+            .collect::<Vec<[f64; 8]>>()
+    });
+    // The pointing budget, predicted (against what the run and the ensemble achieved), and the
+    // figures, which do not read it: one overlapping the other on rayon's threads.
     let budgeted: Vec<usize> = if large { chosen.clone() } else { all.clone() };
-    let budgets = boresight_core::budget::of_satellites(sc, &budgeted).unwrap_or_default();
+    let (budgets, figures) = rayon::join(
+        || boresight_core::budget::of_satellites(sc, &budgeted).unwrap_or_default(),
+        || {
+            crate::plots::figures(&crate::plots::PlotInput {
+                scenario: sc,
+                summaries: &nominal.summaries,
+                plotted: &plotted,
+                record: &record,
+                paths: &paths,
+                own: &chosen,
+                formation: formation_rows.as_deref(),
+                ensemble: bands.as_ref(),
+            })
+        },
+    );
+    let figures = figures.map_err(|e| io(e.to_string()))?;
     if !budgets.is_empty() {
         let achieved: Vec<Achieved> = (0..n)
             .map(|i| match in_window.get(i) {
-                Some((pointing, w)) if !pointing.is_empty() => {
-                    Achieved::of_run(&nominal.summaries[i], pointing, w)
-                }
+                Some(w) if !w.pointing.is_empty() => Achieved::of_run(&nominal.summaries[i], w),
                 _ => Achieved::default(),
             })
             .collect();
@@ -387,7 +471,7 @@ pub fn write_report(
             ensemble,
         ));
     }
-    let bands = match (&runs, job.monte_carlo) {
+    match (&runs, job.monte_carlo) {
         (
             Some((runs, _)),
             Some(MonteCarlo {
@@ -412,35 +496,16 @@ pub fn write_report(
             );
             write(shard::FILE, file.to_json().map_err(io)?.as_bytes())?;
             written += 1;
-            None
         }
         (Some((runs, requested)), _) => {
             write(summary::RUNS_FILE, runs_csv::csv(runs).as_bytes())?;
             written += 1;
             data_files.push(summary::RUNS_FILE.to_string());
             summary.monte_carlo = Some(MonteCarloSummary::new(spec, runs, *requested));
-            monte_carlo::ensemble(sc, runs, &plotted)
         }
-        _ => None,
-    };
+        _ => {}
+    }
     data_files.push("summary.json".to_string());
-    let formation_rows = formation.as_ref().map(|f| {
-        f.rows()
-            .iter()
-            .map(|(r, _)| <[f64; 8]>::try_from(r.as_slice()).unwrap_or_default())
-            .collect::<Vec<[f64; 8]>>()
-    });
-    let figures = crate::plots::figures(&crate::plots::PlotInput {
-        scenario: sc,
-        summaries: &nominal.summaries,
-        plotted: &plotted,
-        record: &record,
-        paths: &paths,
-        own: &chosen,
-        formation: formation_rows.as_deref(),
-        ensemble: bands.as_ref(),
-    })
-    .map_err(|e| io(e.to_string()))?;
     let md = markdown::markdown(&markdown::ReportInput {
         mission_file: job.mission_file,
         scenario: sc,
