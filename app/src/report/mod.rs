@@ -231,7 +231,7 @@ pub fn write_report(
 /// samples in the collector's bounded stores, or a shard without run 0 already written.
 pub enum Simulated {
     /// A shard without run 0: its file is written, nothing else is.
-    Written(Written),
+    Written(Box<Written>),
     /// The run (and ensemble) simulated.
     Run(Box<RunState>),
 }
@@ -275,7 +275,7 @@ pub fn simulate(job: &Job, watch: &(impl Watch + Sync)) -> Result<Simulated, Fai
         let file = ShardFile::new(spec, job.mission_file, m.count, s, runs, None);
         out_dir.write(shard::FILE, file.to_json().map_err(io)?.as_bytes())?;
         let requested = m.runs().len();
-        return Ok(Simulated::Written(Written {
+        return Ok(Simulated::Written(Box::new(Written {
             summary: None,
             files: 1,
             summaries: Vec::new(),
@@ -286,7 +286,7 @@ pub fn simulate(job: &Job, watch: &(impl Watch + Sync)) -> Result<Simulated, Fai
                 )
             }),
             simulated_s: 0.0,
-        }));
+        })));
     }
     let mut first = Collector::new(out, sc, &csv_now, stored_now, large).map_err(io)?;
     let (nominal, runs) = match job.monte_carlo {
@@ -322,7 +322,7 @@ pub fn simulate(job: &Job, watch: &(impl Watch + Sync)) -> Result<Simulated, Fai
 /// rest of the report (the budget check, the PNG plots, report.md, summary.json).
 pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failure> {
     let run = match simulated {
-        Simulated::Written(w) => return Ok(w),
+        Simulated::Written(w) => return Ok(*w),
         Simulated::Run(run) => *run,
     };
     let RunState {
