@@ -155,6 +155,25 @@
 //! Clarabel, its set-up and the polish of its iterate (`solve`); the statuses, results and
 //! counters (`status`); the allocator that runs them each period (here).
 
+/// The problem the fast path reads — `H`, the layout's columns, the limits, the current `g` —
+/// with the torque rows `$rows`, borrowed field by field from the allocator `$a` (so that one of
+/// its active sets can be borrowed mutably beside it).
+macro_rules! fast_problem {
+    ($a:expr, $rows:expr) => {
+        Problem {
+            h: Hessian {
+                rows: &$a.h,
+                cols: &$a.h_cols,
+                finite: $a.h_finite,
+            },
+            cols: &$a.cols,
+            g: &$a.g,
+            fmax: &$a.max_thrust,
+            rows: $rows,
+        }
+    };
+}
+
 mod fast;
 mod problem;
 mod solve;
@@ -634,17 +653,7 @@ impl Allocator {
         if !set.has_rows() {
             return None;
         }
-        let p = Problem {
-            h: Hessian {
-                rows: &self.h,
-                cols: &self.h_cols,
-                finite: self.h_finite,
-            },
-            cols: &self.cols,
-            g: &self.g,
-            fmax: &self.max_thrust,
-            rows,
-        };
+        let p = fast_problem!(self, rows);
         solve_with_repairs(set, &p, &mut self.f, FAST_REPAIRS).then(|| set.has_rows())
     }
 
@@ -658,17 +667,7 @@ impl Allocator {
             &mut self.reach
         };
         let rows = TorqueRows::none();
-        let p = Problem {
-            h: Hessian {
-                rows: &self.h,
-                cols: &self.h_cols,
-                finite: self.h_finite,
-            },
-            cols: &self.cols,
-            g: &self.g,
-            fmax: &self.max_thrust,
-            rows: &rows,
-        };
+        let p = fast_problem!(self, &rows);
         solve_bounds_with_repairs(set, &mut self.repair, &p, &mut self.f, FAST_REPAIRS)
     }
 

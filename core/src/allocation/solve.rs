@@ -216,17 +216,7 @@ impl Allocator {
             }
             set.set(bounds, &active);
         };
-        let p = Problem {
-            h: Hessian {
-                rows: &self.h,
-                cols: &self.h_cols,
-                finite: self.h_finite,
-            },
-            cols: &self.cols,
-            g: &self.g,
-            fmax: &self.max_thrust,
-            rows,
-        };
+        let p = fast_problem!(self, rows);
         for k in std::iter::once(usual).chain((0..=m + 3).filter(|&k| k != usual)) {
             adopt(k, &mut self.bounds, set);
             if solve_with_repairs(set, &p, &mut self.trial, POLISH_REPAIRS) {
