@@ -244,18 +244,52 @@ pub struct RunState {
     simulation_s: f64,
 }
 
+/// Where a report's files go and which satellites they cover, the same for both halves of
+/// [`write_report`].
+struct Layout<'a> {
+    out_dir: OutDir<'a>,
+    /// Each satellite's time-series file name, in mission order.
+    csv_files: Vec<String>,
+    /// `report.per_satellite`'s worst-k choice, if it makes one.
+    worst: Option<usize>,
+    /// A formation large enough for formation-level files.
+    large: bool,
+    /// Whether the chosen satellites' series are replayed once the worst are known.
+    replay: bool,
+    /// Every satellite's index.
+    all: Vec<usize>,
+}
+
+impl<'a> Layout<'a> {
+    fn of(job: &Job<'a>) -> Result<Layout<'a>, Failure> {
+        let n = job.scenario.mission().satellites.len();
+        let worst = job.scenario.mission().report.per_satellite.worst(n);
+        let large = PerSatellite::formation_level(n);
+        Ok(Layout {
+            out_dir: OutDir::create(job.out)?,
+            csv_files: scenario_csv_names(job.scenario)
+                .map_err(|e| Failure::input(format!("error: {e}")))?,
+            worst,
+            large,
+            replay: large && worst.is_some(),
+            all: (0..n).collect(),
+        })
+    }
+}
+
 /// The first half of [`write_report`]: runs `job`, streaming its time series into `job.out`.
 pub fn simulate(job: &Job, watch: &(impl Watch + Sync)) -> Result<Simulated, Failure> {
     let (sc, out) = (job.scenario, job.out);
     let spec = sc.mission();
-    let n = spec.satellites.len();
     let io = |e: String| Failure::other(format!("error: {e}"));
-    let out_dir = OutDir::create(out)?;
-    let csv_files = scenario_csv_names(sc).map_err(|e| Failure::input(format!("error: {e}")))?;
-    let worst = spec.report.per_satellite.worst(n);
-    let large = PerSatellite::formation_level(n);
-    let replay = large && worst.is_some();
-    let all: Vec<usize> = (0..n).collect();
+    let Layout {
+        out_dir,
+        csv_files,
+        large,
+        replay,
+        all,
+        ..
+    } = Layout::of(job)?;
     let (csv_now, stored_now): (Vec<(usize, &str)>, &[usize]) = if replay {
         (Vec::new(), &[])
     } else {
@@ -335,12 +369,14 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
     let spec = sc.mission();
     let n = spec.satellites.len();
     let io = |e: String| Failure::other(format!("error: {e}"));
-    let out_dir = OutDir::create(out)?;
-    let csv_files = scenario_csv_names(sc).map_err(|e| Failure::input(format!("error: {e}")))?;
-    let worst = spec.report.per_satellite.worst(n);
-    let large = PerSatellite::formation_level(n);
-    let replay = large && worst.is_some();
-    let all: Vec<usize> = (0..n).collect();
+    let Layout {
+        out_dir,
+        csv_files,
+        worst,
+        large,
+        replay,
+        all,
+    } = Layout::of(job)?;
     let diverged = |e: String| Failure::input(format!("error: {}: {e}", job.mission_file));
     let interruption = interruption(job, &nominal, runs.as_ref());
     let chosen = chosen(&nominal.summaries, worst);
