@@ -29,6 +29,11 @@
 //! back; far from it the boresight still follows the line of sight, through every direction,
 //! with no singular geometry.
 //!
+//! Only `ü`, and so `α_h`, reads the satellite's acceleration: [`Aimer::orient`] computes the
+//! command's attitude and rate once, and [`Aimed::desired`] its angular acceleration for each
+//! acceleration it is given (the control instant's, with the last period's thrust and with this
+//! one's), bit for bit what [`Aimer::aim`] gives.
+//!
 //! **Limits.** The command keeps a state, the last control instant's attitude, so it depends on
 //! the path taken; `ẇ` is left out of `α_h` (it only changes the roll).
 

@@ -27,9 +27,10 @@
 //! instant, in mission order. On several threads each chain's block is cut into [`SEGMENTS`]
 //! pieces that the threads take from one queue, a chain's next piece going back to its end, so
 //! that a formation of fewer chains than threads × segments still keeps every thread busy
-//! (three satellites on two threads: 1.5 chains' time per block, not 2). No clocks, no hashing, no shared mutable state: a scenario and a
-//! seed give bit-for-bit the same samples whatever the number of threads. Each satellite's
-//! random sources have their own streams derived from `sim.seed` and its index in the mission,
+//! (three satellites on two threads: 1.5 chains' time per block, not 2). No clocks, no
+//! hashing, no shared mutable state: a scenario and a seed give bit-for-bit the same samples
+//! whatever the number of threads. Each satellite's random sources have their own streams
+//! derived from `sim.seed` and its index in the mission,
 //! so a run of some of the satellites ([`Simulation::of_satellites`]) repeats their samples
 //! bit for bit.
 //!
