@@ -139,7 +139,7 @@ pub fn tracking_error(q_bn: &Quat, omega_bn_b: &Vector3<f64>, desired: &Desired)
 }
 
 /// The position law, eq 36: the commanded thrust acceleration [m/s²] in LVLH, with `free_h`
-/// the model's thrust-free acceleration F(X, Ẋ) at the satellite ([`RelativeOrbit::gravity_h`]
+/// the model's thrust-free acceleration F(X, Ẋ) at the satellite ([`crate::dynamics::RelativeOrbit::gravity_h`]
 /// on the circular chief, [`crate::dynamics::relative_acceleration_h`] on the true frame).
 pub fn position_law(
     free_h: &Vector3<f64>,

@@ -24,7 +24,7 @@
 //! satellite's chain (control, allocation, dynamics, sensors, estimator) depends on nothing
 //! else, so [`Simulation::advance`] steps the satellites on rayon's pool, each through a short
 //! block of ticks, and then hands the block's samples to the recorder in time order and, at one
-//! instant, in mission order. On several threads each chain's block is cut into [`SEGMENTS`]
+//! instant, in mission order. On several threads each chain's block is cut into `SEGMENTS` (4)
 //! pieces that the threads take from one queue, a chain's next piece going back to its end, so
 //! that a formation of fewer chains than threads × segments still keeps every thread busy
 //! (three satellites on two threads: 1.5 chains' time per block, not 2). No clocks, no
@@ -265,7 +265,7 @@ impl Simulation {
 
     /// Every chain through ticks `k0..=k1`; the earliest divergence `(tick, chain)` (the first
     /// chain at one tick), if any. On one thread, in turn; on several, each chain's ticks in
-    /// [`SEGMENTS`] segments taken by the threads from one queue, so that a chain's segments can
+    /// `SEGMENTS` (4) segments taken by the threads from one queue, so that a chain's segments can
     /// go to whichever thread is free (three chains on two threads keep both busy).
     fn run_chains(&mut self, k0: u64, k1: u64) -> Option<(u64, usize)> {
         let (shared, instants) = (&self.shared, &self.instants);
