@@ -341,6 +341,12 @@ impl Allocator {
         &self.thrusters
     }
 
+    /// Each thruster's column of `[B_F; B_τ]`: its force `d` and torque `ρ × d` per newton,
+    /// body axes.
+    pub fn wrench_columns(&self) -> &[[f64; 6]] {
+        &self.cols
+    }
+
     /// The weights in use.
     pub fn weights(&self) -> &AllocationWeights {
         &self.weights
@@ -532,7 +538,7 @@ impl Allocator {
             self.linear_term(&demand, true);
             match &rows {
                 None => {
-                    fast = try_fast && (self.fast_path(true) || self.repaired_fast_path(true));
+                    fast = try_fast && self.fast_path(true);
                     fast || self.clarabel(true)
                 }
                 Some(rows) => match self.solve_with_rows(rows, true, try_fast) {
@@ -578,11 +584,7 @@ impl Allocator {
                 // proves the demand out of reach.
                 self.linear_term(&demand, false);
                 let solved = match &rows {
-                    None => {
-                        self.fast_path(false)
-                            || self.repaired_fast_path(false)
-                            || self.clarabel(false)
-                    }
+                    None => self.fast_path(false) || self.clarabel(false),
                     Some(rows) => self.solve_with_rows(rows, false, true).is_some(),
                 };
                 let (rf, rt) = residuals(&self.wrench(&self.f), &demand);
@@ -623,7 +625,7 @@ impl Allocator {
     ) -> Option<(bool, bool)> {
         let mut violates = false;
         if try_fast {
-            if self.fast_path(main) || self.repaired_fast_path(main) {
+            if self.fast_path(main) {
                 if rows.feasible(&self.cols, &self.f) {
                     return Some((true, false));
                 }
@@ -657,20 +659,6 @@ impl Allocator {
         solve_with_repairs(set, &p, &mut self.f, FAST_REPAIRS).then(|| set.has_rows())
     }
 
-    /// After the cached set of the objective (`main`) or of the reach check failed: up to
-    /// [`FAST_REPAIRS`] changes of its bounds (torque rows aside), each certified in full; on
-    /// success the optimum is in `self.f` and the set is kept for the next period.
-    fn repaired_fast_path(&mut self, main: bool) -> bool {
-        let set = if main {
-            &mut self.main
-        } else {
-            &mut self.reach
-        };
-        let rows = TorqueRows::none();
-        let p = fast_problem!(self, &rows);
-        solve_bounds_with_repairs(set, &mut self.repair, &p, &mut self.f, FAST_REPAIRS)
-    }
-
     /// Whether residuals `fr` \[N\] and `tr` [N·m] meet the demand on the weighted rows.
     fn meets(&self, fr: f64, tr: f64) -> bool {
         (self.weights.force_weight == 0.0 || fr <= ATTAINABLE_TOLERANCE)
@@ -692,8 +680,10 @@ impl Allocator {
         best < yd - 1e-12 * yd.abs()
     }
 
-    /// Tries the cached active set of the objective (`main`) or of the reach check; on success
-    /// the optimum is in `self.f`.
+    /// Tries the cached active set of the objective (`main`) or of the reach check and, if it
+    /// fails, up to [`FAST_REPAIRS`] changes of its bounds (torque rows aside), each certified
+    /// in full; on success the optimum is in `self.f` and the set certified is kept for the
+    /// next period.
     fn fast_path(&mut self, main: bool) -> bool {
         let set = if main {
             &mut self.main
@@ -707,7 +697,12 @@ impl Allocator {
         };
         // `self.f` is read only after a successful solve, so a failed attempt may leave it
         // half-written: the candidate goes straight there, with no copy.
-        solve_on_set(set, &h, &self.g, &self.max_thrust, &mut self.f)
+        if solve_on_set(set, &h, &self.g, &self.max_thrust, &mut self.f) {
+            return true;
+        }
+        let rows = TorqueRows::none();
+        let p = fast_problem!(self, &rows);
+        solve_bounds_with_repairs(set, &mut self.repair, &p, &mut self.f, FAST_REPAIRS)
     }
 }
 

@@ -50,8 +50,6 @@ pub(super) struct Actuators {
     pub(super) propellant_kg: f64,
     propellant_capacity_kg: f64,
     pub(super) propellant_exhausted_s: Option<f64>,
-    /// Each thruster's torque per newton ([`thrust::torque_arms`]).
-    torque_arms: Vec<Vector3<f64>>,
     /// The period's thrust, piece by piece; the wheels' torque and 1/mass over it.
     pub(super) burns: Vec<Burn>,
     pub(super) wheel_cmd_b_nm: Vector3<f64>,
@@ -95,7 +93,6 @@ impl Actuators {
     ) -> Actuators {
         let thrusters = allocator.thrusts().len();
         Actuators {
-            torque_arms: thrust::torque_arms(allocator.thrusters()),
             allocator,
             mass_kg,
             exhaust_speed_m_s: isp_s * G0_M_S2,
@@ -228,9 +225,9 @@ impl Actuators {
                     ..Burn::default()
                 };
                 // An idle thruster adds nothing (±0 to sums that start at +0).
-                for ((t, arm), &fj) in thrusters.iter().zip(&self.torque_arms).zip(f) {
+                for (col, &fj) in flown.wrench_columns().iter().zip(f) {
                     if fj != 0.0 {
-                        burn.fire(t, arm, fj);
+                        burn.fire(col, fj);
                     }
                 }
                 self.burns.push(burn);
@@ -263,7 +260,7 @@ impl Actuators {
                 }
                 thrust::centred_pulses(
                     on,
-                    (thrusters, &self.torque_arms),
+                    (thrusters, flown.wrench_columns()),
                     period_s,
                     &mut self.burns,
                 );

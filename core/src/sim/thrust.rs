@@ -28,6 +28,8 @@
 //! **Limits.** Pieces are at most `2m + 1` for `m` thrusters; the thrust of a piece is
 //! constant (no rise or tail-off of a pulse).
 
+#[cfg(doc)]
+use crate::allocation::Allocator;
 use crate::allocation::Thruster;
 use nalgebra::Vector3;
 
@@ -44,21 +46,13 @@ pub(super) struct Burn {
 }
 
 impl Burn {
-    /// Adds thruster `t` firing at `thrust_n`; `arm` is its torque per newton, `ρ × d`
-    /// ([`torque_arms`]).
-    pub(super) fn fire(&mut self, t: &Thruster, arm: &Vector3<f64>, thrust_n: f64) {
-        self.force_b_n += t.direction_b * thrust_n;
-        self.torque_b_nm += arm * thrust_n;
+    /// Adds a thruster firing at `thrust_n`; `col` is its force and torque per newton, its
+    /// column of `[B_F; B_τ]` ([`Allocator::wrench_columns`]).
+    pub(super) fn fire(&mut self, col: &[f64; 6], thrust_n: f64) {
+        self.force_b_n += Vector3::new(col[0], col[1], col[2]) * thrust_n;
+        self.torque_b_nm += Vector3::new(col[3], col[4], col[5]) * thrust_n;
         self.thrust_n += thrust_n;
     }
-}
-
-/// Each thruster's torque per newton, `ρ × d` [N·m/N], computed once for the run.
-pub(super) fn torque_arms(thrusters: &[Thruster]) -> Vec<Vector3<f64>> {
-    thrusters
-        .iter()
-        .map(|t| t.position_b_m.cross(&t.direction_b))
-        .collect()
 }
 
 impl Burn {
@@ -91,7 +85,7 @@ pub(super) fn on_time(
 /// period's start, the last without end. `on` is sorted, longest first.
 pub(super) fn centred_pulses(
     on: &mut [(f64, usize)],
-    (thrusters, arms): (&[Thruster], &[Vector3<f64>]),
+    (thrusters, cols): (&[Thruster], &[[f64; 6]]),
     period_s: f64,
     burns: &mut Vec<Burn>,
 ) {
@@ -105,7 +99,7 @@ pub(super) fn centred_pulses(
         };
         for &(_, j) in active {
             let t = &thrusters[j];
-            b.fire(t, &arms[j], t.max_thrust_n);
+            b.fire(&cols[j], t.max_thrust_n);
         }
         b
     };
@@ -215,7 +209,15 @@ fn pieces_within(burns: &[Burn], hold_s: f64) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::allocation::default_layout;
+    use crate::allocation::{AllocationWeights, Allocator, default_layout};
+
+    /// The layout's columns of `[B_F; B_τ]`, as the run's allocator holds them.
+    fn columns(t: &[Thruster]) -> Vec<[f64; 6]> {
+        Allocator::new(t, &AllocationWeights::default())
+            .expect("the default layout")
+            .wrench_columns()
+            .to_vec()
+    }
 
     #[test]
     fn remainders_keep_the_impulse_of_a_small_steady_demand() {
@@ -239,7 +241,7 @@ mod tests {
         let t = default_layout();
         let mut burns = Vec::new();
         let mut on = vec![(0.1, 0), (0.3, 1), (0.1, 2)];
-        centred_pulses(&mut on, (&t, &torque_arms(&t)), 0.5, &mut burns);
+        centred_pulses(&mut on, (&t, &columns(&t)), 0.5, &mut burns);
         let ends: Vec<f64> = burns.iter().map(|b| b.until_s).collect();
         assert_eq!(ends, vec![0.1, 0.2, 0.3, 0.4, f64::INFINITY]);
         let thrust: Vec<f64> = burns.iter().map(|b| b.thrust_n).collect();
@@ -262,7 +264,7 @@ mod tests {
         let mut burns = Vec::new();
         // One thruster alone for 0.1 s: its torque is beyond the wheels' 0.1 N·m.
         let mut on = vec![(0.1, 0)];
-        centred_pulses(&mut on, (&t, &torque_arms(&t)), 0.5, &mut burns);
+        centred_pulses(&mut on, (&t, &columns(&t)), 0.5, &mut burns);
         let tau = burns[1].torque_b_nm;
         assert!(tau.amax() > 0.1, "{tau:?}");
         let command = Vector3::new(0.01, -0.02, 0.0);
