@@ -220,7 +220,7 @@ pub fn to_table(
     );
     let _ = writeln!(out, "  centroid X      {} m", vec_fmt(&j.centroid_m, 10, 3));
     let _ = writeln!(out, "  normal S/|S|    {}", vec_fmt(&j.normal, 10, 6));
-    let name = &mission.target.name;
+    let name = &mission.target().name;
     let when = if at.t_s == 0.0 {
         String::new()
     } else {
@@ -333,7 +333,7 @@ pub fn to_table(
             out,
             "Passes over \"{name}\" in {} s (elevation ≥ {}°, seen from the chief)",
             mission.sim.duration_s,
-            mission.target.mask_deg()
+            mission.target().mask_deg()
         );
         if passes.is_empty() {
             let _ = writeln!(out, "  none");

@@ -122,7 +122,7 @@ fn ground() -> Mission {
         epoch_utc: "2027-03-21T12:00:00Z".into(),
         ..spec.orbit
     };
-    spec.target = Target {
+    *spec.target_mut() = Target {
         name: "Daejeon".into(),
         position_m: None,
         ground: Some(GroundSite {
@@ -130,6 +130,7 @@ fn ground() -> Mission {
             longitude_deg: 127.36,
             altitude_m: 80.0,
         }),
+        priority: None,
         celestial: None,
         elevation_mask_deg: None,
     };

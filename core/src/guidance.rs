@@ -70,6 +70,9 @@ pub enum Structure {
         /// The instant planned for \[s\], ≥ 0.
         t_s: f64,
     },
+    /// The formation stays where it is; each satellite only turns its boresight onto the
+    /// target from its own position (the cheap retarget, no Δv).
+    Attitude,
 }
 
 /// Where a satellite's boresight is aimed from (mission field `guidance.aim_from`).
@@ -168,6 +171,8 @@ pub struct SatGuidance {
     axis_skew2: JMat,
     /// The structure's attitude `dcm_hv`, as jets.
     dcm_hv: JMat,
+    /// When its clock starts \[s\]: 0, or the start of a timeline entry's slew.
+    start_s: f64,
 }
 
 impl SatGuidance {
@@ -197,12 +202,48 @@ impl SatGuidance {
             axis_skew,
             axis_skew2: jet::mat_mat(&axis_skew, &axis_skew),
             dcm_hv: jet::jmat(&f.dcm_hv),
+            start_s: 0.0,
         }
+    }
+
+    /// The `Attitude` structure: the satellite stays at `r_h_m`, and its command is the
+    /// attitude `dcm_hb` (body → LVLH) turned by the minimal rotation that puts its boresight
+    /// on the line of sight (no manoeuvre, no Δv).
+    pub fn attitude_only(r_h_m: &Vector3<f64>, dcm_hb: &Matrix3<f64>) -> Self {
+        let zero = jet::jmat(&Matrix3::zeros());
+        SatGuidance {
+            centroid_h_m: *r_h_m,
+            kappa_rad: 0.0,
+            motion: Motion::Held,
+            normal_h: jet::jvec(&(dcm_hb * Vector3::z())),
+            rot2_h: jet::jmat(&Matrix3::identity()),
+            offset_h_m: Vector3::zeros(),
+            final_r_h_m: *r_h_m,
+            final_q_bh: Quat::from_attitude_matrix(&dcm_hb.transpose()),
+            maneuver_s: 0.0,
+            axis_skew: zero,
+            axis_skew2: zero,
+            dcm_hv: jet::jmat(dcm_hb),
+            start_s: 0.0,
+        }
+    }
+
+    /// The same guidance with its clock (the manoeuvre's start) at `start_s`.
+    pub fn starting_at(mut self, start_s: f64) -> Self {
+        self.start_s = start_s;
+        self
+    }
+
+    /// The command's position and attitude (body → LVLH) at `t_s` with their first two
+    /// derivatives, as jets.
+    pub(crate) fn command_jets(&self, t_s: f64, target: &TargetState) -> (JVec, JMat) {
+        self.structure_jets((t_s - self.start_s).max(0.0), target)
     }
 
     /// The desired state at `t_s` (seconds from the start of the manoeuvre) in `frame`, the
     /// LVLH attitude and motion and the target at that instant.
     pub fn desired(&self, t_s: f64, frame: &Frame) -> Desired {
+        let t_s = t_s - self.start_s;
         let (q_hn, f) = (&frame.q_hn, &frame.motion);
         if t_s >= self.maneuver_s && self.motion == Motion::Still {
             let q_bh = self.final_q_bh;
@@ -221,35 +262,13 @@ impl SatGuidance {
 
     /// The desired state while the structure moves (or the target does).
     fn moving(&self, t_s: f64, frame: &Frame) -> Desired {
-        let (q_hn, f, target) = (&frame.q_hn, &frame.motion, &frame.target);
-        let (r, dcm_hb) = self.structure_jets(t_s.max(0.0), target);
-        let (r_h_m, v_h_m_s, a_h_m_s2) = jet::split_vec(&r);
-        let (d, d_dot, d_ddot) = jet::split_mat(&dcm_hb);
-        let omega_h = vee(&(d_dot * d.transpose()));
-        let alpha_h = vee(&(d_ddot * d.transpose()));
-        let q_bh = Quat::from_attitude_matrix(&d.transpose());
-        let w = omega_h + f.omega_hn_h;
-        Desired {
-            r_h_m,
-            v_h_m_s,
-            a_h_m_s2,
-            q_bh,
-            q_bn: q_bh * *q_hn,
-            omega_bn_b: d.transpose() * w,
-            alpha_bn_b: d_dot.transpose() * w + d.transpose() * (alpha_h + f.omega_dot_hn_h),
-        }
+        let (r, dcm_hb) = self.structure_jets(t_s.max(0.0), &frame.target);
+        desired_of(&r, &dcm_hb, frame)
     }
 
     /// The manoeuvre's profile `s(τ)` at `t_s`, as a jet (1 from `T_m` on).
     fn profile(&self, t_s: f64) -> Jet {
-        if t_s >= self.maneuver_s {
-            return Jet::ONE;
-        }
-        let inv_t = 1.0 / self.maneuver_s;
-        let tau = Jet::new(t_s * inv_t, inv_t, 0.0);
-        let tau3 = tau * tau * tau;
-        // s = τ³(10 − 15τ + 6τ²)
-        tau3 * (Jet::constant(10.0) + tau.scale(-15.0) + (tau * tau).scale(6.0))
+        quintic(t_s, self.maneuver_s)
     }
 
     /// The structure's rotation at `t_s`, as jets.
@@ -290,20 +309,7 @@ impl SatGuidance {
             let x2 = sin2 * c_inv * c_inv;
             c_inv * (Jet::ONE - x2.scale(1.0 / 3.0) + (x2 * x2).scale(0.2))
         };
-        let phi = jet::scale(&v, kappa_per_sine * s);
-        let theta2 = jet::dot(&phi, &phi);
-        let (a, b) = if theta2.v > SMALL_ANGLE2 {
-            let theta = theta2.sqrt();
-            let (sin_t, cos_t) = theta.sin_cos();
-            (sin_t * theta.recip(), (Jet::ONE - cos_t) * theta2.recip())
-        } else {
-            let t4 = theta2 * theta2;
-            (
-                Jet::ONE - theta2.scale(1.0 / 6.0) + t4.scale(1.0 / 120.0),
-                Jet::constant(0.5) - theta2.scale(1.0 / 24.0) + t4.scale(1.0 / 720.0),
-            )
-        };
-        jet::rodrigues(&phi, a, b)
+        exp_map(&jet::scale(&v, kappa_per_sine * s))
     }
 
     /// Desired position and the rotated structure's frame `R R1` (V → LVLH), as jets.
@@ -346,6 +352,79 @@ impl SatGuidance {
         };
         (r, jet::mat_mat(&targeting, &structure))
     }
+}
+
+/// The quintic profile `s(τ) = τ³(10 − 15τ + 6τ²)`, `τ = t_s/duration_s`, as a jet in time (1
+/// from `duration_s` on): rest to rest, with zero rate and acceleration at both ends.
+pub(crate) fn quintic(t_s: f64, duration_s: f64) -> Jet {
+    if t_s >= duration_s {
+        return Jet::ONE;
+    }
+    let inv_t = 1.0 / duration_s;
+    let tau = Jet::new(t_s * inv_t, inv_t, 0.0);
+    let tau3 = tau * tau * tau;
+    tau3 * (Jet::constant(10.0) + tau.scale(-15.0) + (tau * tau).scale(6.0))
+}
+
+/// The command of a position `r` and attitude `dcm_hb` (body → LVLH) given as jets in LVLH:
+/// `[ω_h×] = Ḋ Dᵀ`, `α_h = vee(D̈ Dᵀ)`, `ω_d = Dᵀ(ω_h + ω_f)`,
+/// `α_d = Ḋᵀ(ω_h + ω_f) + Dᵀ(α_h + ω̇_f)` (the module docs).
+pub(crate) fn desired_of(r: &JVec, dcm_hb: &JMat, frame: &Frame) -> Desired {
+    let (q_hn, f) = (&frame.q_hn, &frame.motion);
+    let (r_h_m, v_h_m_s, a_h_m_s2) = jet::split_vec(r);
+    let (d, d_dot, d_ddot) = jet::split_mat(dcm_hb);
+    let omega_h = vee(&(d_dot * d.transpose()));
+    let alpha_h = vee(&(d_ddot * d.transpose()));
+    let q_bh = Quat::from_attitude_matrix(&d.transpose());
+    let w = omega_h + f.omega_hn_h;
+    Desired {
+        r_h_m,
+        v_h_m_s,
+        a_h_m_s2,
+        q_bh,
+        q_bn: q_bh * *q_hn,
+        omega_bn_b: d.transpose() * w,
+        alpha_bn_b: d_dot.transpose() * w + d.transpose() * (alpha_h + f.omega_dot_hn_h),
+    }
+}
+
+/// The rotation `exp([φ×]) = I + a [φ×] + b [φ×]²` of the rotation vector `φ`, with
+/// `a = sin θ/θ`, `b = (1 − cos θ)/θ²`, `θ = |φ|` (their series near 0), as jets.
+pub(crate) fn exp_map(phi: &JVec) -> JMat {
+    let theta2 = jet::dot(phi, phi);
+    let (a, b) = if theta2.v > SMALL_ANGLE2 {
+        let theta = theta2.sqrt();
+        let (sin_t, cos_t) = theta.sin_cos();
+        (sin_t * theta.recip(), (Jet::ONE - cos_t) * theta2.recip())
+    } else {
+        let t4 = theta2 * theta2;
+        (
+            Jet::ONE - theta2.scale(1.0 / 6.0) + t4.scale(1.0 / 120.0),
+            Jet::constant(0.5) - theta2.scale(1.0 / 24.0) + t4.scale(1.0 / 720.0),
+        )
+    };
+    jet::rodrigues(phi, a, b)
+}
+
+/// The rotation vector `φ` of a rotation `R` (`exp([φ×]) = R`, |φ| < π), as jets:
+/// `v = vee(R − Rᵀ)/2 = sin θ â`, `cos θ = (tr R − 1)/2`, `φ = (θ/sin θ) v` (its series
+/// `1 + sin²θ/6` near 0). Near θ = π the axis is ill-defined.
+pub(crate) fn log_map(r: &JMat) -> JVec {
+    let half = 0.5;
+    let v = [
+        (r[2][1] - r[1][2]).scale(half),
+        (r[0][2] - r[2][0]).scale(half),
+        (r[1][0] - r[0][1]).scale(half),
+    ];
+    let c = (r[0][0] + r[1][1] + r[2][2] - Jet::ONE).scale(half);
+    let sin2 = jet::dot(&v, &v);
+    let theta_per_sine = if sin2.v > SMALL_SINE2 || c.v <= 0.0 {
+        let sine = sin2.sqrt();
+        sine.atan2(c) * sine.recip()
+    } else {
+        Jet::ONE + sin2.scale(1.0 / 6.0)
+    };
+    jet::scale(&v, theta_per_sine)
 }
 
 impl Stage for SatGuidance {

@@ -26,6 +26,10 @@
 //!   the Sun.
 //! * [`target`]: the target fixed in LVLH, on the ground or among the stars, in LVLH at any
 //!   time, and a ground site's passes.
+//! * [`schedule`]: the pointing timeline over several targets (the exact optimum over windows
+//!   with pair-dependent slews) and the check of a hand-written one.
+//! * [`flight`]: the timeline as flown: its phases, the slews between entries, each
+//!   satellite's command over the run.
 //! * [`chain`]: the stage interface of the GN&C chain and its ideal stages.
 //! * [`guidance`]: the virtual-structure manoeuvre and each satellite's desired motion.
 //! * [`aim`]: guidance's attitude command aimed from the satellite's own position.
@@ -51,6 +55,7 @@ pub mod control;
 pub mod dynamics;
 pub mod earth;
 pub mod estimator;
+pub mod flight;
 pub mod geomagnetic;
 pub mod guidance;
 mod jet;
@@ -62,6 +67,7 @@ pub mod planner;
 mod rk4;
 pub mod rng;
 pub mod scenario;
+pub mod schedule;
 pub mod sensors;
 pub mod sim;
 pub mod target;

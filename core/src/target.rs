@@ -21,21 +21,43 @@
 //! nutation rate is neglected there, DESIGN.md §8).
 //!
 //! **Elevation and passes.** `el = asin(û · (r_c − r_t) / |r_c − r_t|)`, `û` the site's geodetic
-//! up. A pass is a maximal interval with `el ≥ elevation_mask`. The elevation is sampled every
-//! [`PASS_SCAN_S`] seconds; AOS and LOS are found by bisection between samples (to
-//! [`TIME_TOLERANCE_S`]), and a grid maximum below the mask is refined (golden section) so a
-//! pass shorter than the grid step is not missed when the elevation has one maximum per two
-//! steps. The maximum elevation and the minimum range are refined the same way. A pass under
-//! way at t = 0 or at the end of the run is cut there. Passes are found on the same chief the
-//! run flies, once before it.
+//! up. A pass is a maximal interval with `el ≥ elevation_mask`. The search, shared with the star
+//! windows below, samples its function every [`PASS_SCAN_S`] seconds and finds each crossing of
+//! the level by bisection between two samples (to [`TIME_TOLERANCE_S`]); a grid maximum below
+//! the level (a grid minimum above it) is refined by golden section, so that an interval above
+//! the level (a gap below it) shorter than the grid step is not missed when the function has
+//! one extremum per two steps. The maximum elevation and the minimum range are refined the same
+//! way. A pass or window under way at t = 0 or at the end of the run is cut there. Both are
+//! found on the same chief the run flies, once before it.
+//!
+//! **Windows** ([`TargetMotion::windows`]): when the target can be pointed at.
+//!
+//! ```text
+//! LVLH:       [0, end]                      (always)
+//! ground:     [AOS, LOS] of each pass
+//! celestial:  visible ⇔ ρ ≥ R_E,   ρ = |r_c − min(r_c · d_n, 0) d_n|
+//! ```
+//!
+//! `ρ` is the distance from the Earth's centre to the ray from the chief along the star's
+//! direction: the miss distance `|r_c − (r_c · d_n) d_n|` when the ray heads past the Earth
+//! (`r_c · d_n < 0`), else `|r_c|`; so the star is hidden iff `r_c · d_n < 0` and the miss
+//! distance is below `R_E`. `ρ` is continuous, and the search above runs on it with the level
+//! `R_E`, its extrema refined when within 11.2 km/s × [`PASS_SCAN_S`] of it (`ρ` changes no
+//! faster than the chief moves). The Earth is a sphere of the WGS-84 equatorial radius `R_E` =
+//! [`EARTH_RADIUS_M`].
 //!
 //! **Limits.** Aberration is ignored for stars (annual ≤ 20.5″, orbital ≤ 5.5″); the star
-//! trackers' directions ignore it too, so the two are consistent. Refraction is ignored. The
-//! formation keeps pointing outside passes (through the Earth).
+//! trackers' directions ignore it too, so the two are consistent. Refraction is ignored, in the
+//! passes' elevation and at a star's limb. A star's windows ignore the atmosphere (a star is
+//! taken as seen down to the solid surface) and the Earth's flattening (the limb is up to 21 km
+//! lower towards the poles); nothing but the Earth hides a star. The windows only report when
+//! the target can be seen: the formation keeps pointing outside them, and so outside passes
+//! (through the Earth).
 
 use crate::chief::ChiefPath;
 use crate::earth::{EARTH_ROTATION_RAD_S, EarthOrientation, geodetic};
 use crate::jet::{self, JVec, Jet};
+use crate::orbit::EARTH_RADIUS_M;
 use crate::planner::Aim;
 use nalgebra::Vector3;
 
@@ -137,6 +159,22 @@ impl Pass {
     /// Whether `t_s` is inside the pass.
     pub fn contains(&self, t_s: f64) -> bool {
         (self.aos_s..=self.los_s).contains(&t_s)
+    }
+}
+
+/// An interval in which the target can be pointed at \[s\].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Window {
+    /// Its start \[s\] (the run's start, or when the target comes into view).
+    pub start_s: f64,
+    /// Its end \[s\] (when the target goes out of view, or the run's end).
+    pub end_s: f64,
+}
+
+impl Window {
+    /// Whether `t_s` is inside the window.
+    pub fn contains(&self, t_s: f64) -> bool {
+        (self.start_s..=self.end_s).contains(&t_s)
     }
 }
 
@@ -284,39 +322,8 @@ impl TargetMotion {
             return Vec::new();
         }
         let el = |t: f64| self.elevation_rad(t).unwrap_or(f64::NEG_INFINITY);
-        let above = |t: f64| el(t) >= mask_rad;
-        let steps = (end_s / PASS_SCAN_S).ceil().max(1.0) as u64;
-        let grid: Vec<f64> = (0..=steps)
-            .map(|k| (k as f64 * PASS_SCAN_S).min(end_s))
-            .collect();
-        let values: Vec<f64> = grid.iter().map(|&t| el(t)).collect();
-        // Intervals [a, b] of the grid where the elevation is (or may be) above the mask.
-        let mut windows: Vec<(f64, f64)> = Vec::new();
-        let mut start: Option<f64> = (values[0] >= mask_rad).then_some(0.0);
-        for k in 1..grid.len() {
-            let (t0, t1) = (grid[k - 1], grid[k]);
-            let (was, is) = (values[k - 1] >= mask_rad, values[k] >= mask_rad);
-            if !was && is {
-                start = Some(bisect(&above, t0, t1));
-            } else if was && !is {
-                let los = bisect(&|t| !above(t), t0, t1);
-                windows.push((start.take().unwrap_or(t0), los));
-            } else if !was && !is && k + 1 < grid.len() {
-                // A grid maximum below the mask may hide a short pass around it.
-                let (v0, v1, v2) = (values[k - 1], values[k], values[k + 1]);
-                if v1 >= v0 && v1 >= v2 && v1 > mask_rad - 0.1 {
-                    let (a, b) = (t0, grid[k + 1]);
-                    let t_max = golden_max(&el, a, b);
-                    if el(t_max) >= mask_rad {
-                        windows.push((bisect(&above, a, t_max), bisect(&|t| !above(t), t_max, b)));
-                    }
-                }
-            }
-        }
-        if let Some(s) = start {
-            windows.push((s, end_s));
-        }
-        windows
+        let grid = scan_grid(end_s);
+        intervals_at_or_above(&el, mask_rad, 0.1, &grid)
             .into_iter()
             .map(|(aos_s, los_s)| {
                 let best = |f: &dyn Fn(f64) -> f64| {
@@ -346,6 +353,98 @@ impl TargetMotion {
             })
             .collect()
     }
+
+    /// When the target can be pointed at over `[0, end_s]`, in time order: a ground site above
+    /// its mask from the chief (its passes), a star not hidden by the Earth from the chief, a
+    /// point fixed in LVLH always (see the module docs).
+    pub fn windows(&self, end_s: f64) -> Vec<Window> {
+        if !(end_s.is_finite() && end_s >= 0.0) {
+            return Vec::new();
+        }
+        let found = match &self.place {
+            TargetPlace::Lvlh(_) => vec![(0.0, end_s)],
+            TargetPlace::Ground { .. } => {
+                let passes = self.passes(end_s);
+                passes.iter().map(|p| (p.aos_s, p.los_s)).collect()
+            }
+            TargetPlace::Celestial(d) => {
+                // The ray's distance from the Earth's centre changes no faster than the chief
+                // moves (below the 11.2 km/s escape speed at the surface), so a grid extremum
+                // next to an unseen crossing is within one step's travel of the radius.
+                let margin_m = 11.2e3 * PASS_SCAN_S;
+                let f = |t: f64| ray_distance_m(&self.chief.position_n_m(t), d);
+                intervals_at_or_above(&f, EARTH_RADIUS_M, margin_m, &scan_grid(end_s))
+            }
+        };
+        found
+            .into_iter()
+            .map(|(start_s, end_s)| Window { start_s, end_s })
+            .collect()
+    }
+}
+
+/// The distance from the Earth's centre to the ray from `r` along the unit `d` \[m\]:
+/// `|r − min(r · d, 0) d|`, the miss distance `|r − (r · d) d|` when the ray heads past the
+/// Earth (`r · d < 0`), else `|r|`.
+fn ray_distance_m(r: &Vector3<f64>, d: &Vector3<f64>) -> f64 {
+    (r - d * r.dot(d).min(0.0)).norm()
+}
+
+/// The grid of the searches over `[0, end_s]`: every [`PASS_SCAN_S`], the last point at
+/// `end_s`.
+fn scan_grid(end_s: f64) -> Vec<f64> {
+    let steps = (end_s / PASS_SCAN_S).ceil().max(1.0) as u64;
+    (0..=steps)
+        .map(|k| (k as f64 * PASS_SCAN_S).min(end_s))
+        .collect()
+}
+
+/// The maximal intervals of the grid's span where `f ≥ level`, in time order (the module
+/// docs' search): `f` sampled on `grid`, each crossing bisected between its two samples, and a
+/// grid maximum below `level` (a grid minimum above it) within `margin` of it refined by
+/// golden section over its two neighbouring steps, so that an interval above (a gap below)
+/// shorter than a step is not missed. An interval under way at either end is cut there.
+fn intervals_at_or_above(
+    f: &dyn Fn(f64) -> f64,
+    level: f64,
+    margin: f64,
+    grid: &[f64],
+) -> Vec<(f64, f64)> {
+    let yes = |t: f64| f(t) >= level;
+    let no = |t: f64| !yes(t);
+    let values: Vec<f64> = grid.iter().map(|&t| f(t)).collect();
+    let mut found: Vec<(f64, f64)> = Vec::new();
+    let mut start: Option<f64> = (values[0] >= level).then_some(grid[0]);
+    for k in 1..grid.len() {
+        let (t0, t1) = (grid[k - 1], grid[k]);
+        let (was, is) = (values[k - 1] >= level, values[k] >= level);
+        if !was && is {
+            start = Some(bisect(&yes, t0, t1));
+        } else if was && !is {
+            found.push((start.take().unwrap_or(t0), bisect(&no, t0, t1)));
+        } else if k + 1 < grid.len() {
+            let (v0, v1, v2) = (values[k - 1], values[k], values[k + 1]);
+            let (a, b) = (t0, grid[k + 1]);
+            if !was && v1 >= v0 && v1 >= v2 && v1 > level - margin {
+                // A grid maximum below the level may hide a short interval above it.
+                let t_max = golden_max(f, a, b);
+                if yes(t_max) && found.last().is_none_or(|l| l.1 < t_max) {
+                    found.push((bisect(&yes, a, t_max), bisect(&no, t_max, b)));
+                }
+            } else if was && v1 <= v0 && v1 <= v2 && v1 < level + margin {
+                // A grid minimum above the level may hide a short gap below it.
+                let t_min = golden_max(&|t| -f(t), a, b);
+                if no(t_min) && start.is_some_and(|s| s < t_min) {
+                    found.push((start.take().unwrap_or(a), bisect(&no, a, t_min)));
+                    start = Some(bisect(&yes, t_min, b));
+                }
+            }
+        }
+    }
+    if let Some(s) = start {
+        found.push((s, grid[grid.len() - 1]));
+    }
+    found
 }
 
 /// The first time in `[a, b]` where `yes` holds, given `yes(b)` and not `yes(a)`, to
@@ -385,4 +484,185 @@ fn golden_max(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
         }
     }
     0.5 * (a + b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::{Celestial, GroundSite, Mission};
+
+    const DAY_S: f64 = 86_400.0;
+
+    /// The patent example's circular orbit (7200 km, equatorial: its pole is GCRS z) looking at
+    /// the star at right ascension `ra_deg`, declination `dec_deg`.
+    fn star(ra_deg: f64, dec_deg: f64) -> TargetMotion {
+        let mut m = Mission::patent_example();
+        m.target_mut().position_m = None;
+        m.target_mut().celestial = Some(Celestial { ra_deg, dec_deg });
+        m.target_motion(DAY_S).unwrap()
+    }
+
+    /// Checks a day of `motion`'s windows against a second test of visibility, and their
+    /// boundaries; returns them.
+    fn checked_star_windows(motion: &TargetMotion) -> Vec<Window> {
+        let (TargetPlace::Celestial(d), ChiefPath::Circular(orbit)) =
+            (motion.place(), motion.chief())
+        else {
+            panic!("a star seen from the circular orbit");
+        };
+        // Truth: hidden iff the angle between d and −r is below the Earth's angular radius
+        // asin(R_E / |r|) (no ray distance, no search).
+        let hidden = |t: f64| {
+            let r = motion.chief().position_n_m(t);
+            d.angle(&-r) < (EARTH_RADIUS_M / r.norm()).asin()
+        };
+        let windows = motion.windows(DAY_S);
+        let in_window = |t: f64| windows.iter().any(|w| w.contains(t));
+        // Each window's middle and each gap's, and instants a few seconds (a quarter of the
+        // window or gap when shorter) either side of each boundary.
+        let (mut inside, mut outside) = (Vec::new(), Vec::new());
+        let mut edges = vec![0.0];
+        edges.extend(windows.iter().flat_map(|w| [w.start_s, w.end_s]));
+        edges.push(DAY_S);
+        for (k, pair) in edges.windows(2).enumerate() {
+            let (a, b) = (pair[0], pair[1]);
+            if b <= a {
+                continue;
+            }
+            let side = if k % 2 == 0 {
+                &mut outside
+            } else {
+                &mut inside
+            };
+            let near = (0.25 * (b - a)).min(2.0);
+            side.push(0.5 * (a + b));
+            if a > 0.0 {
+                side.push(a + near);
+            }
+            if b < DAY_S {
+                side.push(b - near);
+            }
+        }
+        // And every half hour, on whichever side the windows put it.
+        for k in 0..=48 {
+            let t = DAY_S * k as f64 / 48.0;
+            if in_window(t) {
+                &mut inside
+            } else {
+                &mut outside
+            }
+            .push(t);
+        }
+        for &t in &inside {
+            assert!(in_window(t) && !hidden(t), "t = {t} s should be visible");
+        }
+        for &t in &outside {
+            assert!(!in_window(t) && hidden(t), "t = {t} s should be hidden");
+        }
+        // The boundaries: the miss distance |r − (r·d) d| is R_E there, to how far it moves in
+        // TIME_TOLERANCE_S: it changes no faster than the chief moves, |v| = 2π ℜ / T (7.4 km/s,
+        // so 7.4 mm), plus round-off (1e-9 of 7e6 m).
+        let speed = std::f64::consts::TAU * orbit.radius_m() / orbit.period_s();
+        let tolerance_m = speed * TIME_TOLERANCE_S + 1e-6;
+        let mut worst: f64 = 0.0;
+        for &t in edges.iter().filter(|&&t| t > 0.0 && t < DAY_S) {
+            let r = motion.chief().position_n_m(t);
+            assert!(r.dot(d) < 0.0, "t = {t} s");
+            worst = worst.max(((r - d * r.dot(d)).norm() - EARTH_RADIUS_M).abs());
+        }
+        eprintln!(
+            "{} windows; {} instants inside and {} outside; boundaries within {worst:.1e} m of R_E",
+            windows.len(),
+            inside.len(),
+            outside.len()
+        );
+        assert!(worst <= tolerance_m, "{worst} m > {tolerance_m} m");
+        windows
+    }
+
+    #[test]
+    fn a_star_near_the_orbit_plane_is_hidden_once_an_orbit() {
+        // At t = 0 the chief is at (ℜ, 0, 0) and the star, at right ascension 180°, behind the
+        // Earth: the day starts in an occultation (its first minute is all hidden), then one
+        // occultation an orbit.
+        let motion = star(180.0, 5.0);
+        let windows = checked_star_windows(&motion);
+        let ChiefPath::Circular(orbit) = motion.chief() else {
+            unreachable!()
+        };
+        let orbits = DAY_S / orbit.period_s();
+        assert!(windows[0].start_s > 0.0);
+        assert!(windows.len() as f64 >= orbits.floor() && windows.len() as f64 <= orbits.ceil());
+        assert!(motion.windows(60.0).is_empty());
+    }
+
+    #[test]
+    fn a_star_near_the_orbit_pole_is_never_hidden() {
+        let windows = checked_star_windows(&star(40.0, 85.0));
+        assert_eq!(
+            windows,
+            [Window {
+                start_s: 0.0,
+                end_s: DAY_S
+            }]
+        );
+    }
+
+    #[test]
+    fn a_grazing_star_s_occultations_shorter_than_the_grid_step_are_found() {
+        // Hidden where ℜ² (sin²β + cos²β ψ²) < R_E² near ψ = 0 (ψ the angle past the star's
+        // antipode, β the declination): sin²β = (R_E/ℜ)² − (cos β · 1e-3)², ψ < 1e-3 rad, an
+        // occultation of 2e-3 / n ≈ 1.9 s an orbit.
+        let (ratio, c) = (
+            EARTH_RADIUS_M / 7.2e6,
+            (1.0 - (EARTH_RADIUS_M / 7.2e6).powi(2)).sqrt(),
+        );
+        let dec = (ratio * ratio - (c * 1e-3).powi(2)).sqrt().asin();
+        let windows = checked_star_windows(&star(0.0, dec.to_degrees()));
+        let gaps: Vec<f64> = windows
+            .windows(2)
+            .map(|w| w[1].start_s - w[0].end_s)
+            .collect();
+        assert!(gaps.len() >= 13, "{windows:?}");
+        assert!(gaps.iter().all(|g| (1.5..2.5).contains(g)), "{gaps:?}");
+    }
+
+    #[test]
+    fn a_ground_site_s_windows_are_its_passes() {
+        let mut m = Mission::patent_example();
+        m.orbit.radius_m = 6_878_137.0;
+        m.orbit.inclination_deg = 97.4;
+        m.orbit.raan_deg = 149.6;
+        m.orbit.arg_latitude_deg = 35.8;
+        m.orbit.epoch_utc = "2027-03-21T01:30:00Z".into();
+        m.target_mut().position_m = None;
+        m.target_mut().ground = Some(GroundSite {
+            latitude_deg: 36.37,
+            longitude_deg: 127.36,
+            altitude_m: 80.0,
+        });
+        let motion = m.target_motion(DAY_S).unwrap();
+        let passes = motion.passes(DAY_S);
+        assert!(passes.len() >= 3, "{passes:?}");
+        let expected: Vec<Window> = passes
+            .iter()
+            .map(|p| Window {
+                start_s: p.aos_s,
+                end_s: p.los_s,
+            })
+            .collect();
+        assert_eq!(motion.windows(DAY_S), expected);
+    }
+
+    #[test]
+    fn a_point_fixed_in_lvlh_is_always_in_its_window() {
+        let motion = Mission::patent_example().target_motion(1000.0).unwrap();
+        assert_eq!(
+            motion.windows(1000.0),
+            [Window {
+                start_s: 0.0,
+                end_s: 1000.0
+            }]
+        );
+    }
 }

@@ -157,8 +157,8 @@ fn ground_mission(epoch_utc: &str, ut1_minus_utc_s: f64) -> Mission {
     m.orbit.arg_latitude_deg = 35.8;
     m.orbit.epoch_utc = epoch_utc.into();
     m.orbit.ut1_minus_utc_s = ut1_minus_utc_s;
-    m.target.position_m = None;
-    m.target.ground = Some(SITE);
+    m.target_mut().position_m = None;
+    m.target_mut().ground = Some(SITE);
     m.maneuver_s = 600.0;
     m.sim.duration_s = 3000.0;
     m
@@ -274,7 +274,7 @@ fn refused(mission: Mission, field: &str) -> String {
 fn a_latitude_beyond_the_pole_is_refused_naming_the_field() {
     for lat in [95.0, -90.5, f64::NAN] {
         let mut m = ground_mission("2027-03-21T01:30:00Z", 0.0);
-        m.target.ground.as_mut().unwrap().latitude_deg = lat;
+        m.target_mut().ground.as_mut().unwrap().latitude_deg = lat;
         let message = refused(m, "target.ground.latitude_deg");
         assert!(
             message.contains("between -90 and 90 degrees") && message.contains(&format!("{lat}")),
@@ -283,7 +283,7 @@ fn a_latitude_beyond_the_pole_is_refused_naming_the_field() {
     }
     // The poles themselves are sites.
     let mut m = ground_mission("2027-03-21T01:30:00Z", 0.0);
-    m.target.ground.as_mut().unwrap().latitude_deg = 90.0;
+    m.target_mut().ground.as_mut().unwrap().latitude_deg = 90.0;
     assert!(m.target_motion(100.0).is_ok());
 }
 
@@ -311,7 +311,7 @@ fn a_malformed_epoch_is_refused_naming_the_field_and_the_text() {
 #[test]
 fn two_kinds_of_target_at_once_are_refused_naming_both() {
     let mut m = ground_mission("2027-03-21T01:30:00Z", 0.0);
-    m.target.celestial = Some(Celestial {
+    m.target_mut().celestial = Some(Celestial {
         ra_deg: 279.23473,
         dec_deg: 38.78369,
     });
@@ -320,15 +320,15 @@ fn two_kinds_of_target_at_once_are_refused_naming_both() {
         message.contains("exactly one kind") && message.contains("ground and celestial"),
         "{message}"
     );
-    m.target.position_m = Some([0.0, -1000.0, 0.0]);
+    m.target_mut().position_m = Some([0.0, -1000.0, 0.0]);
     let message = refused(m.clone(), "target");
     assert!(
         message.contains("position_m and ground and celestial"),
         "{message}"
     );
-    m.target.position_m = None;
-    m.target.ground = None;
-    m.target.celestial = None;
+    m.target_mut().position_m = None;
+    m.target_mut().ground = None;
+    m.target_mut().celestial = None;
     let message = refused(m, "target");
     assert!(message.contains("got none"), "{message}");
     assert_eq!(FieldPath::field("target").to_string(), "target");
@@ -396,8 +396,8 @@ fn the_shipped_geometries_are_clear() {
         s.orbit.inclination_deg = 51.6;
         s.orbit.raan_deg = 350.0;
         s.orbit.arg_latitude_deg = 0.0;
-        s.target.ground = None;
-        s.target.celestial = Some(Celestial {
+        s.target_mut().ground = None;
+        s.target_mut().celestial = Some(Celestial {
             ra_deg: 279.23473,
             dec_deg: 38.78369,
         });

@@ -217,7 +217,7 @@ fn a_satellite_held_in_lvlh_stores_the_gravity_gradient_momentum_in_its_wheels()
     m.satellites[0].position_m = [0.0, 0.0, 0.0];
     m.satellites[0].inertia_kg_m2 = [10.0, 14.0, 8.0];
     let angle = 30f64.to_radians();
-    m.target = boresight_core::scenario::Target::lvlh(
+    *m.target_mut() = boresight_core::scenario::Target::lvlh(
         "off-nadir",
         [100.0 * angle.sin(), -100.0 * angle.cos(), 0.0],
     );

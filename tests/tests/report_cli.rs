@@ -44,7 +44,7 @@ fn every_mission_writes_a_complete_report_of_what_it_has() {
         assert_eq!(has_prefix("attitude_"), own, "{m}");
         assert_eq!(has("formation_errors.png"), large, "{m}");
         assert_eq!(has("formation_histograms.png"), large, "{m}");
-        assert_eq!(has("target.png"), spec.target.ground.is_some(), "{m}");
+        assert_eq!(has("target.png"), spec.target().ground.is_some(), "{m}");
         let sensors = spec.sensors.is_some();
         assert_eq!(
             has_prefix("estimation_"),

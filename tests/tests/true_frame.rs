@@ -105,8 +105,8 @@ fn never_visible() -> Mission {
     let mut m = load("ground_pass.ron");
     m.sim.duration_s = 1200.0;
     m.maneuver_s = 100.0;
-    m.target.elevation_mask_deg = Some(85.0);
-    m.target.ground.as_mut().unwrap().latitude_deg = -60.0;
+    m.target_mut().elevation_mask_deg = Some(85.0);
+    m.target_mut().ground.as_mut().unwrap().latitude_deg = -60.0;
     m
 }
 

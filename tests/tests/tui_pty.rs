@@ -233,7 +233,7 @@ fn the_workbench_in_a_pseudo_terminal() {
     let original = mission::load(&mission).unwrap();
     assert_eq!(m.satellites[0].position_m, [87.60254037844386, 0.0, -50.0]);
     assert_eq!(m.satellites[1..], original.satellites[1..]);
-    assert_eq!(m.target, original.target);
+    assert_eq!(m.target(), original.target());
     assert_eq!(
         std::fs::read_to_string(&mission).unwrap(),
         std::fs::read_to_string(common::root().join("missions/kr0865904.ron")).unwrap(),

@@ -19,7 +19,7 @@ mod tests {
         let m = crate::mission::parse(TEXT, LABEL).expect("the built-in mission parses");
         let patent = Mission::patent_example();
         assert_eq!(m.satellites, patent.satellites);
-        assert_eq!(m.target, patent.target);
+        assert_eq!(m.target(), patent.target());
         assert_eq!(m.orbit, patent.orbit);
         assert_eq!(m.sensors, Some(Mission::seed2_sensors()));
         assert_eq!(m.sensing, Some(Sensing::Estimated));

@@ -199,7 +199,7 @@ mod tests {
         assert_eq!(m.name, "KR 10-0865904 worked example");
         assert_eq!(m.description, "");
         assert_eq!(m.orbit.radius_m, 7_200_000.0);
-        assert_eq!(m.target.name, "target");
+        assert_eq!(m.target().name, "target");
         assert_eq!(m.satellites.len(), 3);
         for s in &m.satellites {
             assert_eq!(s.attitude_q, [0.0, 0.0, 0.0, 1.0]);
@@ -363,10 +363,12 @@ mod tests {
             invalid(&MINIMAL.replace("(radius_m: 7200000.0)", "(radius_m: \"big\")"));
         assert_eq!((line, field.as_str()), (3, "orbit.radius_m"));
         assert!(message.contains("Expected float"), "{message}");
+        // With `targets` as the other way to write them, a missing target is the check's
+        // error: neither is written, so it is located at the start of the file.
         let (line, _, field, message) =
             invalid(&MINIMAL.replace("    target: (position_m: (100.0, -100.0, 100.0)),\n", ""));
-        assert_eq!((line, field.as_str()), (9, "mission"));
-        assert!(message.contains("`target`"), "{message}");
+        assert_eq!((line, field.as_str()), (1, "targets"));
+        assert!(message.contains("give target: (…)"), "{message}");
         let (line, col, _, _) = invalid("");
         assert_eq!((line, col), (1, 1));
         let (line, _, _, message) = invalid(&format!("{MINIMAL} trailing"));

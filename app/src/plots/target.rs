@@ -73,8 +73,8 @@ pub(super) fn target_job(sc: &Scenario, t: (f64, f64)) -> Option<Job<'_>> {
         return None;
     };
     let spec = sc.mission();
-    let site = spec.target.ground?;
-    let name = spec.target.name.as_str();
+    let site = spec.target().ground?;
+    let name = spec.target().name.as_str();
     let mission = spec.name.as_str();
     let interval = spec.sim.output_interval_s;
     let duration = spec.sim.duration_s;

@@ -124,8 +124,8 @@ fn passes_section(md: &mut String, r: &ReportInput, listed: &[usize]) {
     let _ = writeln!(
         md,
         "\n### Passes over {} (elevation ≥ {}°, seen from the chief)\n",
-        escape(&spec.target.name),
-        spec.target.mask_deg()
+        escape(&spec.target().name),
+        spec.target().mask_deg()
     );
     if sc.passes().is_empty() {
         let _ = writeln!(md, "No pass in the run.");
@@ -183,7 +183,7 @@ fn passes_section(md: &mut String, r: &ReportInput, listed: &[usize]) {
 
 /// The mission table's target row: the point in LVLH, the site or the star.
 fn target_row(sc: &Scenario) -> (&'static str, String) {
-    let t = &sc.mission().target;
+    let t = &sc.mission().target();
     if let Some(g) = &t.ground {
         let passes = sc.passes().len();
         return (
@@ -551,6 +551,10 @@ pub fn markdown(r: &ReportInput) -> String {
                     Structure::FixedAt { t_s } => format!(
                         "FixedAt({t_s} s): the structure is planned for the target then and held; the attitudes track"
                     ),
+                    Structure::Attitude => {
+                        "Attitude: the formation stays where it is; each boresight turns onto the target"
+                            .to_string()
+                    }
                 },
             ),
         );

@@ -462,6 +462,7 @@ impl Summary {
         let structure = match spec.guidance.structure {
             Structure::Track => "Track".to_string(),
             Structure::FixedAt { t_s } => format!("FixedAt({t_s})"),
+            Structure::Attitude => "Attitude".to_string(),
         };
         Summary {
             mission: spec.name.clone(),
@@ -490,7 +491,7 @@ impl Summary {
             },
             thrusters_pulse_min_on_s: spec.thrusters_pulse.map(|p| p.min_on_s),
             target: TargetJson {
-                name: spec.target.name.clone(),
+                name: spec.target().name.clone(),
                 kind: scenario.target().kind().name(),
                 passes: PassJson::all(scenario.passes()),
             },

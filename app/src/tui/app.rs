@@ -188,7 +188,7 @@ impl App {
     fn blank(mission: Mission, path: Option<PathBuf>) -> App {
         let track = Track::of(&mission);
         let mut remembered = Remembered::default();
-        remembered.keep(&mission.target);
+        remembered.keep(mission.target());
         let mut budget = BudgetPreview::default();
         budget.refresh(&mission, 0);
         let export_dir = crate::report::folder::default_for(path.as_deref());
@@ -240,7 +240,7 @@ impl App {
     pub fn selected_name(&self) -> String {
         match self.mission.satellites.get(self.selected) {
             Some(s) => s.name.clone(),
-            None => self.mission.target.name.clone(),
+            None => self.mission.target().name.clone(),
         }
     }
 
@@ -255,7 +255,7 @@ impl App {
     pub(super) fn selected_position(&self) -> [f64; 3] {
         match self.mission.satellites.get(self.selected) {
             Some(s) => s.position_m,
-            None => self.mission.target.position_m.unwrap_or_default(),
+            None => self.mission.target().position_m.unwrap_or_default(),
         }
     }
 
@@ -269,6 +269,6 @@ impl App {
 
     /// The target's kind.
     pub fn target_kind(&self) -> Kind {
-        Kind::of(&self.mission.target)
+        Kind::of(self.mission.target())
     }
 }

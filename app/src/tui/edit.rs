@@ -94,7 +94,7 @@ impl App {
     pub(super) fn refresh(&mut self) {
         self.selected = self.selected.min(self.mission.satellites.len());
         self.track.update(&self.mission);
-        self.remembered.keep(&self.mission.target);
+        self.remembered.keep(self.mission.target());
         self.preview_t_s = self.clamped_time(self.preview_t_s);
         self.preview = Preview::of(&self.mission, &self.track, self.preview_t_s);
     }
@@ -194,7 +194,7 @@ impl App {
         };
         let what = target_text(&target);
         self.edit(&format!("target: {} {what}", kind.name()), |m| {
-            m.target = target
+            *m.target_mut() = target
         });
         // The view starts over as on opening: zoomed on the formation if the target is far.
         self.geometry.fit_target = !self.target_is_far();
@@ -250,7 +250,7 @@ impl App {
     /// Applies `target` if the core's check accepts it; `Err` is the check's message.
     pub(super) fn set_target(&mut self, target: crate::mission::Target) -> Result<(), String> {
         let what = format!("target: {}", target_text(&target));
-        self.checked_edit(&what, |m| m.target = target)
+        self.checked_edit(&what, |m| *m.target_mut() = target)
     }
 
     /// Moves the selection to `p` \[m\] if the check accepts it; `Err` says why not (a target
@@ -270,8 +270,8 @@ impl App {
         self.checked_edit(&what, |m| match m.satellites.get_mut(i) {
             Some(s) => s.position_m = p,
             None => {
-                if m.target.position_m.is_some() {
-                    m.target.position_m = Some(p);
+                if m.target().position_m.is_some() {
+                    m.target_mut().position_m = Some(p);
                 }
             }
         })

@@ -829,7 +829,7 @@ fn switching_the_target_s_kind_starts_from_where_it_is_and_undoes() {
     // (near the equator: the orbit is equatorial in GCRS, whose equator is 0.15° from the
     // Earth's equator of 2027 by precession).
     press(&mut app, &mut rt, "tK");
-    let t = &app.mission.target;
+    let t = app.mission.target();
     let g = t.ground.expect("a ground site");
     assert!(t.position_m.is_none() && t.celestial.is_none() && t.elevation_mask_deg.is_none());
     assert!(g.latitude_deg.abs() < 0.2 && g.altitude_m == 0.0, "{g:?}");
@@ -856,7 +856,7 @@ fn switching_the_target_s_kind_starts_from_where_it_is_and_undoes() {
         .expect("aim")
         .line_of_sight(&nalgebra::Vector3::zeros());
     press(&mut app, &mut rt, "K");
-    let c = app.mission.target.celestial.expect("a star");
+    let c = app.mission.target().celestial.expect("a star");
     assert!((-90.0..=90.0).contains(&c.dec_deg) && (0.0..360.0).contains(&c.ra_deg));
     match app.preview.aim {
         // Rounded to 1e-4° in the mission.
@@ -866,18 +866,18 @@ fn switching_the_target_s_kind_starts_from_where_it_is_and_undoes() {
     assert!(screen(&app, 120, 40).contains("star · K switches the kind"));
     // Star → LVLH: back to the point the target had.
     press(&mut app, &mut rt, "K");
-    assert_eq!(app.mission.target, original.target);
+    assert_eq!(app.mission.target(), original.target());
     // Each switch is one edit: undo walks back through them, redo forward.
     press(&mut app, &mut rt, "uu");
-    assert!(app.mission.target.celestial.is_none() && app.mission.target.ground.is_some());
+    assert!(app.mission.target().celestial.is_none() && app.mission.target().ground.is_some());
     press(&mut app, &mut rt, "u");
     assert_eq!(app.mission, original);
     assert!(!app.is_modified());
     press(&mut app, &mut rt, "U");
-    assert!(app.mission.target.ground.is_some());
+    assert!(app.mission.target().ground.is_some());
     // Around the three kinds, the ground site is the one it was.
     press(&mut app, &mut rt, "KKK");
-    assert_eq!(app.mission.target.ground, Some(g));
+    assert_eq!(app.mission.target().ground, Some(g));
     // A site and a star are saved and read back like any other field.
     let dir = tempfile::tempdir().expect("tempdir");
     for kind in ["site", "star"] {
@@ -910,13 +910,13 @@ fn typing_a_latitude_replans_and_updates_the_passes() {
     );
     press_code(&mut app, &mut rt, KeyCode::Esc);
     answer(&mut app, &mut rt, "c", "40, 127.36, 80");
-    let g = app.mission.target.ground.expect("site");
+    let g = app.mission.target().ground.expect("site");
     assert_eq!(
         (g.latitude_deg, g.longitude_deg, g.altitude_m),
         (40.0, 127.36, 80.0)
     );
     // The default mask stays unwritten.
-    assert_eq!(app.mission.target.elevation_mask_deg, None);
+    assert_eq!(app.mission.target().elevation_mask_deg, None);
     assert_ne!(q_d(&app, 0), before);
     let text = screen(&app, 120, 40);
     assert!(text.contains("40° N, 127.36° E, 80 m"), "{text}");
@@ -932,7 +932,7 @@ fn typing_a_latitude_replans_and_updates_the_passes() {
     );
     // A fourth number is the mask: 30° shortens the pass.
     answer(&mut app, &mut rt, "c", "40, 127.36, 80, 30");
-    assert_eq!(app.mission.target.elevation_mask_deg, Some(30.0));
+    assert_eq!(app.mission.target().elevation_mask_deg, Some(30.0));
     assert!(screen(&app, 120, 40).contains("mask 30°"));
     let p = app.track.passes[0];
     assert!(p.los_s - p.aos_s < 300.0, "{p:?}");
@@ -987,7 +987,7 @@ fn a_bad_latitude_is_the_core_check_s_error_in_the_prompt() {
     );
     press_code(&mut app, &mut rt, KeyCode::Esc);
     answer(&mut app, &mut rt, "c", "279.23473, 38.78369");
-    let c = app.mission.target.celestial.expect("star");
+    let c = app.mission.target().celestial.expect("star");
     assert_eq!((c.ra_deg, c.dec_deg), (279.23473, 38.78369));
     assert!(screen(&app, 120, 40).contains("RA 279.23473°, Dec +38.78369°"));
 }

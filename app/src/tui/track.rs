@@ -117,7 +117,7 @@ impl Track {
     pub fn of(mission: &Mission) -> Track {
         let key: Key = (
             mission.orbit.clone(),
-            mission.target.clone(),
+            mission.target().clone(),
             mission.sim.duration_s,
             mission.perturbations,
             mission.sim.dt_s,
@@ -163,7 +163,7 @@ impl Track {
     /// did.
     pub fn update(&mut self, mission: &Mission) -> bool {
         let same = self.key.0 == mission.orbit
-            && self.key.1 == mission.target
+            && self.key.1 == *mission.target()
             && self.key.2.to_bits() == mission.sim.duration_s.to_bits()
             && self.key.3 == mission.perturbations
             && self.key.4.to_bits() == mission.sim.dt_s.to_bits();
@@ -291,6 +291,7 @@ pub fn switched(
         ground: None,
         celestial: None,
         elevation_mask_deg: None,
+        priority: None,
     };
     let aim = track.aim(t_s);
     let origin = match kind {

@@ -784,8 +784,8 @@ mod tests {
         ground.orbit.raan_deg = 149.6;
         ground.orbit.arg_latitude_deg = 35.8;
         ground.orbit.epoch_utc = "2027-03-21T01:30:00Z".into();
-        ground.target.position_m = None;
-        ground.target.ground = Some(GroundSite {
+        ground.target_mut().position_m = None;
+        ground.target_mut().ground = Some(GroundSite {
             latitude_deg: 36.37,
             longitude_deg: 127.36,
             altitude_m: 80.0,
@@ -796,8 +796,8 @@ mod tests {
         assert!(n > MAX_NODES && n < 300, "{n} instants in the pass");
 
         let mut star = estimated(Mission::patent_example(), 4000.0);
-        star.target.position_m = None;
-        star.target.celestial = Some(Celestial {
+        star.target_mut().position_m = None;
+        star.target_mut().celestial = Some(Celestial {
             ra_deg: 101.3,
             dec_deg: -16.7,
         });

@@ -16,7 +16,7 @@
 
 pub use super::error::{FieldPath, ScenarioError, Segment};
 use super::limits as L;
-use super::schema::{Mission, Sensing, Sensors, Structure, Unload};
+use super::schema::{Mission, Sensing, Sensors, Structure, Target, Unload};
 use crate::allocation::{self, AllocatorError, AttitudeActuator, Thruster};
 use crate::attitude::Quat;
 use crate::earth::Epoch;
@@ -184,14 +184,53 @@ impl Mission {
         Epoch::parse(&self.orbit.epoch_utc, ut1)
             .map_err(|e| bad(&orbit.key("epoch_utc"), e.to_string()))?;
         self.check_chief()?;
-        self.check_target()?;
+        self.check_targets()?;
         Ok(())
     }
 
-    /// The target: its name, exactly one kind, and that kind's coordinates.
-    fn check_target(&self) -> Result<(), ScenarioError> {
-        let target = FieldPath::field("target");
-        let t = &self.target;
+    /// The targets: exactly one of `target` and `targets` (a non-empty list), unique names,
+    /// and each target's own fields.
+    fn check_targets(&self) -> Result<(), ScenarioError> {
+        match (&self.target, self.targets.is_empty()) {
+            (Some(_), false) => {
+                return Err(bad(
+                    &FieldPath::field("targets"),
+                    "expected either target: (…) or targets: [(…), …], got both",
+                ));
+            }
+            (None, true) => {
+                return Err(bad(
+                    &FieldPath::field("targets"),
+                    "expected a target: give target: (…) or a non-empty targets: [(…), …]",
+                ));
+            }
+            _ => {}
+        }
+        if let Some(t) = &self.target {
+            return Self::check_target(&FieldPath::field("target"), t);
+        }
+        let list = FieldPath::field("targets");
+        let mut seen: HashMap<&str, usize> = HashMap::with_capacity(self.targets.len());
+        for (i, t) in self.targets.iter().enumerate() {
+            let at = list.index(i);
+            Self::check_target(&at, t)?;
+            if let Some(&first) = seen.get(t.name.as_str()) {
+                return Err(bad(
+                    &at.key("name"),
+                    format!(
+                        "targets[{i}] repeats the name \"{}\" of targets[{first}]; expected unique names",
+                        t.name
+                    ),
+                ));
+            }
+            seen.insert(&t.name, i);
+        }
+        Ok(())
+    }
+
+    /// One target at `target`: its name, exactly one kind, that kind's coordinates, its
+    /// priority.
+    fn check_target(target: &FieldPath, t: &Target) -> Result<(), ScenarioError> {
         name(&target.key("name"), &t.name)?;
         let kinds: Vec<&str> = [
             ("position_m", t.position_m.is_some()),
@@ -205,13 +244,13 @@ impl Mission {
             1 => {}
             0 => {
                 return Err(bad(
-                    &target,
+                    target,
                     "expected one kind of target: position_m (fixed in LVLH), ground (a site) or celestial (a star), got none",
                 ));
             }
             _ => {
                 return Err(bad(
-                    &target,
+                    target,
                     format!(
                         "expected exactly one kind of target, got {} at once",
                         kinds.join(" and ")
@@ -242,6 +281,9 @@ impl Mission {
             let celestial = target.key("celestial");
             L::RIGHT_ASCENSION_DEG.check(&celestial.key("ra_deg"), c.ra_deg)?;
             angle_within(&celestial.key("dec_deg"), c.dec_deg, "a declination")?;
+        }
+        if let Some(p) = t.priority {
+            L::PRIORITY.check(&target.key("priority"), p)?;
         }
         if let Some(mask) = t.elevation_mask_deg {
             let field = target.key("elevation_mask_deg");

@@ -29,7 +29,13 @@ impl Mission {
                 drag_coefficient: super::schema::DEFAULT_DRAG_COEFFICIENT,
                 mass_kg: None,
             },
-            target: Target::lvlh(super::schema::DEFAULT_TARGET_NAME, [100.0, -100.0, 100.0]),
+            target: Some(Target::lvlh(
+                super::schema::DEFAULT_TARGET_NAME,
+                [100.0, -100.0, 100.0],
+            )),
+            targets: Vec::new(),
+            timeline: None,
+            timeline_idle: Default::default(),
             satellites: vec![
                 Satellite::at("A", [50.0 * r3, 0.0, -50.0]),
                 Satellite::at("B", [-50.0 * r3, 0.0, -50.0]),
@@ -91,7 +97,7 @@ impl Mission {
             .map(|o| o.mean_motion_rad_s())
             .unwrap_or_default();
         m.name = "Seed 2: gyro and two star trackers, MEKF".into();
-        m.target.position_m = Some([0.0, 0.0, 1000.0]);
+        m.target_mut().position_m = Some([0.0, 0.0, 1000.0]);
         let mut sc = Satellite::at("SC", [0.0; 3]);
         sc.angular_velocity_rad_s = [0.0, 0.0, 0.00106 - n];
         m.satellites = vec![sc];

@@ -206,6 +206,8 @@ pub const LATITUDE_DEG: Limit = symmetric(90.0, "deg", "a quarter turn");
 
 /// A body rate \[rad/s\] per axis: 10 rad/s is a tumble no attitude loop recovers from.
 pub const ANGULAR_VELOCITY_RAD_S: Limit = symmetric(10.0, "rad/s", "a tumble of 95 rpm");
+/// A target's priority in an `Auto` timeline (a weight: only ratios matter).
+pub const PRIORITY: Limit = positive(1e6, "", "a million times the default weight");
 /// A satellite's or the chief's mass \[kg\]: the International Space Station is 4.2 × 10⁵ kg.
 pub const MASS_KG: Limit = positive(1e7, "kg", "20 space stations");
 /// Propellant on board \[kg\] (also less than the satellite's mass, checked there).
@@ -335,8 +337,8 @@ mod tests {
         );
 
         let mut m = Mission::patent_example();
-        m.target.position_m = None;
-        m.target.celestial = Some(Celestial {
+        m.target_mut().position_m = None;
+        m.target_mut().celestial = Some(Celestial {
             ra_deg: 400.0,
             dec_deg: 10.0,
         });

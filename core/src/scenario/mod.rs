@@ -20,7 +20,9 @@
 //! on a valid scenario ([`Scenario::with_seed`]) without checking again; any other change means
 //! building a new one.
 
-pub mod check;
+mod campaign;
+pub use campaign::Campaign;
+mod check;
 mod clearance;
 pub mod error;
 pub mod examples;
@@ -36,7 +38,7 @@ pub use schema::{
     DEFAULT_MAX_WHEEL_MOMENTUM_NMS, DEFAULT_MIN_ON_S, DEFAULT_PROPELLANT_FRACTION, Drag, Estimator,
     GroundSite, GuidanceSettings, Gyro, Mission, Orbit, PerSatellite, PerturbationSettings,
     ReportSettings, Satellite, Sensing, Sensors, SimSettings, StarTracker, Structure, Target,
-    Thruster, ThrusterPulse, Unload, Wheels,
+    Thruster, ThrusterPulse, Timeline, TimelineEntry, TimelineIdle, Unload, Wheels,
 };
 
 use crate::allocation::{self, AttitudeActuator, Thruster as ThrusterConfig};
@@ -44,6 +46,7 @@ use crate::attitude::Quat;
 use crate::chief::{ChiefModel, ChiefPath, Lvlh};
 use crate::dynamics::SatState;
 use crate::earth::{self, EarthOrientation, Epoch};
+use crate::flight::SatFlight;
 use crate::geomagnetic::Dipole;
 use crate::guidance::{Frame, Motion, SatGuidance};
 use crate::momentum::UnloadConfig;
@@ -154,15 +157,23 @@ impl Mission {
         })
     }
 
-    /// The target in SI: degrees → radians, a site through WGS-84 to ITRS, a star's right
-    /// ascension and declination to its GCRS unit direction.
-    fn target_place(&self) -> Result<TargetPlace, ScenarioError> {
-        let t = &self.target;
+    /// Where target `i` is written: `target`, or `targets[i]`.
+    pub fn target_field(&self, i: usize) -> FieldPath {
+        if self.target.is_some() {
+            FieldPath::field("target")
+        } else {
+            FieldPath::field("targets").index(i)
+        }
+    }
+
+    /// Target `t` (written at `field`) in SI: degrees → radians, a site through WGS-84 to
+    /// ITRS, a star's right ascension and declination to its GCRS unit direction.
+    fn target_place(t: &Target, field: &FieldPath) -> Result<TargetPlace, ScenarioError> {
         if let Some(g) = &t.ground {
             let (site_itrs_m, up_itrs) =
                 earth::site_itrs(g.latitude_deg, g.longitude_deg, g.altitude_m).map_err(|e| {
                     ScenarioError::Field {
-                        field: FieldPath::field("target").key("ground"),
+                        field: field.key("ground"),
                         message: e.to_string(),
                     }
                 })?;
@@ -182,9 +193,24 @@ impl Mission {
         )))
     }
 
-    /// The target's motion, with the Earth's orientation ready for `0 ≤ t ≤ span_s`. Checks
-    /// the orbit, the epoch and the target first.
+    /// The first target's motion, with the Earth's orientation ready for `0 ≤ t ≤ span_s`.
+    /// Checks the orbit, the epoch and the targets first.
     pub fn target_motion(&self, span_s: f64) -> Result<TargetMotion, ScenarioError> {
+        let mut all = self.target_motions_upto(span_s, 1)?;
+        Ok(all.remove(0))
+    }
+
+    /// Every target's motion, in mission order, on one chief and one Earth orientation ready
+    /// for `0 ≤ t ≤ span_s`. Checks the orbit, the epoch and the targets first.
+    pub fn target_motions(&self, span_s: f64) -> Result<Vec<TargetMotion>, ScenarioError> {
+        self.target_motions_upto(span_s, usize::MAX)
+    }
+
+    fn target_motions_upto(
+        &self,
+        span_s: f64,
+        at_most: usize,
+    ) -> Result<Vec<TargetMotion>, ScenarioError> {
         self.check_orbit_and_target()?;
         let epoch =
             Epoch::parse(&self.orbit.epoch_utc, self.orbit.ut1_minus_utc_s).map_err(|e| {
@@ -194,11 +220,19 @@ impl Mission {
                 }
             })?;
         let chief = ChiefPath::new(&self.chief_model()?, self.sim.dt_s, span_s);
-        Ok(TargetMotion::new(
-            self.target_place()?,
-            chief,
-            EarthOrientation::new(epoch, span_s),
-        ))
+        let earth = EarthOrientation::new(epoch, span_s);
+        self.targets()
+            .iter()
+            .take(at_most)
+            .enumerate()
+            .map(|(i, t)| {
+                Ok(TargetMotion::new(
+                    Self::target_place(t, &self.target_field(i))?,
+                    chief.clone(),
+                    earth.clone(),
+                ))
+            })
+            .collect()
     }
 
     /// The plan for the target where it is `t_s` seconds after the epoch (what `plan --at`
@@ -264,6 +298,8 @@ pub struct PointingWindow {
     pub from_s: f64,
     /// A ground target's passes.
     pub passes: Option<Vec<Pass>>,
+    /// A timeline's entries `[from, to)` \[s\].
+    pub entries: Option<Vec<(f64, f64)>>,
 }
 
 impl PointingWindow {
@@ -274,6 +310,10 @@ impl PointingWindow {
                 .passes
                 .as_ref()
                 .is_none_or(|p| p.iter().any(|p| p.contains(t_s)))
+            && self
+                .entries
+                .as_ref()
+                .is_none_or(|e| e.iter().any(|&(a, b)| t_s >= a && t_s < b))
     }
 }
 
@@ -284,6 +324,10 @@ pub struct Scenario {
     orbit: CircularOrbit,
     chief: ChiefModel,
     target: TargetMotion,
+    /// Every target, in mission order (the first is `target`).
+    targets: Vec<TargetMotion>,
+    /// The timeline over several targets, when there is one.
+    campaign: Option<Campaign>,
     passes: Vec<Pass>,
     motion: Motion,
     /// The plan guidance flies to (the plan at `FixedAt`'s instant, else `plan`).
@@ -303,10 +347,11 @@ impl Scenario {
         let orbit = mission.circular_orbit()?;
         let fixed_at = match mission.guidance.structure {
             Structure::FixedAt { t_s } => Some(t_s),
-            Structure::Track => None,
+            Structure::Track | Structure::Attitude => None,
         };
         let duration_s = mission.sim.duration_s;
-        let target = mission.target_motion(duration_s.max(fixed_at.unwrap_or(0.0)))?;
+        let targets = mission.target_motions(duration_s.max(fixed_at.unwrap_or(0.0)))?;
+        let target = targets[0].clone();
         let specs = mission.satellite_specs();
         let plan_for = |t_s: f64| {
             planner::plan_any_towards(&specs, &target.aim(t_s)).map_err(ScenarioError::Geometry)
@@ -331,11 +376,18 @@ impl Scenario {
             .map(|sensors| navigation_config(&mission, sensors, &schedule));
         let warnings = warnings::warnings(&mission, &thrusters);
         let chief = mission.chief_model()?;
+        let first_positions: Vec<Vector3<f64>> = match mission.guidance.structure {
+            Structure::Attitude => specs.iter().map(|s| s.r_h_m).collect(),
+            _ => flown.satellites.iter().map(|s| s.r_after_h_m).collect(),
+        };
+        let campaign = campaign::plan(&mission, &targets, &first_positions)?;
         let mut scenario = Scenario {
             mission,
             orbit,
             chief,
             target,
+            targets,
+            campaign,
             passes,
             motion,
             flown,
@@ -356,7 +408,7 @@ impl Scenario {
             scenario.motion,
         )?;
         if scenario.target_never_visible() {
-            let t = &scenario.mission.target;
+            let t = scenario.mission.target();
             let warning = format!(
                 "target.elevation_mask_deg: \"{}\" is never above its {}° mask during the {} s run: there are no passes, so no in-pass pointing and no budget figures",
                 t.name,
@@ -422,13 +474,43 @@ impl Scenario {
     }
 
     /// The frame guidance reads at `t_s`: LVLH's attitude and its motion in the controllers'
-    /// model (`control.model`) on the run's chief, and the target.
+    /// model (`control.model`) on the run's chief, and the active target.
     pub fn frame(&self, t_s: f64) -> Frame {
         let lvlh = self.target.chief().lvlh(t_s);
         Frame {
             q_hn: lvlh.q_hn(),
             motion: self.mission.control.model.motion(&lvlh, &self.orbit),
-            target: self.target.state(t_s),
+            target: self.active_target(t_s).1.state(t_s),
+        }
+    }
+
+    /// Every target and how it moves, in mission order.
+    pub fn targets(&self) -> &[TargetMotion] {
+        &self.targets
+    }
+
+    /// The timeline over several targets (its windows, entries and flights), if any.
+    pub fn campaign(&self) -> Option<&Campaign> {
+        self.campaign.as_ref()
+    }
+
+    /// The target pointed at (or turned to) at `t_s`, with its index in the mission: the
+    /// timeline's active entry's, or the one target.
+    pub fn active_target(&self, t_s: f64) -> (usize, &TargetMotion) {
+        match &self.campaign {
+            None => (0, &self.target),
+            Some(c) => {
+                let i = c.timeline.entries()[c.timeline.active(t_s)].target;
+                (i, &self.targets[i])
+            }
+        }
+    }
+
+    /// Satellite `i`'s command over the run: its guidance, or the timeline's.
+    pub fn flight(&self, i: usize) -> SatFlight {
+        match &self.campaign {
+            None => SatFlight::Single(Box::new(self.guidance(i))),
+            Some(c) => c.flights[i].clone(),
         }
     }
 
@@ -444,9 +526,24 @@ impl Scenario {
 
     /// The instants the pointing statistics and the budget's indices take.
     pub fn pointing_window(&self) -> PointingWindow {
-        PointingWindow {
-            from_s: self.mission.pointing_window_start_s(),
-            passes: (self.target.kind() == TargetKind::Ground).then(|| self.passes.clone()),
+        match &self.campaign {
+            None => PointingWindow {
+                from_s: self.mission.pointing_window_start_s(),
+                passes: (self.target.kind() == TargetKind::Ground).then(|| self.passes.clone()),
+                entries: None,
+            },
+            // With a timeline: inside its entries.
+            Some(c) => PointingWindow {
+                from_s: 0.0,
+                passes: None,
+                entries: Some(
+                    c.timeline
+                        .entries()
+                        .iter()
+                        .map(|e| (e.from_s, e.to_s))
+                        .collect(),
+                ),
+            },
         }
     }
 

@@ -17,7 +17,7 @@ pub fn warnings(m: &Mission, thrusters: &[Vec<Thruster>]) -> Vec<String> {
     let mut w = Vec::new();
     if m.perturbations.drag.is_some()
         && m.orbit.drag_area_m2.is_none()
-        && m.target.position_m.is_none()
+        && m.target().position_m.is_none()
     {
         w.push(
             "orbit.drag_area_m2 is not given, so the chief flies without the drag every satellite feels: the target's passes are those of a chief that does not decay, and station keeping spends propellant holding the formation on it; give the chief's orbit.drag_area_m2 and orbit.mass_kg to fly the real one"

@@ -140,7 +140,7 @@ impl Simulation {
                 SatChain::new(
                     state,
                     navigation,
-                    scenario.guidance(i),
+                    scenario.flight(i),
                     Allocator::new(scenario.thrusters(i), &m.allocation)
                         .expect("thrusters and weights are validated with the scenario"),
                     m,
@@ -334,12 +334,12 @@ impl Simulation {
     fn prepare_block(&mut self, k0: u64, k1: u64) {
         let clock = self.shared.clock;
         let path = &self.shared.path;
-        let target = self.scenario.target();
+        let first = self.scenario.target();
         let dt = self.shared.dt_s;
         // The integrated chief's frames and the Earth's field are read at every tick.
         let field = self.shared.field.as_ref();
         let every = path.integrated() || field.is_some();
-        let earth = target.earth();
+        let earth = first.earth();
         let (model, orbit) = (self.shared.control.model, self.scenario.orbit());
         self.instants.clear();
         for k in k0..=k1 {
@@ -348,6 +348,7 @@ impl Simulation {
                 every || k.is_multiple_of(clock.control_ticks) || output || k == clock.total_ticks;
             let t = k as f64 * dt;
             self.instants.push(needed.then(|| {
+                let target = self.scenario.active_target(t).1;
                 let lvlh = path.lvlh(t);
                 Instant {
                     frame: Frame {

@@ -61,7 +61,8 @@ use crate::chain::{Demand, IdealEstimator, IdealSensors, NavState, Stage, Tick};
 use crate::chief::Lvlh;
 use crate::control::{self, MidPeriod, TorqueCommand, TrackingError};
 use crate::dynamics::{Actuation, Inertia, InertialOffset, SatState, World};
-use crate::guidance::{AimFrom, Desired, Frame, SatGuidance};
+use crate::flight::SatFlight;
+use crate::guidance::{AimFrom, Desired, Frame};
 use crate::navigation::{NavTruth, Navigation};
 use crate::perturbations::Torques;
 use crate::planner::Aim;
@@ -77,7 +78,7 @@ pub(super) struct SatChain {
     pub(super) navigation: Option<Box<Navigation>>,
     sensors: IdealSensors,
     estimator: IdealEstimator,
-    pub(super) guidance: SatGuidance,
+    pub(super) guidance: SatFlight,
     aimer: Aimer,
     /// The thrusters, the wheels and what they have spent.
     actuators: Actuators,
@@ -124,7 +125,7 @@ impl SatChain {
     pub(super) fn new(
         state: SatState,
         navigation: Option<Box<Navigation>>,
-        guidance: SatGuidance,
+        guidance: SatFlight,
         allocator: Allocator,
         mission: &Mission,
         index: usize,
@@ -523,6 +524,12 @@ impl SatChain {
         guided: &Desired,
         keep: bool,
     ) -> Option<Aimed> {
+        if !self.guidance.aims(t_s) {
+            // Holding or slewing between a timeline's entries: flown as guided, and aimed
+            // afresh from the next entry on.
+            self.aimer = Aimer::default();
+            return None;
+        }
         (shared.aim_from == AimFrom::Position && shared.control.attitude).then(|| {
             let r_v = [self.state.r_h_m, self.state.v_h_m_s];
             self.aimer.orient(

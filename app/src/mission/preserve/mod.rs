@@ -303,9 +303,9 @@ mod tests {
         let text = file("ground_pass.ron");
         let mut m = parse(&text, "m").unwrap();
         // A ground site becomes a point fixed in LVLH.
-        m.target.ground = None;
-        m.target.elevation_mask_deg = None;
-        m.target.position_m = Some([100.0, -100.0, 100.0]);
+        m.target_mut().ground = None;
+        m.target_mut().elevation_mask_deg = None;
+        m.target_mut().position_m = Some([100.0, -100.0, 100.0]);
         let out = saved(&text, &m);
         assert!(
             !out.contains("ground:") && !out.contains("elevation_mask_deg"),
@@ -325,9 +325,9 @@ mod tests {
         assert_eq!(comments(&out), comments(&text));
         // And a star.
         let mut m = parse(&text, "m").unwrap();
-        m.target.ground = None;
-        m.target.elevation_mask_deg = None;
-        m.target.celestial = Some(Celestial {
+        m.target_mut().ground = None;
+        m.target_mut().elevation_mask_deg = None;
+        m.target_mut().celestial = Some(Celestial {
             ra_deg: 279.23473,
             dec_deg: 38.78369,
         });
@@ -337,8 +337,8 @@ mod tests {
         // A star becomes a ground site, in a target written on one line.
         let text = file("star_pointing.ron");
         let mut m = parse(&text, "m").unwrap();
-        m.target.celestial = None;
-        m.target.ground = Some(GroundSite {
+        m.target_mut().celestial = None;
+        m.target_mut().ground = Some(GroundSite {
             latitude_deg: 36.37,
             longitude_deg: 127.36,
             altitude_m: 0.0,

@@ -141,7 +141,7 @@ impl App {
             (PromptKind::Coordinates, true, Kind::Star) => PromptKind::Star,
             (kind, ..) => kind,
         };
-        let t = &self.mission.target;
+        let t = self.mission.target();
         let input = match &kind {
             PromptKind::Coordinates => {
                 let p = self.selected_position();
@@ -205,7 +205,7 @@ impl App {
                     3..=4,
                     "latitude, longitude, altitude and optionally the elevation mask",
                 )?;
-                let t = &self.mission.target;
+                let t = self.mission.target();
                 let mask = match v.get(3) {
                     // The default is left unwritten unless the file wrote it.
                     Some(&m)
@@ -234,7 +234,7 @@ impl App {
                         ra_deg: v[0],
                         dec_deg: v[1],
                     }),
-                    ..self.mission.target.clone()
+                    ..self.mission.target().clone()
                 };
                 self.set_target(target).map(|()| None)
             }
@@ -260,7 +260,7 @@ impl App {
                 let what = format!("renamed {} to {text}", self.selected_name());
                 self.checked_edit(&what, |m| match m.satellites.get_mut(i) {
                     Some(s) => s.name = text.to_string(),
-                    None => m.target.name = text.to_string(),
+                    None => m.target_mut().name = text.to_string(),
                 })
                 .map(|()| None)
             }

@@ -348,10 +348,10 @@ fn results_say_when_the_mission_was_edited_after_the_run() {
 fn a_star_gets_its_own_name_and_a_right_ascension_its_range() {
     let (_dir, _path, mut app) = opened_copy("ground_pass.ron");
     let mut rt = Runtime::default();
-    assert_eq!(app.mission.target.name, "Daejeon");
+    assert_eq!(app.mission.target().name, "Daejeon");
     press(&mut app, &mut rt, "tK");
     assert_eq!(app.target_kind(), track::Kind::Star);
-    assert_eq!(app.mission.target.name, "star");
+    assert_eq!(app.mission.target().name, "star");
     answer(&mut app, &mut rt, "c", "400, 10");
     let e = prompt_error(&app).expect("refused in the prompt");
     assert!(
@@ -361,9 +361,9 @@ fn a_star_gets_its_own_name_and_a_right_ascension_its_range() {
     press_code(&mut app, &mut rt, KeyCode::Esc);
     // Back to the site: its own name again; and the target can be renamed.
     press(&mut app, &mut rt, "KK");
-    assert_eq!(app.mission.target.name, "Daejeon");
+    assert_eq!(app.mission.target().name, "Daejeon");
     answer(&mut app, &mut rt, "n", "Daejeon station");
-    assert_eq!(app.mission.target.name, "Daejeon station");
+    assert_eq!(app.mission.target().name, "Daejeon station");
     let mut app = patent();
     finished_run(&mut app, 20.0);
     assert!(screen(&app, 120, 40).contains("estimation RMS √(x²+y²+z²) of the axes"));

@@ -23,6 +23,7 @@
 
 use crate::allocation::{self, AllocationWeights};
 use crate::earth::DEFAULT_EPOCH_UTC;
+pub use crate::flight::TimelineIdle;
 pub use crate::guidance::{AimFrom, Structure};
 use crate::perturbations;
 use serde::{Deserialize, Serialize};
@@ -47,8 +48,20 @@ pub struct Mission {
     pub description: String,
     /// The chief's circular orbit.
     pub orbit: Orbit,
-    /// The common target: fixed in LVLH, a ground site or a star.
-    pub target: Target,
+    /// The common target: fixed in LVLH, a ground site or a star. Exactly one of `target` and
+    /// `targets` is written; `target: (…)` is a list of one, saved back as it was read.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<Target>,
+    /// Several targets, each pointed at in its windows as `timeline` says. Names unique.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub targets: Vec<Target>,
+    /// Which target is pointed at when (DESIGN.md §10). Default: with one target, that target
+    /// over the whole run (no timeline); with several, `Auto`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timeline: Option<Timeline>,
+    /// What the formation does between entries with nothing to do. Default `HoldLast`.
+    #[serde(default, skip_serializing_if = "TimelineIdle::is_default")]
+    pub timeline_idle: TimelineIdle,
     /// The formation: at least three satellites, or a lone one; names unique.
     pub satellites: Vec<Satellite>,
     /// Duration of the virtual-structure manoeuvre \[s\], ≥ 0. Default 1800.
@@ -91,6 +104,41 @@ pub struct Mission {
     /// The pointing budget predicted before the run. Default: [`Budget::default`].
     #[serde(default, skip_serializing_if = "Budget::is_default")]
     pub budget: Budget,
+}
+
+impl Mission {
+    /// Every target, in the order written (`target: (…)` is a list of one; empty only in a
+    /// mission that fails its check).
+    pub fn targets(&self) -> &[Target] {
+        match &self.target {
+            Some(t) => std::slice::from_ref(t),
+            None => &self.targets,
+        }
+    }
+
+    /// Every target, to edit in place.
+    pub fn targets_mut(&mut self) -> &mut [Target] {
+        match &mut self.target {
+            Some(t) => std::slice::from_mut(t),
+            None => &mut self.targets,
+        }
+    }
+
+    /// The first target: the one of a single-target mission. A mission with none (which fails
+    /// its check) reads the default LVLH origin.
+    pub fn target(&self) -> &Target {
+        static NONE: std::sync::LazyLock<Target> =
+            std::sync::LazyLock::new(|| Target::lvlh(DEFAULT_TARGET_NAME, [0.0; 3]));
+        self.targets().first().unwrap_or(&NONE)
+    }
+
+    /// The first target, to edit in place (one is added if there is none).
+    pub fn target_mut(&mut self) -> &mut Target {
+        if self.targets().is_empty() {
+            self.target = Some(Target::lvlh(DEFAULT_TARGET_NAME, [0.0; 3]));
+        }
+        &mut self.targets_mut()[0]
+    }
 }
 
 /// Mission field `budget`: how the pointing budget is taken (ECSS-E-ST-60-10C indices).
@@ -434,6 +482,35 @@ fn is_zero3(v: &[f64; 3]) -> bool {
     *v == [0.0; 3]
 }
 
+/// Mission field `timeline`: which target is pointed at when.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Timeline {
+    /// The entries that maximise the priority-weighted observed time, each a whole window of
+    /// its target, with time for the slew between consecutive ones (an exact optimum).
+    Auto,
+    /// These entries, in time order; each is checked against its target's windows, the one
+    /// before it and the slew between them.
+    Manual(Vec<TimelineEntry>),
+}
+
+/// One entry of a `Manual` timeline.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimelineEntry {
+    /// The target's name.
+    pub target: String,
+    /// Start \[s\].
+    pub from_s: f64,
+    /// End \[s\], > `from_s`.
+    pub to_s: f64,
+    /// How the formation points at it. Default: `guidance.structure`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub structure: Option<Structure>,
+}
+
+/// The default priority of a target.
+pub const DEFAULT_PRIORITY: f64 = 1.0;
+
 /// The common target (mission field `target`): exactly one of `position_m` (fixed in LVLH),
 /// `ground` (a site on the turning Earth) and `celestial` (a star).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -455,6 +532,10 @@ pub struct Target {
     /// [`DEFAULT_ELEVATION_MASK_DEG`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub elevation_mask_deg: Option<f64>,
+    /// The weight of its observed time in an `Auto` timeline, > 0. Default
+    /// [`DEFAULT_PRIORITY`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub priority: Option<f64>,
 }
 
 impl Target {
@@ -466,7 +547,13 @@ impl Target {
             ground: None,
             celestial: None,
             elevation_mask_deg: None,
+            priority: None,
         }
+    }
+
+    /// The priority, as written or the default.
+    pub fn priority(&self) -> f64 {
+        self.priority.unwrap_or(DEFAULT_PRIORITY)
     }
 
     /// The elevation mask \[deg\], as written or the default.

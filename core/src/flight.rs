@@ -1,0 +1,411 @@
+//! The pointing timeline as flown (DESIGN.md §10): the entries in time order, what the formation
+//! does between them, and each satellite's command over the whole run.
+//!
+//! **Frames and units.** LVLH `H`; attitudes as `D = dcm_hb` (body → LVLH); seconds.
+//!
+//! **Phases** (the same for every satellite). Entry `k` points at its target over
+//! `[from_k, to_k)` with its own guidance ([`SatGuidance`], planned as its structure says);
+//! the first entry's guidance runs from t = 0 (the formation's manoeuvre), the last one's goes
+//! on after its end. In the gap before entry `k` the slew into it takes `[a_k, b_k]`:
+//!
+//! ```text
+//! HoldLast:    hold entry k−1's command at to_{k−1} (fixed in LVLH) until a_k = from_k − T_k,
+//!              slew over [a_k, from_k]
+//! NextTarget:  slew over [to_{k−1}, b_k = to_{k−1} + T_k], then follow entry k's command
+//! ```
+//!
+//! with `T_k = min(gap, max over satellites of the quintic's rest-to-rest time at
+//! [`SLEW_TORQUE_SHARE`] of the torque limit)`, `√((10/√3) θ J_â / τ_â)` (its peak acceleration is `(10/√3) θ/T²`; bang-bang's
+//! `4 θ/T²` gives [`rest_to_rest_s`]).
+//!
+//! **The slew** chases the next entry's command `D_b(t)` from the held one `D_a`, so that it
+//! starts at rest and ends on `D_b` with `D_b`'s own rate and acceleration:
+//!
+//! ```text
+//! D(t) = exp((1 − s) log(D_a D_b(t)ᵀ)) D_b(t),   r(t) = r_b(t) + (1 − s)(r_a − r_b(t))
+//! ```
+//!
+//! with the quintic `s(τ)`, `τ = (t − a)/(b − a)` ([`crate::guidance`]'s manoeuvre profile),
+//! carried as jets for the rate and acceleration feed-forward.
+//!
+//! **Limits.** A slew of 180° has no unique axis (`log` is singular there): the rotation then
+//! takes the axis the rounding gives. During a hold or a slew the command is flown as guided:
+//! aiming from the position ([`crate::aim`]) resumes at the next entry (or, with `NextTarget`,
+//! once the slew ends).
+
+use crate::chain::{Stage, Tick};
+use crate::guidance::{Desired, Frame, SatGuidance, Structure, desired_of, exp_map, log_map};
+use crate::jet::{self, JMat, Jet};
+use crate::target::TargetState;
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// The share of the torque limit a flown slew's profile may use at its peak: the rest is
+/// left to the attitude law's feedback, so that the slew ends on the command (a slew at the
+/// whole limit saturates the feedback and settles tens of seconds late).
+pub const SLEW_TORQUE_SHARE: f64 = 0.8;
+
+/// What the formation does between entries with nothing to do (mission field
+/// `timeline_idle`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TimelineIdle {
+    /// Hold the last entry's attitude (fixed in LVLH) and slew just in time for the next.
+    #[default]
+    HoldLast,
+    /// Slew to the next target as soon as the last entry ends, and follow it until its entry.
+    NextTarget,
+}
+
+impl TimelineIdle {
+    /// Whether it is the default (the field is then left out of a saved file).
+    pub fn is_default(&self) -> bool {
+        *self == TimelineIdle::default()
+    }
+}
+
+/// One entry of a timeline, in SI.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Entry {
+    /// The target's index in the mission.
+    pub target: usize,
+    /// Start \[s\].
+    pub from_s: f64,
+    /// End \[s\].
+    pub to_s: f64,
+    /// How the formation points at it.
+    pub structure: Structure,
+}
+
+/// Where the formation is in its timeline at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Phase {
+    /// Pointing at entry `k`'s target (before the first entry too, and after the last).
+    Entry(usize),
+    /// Holding entry `k`'s command at its end.
+    Hold(usize),
+    /// Slewing from entry `from` to entry `to` over `[start_s, end_s]`.
+    Slew {
+        /// The entry slewed from.
+        from: usize,
+        /// The entry slewed to.
+        to: usize,
+        /// The slew's start \[s\].
+        start_s: f64,
+        /// The slew's end \[s\].
+        end_s: f64,
+    },
+    /// Following entry `k`'s command before it starts (`NextTarget`).
+    Early(usize),
+}
+
+/// The formation's timeline: the entries in time order and the slews between them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Timeline {
+    entries: Vec<Entry>,
+    idle: TimelineIdle,
+    /// The slew into each entry `[a, b]` (the first entry's is empty).
+    slews: Vec<(f64, f64)>,
+}
+
+impl Timeline {
+    /// The timeline of `entries` (in time order, not overlapping, at least one), each slew
+    /// into entry `k ≥ 1` taking `slew_s(k)` seconds (cut to the gap).
+    pub fn new(entries: Vec<Entry>, idle: TimelineIdle, slew_s: impl Fn(usize) -> f64) -> Self {
+        let slews = (0..entries.len())
+            .map(|k| {
+                if k == 0 {
+                    return (entries[0].from_s, entries[0].from_s);
+                }
+                let (end, start) = (entries[k - 1].to_s, entries[k].from_s);
+                let d = slew_s(k).clamp(0.0, start - end);
+                match idle {
+                    TimelineIdle::HoldLast => (start - d, start),
+                    TimelineIdle::NextTarget => (end, end + d),
+                }
+            })
+            .collect();
+        Timeline {
+            entries,
+            idle,
+            slews,
+        }
+    }
+
+    /// The entries, in time order.
+    pub fn entries(&self) -> &[Entry] {
+        &self.entries
+    }
+
+    /// The idle behaviour.
+    pub fn idle(&self) -> TimelineIdle {
+        self.idle
+    }
+
+    /// The slew into entry `k`, `[start, end]` \[s\] (empty for the first).
+    pub fn slew(&self, k: usize) -> (f64, f64) {
+        self.slews[k]
+    }
+
+    /// The phase at `t_s`.
+    pub fn phase(&self, t_s: f64) -> Phase {
+        let last = self.entries.len() - 1;
+        let k = self.entries.partition_point(|e| e.to_s <= t_s).min(last);
+        if k == 0 || t_s >= self.entries[k].from_s {
+            return Phase::Entry(k);
+        }
+        let (a, b) = self.slews[k];
+        if t_s < a {
+            Phase::Hold(k - 1)
+        } else if t_s < b {
+            Phase::Slew {
+                from: k - 1,
+                to: k,
+                start_s: a,
+                end_s: b,
+            }
+        } else {
+            Phase::Early(k)
+        }
+    }
+
+    /// The entry whose target the formation points at (or turns to) at `t_s`.
+    pub fn active(&self, t_s: f64) -> usize {
+        match self.phase(t_s) {
+            Phase::Entry(k) | Phase::Hold(k) | Phase::Early(k) => k,
+            Phase::Slew { to, .. } => to,
+        }
+    }
+}
+
+/// The rest-to-rest time at the torque limit of a slew by `theta_rad` about the body axis
+/// `axis_b` (unit), bang-bang: `2√(θ J_â / τ_â)`, with `J_â = âᵀJâ` (principal moments
+/// `inertia`) and `τ_â = min_i τ_max / |â_i|`, the largest torque along `â` the per-axis box
+/// allows \[s\].
+pub fn rest_to_rest_s(
+    theta_rad: f64,
+    axis_b: &Vector3<f64>,
+    inertia: &Vector3<f64>,
+    max_torque_nm: f64,
+) -> f64 {
+    2.0 * (theta_rad * along(axis_b, inertia, max_torque_nm)).sqrt()
+}
+
+/// The quintic profile's rest-to-rest time at the torque limit: `√((10/√3) θ J_â / τ_â)` \[s\].
+pub fn quintic_slew_s(
+    theta_rad: f64,
+    axis_b: &Vector3<f64>,
+    inertia: &Vector3<f64>,
+    max_torque_nm: f64,
+) -> f64 {
+    (10.0 / 3f64.sqrt() * theta_rad * along(axis_b, inertia, max_torque_nm)).sqrt()
+}
+
+/// `J_â / τ_â` [s²].
+fn along(axis_b: &Vector3<f64>, inertia: &Vector3<f64>, max_torque_nm: f64) -> f64 {
+    let j = axis_b.component_mul(axis_b).dot(inertia);
+    let largest = axis_b.amax();
+    if largest == 0.0 {
+        return 0.0;
+    }
+    j * largest / max_torque_nm
+}
+
+/// The rotation from `d_a` to `d_b` (both body → LVLH) as an angle \[rad\] and a unit body axis
+/// (of `d_a`'s body).
+pub fn rotation_between(d_a: &Matrix3<f64>, d_b: &Matrix3<f64>) -> (f64, Vector3<f64>) {
+    // In body axes: R = D_aᵀ D_b, turning a's body onto b's.
+    let r = d_a.transpose() * d_b;
+    let v = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    ) * 0.5;
+    let c = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let sine = v.norm();
+    let theta = sine.atan2(c);
+    let axis = if sine > 1e-12 {
+        v / sine
+    } else if c > 0.0 {
+        Vector3::z()
+    } else {
+        // A half turn: the axis is the eigenvector of R + I with the largest column.
+        let p = r + Matrix3::identity();
+        let col = (0..3)
+            .max_by(|&i, &j| p.column(i).norm().total_cmp(&p.column(j).norm()))
+            .unwrap_or(0);
+        p.column(col).normalize()
+    };
+    (theta, axis)
+}
+
+/// One satellite's command over the run: one guidance, or a timeline's.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SatFlight {
+    /// One target over the whole run.
+    Single(Box<SatGuidance>),
+    /// A timeline: each entry's guidance and its command at its end `(r_h, D)`.
+    Timeline {
+        /// Each entry's guidance.
+        legs: Vec<SatGuidance>,
+        /// Each entry's command at its end: position (LVLH) and `dcm_hb`.
+        held: Vec<(Vector3<f64>, Matrix3<f64>)>,
+        /// The formation's timeline.
+        timeline: Arc<Timeline>,
+    },
+}
+
+impl SatFlight {
+    /// The command at `t_s` in `frame` (whose target is the active entry's).
+    pub fn desired(&self, t_s: f64, frame: &Frame) -> Desired {
+        let (legs, held, timeline) = match self {
+            SatFlight::Single(g) => return g.desired(t_s, frame),
+            SatFlight::Timeline {
+                legs,
+                held,
+                timeline,
+            } => (legs, held, timeline),
+        };
+        match timeline.phase(t_s) {
+            Phase::Entry(k) | Phase::Early(k) => legs[k].desired(t_s, frame),
+            Phase::Hold(j) => {
+                let (r, d) = &held[j];
+                desired_of(&jet::jvec(r), &jet::jmat(d), frame)
+            }
+            Phase::Slew {
+                from,
+                to,
+                start_s,
+                end_s,
+            } => {
+                let (r_a, d_a) = &held[from];
+                let (r_b, d_b) = legs[to].command_jets(t_s, &frame.target);
+                let s = crate::guidance::quintic(t_s - start_s, end_s - start_s);
+                let rest = Jet::ONE - s;
+                let phi = log_map(&jet::mat_mat(&jet::jmat(d_a), &transpose(&d_b)));
+                let d = jet::mat_mat(&exp_map(&jet::scale(&phi, rest)), &d_b);
+                let r = jet::add(&r_b, &jet::scale(&jet::sub(&jet::jvec(r_a), &r_b), rest));
+                desired_of(&r, &d, frame)
+            }
+        }
+    }
+
+    /// Whether the command is aimed from the satellite's position at `t_s` (not while holding
+    /// or slewing).
+    pub fn aims(&self, t_s: f64) -> bool {
+        match self {
+            SatFlight::Single(_) => true,
+            SatFlight::Timeline { timeline, .. } => {
+                matches!(timeline.phase(t_s), Phase::Entry(_) | Phase::Early(_))
+            }
+        }
+    }
+
+    /// The first entry's guidance (the only one of a single target).
+    pub fn first(&self) -> &SatGuidance {
+        match self {
+            SatFlight::Single(g) => g,
+            SatFlight::Timeline { legs, .. } => &legs[0],
+        }
+    }
+}
+
+/// The command's position and attitude of `g` at `t_s` for `target`, without derivatives.
+pub fn command_at(g: &SatGuidance, t_s: f64, target: &TargetState) -> (Vector3<f64>, Matrix3<f64>) {
+    let (r, d) = g.command_jets(t_s, target);
+    (jet::split_vec(&r).0, jet::split_mat(&d).0)
+}
+
+fn transpose(m: &JMat) -> JMat {
+    let mut t = *m;
+    for (i, row) in m.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            t[j][i] = *v;
+        }
+    }
+    t
+}
+
+impl Stage for SatFlight {
+    type Input = Frame;
+    type Output = Desired;
+    fn step(&mut self, tick: Tick, frame: &Frame) -> Desired {
+        self.desired(tick.t_s, frame)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(target: usize, from_s: f64, to_s: f64) -> Entry {
+        Entry {
+            target,
+            from_s,
+            to_s,
+            structure: Structure::Attitude,
+        }
+    }
+
+    #[test]
+    fn phases_follow_the_entries_and_the_idle_behaviour() {
+        let entries = vec![entry(0, 100.0, 200.0), entry(1, 300.0, 400.0)];
+        let hold = Timeline::new(entries.clone(), TimelineIdle::HoldLast, |_| 30.0);
+        assert_eq!(hold.phase(0.0), Phase::Entry(0));
+        assert_eq!(hold.phase(199.0), Phase::Entry(0));
+        assert_eq!(hold.phase(200.0), Phase::Hold(0));
+        assert_eq!(hold.phase(269.9), Phase::Hold(0));
+        assert!(matches!(
+            hold.phase(270.0),
+            Phase::Slew { from: 0, to: 1, .. }
+        ));
+        assert_eq!(hold.phase(300.0), Phase::Entry(1));
+        assert_eq!(hold.phase(1e6), Phase::Entry(1));
+        assert_eq!(hold.active(250.0), 0);
+        assert_eq!(hold.active(280.0), 1);
+        let early = Timeline::new(entries, TimelineIdle::NextTarget, |_| 30.0);
+        assert!(matches!(
+            early.phase(200.0),
+            Phase::Slew {
+                start_s: 200.0,
+                end_s: 230.0,
+                ..
+            }
+        ));
+        assert_eq!(early.phase(230.0), Phase::Early(1));
+        // A slew longer than the gap is cut to it.
+        let cut = Timeline::new(
+            vec![entry(0, 0.0, 10.0), entry(1, 15.0, 20.0)],
+            TimelineIdle::HoldLast,
+            |_| 100.0,
+        );
+        assert_eq!(cut.slew(1), (10.0, 15.0));
+    }
+
+    #[test]
+    fn rest_to_rest_time_is_the_bang_bang_closed_form() {
+        // About a principal axis: θ = ½ α (T/2)² twice, α = τ/J → T = 2√(θJ/τ).
+        let j = Vector3::new(10.0, 12.0, 8.0);
+        let t = rest_to_rest_s(1.0, &Vector3::y(), &j, 0.1);
+        assert!((t - 2.0 * (1.0f64 * 12.0 / 0.1).sqrt()).abs() < 1e-12);
+        // About a diagonal axis the box allows τ√2 along it and J_â = (10 + 12)/2.
+        let a = Vector3::new(1.0, 1.0, 0.0).normalize();
+        let t = rest_to_rest_s(1.0, &a, &j, 0.1);
+        let expect = 2.0 * (11.0 / (0.1 * 2f64.sqrt())).sqrt();
+        assert!((t - expect).abs() < 1e-12, "{t} vs {expect}");
+        // The quintic needs (10/√3)/4 = 1.443× the bang-bang acceleration, so √1.443× the time.
+        let q = quintic_slew_s(1.0, &a, &j, 0.1);
+        assert!((q / t - (10.0 / 3f64.sqrt() / 4.0).sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rotation_between_recovers_angle_and_axis() {
+        let axis = Vector3::new(1.0, -2.0, 0.5).normalize();
+        let d_a = nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 1.0).into_inner();
+        let turn = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 2.0);
+        let d_b = d_a * turn.into_inner();
+        let (theta, a) = rotation_between(&d_a, &d_b);
+        assert!((theta - 2.0).abs() < 1e-12);
+        assert!((a - axis).norm() < 1e-12);
+    }
+}
