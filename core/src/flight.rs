@@ -9,14 +9,20 @@
 //! on after its end. In the gap before entry `k` the slew into it takes `[a_k, b_k]`:
 //!
 //! ```text
-//! HoldLast:    hold entry k−1's command at to_{k−1} (fixed in LVLH) until a_k = from_k − T_k,
-//!              slew over [a_k, from_k]
+//! HoldLast:    hold entry k−1's command at to_{k−1} (fixed in LVLH) until
+//!              a_k = from_k − T_k − S, slew over [a_k, b_k = a_k + T_k], then follow entry k's
+//!              command for the settling time S
 //! NextTarget:  slew over [to_{k−1}, b_k = to_{k−1} + T_k], then follow entry k's command
 //! ```
 //!
 //! with `T_k = min(gap, max over satellites of the quintic's rest-to-rest time at
 //! [`SLEW_TORQUE_SHARE`] of the torque limit)`, `√((10/√3) θ J_â / τ_â)` (its peak acceleration is `(10/√3) θ/T²`; bang-bang's
-//! `4 θ/T²` gives [`rest_to_rest_s`]).
+//! `4 θ/T²` gives [`rest_to_rest_s`]), and `S` = [`SETTLE_TIME_CONSTANTS`] of the attitude
+//! loop's slowest time constant ([`loop_time_constant_s`]), both cut to the gap (`a_k` never
+//! before `to_{k−1}`). The settling is there because a slew's profile, held over each control
+//! period, leaves a residual of the feed-forward (its second order in the period) that a
+//! low-bandwidth loop removes only over several time constants: about 100″ at the end of a
+//! 60° slew in 26 s with the default gains, 2″ some 140 s later.
 //!
 //! **The slew** chases the next entry's command `D_b(t)` from the held one `D_a`, so that it
 //! starts at rest and ends on `D_b` with `D_b`'s own rate and acceleration:
@@ -27,6 +33,9 @@
 //!
 //! with the quintic `s(τ)`, `τ = (t − a)/(b − a)` ([`crate::guidance`]'s manoeuvre profile),
 //! carried as jets for the rate and acceleration feed-forward.
+//!
+//! **Integral action** learns only inside entries ([`SatFlight::integrates`]): it is frozen
+//! during holds, slews and the settling after them.
 //!
 //! **Limits.** A slew of 180° has no unique axis (`log` is singular there): the rotation then
 //! takes the axis the rounding gives. During a hold or a slew the command is flown as guided:
@@ -45,6 +54,21 @@ use std::sync::Arc;
 /// left to the attitude law's feedback, so that the slew ends on the command (a slew at the
 /// whole limit saturates the feedback and settles tens of seconds late).
 pub const SLEW_TORQUE_SHARE: f64 = 0.8;
+
+/// How many of the attitude loop's slowest time constants a slew leaves before the entry.
+pub const SETTLE_TIME_CONSTANTS: f64 = 6.0;
+
+/// The slowest time constant \[s\] of the attitude loop `J ë + K_ω ė + (K_q/2) e = 0` about a
+/// principal axis (the law's `−K_q q_e,v − K_ω ω_e`, `q_e,v ≈ e/2`): `2J/K_ω` when it is
+/// underdamped, else `2J/(K_ω − √(K_ω² − 2 J K_q))`.
+pub fn loop_time_constant_s(inertia: f64, kq: f64, kw: f64) -> f64 {
+    let disc = kw * kw - 2.0 * inertia * kq;
+    if disc < 0.0 {
+        2.0 * inertia / kw
+    } else {
+        2.0 * inertia / (kw - disc.sqrt())
+    }
+}
 
 /// What the formation does between entries with nothing to do (mission field
 /// `timeline_idle`).
@@ -110,19 +134,21 @@ pub struct Timeline {
 
 impl Timeline {
     /// The timeline of `entries` (in time order, not overlapping, at least one), each slew
-    /// into entry `k ≥ 1` taking `slew_s(k)` seconds (cut to the gap).
-    pub fn new(entries: Vec<Entry>, idle: TimelineIdle, slew_s: impl Fn(usize) -> f64) -> Self {
+    /// into entry `k ≥ 1` taking `slew_s(k).0` seconds and then, with `HoldLast`, leaving
+    /// `slew_s(k).1` seconds for the attitude loop to settle on the next command before the
+    /// entry (both cut to the gap, the settling first).
+    pub fn new(
+        entries: Vec<Entry>,
+        idle: TimelineIdle,
+        slew_s: impl Fn(usize) -> (f64, f64),
+    ) -> Self {
         let slews = (0..entries.len())
             .map(|k| {
                 if k == 0 {
                     return (entries[0].from_s, entries[0].from_s);
                 }
-                let (end, start) = (entries[k - 1].to_s, entries[k].from_s);
-                let d = slew_s(k).clamp(0.0, start - end);
-                match idle {
-                    TimelineIdle::HoldLast => (start - d, start),
-                    TimelineIdle::NextTarget => (end, end + d),
-                }
+                let (turn, settle) = slew_s(k);
+                slew_window(idle, entries[k - 1].to_s, entries[k].from_s, turn, settle)
             })
             .collect();
         Timeline {
@@ -175,6 +201,25 @@ impl Timeline {
             Phase::Entry(k) | Phase::Hold(k) | Phase::Early(k) => k,
             Phase::Slew { to, .. } => to,
         }
+    }
+}
+
+/// The slew `[a, b]` between an entry ending at `end` and the next starting at `start`, for a
+/// turn of `turn_s` and a settling of `settle_s` (the module docs).
+pub fn slew_window(
+    idle: TimelineIdle,
+    end: f64,
+    start: f64,
+    turn_s: f64,
+    settle_s: f64,
+) -> (f64, f64) {
+    let d = turn_s.clamp(0.0, (start - end).max(0.0));
+    match idle {
+        TimelineIdle::HoldLast => {
+            let a = (start - d - settle_s.max(0.0)).max(end);
+            (a, a + d)
+        }
+        TimelineIdle::NextTarget => (end, end + d),
     }
 }
 
@@ -301,6 +346,18 @@ impl SatFlight {
         }
     }
 
+    /// Whether the attitude law's integral learns at `t_s`: always with one target; with a
+    /// timeline only inside an entry, so that a slew's transient error (and the settling after
+    /// it) does not wind up the integral's slow mode.
+    pub fn integrates(&self, t_s: f64) -> bool {
+        match self {
+            SatFlight::Single(_) => true,
+            SatFlight::Timeline { timeline, .. } => {
+                matches!(timeline.phase(t_s), Phase::Entry(_))
+            }
+        }
+    }
+
     /// The first entry's guidance (the only one of a single target).
     pub fn first(&self) -> &SatGuidance {
         match self {
@@ -350,7 +407,7 @@ mod tests {
     #[test]
     fn phases_follow_the_entries_and_the_idle_behaviour() {
         let entries = vec![entry(0, 100.0, 200.0), entry(1, 300.0, 400.0)];
-        let hold = Timeline::new(entries.clone(), TimelineIdle::HoldLast, |_| 30.0);
+        let hold = Timeline::new(entries.clone(), TimelineIdle::HoldLast, |_| (30.0, 0.0));
         assert_eq!(hold.phase(0.0), Phase::Entry(0));
         assert_eq!(hold.phase(199.0), Phase::Entry(0));
         assert_eq!(hold.phase(200.0), Phase::Hold(0));
@@ -363,7 +420,7 @@ mod tests {
         assert_eq!(hold.phase(1e6), Phase::Entry(1));
         assert_eq!(hold.active(250.0), 0);
         assert_eq!(hold.active(280.0), 1);
-        let early = Timeline::new(entries, TimelineIdle::NextTarget, |_| 30.0);
+        let early = Timeline::new(entries.clone(), TimelineIdle::NextTarget, |_| (30.0, 10.0));
         assert!(matches!(
             early.phase(200.0),
             Phase::Slew {
@@ -377,9 +434,22 @@ mod tests {
         let cut = Timeline::new(
             vec![entry(0, 0.0, 10.0), entry(1, 15.0, 20.0)],
             TimelineIdle::HoldLast,
-            |_| 100.0,
+            |_| (100.0, 3.0),
         );
         assert_eq!(cut.slew(1), (10.0, 15.0));
+        // With settling: the slew ends that long before the entry, which follows it.
+        let settle = Timeline::new(entries, TimelineIdle::HoldLast, |_| (30.0, 40.0));
+        assert_eq!(settle.slew(1), (230.0, 260.0));
+        assert_eq!(settle.phase(265.0), Phase::Early(1));
+        assert_eq!(settle.phase(229.0), Phase::Hold(0));
+    }
+
+    #[test]
+    fn the_loop_time_constant_is_the_slowest_root() {
+        // J s² + K_ω s + K_q/2: roots −0.5 and −0.25 for J = 8, K_ω = 6, K_q = 2: τ = 4 s.
+        assert!((loop_time_constant_s(8.0, 2.0, 6.0) - 4.0).abs() < 1e-12);
+        // Underdamped: Re = −K_ω/(2J).
+        assert!((loop_time_constant_s(12.0, 0.2, 2.0) - 12.0).abs() < 1e-12);
     }
 
     #[test]

@@ -48,17 +48,20 @@ fn a_manual_timeline_points_at_each_target_in_its_entry() {
     let campaign = scenario.campaign().expect("a timeline");
     assert_eq!(campaign.timeline.entries().len(), 2);
     let (a, b) = campaign.timeline.slew(1);
+    // The slew (26.6 s for the 60° turn at 0.8 of the torque limit), then six of the loop's
+    // slowest time constants to settle before the entry: about the 8 kg·m² axis, overdamped,
+    // 2J/(K_ω − √(K_ω² − 2 J K_q)) = 16/(2 − √0.8) = 14.47 s.
+    let settle = 6.0 * 16.0 / (2.0 - 0.8f64.sqrt());
     assert!(
-        a >= 1400.0 && b == 1600.0 && b - a > 10.0,
+        a >= 1400.0 && (b - (1600.0 - settle)).abs() < 1e-9 && b - a > 10.0,
         "slew [{a}, {b}]"
     );
     assert_eq!(scenario.active_target(1000.0).0, 0);
     assert_eq!(scenario.active_target(1700.0).0, 1);
     let record = Simulation::new(&scenario).run().unwrap();
     for series in &record.series {
-        // Settled on T1 before the switch, and on T2 once the attitude loop has settled after
-        // the slew (40 arcsec 20 s after its end, 2 arcsec after 140 s: the integral action
-        // winds up during the turn), each under 2 arcsec.
+        // On T1 before the switch, and on T2 over the whole of its entry (the slew leaves the
+        // loop time to settle before it), each under 2 arcsec.
         let worst = |from: f64, to: f64| {
             series
                 .iter()
@@ -67,7 +70,7 @@ fn a_manual_timeline_points_at_each_target_in_its_entry() {
                 .fold(0.0, f64::max)
         };
         let on_t1 = worst(800.0, 1400.0);
-        let on_t2 = worst(1800.0, 3000.0);
+        let on_t2 = worst(1600.0, 3000.0);
         assert!(on_t1 < 2.0, "T1 {on_t1} arcsec");
         assert!(on_t2 < 2.0, "T2 {on_t2} arcsec");
         // The slew really happened: the boresight was far from T2 while it turned.

@@ -297,6 +297,20 @@ fn fly(
         .iter()
         .map(|s| (Vector3::from(s.position_m), dcm_hb(&s.attitude())))
         .collect();
+    let settle = mission
+        .satellites
+        .iter()
+        .flat_map(|s| {
+            (0..3).map(|a| {
+                flight::loop_time_constant_s(
+                    s.inertia_kg_m2[a],
+                    mission.control.kq[a],
+                    mission.control.kw[a],
+                )
+            })
+        })
+        .fold(0.0, f64::max)
+        * flight::SETTLE_TIME_CONSTANTS;
     for (k, e) in entries.iter().enumerate() {
         let target = &targets[e.target];
         let clock = if k == 0 { 0.0 } else { entries[k - 1].to_s };
@@ -320,10 +334,8 @@ fn fly(
                 })
                 .fold(0.0, f64::max);
         }
-        let gap_start = match mission.timeline_idle {
-            flight::TimelineIdle::HoldLast => e.from_s - slews[k].min(e.from_s - clock),
-            flight::TimelineIdle::NextTarget => clock,
-        };
+        let gap_start =
+            flight::slew_window(mission.timeline_idle, clock, e.from_s, slews[k], settle).0;
         let end_state = target.state(e.to_s);
         for (i, g) in guidances.into_iter().enumerate() {
             let g = if k == 0 { g } else { g.starting_at(gap_start) };
@@ -336,7 +348,7 @@ fn fly(
     let timeline = Arc::new(Timeline::new(
         entries.to_vec(),
         mission.timeline_idle,
-        |k| slews[k],
+        |k| (slews[k], settle),
     ));
     let flights = legs
         .into_iter()

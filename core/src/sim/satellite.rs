@@ -599,7 +599,9 @@ impl SatChain {
         let ff = self
             .mid_period
             .feedforward(desired, t_s, hold_s, wheel_h_mid);
-        let integrate_s = if t_s >= shared.maneuver_s {
+        // Frozen during the manoeuvre and outside a timeline's entries: a turn's transient
+        // error is not a bias to learn.
+        let integrate_s = if t_s >= shared.maneuver_s && self.guidance.integrates(t_s) {
             hold_s
         } else {
             0.0
