@@ -164,7 +164,7 @@ impl Store {
 }
 
 /// Numbers per sample in a [`SampleStore`] row, before the thrusts.
-const SAMPLE_WIDTH: usize = 55;
+const SAMPLE_WIDTH: usize = 56;
 
 /// One satellite's bounded store: its samples and the thrust of each of its thrusters.
 #[derive(Clone, Debug)]
@@ -227,6 +227,8 @@ impl SampleStore {
         // Whether a momentum dump was under way (a bucket's maximum row keeps whether one was
         // in it).
         self.row.push(f64::from(u8::from(s.unloading)));
+        // The active target's index, exact in an f64 (a bucket's extremes are two of them).
+        self.row.push(s.target_index as f64);
         debug_assert_eq!(self.row.len(), SAMPLE_WIDTH);
         self.row.extend_from_slice(thrusts_n);
         self.store.push(&self.row);
@@ -284,6 +286,7 @@ impl SampleStore {
                     pointing_rpe_arcsec: None,
                     trackers_unavailable: r[53] as u32,
                     unloading: r[54] != 0.0,
+                    target_index: r[55] as usize,
                 }
             })
             .collect();
@@ -402,6 +405,7 @@ mod tests {
             lyapunov: 33.5,
             delta_v_m_s: 34.5,
             propellant_kg: 35.5,
+            target_index: 2,
             target: Aim::Direction(Vector3::new(0.0, 0.6, 0.8)),
             target_elevation_rad: Some(0.25),
             wheel_momentum_b_nms: Vector3::new(36.0, 37.0, 38.0),

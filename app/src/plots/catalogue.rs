@@ -579,6 +579,7 @@ mod tests {
             lyapunov: 1.0,
             delta_v_m_s: 0.0,
             propellant_kg: 0.0,
+            target_index: 0,
             target: Aim::Direction(Vector3::new(0.0, 0.0, 1.0)),
             target_elevation_rad: None,
             wheel_momentum_b_nms: z,

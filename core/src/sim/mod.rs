@@ -348,7 +348,7 @@ impl Simulation {
                 every || k.is_multiple_of(clock.control_ticks) || output || k == clock.total_ticks;
             let t = k as f64 * dt;
             self.instants.push(needed.then(|| {
-                let target = self.scenario.active_target(t).1;
+                let (target_index, target) = self.scenario.active_target(t);
                 let lvlh = path.lvlh(t);
                 Instant {
                     frame: Frame {
@@ -360,6 +360,7 @@ impl Simulation {
                         d.field_gcrs_t(&earth.dcm_itrs_gcrs(t), &lvlh.chief.r_n_m)
                     }),
                     lvlh,
+                    target_index,
                     elevation_rad: if output {
                         target.elevation_rad(t)
                     } else {

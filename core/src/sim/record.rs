@@ -144,6 +144,9 @@ pub struct Sample {
     /// Where the target is at this instant: its LVLH position \[m\], or its unit direction
     /// for a star.
     pub target: Aim,
+    /// The index in the mission of the target pointed at (or turned to): a timeline's active
+    /// entry's, else 0.
+    pub target_index: usize,
     /// The chief's elevation above a ground target's horizon \[rad\]; `None` for other
     /// targets.
     pub target_elevation_rad: Option<f64>,

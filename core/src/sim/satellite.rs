@@ -227,6 +227,7 @@ impl SatChain {
                     let mut sample = self.sample(shared, tick.t_s, &q_bh_true, &desired, errors);
                     sample.pointing_rpe_arcsec = self.relative_error(shared, &across);
                     sample.target = aim;
+                    sample.target_index = instant.target_index;
                     sample.target_elevation_rad = instant.elevation_rad;
                     sample.trackers_unavailable =
                         self.trackers_unavailable(shared, tick.t_s, instant);
@@ -722,6 +723,7 @@ impl SatChain {
             delta_v_m_s: dv0 + spent.delta_v_m_s,
             propellant_kg: prop0 + spent.propellant_kg,
             target: Aim::Point(Vector3::zeros()),
+            target_index: 0,
             target_elevation_rad: None,
             wheel_momentum_b_nms: self.actuators.wheel_h_b_nms,
             pointing_rpe_arcsec: None,

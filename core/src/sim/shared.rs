@@ -99,6 +99,8 @@ pub(super) struct Instant {
     pub(super) lvlh: Lvlh,
     pub(super) field_n_t: Vector3<f64>,
     pub(super) elevation_rad: Option<f64>,
+    /// The index in the mission of the frame's target.
+    pub(super) target_index: usize,
     /// The circular chief's frames at the RK4 stages of the step from this tick to the next
     /// (computed once for the formation; `None` with an integrated chief).
     pub(super) stage_frames: Option<StageFrames>,
