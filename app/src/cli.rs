@@ -324,14 +324,17 @@ fn plan_command(path: &std::path::Path, json: bool, at_s: f64) -> Result<(), Fai
     // What the run would refuse (a moving target that meets a singular geometry) is refused
     // here too; the scenario holds the target's motion and the run's passes.
     let scenario = Scenario::new(mission.clone()).map_err(&located)?;
-    let target = scenario.target();
+    let (index, target) = scenario.active_target(at_s);
     let aim = target.aim(at_s);
     let plan = planner::plan_any_towards(&mission.satellite_specs(), &aim)
         .map_err(|e| located(ScenarioError::Geometry(e)))?;
     let at = plan_output::PlanInstant {
         t_s: at_s,
         aim,
-        passes: (target.kind() == TargetKind::Ground).then(|| scenario.passes()),
+        passes: (scenario.campaign().is_none() && target.kind() == TargetKind::Ground)
+            .then(|| scenario.passes()),
+        target_name: mission.targets()[index].name.clone(),
+        timeline: crate::report::timeline::of(&scenario, None),
     };
     let budget = boresight_core::budget::formation(&scenario);
     if json {

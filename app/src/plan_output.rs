@@ -6,6 +6,7 @@
 
 use crate::budget_report::{BudgetJson, FormationBudgetJson};
 use crate::mission::Mission;
+use crate::report::timeline::{TargetWindowsJson, TimelineEntryJson};
 use boresight_core::budget::FormationBudget;
 use boresight_core::planner::{Aim, Plan};
 use boresight_core::target::Pass;
@@ -48,6 +49,12 @@ pub struct PlanJson {
     pub passes: Option<Vec<PassJson>>,
     /// The pointing budget's worst over the formation; null without sensors.
     pub budget_formation: Option<FormationBudgetJson>,
+    /// With a timeline over several targets: every target and its windows.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub targets: Option<Vec<TargetWindowsJson>>,
+    /// With a timeline: its entries as planned, with the slew into each.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timeline: Option<Vec<TimelineEntryJson>>,
 }
 
 /// One pass over a ground target, seen from the chief (in `plan --json` and summary.json).
@@ -83,10 +90,15 @@ impl PassJson {
 pub struct PlanInstant<'a> {
     /// Seconds after the epoch \[s\].
     pub t_s: f64,
-    /// The target at `t_s`.
+    /// The target at `t_s` (a timeline's active one).
     pub aim: Aim,
+    /// Its name.
+    pub target_name: String,
     /// The passes over `sim.duration_s`, for a ground target.
     pub passes: Option<&'a [Pass]>,
+    /// The timeline's targets with their windows and its entries, when there is one
+    /// ([`crate::report::timeline::of`]).
+    pub timeline: Option<(Vec<TargetWindowsJson>, Vec<TimelineEntryJson>)>,
 }
 
 /// One satellite of [`PlanJson`].
@@ -125,6 +137,7 @@ pub fn to_json(
     at: &PlanInstant,
     budget: Option<&FormationBudget>,
 ) -> PlanJson {
+    let timeline = at.timeline.clone();
     let f = &plan.formation;
     let (target_m, target_direction) = match at.aim {
         Aim::Point(p) => (Some(p.into()), None),
@@ -166,6 +179,8 @@ pub fn to_json(
             .collect(),
         passes: at.passes.map(PassJson::all),
         budget_formation: budget.map(FormationBudgetJson::of),
+        targets: timeline.as_ref().map(|t| t.0.clone()),
+        timeline: timeline.map(|t| t.1),
     }
 }
 
@@ -220,7 +235,11 @@ pub fn to_table(
     );
     let _ = writeln!(out, "  centroid X      {} m", vec_fmt(&j.centroid_m, 10, 3));
     let _ = writeln!(out, "  normal S/|S|    {}", vec_fmt(&j.normal, 10, 6));
-    let name = &mission.target().name;
+    let name = match &at.timeline {
+        // The active entry's target at the instant planned for.
+        Some(_) => &at.target_name,
+        None => &mission.target().name,
+    };
     let when = if at.t_s == 0.0 {
         String::new()
     } else {
@@ -324,6 +343,36 @@ pub fn to_table(
             let _ = writeln!(
                 out,
                 "  the target is never above its elevation mask in the run: the budget has no pointing figures (–)"
+            );
+        }
+    }
+    if let (Some(targets), Some(entries)) = (&j.targets, &j.timeline) {
+        let _ = writeln!(out);
+        let _ = writeln!(out, "Targets (windows over {} s)", mission.sim.duration_s);
+        for t in targets {
+            let total: f64 = t.windows.iter().map(|[a, b]| b - a).sum();
+            let _ = writeln!(
+                out,
+                "  {:<16} {:<9} priority {:<6} {:>3} windows, {total:.1} s",
+                format!("\"{}\"", t.name),
+                t.kind,
+                t.priority,
+                t.windows.len()
+            );
+        }
+        let _ = writeln!(out);
+        let _ = writeln!(out, "Timeline ({} entries)", entries.len());
+        for (k, e) in entries.iter().enumerate() {
+            let slew = e
+                .slew_s
+                .map_or(String::new(), |[a, b]| format!("   slew {a:.1} – {b:.1} s"));
+            let _ = writeln!(
+                out,
+                "  {k:>3}  {:<16} {:>10.1} – {:<10.1} s  {}{slew}",
+                format!("\"{}\"", e.target),
+                e.from_s,
+                e.to_s,
+                e.structure
             );
         }
     }

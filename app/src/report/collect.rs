@@ -15,7 +15,7 @@
 //! (summary.json's exact median of them needs half of them; passes are a small part of a run).
 
 use super::atomic::CsvStream;
-use super::columns::{Column, csv_header, target_columns};
+use super::columns::{Column, Targets, csv_header, target_columns};
 use super::formation::{self, FormationRow};
 use super::timeseries::{write_row, write_values};
 use crate::budget_report::RunWindow;
@@ -66,6 +66,67 @@ impl InPass {
     }
 }
 
+#[derive(Debug)]
+/// A timeline's entries: the formation's pointing errors inside each (from its start, after
+/// the slew and the settling, to its end), and each satellite's Δv at each entry's end.
+struct InEntries {
+    /// `[from, to)` of each entry \[s\].
+    entries: Vec<(f64, f64)>,
+    /// By entry: every satellite's pointing errors \[arcsec\].
+    values: Vec<Vec<f64>>,
+    /// By satellite, then entry: its Δv at the last sample at or before the entry's end.
+    dv_at_end: Vec<Vec<Option<f64>>>,
+}
+
+impl InEntries {
+    fn record(&mut self, r: &Recorded<'_>) {
+        let t = r.sample.t_s;
+        // The first entry not ended before t.
+        let k = self.entries.partition_point(|&(_, to)| to < t);
+        if let Some(&(from, to)) = self.entries.get(k) {
+            if t >= from && t < to {
+                self.values[k].push(r.sample.pointing_error_arcsec);
+            }
+            self.dv_at_end[r.satellite][k] = Some(r.sample.delta_v_m_s);
+        }
+    }
+
+    /// Each entry's p50, p95 and maximum pointing error (`None` without a sample) and the
+    /// formation's Δv from the end of the entry before it (t = 0 for the first) to its end.
+    fn finish(self) -> Vec<EntryStats> {
+        let n = self.entries.len();
+        let mut dv = vec![0.0; n];
+        for by_entry in &self.dv_at_end {
+            let (mut before, mut last) = (0.0, 0.0);
+            for (k, at) in by_entry.iter().enumerate() {
+                // An entry with no sample at or before its end spent what the last one had.
+                let now = at.unwrap_or(last);
+                dv[k] += now - before;
+                before = now;
+                last = now;
+            }
+        }
+        self.values
+            .into_iter()
+            .zip(dv)
+            .map(|(mut v, delta_v_m_s)| EntryStats {
+                pointing_arcsec: (!v.is_empty()).then(|| formation::p50_p95_max(&mut v)),
+                delta_v_m_s,
+            })
+            .collect()
+    }
+}
+
+/// What a run made of one timeline entry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EntryStats {
+    /// The formation's nearest-rank p50, p95 and maximum pointing error inside it \[arcsec\].
+    pub pointing_arcsec: Option<[f64; 3]>,
+    /// The formation's Δv (summed over the satellites) from the end of the entry before it to
+    /// its end: the retarget and the entry [m/s].
+    pub delta_v_m_s: f64,
+}
+
 /// Every satellite's samples in the pointing window that the pointing budget is checked on
 /// (a formation with sensors, not a large one), reduced as they come to what their 95th
 /// percentiles need ([`RunWindow`]).
@@ -100,6 +161,7 @@ pub struct Collector {
     formation: Option<FormationOutputs>,
     in_pass: Option<InPass>,
     in_window: Option<InWindow>,
+    in_entries: Option<InEntries>,
 }
 
 /// What a [`Collector`] kept, once its files are committed.
@@ -117,6 +179,8 @@ pub struct Collected {
     /// Every satellite's pointing errors and budget samples in the pointing window, reduced
     /// (see [`crate::budget_report`]); empty without sensors or for a large formation.
     pub in_window: Vec<RunWindow>,
+    /// Each timeline entry's figures, in time order; empty without a timeline.
+    pub entries: Vec<EntryStats>,
 }
 
 impl Collector {
@@ -136,7 +200,7 @@ impl Collector {
             CsvStream::create(&p, header).map_err(|e| format!("cannot write {}: {e}", p.display()))
         };
         let mut satellites: Vec<Option<Outputs>> = (0..n).map(|_| None).collect();
-        let kind = scenario.target().kind();
+        let kind = Targets::of(scenario);
         let none = || Outputs::none(target_columns(kind));
         for &(i, file) in csv {
             let thrusters = scenario.thrusters(i).len();
@@ -152,6 +216,19 @@ impl Collector {
             passes: passes.to_vec(),
             from_s: scenario.mission().maneuver_s,
             values: vec![vec![Vec::new(); passes.len()]; n],
+        });
+        let in_entries = scenario.campaign().map(|c| {
+            let entries: Vec<(f64, f64)> = c
+                .timeline
+                .entries()
+                .iter()
+                .map(|e| (e.from_s, e.to_s))
+                .collect();
+            InEntries {
+                values: vec![Vec::new(); entries.len()],
+                dv_at_end: vec![vec![None; entries.len()]; n],
+                entries,
+            }
         });
         let formation = if formation {
             Some(FormationOutputs {
@@ -172,6 +249,7 @@ impl Collector {
             formation,
             in_pass,
             in_window,
+            in_entries,
         })
     }
 
@@ -212,6 +290,7 @@ impl Collector {
             in_pass,
             by_pass,
             in_window: self.in_window.map_or_else(Vec::new, |w| w.values),
+            entries: self.in_entries.map_or_else(Vec::new, InEntries::finish),
         })
     }
 }
@@ -251,6 +330,9 @@ impl Recorder for Collector {
             if let Some(w) = &mut self.in_window {
                 w.record(r);
             }
+            if let Some(e) = &mut self.in_entries {
+                e.record(r);
+            }
         }
         if let Some(f) = &mut self.formation {
             f.record(samples);
@@ -286,6 +368,9 @@ impl Recorder for Collector {
                 }
                 if let Some(w) = &mut self.in_window {
                     w.record(&b.recorded(k));
+                }
+                if let Some(e) = &mut self.in_entries {
+                    e.record(&b.recorded(k));
                 }
             }
         }

@@ -21,13 +21,16 @@
 //!
 //! `target_x_m..target_z_m` is the target's LVLH position at the row's time (for a star,
 //! `target_dir_x..target_dir_z`, its unit direction), and `target_elevation_deg` the chief's
-//! elevation above a ground target's horizon.
+//! elevation above a ground target's horizon. With a timeline over several targets they are
+//! `target_index` (the active target's index in the mission) and `target_x..target_z`, its
+//! position \[m\] or, for a star, its unit direction.
 //!
 //! **Limits.** The fixed columns come first, in the order the issues fixed (the simulation's 22,
 //! the estimation's 9, the allocation's 6, the wheels' 3); a reader may rely on that order. Then
-//! the target's 3 or 4 ([`target_columns`]: they depend on the target's kind), then the thrust
+//! the target's 3 or 4 ([`target_columns`]: they depend on the target's kind, or the timeline), then the thrust
 //! columns, which are not rows of [`COLUMNS`]: their number depends on the satellite.
 
+use boresight_core::scenario::Scenario;
 use boresight_core::sim::Sample;
 use boresight_core::target::TargetKind;
 use boresight_core::units::{ARCSEC_PER_RAD, DEG_H_PER_RAD_S};
@@ -336,12 +339,60 @@ pub const TARGET_DIRECTION_COLUMNS: [Column; 3] = [
     ),
 ];
 
-/// The target's columns of a mission whose target is of `kind`.
-pub fn target_columns(kind: TargetKind) -> &'static [Column] {
-    match kind {
-        TargetKind::Lvlh => &TARGET_POINT_COLUMNS[..3],
-        TargetKind::Ground => &TARGET_POINT_COLUMNS,
-        TargetKind::Celestial => &TARGET_DIRECTION_COLUMNS,
+/// A timeline's columns instead: the active target's index in the mission and where it is.
+pub const TIMELINE_TARGET_COLUMNS: [Column; 4] = [
+    col(
+        "target_index",
+        "-",
+        "the index in the mission's targets of the one pointed at (or turned to) at the row's time (a timeline)",
+        |s| s.target_index as f64,
+    ),
+    col(
+        "target_x",
+        "m or -",
+        "the active target's LVLH position [m] at the row's time, or a star's unit direction, x",
+        |s| s.target.vector().x,
+    ),
+    col(
+        "target_y",
+        "m or -",
+        "the active target's position or direction, LVLH y",
+        |s| s.target.vector().y,
+    ),
+    col(
+        "target_z",
+        "m or -",
+        "the active target's position or direction, LVLH z",
+        |s| s.target.vector().z,
+    ),
+];
+
+/// What a run's target columns describe: its one target, of a kind, or a timeline's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Targets {
+    /// One target of this kind over the whole run.
+    One(TargetKind),
+    /// A timeline over several targets.
+    Timeline,
+}
+
+impl Targets {
+    /// The targets of `scenario`'s run.
+    pub fn of(scenario: &Scenario) -> Targets {
+        match scenario.campaign() {
+            Some(_) => Targets::Timeline,
+            None => Targets::One(scenario.target().kind()),
+        }
+    }
+}
+
+/// The target's columns of a run whose targets are `targets`.
+pub fn target_columns(targets: Targets) -> &'static [Column] {
+    match targets {
+        Targets::One(TargetKind::Lvlh) => &TARGET_POINT_COLUMNS[..3],
+        Targets::One(TargetKind::Ground) => &TARGET_POINT_COLUMNS,
+        Targets::One(TargetKind::Celestial) => &TARGET_DIRECTION_COLUMNS,
+        Targets::Timeline => &TIMELINE_TARGET_COLUMNS,
     }
 }
 
@@ -355,10 +406,10 @@ pub const THRUSTER_COLUMN: (&str, &str, &str) = (
 
 /// The header of a satellite with `thrusters` thrusters pointing at a target of `kind`: the
 /// [`COLUMNS`], the [`target_columns`], then one `thr_<j>_n` per thruster.
-pub fn csv_header(thrusters: usize, kind: TargetKind) -> String {
+pub fn csv_header(thrusters: usize, targets: Targets) -> String {
     let mut h = COLUMNS
         .iter()
-        .chain(target_columns(kind))
+        .chain(target_columns(targets))
         .map(|c| c.name)
         .collect::<Vec<_>>()
         .join(",");
@@ -392,6 +443,7 @@ pub fn help(indent: usize) -> String {
             .iter()
             .chain(&TARGET_POINT_COLUMNS)
             .chain(&TARGET_DIRECTION_COLUMNS)
+            .chain(&TIMELINE_TARGET_COLUMNS)
     };
     let width = all()
         .map(|c| c.name.len() + c.unit.len())

@@ -25,6 +25,7 @@
 //! reduced to ASCII letters, digits, `-`, `_` and `.` ([`super::timeseries::file_stem`]).
 
 use super::summary::{MonteCarloSummary, json_text};
+use super::timeline::{TargetWindowsJson, TimelineEntryJson};
 use crate::budget_report::{self, SatelliteCheck};
 use crate::plots::{Figure, short_number as sci};
 use boresight_core::allocation::AttitudeActuator;
@@ -64,6 +65,49 @@ pub struct ReportInput<'a> {
     pub by_pass: &'a [Vec<Option<[f64; 3]>>],
     /// summary.json's `budget_check`: the pointing budget against what was achieved.
     pub budget_check: Option<&'a [SatelliteCheck]>,
+    /// summary.json's `targets` and `timeline`, with a timeline over several targets.
+    pub timeline: Option<(&'a [TargetWindowsJson], &'a [TimelineEntryJson])>,
+}
+
+/// The timeline's table: each entry, its slew, the formation's pointing inside it and its Δv;
+/// then each target's windows.
+fn timeline_section(md: &mut String, targets: &[TargetWindowsJson], entries: &[TimelineEntryJson]) {
+    let _ = writeln!(
+        md,
+        "\n### Timeline\n\nEach entry points the formation at one target; the slew into it (and the attitude loop's settling after the slew) comes before its start. Pointing is over every satellite's samples inside the entry; Δv is the formation's (summed over the satellites) from the end of the entry before to the end of this one.\n\n| # | target | from [s] | to [s] | structure | slew [s] | pointing p50 / p95 / max [arcsec] | Δv [m/s] |\n|---:|---|---:|---:|---|---|---:|---:|"
+    );
+    for (k, e) in entries.iter().enumerate() {
+        let slew = e
+            .slew_s
+            .map_or("—".to_string(), |[a, b]| format!("{a:.1} – {b:.1}"));
+        let pointing = e.pointing_arcsec.map_or("—".to_string(), |p| {
+            format!("{} / {} / {}", sci(p.p50), sci(p.p95), sci(p.max))
+        });
+        let _ = writeln!(
+            md,
+            "| {k} | {} | {:.1} | {:.1} | {} | {slew} | {pointing} | {} |",
+            escape(&e.target),
+            e.from_s,
+            e.to_s,
+            e.structure,
+            e.delta_v_m_s.map_or("—".to_string(), sci)
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n| target | kind | priority | windows | in windows [s] |\n|---|---|---:|---:|---:|"
+    );
+    for t in targets {
+        let total: f64 = t.windows.iter().map(|[a, b]| b - a).sum();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {total:.1} |",
+            escape(&t.name),
+            t.kind,
+            t.priority,
+            t.windows.len()
+        );
+    }
 }
 
 /// The pointing budget predicted before the run against the run (and the ensemble), one table
@@ -650,7 +694,9 @@ pub fn markdown(r: &ReportInput) -> String {
     if let Some(p) = &spec.thrusters_pulse {
         pulses_section(&mut md, r, listed, p.min_on_s);
     }
-    if sc.target().kind() == TargetKind::Ground {
+    if let Some((targets, entries)) = r.timeline {
+        timeline_section(&mut md, targets, entries);
+    } else if sc.target().kind() == TargetKind::Ground {
         passes_section(&mut md, r, listed);
     }
     if spec.sensors.is_some() {
@@ -898,6 +944,7 @@ mod tests {
             monte_carlo: None,
             in_pass: &[],
             by_pass: &[],
+            timeline: None,
             budget_check: None,
         })
     }

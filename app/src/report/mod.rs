@@ -36,6 +36,7 @@ pub mod markdown;
 pub mod merge;
 pub mod runs_csv;
 pub mod summary;
+pub mod timeline;
 pub mod timeseries;
 
 pub use atomic::write_atomic;
@@ -179,7 +180,7 @@ pub fn estimated_bytes(scenario: &Scenario) -> u64 {
     let rows = scenario.samples_per_satellite() as u64;
     let chosen = spec.report.per_satellite.worst(n).unwrap_or(n);
     // The widest satellites, to stay on the safe side.
-    let target = columns::target_columns(scenario.target().kind()).len();
+    let target = columns::target_columns(columns::Targets::of(scenario)).len();
     let mut widths: Vec<u64> = (0..n)
         .map(|i| (columns::COLUMNS.len() + target + scenario.thrusters(i).len()) as u64)
         .collect();
@@ -380,7 +381,7 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
     let diverged = |e: String| Failure::input(format!("error: {}: {e}", job.mission_file));
     let interruption = interruption(job, &nominal, runs.as_ref());
     let chosen = chosen(&nominal.summaries, worst);
-    let (mut stores, formation, in_pass, by_pass, in_window) = if replay {
+    let (mut stores, formation, in_pass, by_pass, in_window, entries) = if replay {
         let csv: Vec<(usize, &str)> = chosen.iter().map(|&i| (i, csv_files[i].as_str())).collect();
         let mut again = Collector::new(out, sc, &csv, &chosen, false).map_err(io)?;
         run::simulate(
@@ -395,9 +396,17 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
             formation,
             in_pass,
             by_pass,
+            entries,
             ..
         } = first.finish(|_| true).map_err(io)?;
-        (again.stores, formation, in_pass, by_pass, again.in_window)
+        (
+            again.stores,
+            formation,
+            in_pass,
+            by_pass,
+            again.in_window,
+            entries,
+        )
     } else {
         let Collected {
             stores,
@@ -405,10 +414,11 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
             in_pass,
             by_pass,
             in_window,
+            entries,
         } = first
             .finish(|i| chosen.binary_search(&i).is_ok())
             .map_err(io)?;
-        (stores, formation, in_pass, by_pass, in_window)
+        (stores, formation, in_pass, by_pass, in_window, entries)
     };
     // The satellites the multi-satellite figures draw: all of a small formation, the chosen of
     // a large one.
@@ -455,6 +465,9 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
         complete,
         nominal.simulated_s,
     );
+    if let Some((_, flown)) = timeline::of(sc, Some(&entries)) {
+        summary.timeline = Some(flown);
+    }
     let mut written = 0;
     let write = |name: &str, bytes: &[u8]| out_dir.write(name, bytes);
     // The ensemble's bands (not for a shard: the merge draws them).
@@ -555,6 +568,7 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
         in_pass: &in_pass,
         by_pass: &by_pass,
         budget_check: summary.budget_check.as_deref(),
+        timeline: summary.targets.as_deref().zip(summary.timeline.as_deref()),
     });
     // Each file synced before its rename: in parallel, so the syncs overlap.
     {

@@ -21,12 +21,13 @@
 //! is written as `null`, like a statistic without data (no sensors, an empty window, a
 //! satellite that never settled).
 
+use super::timeline::{TargetWindowsJson, TimelineEntryJson};
 use crate::budget_report::SatelliteCheck;
 use crate::monte_carlo::{self, Run};
 use crate::plan_output::PassJson;
 use boresight_core::allocation::{AllocationStats, AllocationWeights, Thruster};
 use boresight_core::navigation::EstimationSummary;
-use boresight_core::scenario::{Mission, Satellite, Scenario, Structure};
+use boresight_core::scenario::{Mission, Satellite, Scenario};
 use boresight_core::sim::SatelliteSummary;
 use boresight_core::units::{ARCSEC_PER_RAD, DEG_H_PER_RAD_S};
 use serde::Serialize;
@@ -76,6 +77,12 @@ pub struct Summary {
     pub target: TargetJson,
     /// One entry per satellite, in mission order.
     pub satellites: Vec<SatelliteJson>,
+    /// With a timeline over several targets: every target and its windows.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub targets: Option<Vec<TargetWindowsJson>>,
+    /// With a timeline: each entry, with the formation's pointing inside it and its Δv.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timeline: Option<Vec<TimelineEntryJson>>,
     /// The scenario's warnings.
     pub warnings: Vec<String>,
     /// False for a run stopped early.
@@ -459,11 +466,8 @@ impl Summary {
                 )
             })
             .collect();
-        let structure = match spec.guidance.structure {
-            Structure::Track => "Track".to_string(),
-            Structure::FixedAt { t_s } => format!("FixedAt({t_s})"),
-            Structure::Attitude => "Attitude".to_string(),
-        };
+        let structure = super::timeline::structure_name(spec.guidance.structure);
+        let timeline = super::timeline::of(scenario, None);
         Summary {
             mission: spec.name.clone(),
             mission_file: mission_file.to_string(),
@@ -496,6 +500,8 @@ impl Summary {
                 passes: PassJson::all(scenario.passes()),
             },
             satellites,
+            targets: timeline.as_ref().map(|t| t.0.clone()),
+            timeline: timeline.map(|t| t.1),
             warnings: scenario.warnings().to_vec(),
             complete,
             simulated_s,

@@ -81,7 +81,7 @@ pub fn write_values(line: &mut String, values: impl Iterator<Item = f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::report::columns::csv_header;
+    use crate::report::columns::{Targets, csv_header};
     use boresight_core::target::TargetKind;
 
     #[test]
@@ -100,7 +100,7 @@ mod tests {
 
     #[test]
     fn header_has_the_issue_columns() {
-        let csv_header_fixed = csv_header(0, TargetKind::Lvlh);
+        let csv_header_fixed = csv_header(0, Targets::One(TargetKind::Lvlh));
         assert_eq!(csv_header_fixed.split(',').count(), 43);
         // The simulation issue's 22 columns first, then the estimation issue's 9, then the
         // allocation issue's 6, the wheels' 3 and one per thruster.
@@ -110,15 +110,15 @@ mod tests {
             ",bias_err_z_deg_h,fbx_cmd_n,fby_cmd_n,fbz_cmd_n,tbx_cmd_nm,tby_cmd_nm,tbz_cmd_nm,hwx_nms,hwy_nms,hwz_nms,target_x_m,target_y_m,target_z_m"
         ));
         assert!(
-            csv_header(0, TargetKind::Ground)
+            csv_header(0, Targets::One(TargetKind::Ground))
                 .ends_with(",hwz_nms,target_x_m,target_y_m,target_z_m,target_elevation_deg")
         );
         assert!(
-            csv_header(0, TargetKind::Celestial)
+            csv_header(0, Targets::One(TargetKind::Celestial))
                 .ends_with(",hwz_nms,target_dir_x,target_dir_y,target_dir_z")
         );
         assert_eq!(
-            csv_header(3, TargetKind::Lvlh),
+            csv_header(3, Targets::One(TargetKind::Lvlh)),
             format!("{csv_header_fixed},thr_0_n,thr_1_n,thr_2_n")
         );
         let mut line = String::new();

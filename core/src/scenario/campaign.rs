@@ -15,8 +15,14 @@
 //! **Windows** are [`crate::target::TargetMotion::windows`], cut to `[maneuver_s, duration]`
 //! for `Auto` (the formation is built first).
 //!
+//! **Auto leaves the flight's whole transition** between its entries: the slew at
+//! [`flight::SLEW_TORQUE_SHARE`] of the torque limit and the attitude loop's settling after
+//! it. A `Manual` timeline is refused only when the rest-to-rest slew itself does not fit; a
+//! shorter gap than the flight's transition starts its entry before the loop has settled.
+//!
 //! **Limits.** `Auto` uses each window whole, as one entry (the problem the DP solves
-//! exactly); the formation's structure of every `Auto` entry is `guidance.structure`.
+//! exactly); the formation's structure of every `Auto` entry is `guidance.structure`, a
+//! `FixedAt` one planned for the middle of each entry.
 
 use super::error::{FieldPath, ScenarioError};
 use super::schema::{Mission, Timeline as TimelineSpec};
@@ -96,15 +102,25 @@ pub fn plan(
             .map(|(r, d)| flight::command_at(&SatGuidance::attitude_only(r, d), t, &state).1)
             .collect()
     };
-    let slew_between = |a: &[Matrix3<f64>], b: &[Matrix3<f64>]| {
-        a.iter()
+    // The slowest satellite's rest-to-rest time at its torque limit (what a Manual timeline
+    // must leave), or the whole transition the flight flies (what Auto leaves: the slew at
+    // SLEW_TORQUE_SHARE of the limit, then the settling).
+    let settle = settle_s(mission);
+    let slew_between = |a: &[Matrix3<f64>], b: &[Matrix3<f64>], flown: bool| {
+        let turn = a
+            .iter()
             .zip(b)
             .zip(&inertia)
             .map(|((da, db), j)| {
                 let (theta, axis) = flight::rotation_between(da, db);
-                flight::rest_to_rest_s(theta, &axis, j, max_torque)
+                if flown {
+                    flight::quintic_slew_s(theta, &axis, j, max_torque * flight::SLEW_TORQUE_SHARE)
+                } else {
+                    flight::rest_to_rest_s(theta, &axis, j, max_torque)
+                }
             })
-            .fold(0.0, f64::max)
+            .fold(0.0, f64::max);
+        if flown { turn + settle } else { turn }
     };
     let structure = mission.guidance.structure;
     let entries: Vec<Entry> = match &spec {
@@ -126,7 +142,12 @@ pub fn plan(
                 .collect();
             let ends: Vec<[Attitudes; 2]> = all
                 .iter()
-                .map(|w| [pointing(w.target, w.start_s), pointing(w.target, w.end_s)])
+                .map(|w| {
+                    [
+                        pointing(w.target, (w.start_s - settle).max(0.0)),
+                        pointing(w.target, w.end_s),
+                    ]
+                })
                 .collect();
             let index = |w: &Window| {
                 all.iter()
@@ -136,15 +157,21 @@ pub fn plan(
             let (chosen, _) = schedule::best_timeline(
                 &all,
                 |w| targets_priority(mission, w.target) * (w.end_s - w.start_s),
-                |a, b| slew_between(&ends[index(a)][1], &ends[index(b)][0]),
+                |a, b| slew_between(&ends[index(a)][1], &ends[index(b)][0], true),
             );
+            // A held structure is planned for each entry's own middle.
             chosen
                 .into_iter()
                 .map(|k| Entry {
                     target: all[k].target,
                     from_s: all[k].start_s,
                     to_s: all[k].end_s,
-                    structure,
+                    structure: match structure {
+                        Structure::FixedAt { .. } => Structure::FixedAt {
+                            t_s: 0.5 * (all[k].start_s + all[k].end_s),
+                        },
+                        s => s,
+                    },
                 })
                 .collect()
         }
@@ -200,7 +227,11 @@ pub fn plan(
                 })
                 .collect();
             let violations = schedule::check_manual(&slots, &all, |a, b| {
-                slew_between(&pointing(a.target, a.to_s), &pointing(b.target, b.from_s))
+                slew_between(
+                    &pointing(a.target, a.to_s),
+                    &pointing(b.target, b.from_s),
+                    false,
+                )
             });
             if let Some(&(k, v)) = violations.first() {
                 let at = field.index(k);
@@ -258,6 +289,25 @@ pub fn plan(
     }))
 }
 
+/// The settling the flight leaves after a slew: [`flight::SETTLE_TIME_CONSTANTS`] of the
+/// slowest time constant of any satellite's attitude loop about any axis \[s\].
+fn settle_s(mission: &Mission) -> f64 {
+    mission
+        .satellites
+        .iter()
+        .flat_map(|s| {
+            (0..3).map(|a| {
+                flight::loop_time_constant_s(
+                    s.inertia_kg_m2[a],
+                    mission.control.kq[a],
+                    mission.control.kw[a],
+                )
+            })
+        })
+        .fold(0.0, f64::max)
+        * flight::SETTLE_TIME_CONSTANTS
+}
+
 fn targets_priority(mission: &Mission, i: usize) -> f64 {
     mission.targets()[i].priority()
 }
@@ -297,42 +347,37 @@ fn fly(
         .iter()
         .map(|s| (Vector3::from(s.position_m), dcm_hb(&s.attitude())))
         .collect();
-    let settle = mission
-        .satellites
-        .iter()
-        .flat_map(|s| {
-            (0..3).map(|a| {
-                flight::loop_time_constant_s(
-                    s.inertia_kg_m2[a],
-                    mission.control.kq[a],
-                    mission.control.kw[a],
-                )
-            })
-        })
-        .fold(0.0, f64::max)
-        * flight::SETTLE_TIME_CONSTANTS;
+    let settle = settle_s(mission);
     for (k, e) in entries.iter().enumerate() {
         let target = &targets[e.target];
         let clock = if k == 0 { 0.0 } else { entries[k - 1].to_s };
         let guidances = leg(mission, target, e, &starts, k == 0)?;
-        // The slew into entry k: the slowest satellite's quintic at its torque limit.
+        // The slew into entry k: the slowest satellite's quintic at SLEW_TORQUE_SHARE of its
+        // torque limit, onto the command where the slew ends (a moving target keeps moving
+        // while the loop settles): found from the command at the entry's start, then once
+        // more at the slew's end that gives.
         if k > 0 {
-            let state = target.state(e.from_s);
-            slews[k] = guidances
-                .iter()
-                .zip(&starts)
-                .zip(&mission.satellites)
-                .map(|((g, (_, d_a)), s)| {
-                    let d_b = flight::command_at(&g.clone().starting_at(clock), e.from_s, &state).1;
-                    let (theta, axis) = flight::rotation_between(d_a, &d_b);
-                    flight::quintic_slew_s(
-                        theta,
-                        &axis,
-                        &Vector3::from(s.inertia_kg_m2),
-                        max_torque,
-                    )
-                })
-                .fold(0.0, f64::max);
+            let turn_onto = |t: f64| {
+                let state = target.state(t);
+                guidances
+                    .iter()
+                    .zip(&starts)
+                    .zip(&mission.satellites)
+                    .map(|((g, (_, d_a)), s)| {
+                        let d_b = flight::command_at(&g.clone().starting_at(clock), t, &state).1;
+                        let (theta, axis) = flight::rotation_between(d_a, &d_b);
+                        flight::quintic_slew_s(
+                            theta,
+                            &axis,
+                            &Vector3::from(s.inertia_kg_m2),
+                            max_torque * flight::SLEW_TORQUE_SHARE,
+                        )
+                    })
+                    .fold(0.0, f64::max)
+            };
+            let first = turn_onto(e.from_s);
+            let end = flight::slew_window(mission.timeline_idle, clock, e.from_s, first, settle).1;
+            slews[k] = first.max(turn_onto(end));
         }
         let gap_start =
             flight::slew_window(mission.timeline_idle, clock, e.from_s, slews[k], settle).0;
