@@ -379,7 +379,8 @@ fn satellite_keeping<K: Keep>(
     let m = scenario.mission();
     let clock = scenario.schedule();
     let dt = m.sim.dt_s;
-    let guidance = scenario.guidance(i);
+    // The satellite's command over the run: its guidance, or a timeline's entries and slews.
+    let guidance = scenario.flight(i);
     let target = scenario.target();
     let chief = target.chief();
     let epoch = target.earth().epoch();
@@ -410,7 +411,7 @@ fn satellite_keeping<K: Keep>(
         let lvlh = chief.lvlh(t);
         lvlh.chief.r_n_m + lvlh.dcm_nh * r_h
     };
-    let range_m = |t: f64, r_h: &Vector3<f64>| match target.state(t).aim() {
+    let range_m = |t: f64, r_h: &Vector3<f64>| match scenario.active_target(t).1.state(t).aim() {
         Aim::Point(p) => Some((p - r_h).norm()),
         Aim::Direction(_) => None,
     };
@@ -512,7 +513,11 @@ fn satellite_keeping<K: Keep>(
     let (mut epochs, mut sq, mut mean, mut sigma) =
         (0u64, Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
     let (outputs, rpe_instants) = window_instants(scenario, controlled);
-    let at_range = matches!(target.state(0.0).aim(), Aim::Point(_));
+    // The miss distance needs a range at every instant: every target a point.
+    let at_range = scenario
+        .targets()
+        .iter()
+        .all(|t| matches!(t.state(0.0).aim(), Aim::Point(_)));
     let (mut ake, mut ape, mut rpe, mut miss) = (
         keep(outputs),
         keep(if controlled { outputs } else { 0 }),
