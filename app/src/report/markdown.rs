@@ -227,6 +227,32 @@ fn passes_section(md: &mut String, r: &ReportInput, listed: &[usize]) {
 
 /// The mission table's target row: the point in LVLH, the site or the star.
 fn target_row(sc: &Scenario) -> (&'static str, String) {
+    let all = sc.mission().targets();
+    if sc.campaign().is_some() {
+        let names: Vec<String> = all
+            .iter()
+            .zip(sc.targets())
+            .map(|(t, m)| {
+                format!(
+                    "\"{}\" ({}, priority {})",
+                    t.name,
+                    m.kind().name(),
+                    t.priority()
+                )
+            })
+            .collect();
+        return (
+            "targets",
+            format!(
+                "{}; a {} timeline (below)",
+                names.join(", "),
+                match sc.mission().timeline {
+                    Some(boresight_core::scenario::Timeline::Manual(_)) => "Manual",
+                    _ => "Auto",
+                }
+            ),
+        );
+    }
     let t = &sc.mission().target();
     if let Some(g) = &t.ground {
         let passes = sc.passes().len();
