@@ -22,7 +22,9 @@ fn rows(path: &Path) -> Vec<Vec<f64>> {
     let thrusters = header.matches(",thr_").count();
     // The target's columns by its kind: a star's direction, a site's position and elevation,
     // or a point fixed in LVLH.
-    let target = if header.contains(",target_dir_x,") {
+    let target = if header.contains(",target_index,") {
+        ",target_index,target_x,target_y,target_z"
+    } else if header.contains(",target_dir_x,") {
         ",target_dir_x,target_dir_y,target_dir_z"
     } else if header.contains(",target_elevation_deg") {
         ",target_x_m,target_y_m,target_z_m,target_elevation_deg"

@@ -495,7 +495,7 @@ mod tests {
     #[test]
     fn help_lists_every_column() {
         let h = help(4);
-        assert_eq!(h.lines().count(), COLUMNS.len() + 4 + 3 + 1);
+        assert_eq!(h.lines().count(), COLUMNS.len() + 4 + 3 + 4 + 1);
         for c in &COLUMNS {
             assert!(
                 h.contains(&format!("    {} [{}] ", c.name, c.unit)),

@@ -58,7 +58,8 @@ fn dcm_hb(q: &crate::attitude::Quat) -> Matrix3<f64> {
 }
 
 /// Plans `mission`'s campaign over its `targets` (their motions, in mission order), or `None`
-/// for a single target with no timeline (the whole run on it, as guidance flies it alone).
+/// for a single target with no timeline, or an `Auto` timeline with no window in the run (the
+/// whole run on the first target, as guidance flies it alone).
 pub fn plan(
     mission: &Mission,
     targets: &[TargetMotion],
@@ -276,10 +277,15 @@ pub fn plan(
         }
     };
     if entries.is_empty() {
-        return Err(bad(
-            FieldPath::field("timeline"),
-            "no target can be pointed at during the run: every window is empty (a ground site never above its mask, a star always behind the Earth)".into(),
-        ));
+        if matches!(spec, TimelineSpec::Manual(_)) {
+            return Err(bad(
+                FieldPath::field("timeline"),
+                "expected at least one entry in a Manual timeline, got none".into(),
+            ));
+        }
+        // No window in the run (after the manoeuvre): the first target over the whole run,
+        // as with one target; the scenario warns.
+        return Ok(None);
     }
     let flights = fly(mission, targets, &entries, first_positions, max_torque)?;
     Ok(Some(Campaign {

@@ -407,6 +407,15 @@ impl Scenario {
             &guidances,
             scenario.motion,
         )?;
+        if scenario.campaign.is_none()
+            && (scenario.targets.len() > 1 || scenario.mission.timeline.is_some())
+        {
+            scenario.warnings.push(format!(
+                "timeline: no target has a window between the manoeuvre's end ({} s) and the run's end ({duration_s} s), so Auto chose no entry: the formation points at \"{}\", the first target, throughout",
+                scenario.mission.maneuver_s,
+                scenario.mission.target().name
+            ));
+        }
         if scenario.target_never_visible() {
             let t = scenario.mission.target();
             let warning = format!(
