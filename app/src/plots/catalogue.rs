@@ -1,6 +1,6 @@
 //! The figure catalogue: which figures a report has, in report order, each with its file name,
 //! caption, size and what it draws (only what the mission has: the target figure for a ground
-//! target, position plots with position control, torque and Lyapunov plots with attitude
+//! target, the timeline figure with a campaign, position plots with position control, torque and Lyapunov plots with attitude
 //! control, the wheel-momentum plot when wheels hold the attitude, thruster, Δv and propellant
 //! plots when thrusters fire (with `thrusters_pulse`, each control period's mean thrust; each
 //! thruster in a colour of its own, a failed one, limit 0, dashed and labelled "failed"),
@@ -28,6 +28,7 @@ use super::engine::{
 use super::formation::formation_jobs;
 use super::geometry::geometry;
 use super::target::target_job;
+use super::timeline::timeline_job;
 use crate::monte_carlo::Ensemble;
 use crate::report::columns::{axis_label, column};
 use crate::report::timeseries::file_stem;
@@ -220,6 +221,8 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
         ),
     ));
     p.vlines.push(maneuver.clone());
+    // The timeline (with a campaign) repeats the pointing error under its chart.
+    let timeline = timeline_job(sc, t, &p);
     jobs.push(job(
         "pointing_error.png",
         "Pointing error per satellite (log scale)",
@@ -232,6 +235,7 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
             )
         },
     ));
+    jobs.extend(timeline);
 
     if c.position {
         let position = plotted("position_error_m");
@@ -551,6 +555,7 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::timeline::{FILE as TIMELINE, tests::two_targets};
     use super::*;
     use boresight_core::attitude::Quat;
     use boresight_core::planner::Aim;
@@ -645,5 +650,69 @@ mod tests {
         // Satellite A keeps the default layout: none failed, all solid.
         let (lines, failed) = thruster_lines(sc.thrusters(0), &[0.0, 1.0], &thrusts);
         assert!(failed.is_empty() && lines.iter().all(|l| !l.dashed));
+    }
+
+    /// A record of `satellites` series every 10 s over 3000 s: a pointing error decaying from
+    /// 1000 arcsec, 50 arcsec during 1400–1600 s, the active target the second from 1400 s.
+    fn record(satellites: usize) -> SimRecord {
+        let series: Vec<Sample> = (0..=300)
+            .map(|k| {
+                let t = 10.0 * f64::from(k);
+                let slewing = (1400.0..1600.0).contains(&t);
+                Sample {
+                    pointing_error_arcsec: if slewing {
+                        50.0
+                    } else {
+                        1e3 * (-t / 100.0).exp() + 1e-3
+                    },
+                    target_index: usize::from(t >= 1400.0),
+                    ..sample(t, 0.0, 1.0)
+                }
+            })
+            .collect();
+        SimRecord {
+            series: vec![series; satellites],
+            thrusts: Vec::new(),
+            summaries: Vec::new(),
+        }
+    }
+
+    /// The figure files `sc`'s report gets for a synthetic record of every satellite.
+    fn files(sc: &Scenario) -> Vec<String> {
+        let n = sc.mission().satellites.len();
+        let rec = record(n);
+        let plotted: Vec<usize> = (0..n).collect();
+        let input = PlotInput {
+            scenario: sc,
+            summaries: &[],
+            plotted: &plotted,
+            record: &rec,
+            paths: &[],
+            own: &[],
+            formation: None,
+            ensemble: None,
+        };
+        plan_figures(&input).into_iter().map(|j| j.file).collect()
+    }
+
+    #[test]
+    fn the_timeline_is_drawn_only_with_a_campaign() {
+        // Truth: the patent's mission has one target and no timeline (no campaign); the
+        // two-target mission has one.
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/kr0865904.ron");
+        let single = Scenario::new(crate::mission::load(&path).unwrap()).unwrap();
+        assert!(single.campaign().is_none());
+        let without = files(&single);
+        assert!(without.iter().any(|f| f == "pointing_error.png"));
+        assert!(!without.iter().any(|f| f == TIMELINE), "{without:?}");
+        let with = files(&two_targets());
+        assert_eq!(
+            with.iter().filter(|f| *f == TIMELINE).count(),
+            1,
+            "{with:?}"
+        );
+        // Right after the pointing error, which it repeats under the chart.
+        let at = |name: &str| with.iter().position(|f| f == name).unwrap();
+        assert_eq!(at(TIMELINE), at("pointing_error.png") + 1);
     }
 }

@@ -1,6 +1,8 @@
-//! The chart engine of the plots: panels of time series (lines, shaded bands, reference
-//! lines) stacked in a column over one time axis, optionally with a zoomed second column,
-//! drawn with plotters into an RGB buffer and encoded as PNG ([`encode_png`]).
+//! The chart engine of the plots: panels of time series (lines, shaded bands, filled bars,
+//! reference lines) stacked in a column over one time axis, optionally with a zoomed second
+//! column, drawn with plotters into an RGB buffer and encoded as PNG ([`encode_png`]). A panel
+//! may have a categorical y axis instead (rows labelled by name: a Gantt chart's); the column's
+//! y label area then widens for its labels, in every panel, so the time axes stay aligned.
 //!
 //! **Units.** Pixels for sizes ([`WIDTH`], [`HEIGHT`], [`TALL_HEIGHT`]); the x axis of a time
 //! panel is simulated seconds (`time [s]`); each panel's y description names its own unit.
@@ -16,7 +18,7 @@
 //! are clipped to the view (plotters would pull outside points onto the frame).
 //!
 //! **Legends** are drawn here, not by plotters: a swatch per labelled item in the item's own
-//! stroke, dash pattern or fill, in a corner of the plot no line or band passes through (it
+//! stroke, dash pattern or fill, in a corner of the plot no line, band or bar passes through (it
 //! may cover a stretch of a reference line), else beside the plot (a column's panels then all keep that room, so their
 //! time axes stay aligned). Series colours: [`color`] cycles ten; [`palette`] gives as many
 //! distinct ones as asked.
@@ -24,7 +26,10 @@
 use boresight_core::sim::{Sample, SimRecord};
 use plotters::coord::Shift;
 use plotters::coord::combinators::{LogCoord, WithKeyPoints};
-use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
+use plotters::coord::ranged1d::{
+    AsRangedCoord, DefaultFormatting, KeyPointHint, Ranged, ValueFormatter,
+};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::sync::OnceLock;
@@ -170,7 +175,21 @@ pub(super) fn spans_where(times: &[f64], on: impl Fn(usize) -> bool) -> Vec<(f64
     out
 }
 
-/// One chart: its lines, bands and reference marks.
+/// Filled bars over time spans, each between two y values (a Gantt chart's rows).
+#[derive(Clone)]
+pub(super) struct Bars {
+    pub(super) label: String,
+    pub(super) color: RGBColor,
+    /// Filled in the full colour; otherwise light, as a band.
+    pub(super) solid: bool,
+    /// `(start, end, y_lo, y_hi)`, times \[s\].
+    pub(super) rects: Vec<(f64, f64, f64, f64)>,
+}
+
+/// A bar's drawn width at least \[px\]: a span shorter than that is widened about its middle.
+const MIN_BAR_PX: f64 = 3.0;
+
+/// One chart: its lines, bands, bars and reference marks.
 #[derive(Clone)]
 pub(super) struct Panel {
     pub(super) title: String,
@@ -180,6 +199,8 @@ pub(super) struct Panel {
     pub(super) bands: Vec<Band>,
     /// Shaded time spans, drawn under everything else.
     pub(super) spans: Vec<Spans>,
+    /// Filled bars, drawn over the spans and bands and under the lines.
+    pub(super) bars: Vec<Bars>,
     /// Horizontal reference lines (value, label).
     pub(super) hlines: Vec<(f64, String)>,
     /// Vertical reference lines (time, label).
@@ -188,6 +209,9 @@ pub(super) struct Panel {
     pub(super) y_range: Option<(f64, f64)>,
     /// The width of the lines \[px\]; otherwise 3, dashed 2.
     pub(super) line_width: Option<u32>,
+    /// A categorical y axis: a tick and label at each of these values only (a Gantt chart's
+    /// rows), on a linear axis.
+    pub(super) y_ticks: Option<Vec<(f64, String)>>,
 }
 
 impl Panel {
@@ -199,10 +223,12 @@ impl Panel {
             lines: Vec::new(),
             bands: Vec::new(),
             spans: Vec::new(),
+            bars: Vec::new(),
             hlines: Vec::new(),
             vlines: Vec::new(),
             y_range: None,
             line_width: None,
+            y_ticks: None,
         }
     }
 
@@ -241,7 +267,7 @@ impl Panel {
     /// Whether the y axis is logarithmic: asked for, and some value is positive (a quantity
     /// that is zero throughout is drawn on a linear axis).
     pub(super) fn is_log(&self) -> bool {
-        self.log_y && self.y_values().any(|v| v > 0.0)
+        self.log_y && self.y_ticks.is_none() && self.y_values().any(|v| v > 0.0)
     }
 
     /// The y values the range is taken from.
@@ -253,6 +279,11 @@ impl Panel {
                 self.bands
                     .iter()
                     .flat_map(|b| b.lower.iter().chain(&b.upper).copied()),
+            )
+            .chain(
+                self.bars
+                    .iter()
+                    .flat_map(|b| b.rects.iter().flat_map(|r| [r.2, r.3])),
             )
             .chain(self.hlines.iter().map(|h| h.0))
             .filter(|v| v.is_finite())
@@ -417,6 +448,15 @@ fn span_fill(c: RGBColor) -> ShapeStyle {
     c.mix(0.18).filled()
 }
 
+/// A bar's fill: its colour, or light as a band's.
+fn bar_fill(b: &Bars) -> ShapeStyle {
+    if b.solid {
+        b.color.filled()
+    } else {
+        band_fill(b.color)
+    }
+}
+
 /// What a legend entry shows before its label.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Swatch {
@@ -446,15 +486,14 @@ pub(super) struct Rect {
     pub(super) y1: i32,
 }
 
-#[cfg(test)]
 impl Rect {
     fn intersects(&self, o: &Rect) -> bool {
         self.x0 < o.x1 && o.x0 < self.x1 && self.y0 < o.y1 && o.y0 < self.y1
     }
 }
 
-/// A panel's legend: each labelled item in drawing order (spans, bands, reference lines,
-/// series) with its swatch, and the box's size.
+/// A panel's legend: each labelled item in drawing order (spans, bands, bars, reference
+/// lines, series) with its swatch, and the box's size.
 struct Legend {
     entries: Vec<(String, Swatch)>,
     w: i32,
@@ -473,6 +512,9 @@ fn legend_of(area: &Area, p: &Panel, t: (f64, f64)) -> Result<Option<Legend>, St
     }
     for b in p.bands.iter().filter(|b| !b.label.is_empty()) {
         entries.push((b.label.clone(), Swatch::Fill(band_fill(b.color))));
+    }
+    for b in p.bars.iter().filter(|b| !b.label.is_empty()) {
+        entries.push((b.label.clone(), Swatch::Fill(bar_fill(b))));
     }
     for (_, label) in p.hlines.iter().filter(|h| !h.1.is_empty()) {
         let (s, d) = hline_stroke();
@@ -509,20 +551,7 @@ fn legend_of(area: &Area, p: &Panel, t: (f64, f64)) -> Result<Option<Legend>, St
 /// drawn. Reference lines are not among them (they cross the whole plot; a legend hides only
 /// a stretch of one), nor are the shaded spans (the whole height).
 fn drawn_polylines(p: &Panel, t: (f64, f64), y: (f64, f64), plot: Rect) -> Vec<Vec<(f64, f64)>> {
-    let log = p.is_log();
-    let fy = |v: f64| {
-        if log {
-            (v.max(y.0).ln() - y.0.ln()) / (y.1.ln() - y.0.ln())
-        } else {
-            (v - y.0) / (y.1 - y.0)
-        }
-    };
-    let px = |x: f64, v: f64| {
-        (
-            f64::from(plot.x0) + (x - t.0) / (t.1 - t.0) * f64::from(plot.x1 - 1 - plot.x0),
-            f64::from(plot.y1 - 1) - fy(v) * f64::from(plot.y1 - 1 - plot.y0),
-        )
-    };
+    let px = to_pixels(p, t, y, plot);
     let mut out: Vec<Vec<(f64, f64)>> = p
         .lines
         .iter()
@@ -538,6 +567,49 @@ fn drawn_polylines(p: &Panel, t: (f64, f64), y: (f64, f64), plot: Rect) -> Vec<V
         );
     }
     out
+}
+
+/// The pixel position in `plot` of a point `(x, v)` of panel `p` for the time axis `t` and
+/// the y range `y` (log-scaled for a log panel; a value at or below a log axis's floor is at
+/// the floor, as drawn).
+fn to_pixels(
+    p: &Panel,
+    t: (f64, f64),
+    y: (f64, f64),
+    plot: Rect,
+) -> impl Fn(f64, f64) -> (f64, f64) {
+    let log = p.is_log();
+    move |x: f64, v: f64| {
+        let fy = if log {
+            (v.max(y.0).ln() - y.0.ln()) / (y.1.ln() - y.0.ln())
+        } else {
+            (v - y.0) / (y.1 - y.0)
+        };
+        (
+            f64::from(plot.x0) + (x - t.0) / (t.1 - t.0) * f64::from(plot.x1 - 1 - plot.x0),
+            f64::from(plot.y1 - 1) - fy * f64::from(plot.y1 - 1 - plot.y0),
+        )
+    }
+}
+
+/// The bars of `p` a legend must not cover, as pixel rectangles in `plot` (see
+/// [`drawn_polylines`]; a bar wholly around a legend crosses none of its edges).
+fn drawn_boxes(p: &Panel, t: (f64, f64), y: (f64, f64), plot: Rect) -> Vec<Rect> {
+    let px = to_pixels(p, t, y, plot);
+    p.bars
+        .iter()
+        .flat_map(|b| b.rects.iter())
+        .filter(|r| r.1.min(t.1) > r.0.max(t.0))
+        .map(|&(a, b, lo, hi)| {
+            let (p0, p1) = (px(a.max(t.0), lo), px(b.min(t.1), hi));
+            Rect {
+                x0: p0.0.min(p1.0).floor() as i32,
+                y0: p0.1.min(p1.1).floor() as i32,
+                x1: p0.0.max(p1.0).ceil() as i32 + 1,
+                y1: p0.1.max(p1.1).ceil() as i32 + 1,
+            }
+        })
+        .collect()
 }
 
 /// Whether any of `polylines` passes through `r`.
@@ -560,9 +632,15 @@ fn crosses(polylines: &[Vec<(f64, f64)>], r: Rect) -> bool {
 
 /// Where a legend `w × h` goes in `plot`: the first corner (upper right, lower right, upper
 /// left, lower left), [`LEGEND_GAP`] inside the frame, whose box, widened by the gap, none of
-/// `polylines` ([`drawn_polylines`]) crosses; `None` if there is none (or the box does not
-/// fit).
-fn free_corner(polylines: &[Vec<(f64, f64)>], plot: Rect, w: i32, h: i32) -> Option<Rect> {
+/// `polylines` ([`drawn_polylines`]) crosses and none of `boxes` ([`drawn_boxes`]) meets;
+/// `None` if there is none (or the box does not fit).
+fn free_corner(
+    polylines: &[Vec<(f64, f64)>],
+    boxes: &[Rect],
+    plot: Rect,
+    w: i32,
+    h: i32,
+) -> Option<Rect> {
     let g = LEGEND_GAP;
     if w + 2 * g > plot.x1 - plot.x0 || h + 2 * g > plot.y1 - plot.y0 {
         return None;
@@ -584,7 +662,7 @@ fn free_corner(polylines: &[Vec<(f64, f64)>], plot: Rect, w: i32, h: i32) -> Opt
                 x1: r.x1 + g,
                 y1: r.y1 + g,
             };
-            !crosses(polylines, wide)
+            !crosses(polylines, wide) && !boxes.iter().any(|b| b.intersects(&wide))
         })
 }
 
@@ -684,6 +762,34 @@ fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
         .with_light_points(minor)
 }
 
+/// A categorical y axis: linear over `range`, a bold tick at each of `rows` and no light
+/// ones (plotters' `WithKeyPoints` over a linear `f64` axis has no value formatter).
+struct RowAxis {
+    range: RangedCoordf64,
+    rows: Vec<f64>,
+}
+
+impl Ranged for RowAxis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.range.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.rows.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.range.range()
+    }
+}
+
 /// Renders `panels` stacked in one column, sharing the time axis `[t0, t1]`.
 pub(super) fn draw_time_panels(area: &Area, t: (f64, f64), panels: &[Panel]) -> DrawResult {
     draw_column(area, t, panels, true)
@@ -731,27 +837,54 @@ struct Layout {
     last: bool,
     /// The room kept on the right of the plot for legends outside it \[px\].
     room: i32,
+    /// The y label area's width, the column's widest \[px\] ([`y_label_room`]).
+    labels: i32,
     /// The legend and where it goes (canvas pixels).
     legend: Option<(Legend, Rect)>,
 }
 
-/// The chart of a panel on `area` (below its title): the label areas, and `room` \[px\] kept
-/// on the right.
+/// The width of a panel's y label area \[px\]: its tick labels and axis description (a
+/// column with a categorical axis's longer labels widens it for every panel, so the time axes
+/// stay aligned).
+const Y_LABELS: i32 = 110;
+
+/// The room a categorical axis keeps beside its labels' text \[px\]: the tick and the gap,
+/// and the axis description's column if it has one.
+const TICK_ROOM: i32 = 20;
+const DESC_ROOM: i32 = 36;
+
+/// The y label area `p` needs on `area`: [`Y_LABELS`], or wider for its categorical labels.
+fn y_label_room(area: &Area, p: &Panel) -> Result<i32, String> {
+    let Some(ticks) = &p.y_ticks else {
+        return Ok(Y_LABELS);
+    };
+    let style = text_style(18.0);
+    let mut text_w = 0;
+    for (_, label) in ticks {
+        text_w = text_w.max(area.estimate_text_size(label, &style).map_err(err)?.0 as i32);
+    }
+    let desc = if p.y_desc.is_empty() { 0 } else { DESC_ROOM };
+    Ok(Y_LABELS.max(text_w + TICK_ROOM + desc))
+}
+
+/// The chart of a panel on `area` (below its title): the label areas (`labels` \[px\] wide
+/// for the y axis), and `room` \[px\] kept on the right.
 fn chart_builder<'a, 'b>(
     area: &'a Area<'b>,
     last: bool,
     room: i32,
+    labels: i32,
 ) -> ChartBuilder<'a, 'b, BitMapBackend<'b>> {
     let mut b = ChartBuilder::on(area);
     b.margin_right(room.max(0) as u32)
         .x_label_area_size(if last { 60 } else { 36 })
-        .y_label_area_size(110);
+        .y_label_area_size(labels.max(0) as u32);
     b
 }
 
 /// The plot (the area inside the axes) of [`chart_builder`]'s chart, in canvas pixels.
-fn plot_rect(area: &Area, last: bool, room: i32) -> Result<Rect, String> {
-    let chart = chart_builder(area, last, room)
+fn plot_rect(area: &Area, last: bool, room: i32, labels: i32) -> Result<Rect, String> {
+    let chart = chart_builder(area, last, room, labels)
         .build_cartesian_2d(0.0..1.0, 0.0..1.0)
         .map_err(err)?;
     let (x, y) = chart.plotting_area().get_pixel_range();
@@ -788,13 +921,20 @@ fn column_layout<'b>(
         };
         out.push((inner, i + 1 == panels.len(), key));
     }
+    let mut labels = Y_LABELS;
+    for ((inner, _, _), p) in out.iter().zip(panels) {
+        labels = labels.max(y_label_room(inner, p)?);
+    }
     let spots = |room: i32| -> Result<Vec<(Rect, Option<Rect>)>, String> {
         out.iter()
             .zip(panels)
             .map(|((inner, last, key), p)| {
-                let plot = plot_rect(inner, *last, room)?;
+                let plot = plot_rect(inner, *last, room, labels)?;
                 let spot = key.as_ref().and_then(|k| {
-                    free_corner(&drawn_polylines(p, t, p.range(), plot), plot, k.w, k.h)
+                    let y = p.range();
+                    let (lines, boxes) =
+                        (drawn_polylines(p, t, y, plot), drawn_boxes(p, t, y, plot));
+                    free_corner(&lines, &boxes, plot, k.w, k.h)
                 });
                 Ok((plot, spot))
             })
@@ -823,7 +963,15 @@ fn column_layout<'b>(
                 let at = spot.unwrap_or_else(|| outside_spot(plot, k.w, k.h));
                 (k, at)
             });
-            (inner, Layout { last, room, legend })
+            (
+                inner,
+                Layout {
+                    last,
+                    room,
+                    labels,
+                    legend,
+                },
+            )
         })
         .collect())
 }
@@ -831,7 +979,13 @@ fn column_layout<'b>(
 fn draw_column(area: &Area, t: (f64, f64), panels: &[Panel], legend: bool) -> DrawResult {
     for ((inner, layout), p) in column_layout(area, t, panels, legend)?.iter().zip(panels) {
         let (lo, hi) = p.range();
-        if p.is_log() {
+        if let Some(ticks) = &p.y_ticks {
+            let axis = RowAxis {
+                range: (lo..hi).into(),
+                rows: ticks.iter().map(|r| r.0).collect(),
+            };
+            draw_panel(inner, p, t, axis, (lo, hi), layout)?;
+        } else if p.is_log() {
             draw_panel(inner, p, t, log_axis(lo, hi), (lo, hi), layout)?;
         } else {
             draw_panel(inner, p, t, lo..hi, (lo, hi), layout)?;
@@ -859,13 +1013,20 @@ where
     let log = p.is_log();
     let floor = |v: f64| if log { v.max(y_lo) } else { v };
     let y_label = |v: &f64| {
-        if log {
+        if let Some(ticks) = &p.y_ticks {
+            let near = |r: &&(f64, String)| (r.0 - *v).abs() <= 1e-9 * (y_hi - y_lo).abs();
+            ticks
+                .iter()
+                .find(near)
+                .map(|r| r.1.clone())
+                .unwrap_or_default()
+        } else if log {
             log_tick_label(*v)
         } else {
             axis_label(*v, y_hi - y_lo)
         }
     };
-    let mut chart = chart_builder(area, layout.last, layout.room)
+    let mut chart = chart_builder(area, layout.last, layout.room, layout.labels)
         .build_cartesian_2d(t.0..t.1, y)
         .map_err(err)?;
     // Every decade of a log axis is labelled: the labels shrink (to 10 px) to fit many.
@@ -909,6 +1070,30 @@ where
         poly.extend(b.x.iter().zip(&b.lower).rev().map(|(x, l)| (*x, floor(*l))));
         chart
             .draw_series(std::iter::once(Polygon::new(poly, band_fill(b.color))))
+            .map_err(err)?;
+    }
+    // Bars cut to the view, and at least MIN_BAR_PX wide (a short one about its middle).
+    let min_w = {
+        let (px, _) = chart.plotting_area().get_pixel_range();
+        MIN_BAR_PX * (t.1 - t.0) / f64::from((px.end - px.start).max(1))
+    };
+    for b in &p.bars {
+        let visible = b
+            .rects
+            .iter()
+            .map(|&(a, e, lo, hi)| {
+                let widen = 0.5 * (min_w - (e - a)).max(0.0);
+                (
+                    (a - widen).max(t.0),
+                    (e + widen).min(t.1),
+                    floor(lo).max(y_lo),
+                    hi.min(y_hi),
+                )
+            })
+            .filter(|&(a, e, lo, hi)| e > a && hi > lo);
+        let fill = bar_fill(b);
+        chart
+            .draw_series(visible.map(|(a, e, lo, hi)| Rectangle::new([(a, lo), (e, hi)], fill)))
             .map_err(err)?;
     }
     let mut stroke = |pts: Vec<(f64, f64)>, (style, dash): (ShapeStyle, Option<Dash>)| {
@@ -1257,7 +1442,7 @@ mod tests {
                 let layout = column_layout(a, (0.0, 10.0), std::slice::from_ref(panel), true)?;
                 let (inner, l) = &layout[0];
                 seen = Some((
-                    plot_rect(inner, l.last, l.room)?,
+                    plot_rect(inner, l.last, l.room, l.labels)?,
                     l.legend.as_ref().unwrap().1,
                 ));
                 Ok(())
@@ -1289,6 +1474,63 @@ mod tests {
             .filter(|&(x, y)| near(px(&px_rgb, w, x, y), covered(color(0))))
             .count();
         assert_eq!(under, 0);
+    }
+
+    #[test]
+    fn legends_keep_off_bars_and_row_labels_widen_the_column() {
+        // Truth: a bar's pixel box from its corners as placed; the labels' room from the
+        // widest label's text. A bar over the whole plot leaves no corner: the legend goes
+        // beside it; a bar over the left half leaves the right corners, and the legend keeps
+        // off the bar.
+        let (w, h) = (1000, 500);
+        let layout_of = |panels: &[Panel]| {
+            let mut seen = Vec::new();
+            render("t.png", w, h, |a| {
+                for (inner, l) in column_layout(a, (0.0, 10.0), panels, true)? {
+                    let plot = plot_rect(&inner, l.last, l.room, l.labels)?;
+                    seen.push((plot, l.labels, l.legend.map(|k| k.1)));
+                }
+                Ok(())
+            })
+            .unwrap();
+            seen
+        };
+        let rows = |rects: Vec<(f64, f64, f64, f64)>| {
+            let mut p = Panel::new("", "");
+            p.y_range = Some((-0.5, 0.5));
+            p.y_ticks = Some(vec![(0.0, "a rather long row label".to_string())]);
+            p.bars.push(Bars {
+                label: "busy".to_string(),
+                color: color(2),
+                solid: true,
+                rects,
+            });
+            p
+        };
+        let full = rows(vec![(0.0, 10.0, -0.4, 0.4)]);
+        let (plot, labels, at) = layout_of(std::slice::from_ref(&full))[0];
+        assert!(at.unwrap().x0 >= plot.x1, "{at:?} in {plot:?}");
+        assert!(labels > Y_LABELS, "{labels}");
+        let half = rows(vec![(0.0, 5.0, -0.4, 0.4)]);
+        let (plot, _, at) = layout_of(std::slice::from_ref(&half))[0];
+        let at = at.unwrap();
+        assert!(
+            at.x1 < plot.x1 && at.y0 > plot.y0,
+            "{at:?} not inside {plot:?}"
+        );
+        let boxes = drawn_boxes(&half, (0.0, 10.0), (-0.5, 0.5), plot);
+        assert_eq!(boxes.len(), 1);
+        assert!(
+            !boxes[0].intersects(&at),
+            "{at:?} on the bar {:?}",
+            boxes[0]
+        );
+        // A time panel under the rows keeps the same label room: the plots' left edges agree.
+        let mut below = Panel::new("", "y");
+        below.line("", color(0), vec![(0.0, 0.0), (10.0, 1.0)]);
+        let both = layout_of(&[half, below]);
+        assert_eq!(both[0].1, both[1].1);
+        assert_eq!(both[0].0.x0, both[1].0.x0);
     }
 
     #[test]

@@ -5,6 +5,8 @@
 //! * `catalogue`: which figures a mission gets, and what each draws;
 //! * `geometry`: the formation geometry figure;
 //! * `target`: the ground-target figure (elevation, range, passes and ground track);
+//! * `timeline`: the pointing-timeline figure (a Gantt chart of the targets' windows, the
+//!   entries flown and the slews, over the pointing error);
 //! * `bands`: the Monte Carlo percentile bands.
 //!
 //! **Frames and units.** Positions are LVLH metres (x along-track, y radial out, z orbit
@@ -18,7 +20,8 @@
 //! site with its passes and the chief's ground track, for a formation of more than 12 satellites
 //! the formation's pointing and position errors (median, 95th percentile and maximum over the
 //! satellites against time) and histograms of the final pointing error and Δv, the pointing error
-//! (log scale), the position tracking error (log scale), each satellite's attitude quaternion
+//! (log scale), with a timeline over several targets its Gantt chart (each target's windows,
+//! the entries flown and the slews) over the pointing error, the position tracking error (log scale), each satellite's attitude quaternion
 //! against guidance's commanded one, the body rates, the applied torques, each satellite's thruster
 //! forces, the cumulative Δv and propellant, each satellite's attitude estimation error with the
 //! filter's ±3σ envelope, the eq 41 Lyapunov function (log scale), and with `--monte-carlo`
@@ -40,6 +43,7 @@ mod engine;
 mod formation;
 mod geometry;
 mod target;
+mod timeline;
 
 pub use catalogue::PlotInput;
 pub use geometry::Projection;
