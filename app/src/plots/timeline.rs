@@ -211,7 +211,7 @@ pub(super) mod tests {
         ]),
     )"#;
 
-    pub(in crate::plots) fn two_targets() -> Scenario {
+    pub(crate) fn two_targets() -> Scenario {
         Scenario::new(crate::mission::parse(TWO_TARGETS, "two targets").unwrap()).unwrap()
     }
 

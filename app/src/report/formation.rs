@@ -15,6 +15,7 @@
 
 use crate::monte_carlo::nearest_rank;
 use boresight_core::sim::Recorded;
+use serde::Serialize;
 
 /// The file name.
 pub const FILE: &str = "formation_timeseries.csv";
@@ -65,6 +66,17 @@ pub fn p50_p95_max(v: &mut [f64]) -> [f64; 3] {
         nearest_rank(v, 0.95).unwrap_or(0.0),
         v.last().copied().unwrap_or(0.0),
     ]
+}
+
+/// Nearest-rank p50 and p95 and the maximum of a set of values.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Percentiles {
+    /// Median.
+    pub p50: f64,
+    /// 95th percentile.
+    pub p95: f64,
+    /// Maximum.
+    pub max: f64,
 }
 
 #[cfg(test)]

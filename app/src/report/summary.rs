@@ -127,16 +127,7 @@ pub struct TargetJson {
     pub passes: Vec<PassJson>,
 }
 
-/// Nearest-rank p50 and p95 and the maximum of a set of values.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Percentiles {
-    /// Median.
-    pub p50: f64,
-    /// 95th percentile.
-    pub p95: f64,
-    /// Maximum.
-    pub max: f64,
-}
+pub use super::formation::Percentiles;
 
 /// One satellite's entry.
 #[derive(Clone, Debug, PartialEq, Serialize)]

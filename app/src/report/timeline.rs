@@ -9,7 +9,7 @@
 //! end of this one: the retarget and the entry.
 
 use super::collect::EntryStats;
-use super::summary::Percentiles;
+use super::formation::Percentiles;
 use boresight_core::scenario::{Scenario, Structure};
 use serde::Serialize;
 
