@@ -555,7 +555,7 @@ pub(super) fn plan_figures<'a>(input: &PlotInput<'a>) -> Vec<Job<'a>> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::timeline::{FILE as TIMELINE, tests::two_targets};
+    use super::super::timeline::{FILE as TIMELINE, two_targets};
     use super::*;
     use boresight_core::attitude::Quat;
     use boresight_core::planner::Aim;

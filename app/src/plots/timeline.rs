@@ -184,36 +184,38 @@ pub(super) fn gantt(targets: &[Target], campaign: &Campaign) -> Panel {
 }
 
 #[cfg(test)]
-pub(super) mod tests {
-    use super::super::engine::{WIDTH, render};
+/// Two targets fixed in LVLH, the second of priority 2, and a `Manual` timeline: T1 over
+/// 600–1400 s, T2 over 1600–3000 s (the `timeline.png` check of the brief).
+const TWO_TARGETS: &str = r#"Mission(
+    name: "two targets",
+    orbit: (radius_m: 7200000.0),
+    targets: [
+        (name: "T1", position_m: (100.0, -100.0, 100.0)),
+        (name: "T2", position_m: (-100.0, -100.0, 100.0), priority: 2.0),
+    ],
+    satellites: [
+        (name: "A", position_m: (86.60254037844386, 0.0, -50.0)),
+        (name: "B", position_m: (-86.60254037844386, 0.0, -50.0)),
+        (name: "C", position_m: (0.0, 0.0, 100.0)),
+    ],
+    maneuver_s: 600.0,
+    guidance: (structure: Attitude),
+    sim: (duration_s: 3000.0),
+    timeline: Manual([
+        (target: "T1", from_s: 600.0, to_s: 1400.0),
+        (target: "T2", from_s: 1600.0, to_s: 3000.0),
+    ]),
+)"#;
+
+#[cfg(test)]
+pub(super) fn two_targets() -> Scenario {
+    Scenario::new(crate::mission::parse(TWO_TARGETS, "two targets").unwrap()).unwrap()
+}
+
+#[cfg(test)]
+mod tests {
     use super::*;
-
-    /// Two targets fixed in LVLH, the second of priority 2, and a `Manual` timeline: T1 over
-    /// 600–1400 s, T2 over 1600–3000 s (the `timeline.png` check of the brief).
-    const TWO_TARGETS: &str = r#"Mission(
-        name: "two targets",
-        orbit: (radius_m: 7200000.0),
-        targets: [
-            (name: "T1", position_m: (100.0, -100.0, 100.0)),
-            (name: "T2", position_m: (-100.0, -100.0, 100.0), priority: 2.0),
-        ],
-        satellites: [
-            (name: "A", position_m: (86.60254037844386, 0.0, -50.0)),
-            (name: "B", position_m: (-86.60254037844386, 0.0, -50.0)),
-            (name: "C", position_m: (0.0, 0.0, 100.0)),
-        ],
-        maneuver_s: 600.0,
-        guidance: (structure: Attitude),
-        sim: (duration_s: 3000.0),
-        timeline: Manual([
-            (target: "T1", from_s: 600.0, to_s: 1400.0),
-            (target: "T2", from_s: 1600.0, to_s: 3000.0),
-        ]),
-    )"#;
-
-    pub(crate) fn two_targets() -> Scenario {
-        Scenario::new(crate::mission::parse(TWO_TARGETS, "two targets").unwrap()).unwrap()
-    }
+    use crate::plots::engine::{WIDTH, render};
 
     #[test]
     fn the_chart_has_a_row_per_target_and_a_bar_per_entry_and_slew() {
