@@ -134,3 +134,55 @@ fn several_targets_without_a_timeline_get_the_best_one() {
     assert_eq!(entries[0].target, 1);
     assert_eq!((entries[0].from_s, entries[0].to_s), (600.0, 3000.0));
 }
+
+#[test]
+fn the_cheap_check_of_a_timeline_agrees_with_the_scenario() {
+    let check = |m: &Mission| {
+        let motions = m.target_motions(m.sim.duration_s).expect("motions");
+        let windows = m.timeline_windows(&motions);
+        (m.timeline_entries(&motions, &windows), windows, motions)
+    };
+    // A valid Manual timeline: the same entries and windows as the planned campaign.
+    let m = two_targets(&[("T1", 0.0, 1400.0), ("T2", 1600.0, 3000.0)]);
+    let (entries, windows, motions) = check(&m);
+    let scenario = Scenario::new(m.clone()).expect("valid");
+    let campaign = scenario.campaign().expect("a timeline");
+    assert_eq!(entries, Ok(Some(campaign.timeline.entries().to_vec())));
+    assert_eq!(windows, campaign.windows);
+    // The slew it checks with: the 60° turn between the two points, at the torque limit.
+    let slew = m
+        .timeline_slew_s(&motions, (0, 1400.0), (1, 1600.0))
+        .expect("slew");
+    assert!(slew > 10.0 && slew < 200.0, "{slew} s");
+    // Every bad timeline is refused with the scenario's own located error.
+    for bad in [
+        &[("T1", 0.0, 1700.0), ("T2", 1600.0, 3000.0)][..],
+        &[("T1", 0.0, 1599.0), ("T2", 1600.0, 3000.0)],
+        &[("T1", 0.0, 1400.0), ("T2", 1600.0, 3500.0)],
+        &[("T1", 0.0, 1400.0), ("T3", 1600.0, 3000.0)],
+        &[],
+    ] {
+        let m = two_targets(bad);
+        let expected = Scenario::new(m.clone()).expect_err("refused");
+        assert_eq!(check(&m).0, Err(expected), "{bad:?}");
+    }
+    // Auto: the scenario's choice; one target without a timeline: none.
+    let mut m = two_targets(&[]);
+    m.timeline = Some(Timeline::Auto);
+    let scenario = Scenario::new(m.clone()).expect("valid");
+    assert_eq!(
+        check(&m).0,
+        Ok(Some(
+            scenario
+                .campaign()
+                .expect("Auto")
+                .timeline
+                .entries()
+                .to_vec()
+        ))
+    );
+    let mut m = two_targets(&[]);
+    m.timeline = None;
+    m.targets.truncate(1);
+    assert_eq!(check(&m).0, Ok(None));
+}

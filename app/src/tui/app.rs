@@ -13,8 +13,9 @@ use super::geometry::state::GeometryView;
 use super::overlay::state::SensorsList;
 use super::preview::Preview;
 use super::results::state::ResultsView;
+use super::timeline::state::TimelineView;
 use super::track::{Kind, Remembered, Track};
-use crate::mission::Mission;
+use crate::mission::{Mission, Target};
 use std::path::PathBuf;
 
 /// The nudge steps offered by `[` and `]` \[m\].
@@ -36,18 +37,30 @@ pub enum Focus {
     Geometry,
     /// The command panel: arrows select.
     Command,
+    /// The timeline panel (shown for several targets or a timeline): arrows select a target
+    /// row and an entry.
+    Timeline,
 }
 
 impl Focus {
-    pub(super) fn next(self) -> Focus {
+    /// The next panel; `timeline`: whether the timeline panel is shown.
+    pub(super) fn next(self, timeline: bool) -> Focus {
         match self {
             Focus::Table => Focus::Geometry,
             Focus::Geometry => Focus::Command,
-            Focus::Command => Focus::Table,
+            Focus::Command if timeline => Focus::Timeline,
+            Focus::Command | Focus::Timeline => Focus::Table,
         }
     }
-    pub(super) fn prev(self) -> Focus {
-        self.next().next()
+    /// The previous panel; `timeline`: whether the timeline panel is shown.
+    pub(super) fn prev(self, timeline: bool) -> Focus {
+        match self {
+            Focus::Table if timeline => Focus::Timeline,
+            Focus::Table => Focus::Command,
+            Focus::Geometry => Focus::Table,
+            Focus::Command => Focus::Geometry,
+            Focus::Timeline => Focus::Command,
+        }
     }
 }
 
@@ -139,8 +152,10 @@ pub struct App {
     pub budget: BudgetPreview,
     /// The command panel's scroll position.
     pub command: CommandView,
-    /// The target's motion, passes and path for `mission`.
+    /// The motion, passes and path of the target pointed at at the preview time.
     pub track: Track,
+    /// The timeline panel's cursor and the timeline as last checked.
+    pub timeline: TimelineView,
     /// Each kind's coordinates last seen, for switching back.
     pub remembered: Remembered,
     /// Earlier versions, newest last, each with what the edit from it did.
@@ -186,18 +201,26 @@ impl App {
     }
 
     fn blank(mission: Mission, path: Option<PathBuf>) -> App {
-        let track = Track::of(&mission);
+        let mut timeline = TimelineView::default();
+        timeline.refresh(&mission);
+        let track = Track::of(&mission, timeline.target_at(0.0));
         let mut remembered = Remembered::default();
-        remembered.keep(mission.target());
+        remembered.keep(
+            mission
+                .targets()
+                .get(track.target)
+                .unwrap_or(mission.target()),
+        );
         let mut budget = BudgetPreview::default();
         budget.refresh(&mission, 0);
         let export_dir = crate::report::folder::default_for(path.as_deref());
         App {
-            preview: Preview::of(&mission, &track, 0.0),
+            preview: Preview::of(&mission, &track, &timeline, 0.0),
             preview_t_s: 0.0,
             budget,
             command: CommandView::default(),
             track,
+            timeline,
             remembered,
             saved: mission.clone(),
             mission,
@@ -240,8 +263,22 @@ impl App {
     pub fn selected_name(&self) -> String {
         match self.mission.satellites.get(self.selected) {
             Some(s) => s.name.clone(),
-            None => self.mission.target().name.clone(),
+            None => self.target().name.clone(),
         }
+    }
+
+    /// The index of the target the workbench shows and edits: of several, the one pointed at
+    /// at the preview time (the timeline's active entry's), else the first.
+    pub fn target_index(&self) -> usize {
+        self.track.target
+    }
+
+    /// The target the workbench shows and edits ([`App::target_index`]).
+    pub fn target(&self) -> &Target {
+        self.mission
+            .targets()
+            .get(self.target_index())
+            .unwrap_or(self.mission.target())
     }
 
     /// How reports and the title name the mission file.
@@ -255,7 +292,7 @@ impl App {
     pub(super) fn selected_position(&self) -> [f64; 3] {
         match self.mission.satellites.get(self.selected) {
             Some(s) => s.position_m,
-            None => self.mission.target().position_m.unwrap_or_default(),
+            None => self.target().position_m.unwrap_or_default(),
         }
     }
 
@@ -269,6 +306,6 @@ impl App {
 
     /// The target's kind.
     pub fn target_kind(&self) -> Kind {
-        Kind::of(self.mission.target())
+        Kind::of(self.target())
     }
 }

@@ -1,18 +1,22 @@
 //! The edits of the mission: undo, the preview time, positions, the target and its kind,
 //! sensing and the sensors' fields, adding a satellite. Each is a method of [`App`] that the
-//! update and the prompts call; each keeps the preview up to date.
+//! update and the prompts call; each keeps the preview up to date. Of several targets, the one
+//! edited is the one shown: pointed at at the preview time ([`App::target_index`]).
 //!
 //! **Units.** Positions in LVLH metres (+y radial out, +z orbit normal, +x = y × z), the
 //! preview time in seconds from the epoch within `[0, sim.duration_s]`. **Limits.** A value is
-//! applied only if `Mission::check` accepts it; undo remembers [`UNDO_DEPTH`] edits.
+//! applied only if `Mission::check` and the check of the timeline
+//! (`Mission::timeline_entries`, [`super::timeline`]) accept it; undo remembers [`UNDO_DEPTH`]
+//! edits.
 
 use super::app::{App, FAR_TARGET};
 use super::format::{seconds, site_text, triple_text};
 use super::preview::Preview;
 use super::sensor_fields::SensorField;
-use super::track::{self, Kind};
+use super::track::{self, Kind, Track};
 use crate::mission::{Estimator, Mission, Satellite, Sensing};
 use boresight_core::planner::Aim;
+use boresight_core::scenario::ScenarioError;
 
 /// How many edits undo remembers.
 pub const UNDO_DEPTH: usize = 500;
@@ -67,11 +71,12 @@ impl App {
         what
     }
 
-    /// Applies `change` if the core's check accepts the mission so changed, or fails it only
-    /// as the mission failed already; `Err` is the check's message (naming the field and the
-    /// value) and the mission is left as it was. On success the status line says `what` was
-    /// done. Every prompt's edit goes through here, so every one is refused the same way,
-    /// inside its prompt.
+    /// Applies `change` if the core's checks (the mission's, then its timeline's) accept the
+    /// mission so changed, or fail it only as the mission failed already; `Err` is the check's
+    /// message (naming the field and the value) and the mission is left as it was. On success
+    /// the status line says `what` was done. Every prompt's edit and every edit of the
+    /// timeline goes through here, so every one is refused the same way, inside its prompt or
+    /// on the status line.
     pub(super) fn checked_edit(
         &mut self,
         what: &str,
@@ -79,8 +84,8 @@ impl App {
     ) -> Result<(), String> {
         let mut candidate = self.mission.clone();
         change(&mut candidate);
-        if let Err(e) = candidate.check()
-            && self.mission.check().err().as_ref() != Some(&e)
+        if let Err(e) = self.verdict(&candidate)
+            && self.current_problem().as_ref() != Some(&e)
         {
             return Err(e.to_string());
         }
@@ -89,14 +94,44 @@ impl App {
         Ok(())
     }
 
-    /// Recomputes the preview (and the target's track if its fields changed), and keeps the
-    /// selection and the preview time in range.
+    /// What the core says of `mission`: its check, then its timeline's.
+    fn verdict(&mut self, mission: &Mission) -> Result<(), ScenarioError> {
+        mission.check()?;
+        self.timeline.check(mission).map(drop)
+    }
+
+    /// Why the mission being edited fails [`App::verdict`], if it does.
+    fn current_problem(&self) -> Option<ScenarioError> {
+        self.mission
+            .check()
+            .err()
+            .or_else(|| self.timeline.problem().cloned())
+    }
+
+    /// Re-checks the timeline, recomputes the preview (and the track of the target pointed at
+    /// if that target or its fields changed), and keeps the selection and the preview time in
+    /// range.
     pub(super) fn refresh(&mut self) {
         self.selected = self.selected.min(self.mission.satellites.len());
-        self.track.update(&self.mission);
-        self.remembered.keep(self.mission.target());
+        self.timeline.refresh(&self.mission);
+        if self.focus == super::app::Focus::Timeline && !self.timeline_shown() {
+            self.focus = super::app::Focus::Table;
+        }
         self.preview_t_s = self.clamped_time(self.preview_t_s);
-        self.preview = Preview::of(&self.mission, &self.track, self.preview_t_s);
+        self.follow_target();
+    }
+
+    /// The track of the target pointed at at the preview time and the preview there.
+    fn follow_target(&mut self) {
+        let t = self.preview_t_s;
+        let before = self.track.target;
+        self.track.update(&self.mission, self.timeline.target_at(t));
+        // What a switch of kind returns to is this target's.
+        if self.track.target != before {
+            self.remembered = track::Remembered::default();
+        }
+        self.remembered.keep(&self.target().clone());
+        self.preview = Preview::of(&self.mission, &self.track, &self.timeline, t);
     }
 
     /// `t_s` within the run, `[0, sim.duration_s]`.
@@ -130,7 +165,7 @@ impl App {
     pub(super) fn set_time(&mut self, t_s: f64) {
         let t = self.clamped_time(t_s);
         self.preview_t_s = t;
-        self.preview = Preview::of(&self.mission, &self.track, t);
+        self.follow_target();
         let mut text = format!("preview t = {}", seconds(t));
         if t_s > t {
             text.push_str(" (the end of the run)");
@@ -148,10 +183,13 @@ impl App {
                     None => text.push_str(" · no pass"),
                 }
             }
-            (Kind::Lvlh, _) => {
+            (Kind::Lvlh, _) if !self.timeline_shown() => {
                 text.push_str(" · the target is fixed in LVLH: the plan is the same at every t")
             }
             _ => {}
+        }
+        if self.timeline_shown() {
+            text.push_str(&format!(" · {}", self.pointing_text(t)));
         }
         self.info(text);
     }
@@ -192,9 +230,21 @@ impl App {
             },
             track::Origin::Fixed => "a default".to_string(),
         };
+        let i = self.target_index();
+        // Of several targets, the timeline names this one: it keeps its name and priority.
+        let keeps_name = self.timeline_shown();
+        let target = crate::mission::Target {
+            priority: self.target().priority,
+            name: if keeps_name {
+                self.target().name.clone()
+            } else {
+                target.name
+            },
+            ..target
+        };
         let what = target_text(&target);
         self.edit(&format!("target: {} {what}", kind.name()), |m| {
-            *m.target_mut() = target
+            set_nth_target(m, i, target)
         });
         // The view starts over as on opening: zoomed on the formation if the target is far.
         self.geometry.fit_target = !self.target_is_far();
@@ -207,10 +257,20 @@ impl App {
     /// Whether the run can start: the plan at t = 0 (what the run starts from), which is the
     /// preview's at t = 0 and otherwise planned again.
     pub(super) fn start_plan(&self) -> Result<(), String> {
-        if self.preview_t_s == 0.0 {
+        // The scenario plans the first target at t = 0, whichever the timeline starts on.
+        if self.preview_t_s == 0.0 && self.track.target == 0 {
             return self.preview.plan.as_ref().map(drop).map_err(Clone::clone);
         }
-        Preview::of(&self.mission, &self.track, 0.0).plan.map(drop)
+        let first;
+        let track = if self.track.target == 0 {
+            &self.track
+        } else {
+            first = Track::of(&self.mission, 0);
+            &first
+        };
+        Preview::of(&self.mission, track, &self.timeline, 0.0)
+            .plan
+            .map(drop)
     }
 
     /// A typed preview time: seconds (a trailing `s` allowed), or `aN`, `mN`, `lN` for pass
@@ -250,7 +310,8 @@ impl App {
     /// Applies `target` if the core's check accepts it; `Err` is the check's message.
     pub(super) fn set_target(&mut self, target: crate::mission::Target) -> Result<(), String> {
         let what = format!("target: {}", target_text(&target));
-        self.checked_edit(&what, |m| *m.target_mut() = target)
+        let i = self.target_index();
+        self.checked_edit(&what, |m| set_nth_target(m, i, target))
     }
 
     /// Moves the selection to `p` \[m\] if the check accepts it; `Err` says why not (a target
@@ -266,12 +327,15 @@ impl App {
             .to_string());
         }
         let i = self.selected;
+        let target = self.target_index();
         let what = format!("moved {} to ({}) m", self.selected_name(), triple_text(p));
         self.checked_edit(&what, |m| match m.satellites.get_mut(i) {
             Some(s) => s.position_m = p,
             None => {
-                if m.target().position_m.is_some() {
-                    m.target_mut().position_m = Some(p);
+                if let Some(t) = m.targets_mut().get_mut(target)
+                    && t.position_m.is_some()
+                {
+                    t.position_m = Some(p);
                 }
             }
         })
@@ -387,6 +451,14 @@ pub(super) fn new_position(mission: &Mission, selected: usize) -> [f64; 3] {
         a + nalgebra::Vector3::new(radius.max(1.0), 0.0, 0.0)
     };
     p.into()
+}
+
+/// Replaces `mission`'s target `i` by `target` (its first if there is no such target).
+pub(super) fn set_nth_target(mission: &mut Mission, i: usize, target: crate::mission::Target) {
+    match mission.targets_mut().get_mut(i) {
+        Some(t) => *t = target,
+        None => *mission.target_mut() = target,
+    }
 }
 
 /// How the status line names a target's coordinates.

@@ -5,7 +5,7 @@
 //! **Limits.** The key line leaves out the less needed keys (focus, select, step, save, in that
 //! order) when they do not fit the terminal's width.
 
-use super::app::{App, Screen};
+use super::app::{App, Focus, Screen};
 use super::format::overlay_box;
 use super::msg::Msg;
 use super::track::Kind;
@@ -35,11 +35,11 @@ pub const KEYS: &[(&str, &str)] = &[
     ),
     (
         "Tab  Shift-Tab",
-        "next / previous panel: table, geometry, command",
+        "next / previous panel: table, geometry, command, timeline (several targets)",
     ),
     (
         "↑↓←→  hjkl",
-        "select (table, command, results ↑↓ jk); nudge in the view's plane (geometry)",
+        "select (table, command, results; timeline ↑↓ row, ←→ entry); nudge (geometry)",
     ),
     (
         "PgUp PgDn",
@@ -57,7 +57,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("t", "select the target"),
     (
         "c  Enter",
-        "type exact coordinates (a site: lat, lon, alt, mask; a star: RA, Dec)",
+        "exact coordinates (site: lat, lon, alt, mask; star: RA, Dec); timeline: times",
     ),
     (
         "K",
@@ -82,12 +82,12 @@ pub const KEYS: &[(&str, &str)] = &[
     ),
     ("u  U  Ctrl-R", "undo; redo"),
     (
-        "p",
-        "switch the projection: x-y, x-z, z-y (as in the report's geometry plot)",
+        "p  f",
+        "projection x-y, x-z, z-y (the report's plot); f: zoom on the formation or not",
     ),
     (
-        "f",
-        "geometry: zoom on the formation, or take in the target too",
+        "A D  H L  R",
+        "timeline: add an entry (▶ row, at t), delete, move −/+ 10 steps; R: Auto's",
     ),
     (
         "r",
@@ -129,6 +129,21 @@ pub fn draw(frame: &mut Frame, area: Rect) {
 /// (focus, select, step, save, in that order) when they do not fit in `width`.
 pub fn key_line(app: &App, width: u16) -> Line<'static> {
     let editor_keys = || {
+        if app.focus == Focus::Timeline {
+            return vec![
+                ("?", "help"),
+                ("q", "quit"),
+                ("Tab", "focus"),
+                ("↑↓ ←→", "row, entry"),
+                ("A D", "add, delete"),
+                ("H L", "move"),
+                ("c", "times"),
+                ("R", "Auto"),
+                (", .", "time"),
+                ("u", "undo"),
+                ("s", "save"),
+            ];
+        }
         let mut keys: Vec<(&str, &str)> = vec![
             ("?", "help"),
             ("q", "quit"),
@@ -147,8 +162,11 @@ pub fn key_line(app: &App, width: u16) -> Line<'static> {
             ]),
             (false, _) => keys.extend([("xX yY zZ", "nudge"), ("[ ]", "step"), ("c", "coords")]),
         }
+        keys.push((", .", "time"));
+        if app.timeline_shown() {
+            keys.push(("A D H L R", "timeline"));
+        }
         keys.extend([
-            (", .", "time"),
             ("E m", "sensing"),
             ("u", "undo"),
             ("r", "run"),

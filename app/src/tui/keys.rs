@@ -6,7 +6,7 @@
 
 use super::app::{App, Focus, Overlay, Screen};
 use super::msg::Msg;
-use super::{command, geometry, help, overlay, prompt, results, table};
+use super::{command, geometry, help, overlay, prompt, results, table, timeline};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
 /// Turns a key press into a message, given what is open. `None`: the key means nothing here.
@@ -39,6 +39,7 @@ pub fn key_message(app: &App, key: KeyEvent) -> Option<Msg> {
         (Screen::Results, _) => results::keys(key),
         (Screen::Editor, Focus::Geometry) => geometry::keys(key),
         (Screen::Editor, Focus::Command) => command::keys(key),
+        (Screen::Editor, Focus::Timeline) => timeline::keys(key),
         (Screen::Editor, _) => None,
     };
     focused
@@ -110,6 +111,11 @@ fn editor_keys(key: KeyEvent) -> Option<Msg> {
         KeyCode::Char('s') => Some(Msg::Save),
         KeyCode::Char('S') => Some(Msg::SaveAs),
         KeyCode::Char('o') => Some(Msg::Open),
+        KeyCode::Char('A') => Some(Msg::AddEntry),
+        KeyCode::Char('D') => Some(Msg::DeleteEntry),
+        KeyCode::Char('H') => Some(Msg::MoveEntry { sign: -1.0 }),
+        KeyCode::Char('L') => Some(Msg::MoveEntry { sign: 1.0 }),
+        KeyCode::Char('R') => Some(Msg::AutoTimeline),
         _ => None,
     }
 }

@@ -2,7 +2,7 @@
 //! every screen is a function of `&App` and nothing else.
 //!
 //! Editor: a title line; the left column's panels ([`LEFT_COLUMN`]: the satellite table, the
-//! command panel, a ground site's passes) beside the right column's ([`RIGHT_COLUMN`]: the
+//! command panel, a ground site's passes, the timeline of several targets) beside the right column's ([`RIGHT_COLUMN`]: the
 //! geometry view); the message line and the key line. Results: [`super::results`]. Over them:
 //! the key list, the sensors list, a prompt or a dialog.
 //!
@@ -12,7 +12,7 @@
 
 use super::app::{App, Level, Overlay, RunStatus, Screen};
 use super::format::cut_to;
-use super::{command, geometry, help, overlay, passes, prompt, results, table};
+use super::{command, geometry, help, overlay, passes, prompt, results, table, timeline};
 use ratatui::Frame;
 use ratatui::layout::{Alignment, Constraint, Layout, Rect};
 use ratatui::style::{Color, Style, Stylize};
@@ -49,6 +49,10 @@ pub const LEFT_COLUMN: &[Part] = &[
     Part {
         height: passes::height,
         draw: passes::draw,
+    },
+    Part {
+        height: timeline::height,
+        draw: timeline::draw,
     },
 ];
 

@@ -11,7 +11,8 @@
 //! [`App`], defined in the component's own `state` child so that [`app`] depends on the state
 //! and not on the drawing), the keys that matter while it is focused or open (a function from
 //! a key to an `Option<Msg>`) and its drawing: [`table`], [`command`] (with the budget preview
-//! and its scroll), [`geometry`], [`passes`], [`results`], [`prompt`] (with the line editor
+//! and its scroll), [`geometry`], [`passes`], [`timeline`] (a mission's targets, their windows
+//! and the pointing timeline's entries), [`results`], [`prompt`] (with the line editor
 //! [`line_edit`]), [`overlay`] (the sensors list and the dialogs) and [`help`] (the key list and
 //! the key line). [`layout`] places them ([`draw`]), [`keys`] routes a key to the one that takes
 //! it, [`update`] applies the messages; the mission's edits are [`edit`]'s (every prompt's edit
@@ -67,6 +68,7 @@ pub mod results;
 pub mod runtime;
 pub mod sensor_fields;
 pub mod table;
+pub mod timeline;
 pub mod track;
 pub mod update;
 pub mod worker;

@@ -149,6 +149,30 @@ pub enum Msg {
     SaveAs,
     /// Prompt for a mission file to open.
     Open,
+    /// Move the timeline panel's cursor to the next target row (`true`) or the previous one.
+    TimelineRow {
+        /// Down the list.
+        down: bool,
+    },
+    /// Select the timeline's next entry (`true`) or the previous one.
+    TimelineEntry {
+        /// The next one.
+        next: bool,
+    },
+    /// Add an entry for the target row under the timeline's cursor at the preview time: the
+    /// window containing it, cut to the gap between the entries around it less the slews.
+    AddEntry,
+    /// Prompt for the selected entry's start and end.
+    EditEntry,
+    /// Move the selected entry earlier (−1) or later (+1) by ten output intervals.
+    MoveEntry {
+        /// +1 or −1.
+        sign: f64,
+    },
+    /// Delete the selected entry.
+    DeleteEntry,
+    /// Replace the timeline by the entries `Auto` chooses, written out as a `Manual` list.
+    AutoTimeline,
     /// An editing key in a prompt (a character typed, a deletion, a cursor move).
     EditLine(super::line_edit::Edit),
     /// Submit the prompt.

@@ -32,7 +32,7 @@ pub fn height(app: &App, column: Rect) -> Constraint {
 pub fn draw(app: &App, frame: &mut Frame, area: Rect) {
     let track = &app.track;
     let t = app.preview_t_s;
-    let mask = app.mission.target().mask_deg();
+    let mask = app.target().mask_deg();
     let span = if track.scanned_s < app.mission.sim.duration_s {
         format!("the first {}", seconds(track.scanned_s))
     } else {
@@ -44,7 +44,7 @@ pub fn draw(app: &App, frame: &mut Frame, area: Rect) {
     let n = track.passes.len();
     let title = format!(
         " Passes over {} · mask {}° · {n} in {span}{elevation} ",
-        app.mission.target().name,
+        app.target().name,
         short(mask, 3)
     );
     let block = panel(title, false);

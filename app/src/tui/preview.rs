@@ -1,9 +1,13 @@
 //! The planner's answer for the mission being edited at the preview time ([`Preview`]), which
-//! the satellite table, the command panel and the geometry view all draw.
+//! the satellite table, the command panel and the geometry view all draw. With several targets
+//! it is the plan for the one pointed at then: the timeline's active entry's target
+//! ([`TimelineView::target_at`], the track the caller keeps of it), planned from where the
+//! satellites are written, as for one target.
 //!
 //! **Units.** Positions in LVLH metres, the elevation in radians, ranges in metres, the time in
 //! seconds from the epoch. **Limits.** Never fails: what cannot be planned is an inline error.
 
+use super::timeline::state::TimelineView;
 use super::track::Track;
 use crate::mission::Mission;
 use boresight_core::control;
@@ -14,6 +18,9 @@ use boresight_core::scenario::ScenarioError;
 /// every change and every step of the time.
 #[derive(Clone, Debug)]
 pub struct Preview {
+    /// The target planned for (an index into `Mission::targets`): the one pointed at at the
+    /// preview time.
+    pub target: usize,
     /// The plan for the target where it is at the preview time (`Mission::plan_at`), or why
     /// there is none (inline error).
     pub plan: Result<Plan, String>,
@@ -23,7 +30,8 @@ pub struct Preview {
     pub elevation_rad: Option<f64>,
     /// The range from a site (or an LVLH point) to the chief at the preview time \[m\].
     pub range_m: Option<f64>,
-    /// Field problems that would stop a run (for example an invalid inertia).
+    /// Field problems that would stop a run (for example an invalid inertia, or a timeline
+    /// entry outside its target's windows).
     pub problem: Option<String>,
     /// Warnings: eq 40 failing for the gains and a satellite's inertia.
     pub warnings: Vec<String>,
@@ -32,9 +40,10 @@ pub struct Preview {
 }
 
 impl Preview {
-    /// Plans `mission` for its target at `t_s` on `track` (the target's motion, built for the
-    /// mission's orbit and target) and checks its gains; never fails.
-    pub fn of(mission: &Mission, track: &Track, t_s: f64) -> Preview {
+    /// Plans `mission` for the target pointed at at `t_s` on `track` (that target's motion,
+    /// built for the mission's orbit and target: [`TimelineView::target_at`]'s) and checks its
+    /// gains, its fields and (`timeline`, as last checked) its timeline; never fails.
+    pub fn of(mission: &Mission, track: &Track, timeline: &TimelineView, t_s: f64) -> Preview {
         let motion = track.motion.as_ref();
         let aim = motion.map(|m| m.aim(t_s));
         let plan = match &aim {
@@ -45,8 +54,12 @@ impl Preview {
         let aim = aim.ok();
         let elevation_rad = motion.ok().and_then(|m| m.elevation_rad(t_s));
         let range_m = motion.ok().and_then(|m| m.range_m(t_s));
-        let problem = match mission.check() {
-            Err(ScenarioError::Field { field, message }) => Some(format!("{field}: {message}")),
+        let problem = match mission
+            .check()
+            .err()
+            .or_else(|| timeline.problem().cloned())
+        {
+            Some(ScenarioError::Field { field, message }) => Some(format!("{field}: {message}")),
             _ => None,
         };
         let kq = mission.control.kq;
@@ -68,6 +81,7 @@ impl Preview {
             (Vec::new(), Vec::new())
         };
         Preview {
+            target: track.target,
             plan,
             aim,
             elevation_rad,

@@ -58,7 +58,7 @@ pub fn draw(app: &App, frame: &mut Frame, area: Rect) {
         })
         .collect();
     // The target where it is at the preview time: a point [m], or a star's unit direction.
-    let t = app.mission.target();
+    let t = app.target();
     let mut target = vec![Cell::from(format!("⊕ {}", t.name)).fg(TARGET_COLOR)];
     match app.preview.aim {
         Some(Aim::Point(p)) => target.extend(p.iter().map(|v| num(*v))),

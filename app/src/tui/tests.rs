@@ -1546,3 +1546,311 @@ fn the_budget_follows_every_edit_and_the_selection() {
 }
 
 mod in_use;
+
+/// The patent's formation with two points fixed in LVLH (`T2` 60° from `T1` and of priority
+/// 2), a 3000 s run and a `Manual` timeline of `Attitude` entries: T1 over 600–1400 s, T2 over
+/// 1600–3000 s (the tmux session's mission).
+fn two_targets() -> App {
+    use crate::mission::{Structure, Target, Timeline, TimelineEntry};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut m = mission::load(&root.join("missions/kr0865904.ron")).expect("mission");
+    m.target = None;
+    m.targets = vec![
+        Target::lvlh("T1", [100.0, -100.0, 100.0]),
+        Target {
+            priority: Some(2.0),
+            ..Target::lvlh("T2", [-100.0, -100.0, 100.0])
+        },
+    ];
+    m.guidance.structure = Structure::Attitude;
+    m.maneuver_s = 600.0;
+    m.sim.duration_s = 3000.0;
+    m.timeline = Some(Timeline::Manual(
+        [("T1", 600.0, 1400.0), ("T2", 1600.0, 3000.0)]
+            .iter()
+            .map(|&(target, from_s, to_s)| TimelineEntry {
+                target: target.into(),
+                from_s,
+                to_s,
+                structure: None,
+            })
+            .collect(),
+    ));
+    App::new(m, Some("two_targets.ron".into()))
+}
+
+/// The Manual timeline's entries as `(target, from_s, to_s)`.
+fn entries(app: &App) -> Vec<(String, f64, f64)> {
+    match &app.mission.timeline {
+        Some(crate::mission::Timeline::Manual(list)) => list
+            .iter()
+            .map(|e| (e.target.clone(), e.from_s, e.to_s))
+            .collect(),
+        other => panic!("not a Manual timeline: {other:?}"),
+    }
+}
+
+fn entry(target: &str, from_s: f64, to_s: f64) -> (String, f64, f64) {
+    (target.to_string(), from_s, to_s)
+}
+
+fn error_message(app: &App) -> String {
+    match &app.message {
+        Some((Level::Error, m)) => m.clone(),
+        other => panic!("expected an error, got {other:?}"),
+    }
+}
+
+#[test]
+fn snapshot_editor_timeline() {
+    let mut app = two_targets();
+    app.set_time(1500.0);
+    insta::assert_snapshot!(screen(&app, 120, 40));
+}
+
+#[test]
+fn snapshot_editor_timeline_focused_minimum_size() {
+    let mut app = two_targets();
+    let mut rt = Runtime::default();
+    for _ in 0..3 {
+        press_code(&mut app, &mut rt, KeyCode::Tab);
+    }
+    press(&mut app, &mut rt, "l");
+    app.set_time(2000.0);
+    insta::assert_snapshot!(screen(&app, 100, 30));
+}
+
+#[test]
+fn the_timeline_panel_draws_a_row_per_target_with_its_windows_entries_and_the_cursor() {
+    let mut app = two_targets();
+    app.set_time(1500.0);
+    let text = screen(&app, 120, 40);
+    let row = |name: &str| -> String {
+        let line = text
+            .lines()
+            .find(|l| l.contains(&format!("{name}       ")) && l.contains('━'))
+            .unwrap_or_else(|| panic!("no row for {name}:\n{text}"));
+        // The bars after the label (10 columns) inside the border.
+        let inner: String = line.chars().skip(2).collect();
+        inner.chars().skip(10).take(60).collect()
+    };
+    assert!(
+        text.contains("Timeline · Manual · 2 entries · t = 1500 s → T1"),
+        "{text}"
+    );
+    // 60 columns over 3000 s, 50 s each: T1's entry (600–1400 s) columns 12–27, selected (▓);
+    // T2's (1600–3000 s) columns 32–59; the cursor at 1500 s in column 30 on every row; the
+    // rest of each row is its window (the whole run for a point fixed in LVLH).
+    let t1 = row("▶T1");
+    let t2 = row(" T2");
+    let col = |r: &str, k: usize| r.chars().nth(k).unwrap();
+    assert_eq!(
+        (col(&t1, 11), col(&t1, 12), col(&t1, 27), col(&t1, 28)),
+        ('━', '▓', '▓', '━')
+    );
+    assert_eq!((col(&t2, 31), col(&t2, 32), col(&t2, 59)), ('━', '█', '█'));
+    assert_eq!((col(&t1, 30), col(&t2, 30)), ('│', '│'));
+    assert!(
+        text.contains("▓ timeline[0] \"T1\" 600 → 1400 s (800 s)"),
+        "{text}"
+    );
+    assert!(text.contains("A D H L R timeline"), "{text}");
+    // An edit the timeline no longer fits (K makes T2 a ground site, in view only around its
+    // pass at 2000 s): the entry shows where it leaves the windows (▒), the panel and the
+    // command panel the check's located error, and the run is refused.
+    let mut rt = Runtime::default();
+    answer(&mut app, &mut rt, "T", "2000");
+    press(&mut app, &mut rt, "tK");
+    let text = screen(&app, 120, 40);
+    assert!(text.contains('▒'), "{text}");
+    assert!(
+        text.contains("✖ timeline[1].from_s: [1600, 3000] s is outside"),
+        "{text}"
+    );
+    press(&mut app, &mut rt, "r");
+    assert!(
+        error_message(&app).starts_with("cannot run: timeline[1].from_s:"),
+        "{:?}",
+        app.message
+    );
+    assert_eq!(app.run, RunStatus::Idle);
+    // One target and no timeline: no panel, and Tab does not stop there.
+    let mut one = ideal_patent();
+    assert!(!screen(&one, 120, 40).contains("Timeline"));
+    let mut rt = Runtime::default();
+    for _ in 0..3 {
+        press_code(&mut one, &mut rt, KeyCode::Tab);
+    }
+    assert_eq!(one.focus, Focus::Table);
+    press(&mut one, &mut rt, "A");
+    assert!(
+        error_message(&one).contains("one target"),
+        "{:?}",
+        one.message
+    );
+}
+
+#[test]
+fn the_preview_shows_the_plan_for_the_target_pointed_at() {
+    let mut app = two_targets();
+    let mut rt = Runtime::default();
+    let specs = app.mission.satellite_specs();
+    let plan_for = |p: [f64; 3]| {
+        planner::plan_any_towards(&specs, &planner::Aim::Point(p.into())).expect("plan")
+    };
+    let q = |app: &App| app.preview.plan.as_ref().expect("plan").satellites[0].q_bh_cmd;
+    assert_eq!(app.preview.target, 0);
+    assert_eq!(
+        q(&app),
+        plan_for([100.0, -100.0, 100.0]).satellites[0].q_bh_cmd
+    );
+    // At 2000 s the timeline points at T2: its plan, its row in the table, its name.
+    answer(&mut app, &mut rt, "T", "2000");
+    assert_eq!(app.preview.target, 1);
+    assert_eq!(app.target().name, "T2");
+    assert_eq!(
+        q(&app),
+        plan_for([-100.0, -100.0, 100.0]).satellites[0].q_bh_cmd
+    );
+    let text = screen(&app, 120, 40);
+    assert!(
+        text.lines()
+            .any(|l| l.contains("⊕ T2") && l.contains("-100.00   -100.00    100.00")),
+        "{text}"
+    );
+    assert!(
+        app.message
+            .as_ref()
+            .is_some_and(|m| m.1.contains("pointing at \"T2\" (timeline[1])")),
+        "{:?}",
+        app.message
+    );
+    // Held on T1 between the entries (HoldLast), T2 again after the run's end is clamped.
+    answer(&mut app, &mut rt, "T", "1500");
+    assert_eq!(app.preview.target, 0);
+    // Editing the target shown edits T2 at 2000 s, and a rename renames its entries too.
+    answer(&mut app, &mut rt, "T", "2000");
+    press(&mut app, &mut rt, "t");
+    answer(&mut app, &mut rt, "c", "-100, -100, 120");
+    assert_eq!(
+        app.mission.targets[1].position_m,
+        Some([-100.0, -100.0, 120.0])
+    );
+    assert_eq!(
+        app.mission.targets[0].position_m,
+        Some([100.0, -100.0, 100.0])
+    );
+    answer(&mut app, &mut rt, "n", "Polaris");
+    assert_eq!(app.mission.targets[1].name, "Polaris");
+    assert_eq!(entries(&app)[1].0, "Polaris");
+    assert!(app.timeline.problem().is_none());
+}
+
+#[test]
+fn each_timeline_key_changes_the_timeline_and_is_checked_at_once() {
+    let mut app = two_targets();
+    let mut rt = Runtime::default();
+    for _ in 0..3 {
+        press_code(&mut app, &mut rt, KeyCode::Tab);
+    }
+    assert_eq!(app.focus, Focus::Timeline);
+    // L and H move the selected entry by ten output intervals (100 s).
+    press(&mut app, &mut rt, "L");
+    assert_eq!(
+        entries(&app),
+        [entry("T1", 700.0, 1500.0), entry("T2", 1600.0, 3000.0)]
+    );
+    press(&mut app, &mut rt, "H");
+    assert_eq!(entries(&app)[0], entry("T1", 600.0, 1400.0));
+    // → selects the next entry (and its row); D deletes it.
+    press_code(&mut app, &mut rt, KeyCode::Right);
+    assert_eq!((app.timeline.entry, app.timeline.row), (1, 1));
+    press(&mut app, &mut rt, "D");
+    assert_eq!(entries(&app), [entry("T1", 600.0, 1400.0)]);
+    // A adds one for the row's target at the preview time: T2's window (the whole run) from
+    // the slew after T1's entry, rounded out to the second, to the end of the run.
+    answer(&mut app, &mut rt, "T", "2000");
+    press(&mut app, &mut rt, "A");
+    let list = entries(&app);
+    assert_eq!(list.len(), 2, "{:?}", app.message);
+    let motions = app.timeline.motions.as_ref().expect("motions");
+    let slew = app
+        .mission
+        .timeline_slew_s(motions, (0, 1400.0), (1, 1400.0))
+        .expect("slew");
+    assert_eq!(list[1], entry("T2", (1400.0 + slew).ceil() + 1.0, 3000.0));
+    assert!(slew > 10.0, "{slew}");
+    assert_eq!(app.timeline.entry, 1);
+    // c types the selected entry's times.
+    answer(&mut app, &mut rt, "c", "1600, 2900");
+    assert_eq!(app.overlay, Overlay::None);
+    assert_eq!(entries(&app)[1], entry("T2", 1600.0, 2900.0));
+    // R writes out Auto's choice: T2 (priority 2) over the whole run after the manoeuvre.
+    press(&mut app, &mut rt, "R");
+    assert_eq!(entries(&app), [entry("T2", 600.0, 3000.0)]);
+    press(&mut app, &mut rt, "R");
+    assert!(
+        app.message
+            .as_ref()
+            .is_some_and(|m| m.1.contains("already"))
+    );
+    // Every edit is one undo step.
+    press(&mut app, &mut rt, "u");
+    assert_eq!(entries(&app)[1], entry("T2", 1600.0, 2900.0));
+    // An Auto timeline is edited as the list it chose.
+    app.mission.timeline = Some(crate::mission::Timeline::Auto);
+    app.refresh();
+    press(&mut app, &mut rt, "L");
+    let e = error_message(&app);
+    assert!(
+        e.contains("timeline[0].from_s: [700, 3100] s is outside every window of \"T2\""),
+        "{e}"
+    );
+    assert_eq!(app.mission.timeline, Some(crate::mission::Timeline::Auto));
+    press(&mut app, &mut rt, "H");
+    assert_eq!(entries(&app), [entry("T2", 500.0, 2900.0)]);
+}
+
+#[test]
+fn a_timeline_edit_the_check_refuses_is_located_and_changes_nothing() {
+    let mut app = two_targets();
+    let mut rt = Runtime::default();
+    let before = app.mission.clone();
+    // T1's entry moved onto T2's, typed: the prompt stays open with the check's located error.
+    for _ in 0..3 {
+        press_code(&mut app, &mut rt, KeyCode::Tab);
+    }
+    answer(&mut app, &mut rt, "c", "1000, 2000");
+    match &app.overlay {
+        Overlay::Prompt(p) => {
+            let e = p.error.as_deref().expect("refused");
+            assert!(
+                e.starts_with(
+                    "timeline[1].from_s: starts at 1600 s, before timeline[0] ends at 2000 s"
+                ),
+                "{e}"
+            );
+        }
+        other => panic!("prompt closed: {other:?}"),
+    }
+    press_code(&mut app, &mut rt, KeyCode::Esc);
+    assert_eq!(app.mission, before);
+    // Moved by keys until it runs into T2: the first step leaves room for the slew, the second
+    // does not and is refused on the status line, located; the first stays.
+    press(&mut app, &mut rt, "L");
+    let moved = app.mission.clone();
+    press(&mut app, &mut rt, "L");
+    let e = error_message(&app);
+    assert!(
+        e.contains("timeline[1].from_s: the slew from \"T1\" needs"),
+        "{e}"
+    );
+    assert_eq!(app.mission, moved);
+    assert!(app.timeline.problem().is_none());
+    assert_eq!(app.undo.len(), 1);
+    // Deleting the last entry is refused too (a timeline of nothing points at nothing).
+    press(&mut app, &mut rt, "DD");
+    let e = error_message(&app);
+    assert!(e.contains("timeline: no target can be pointed at"), "{e}");
+    assert_eq!(entries(&app).len(), 1);
+}

@@ -1,7 +1,8 @@
-//! The target over the run, as the workbench shows it: its motion, its passes and its sampled
-//! path, computed once for the fields they depend on (the orbit, the target and the run's
-//! duration) and reused by every other edit and every redraw; and the defaults a change of the
-//! target's kind starts from.
+//! The target over the run, as the workbench shows it (of several, the one pointed at at the
+//! preview time): its motion, its passes and its sampled path, computed once for the fields
+//! they depend on (which target, the orbit, the target and the run's duration) and reused by
+//! every other edit and every redraw; and the defaults a change of the target's kind starts
+//! from.
 //!
 //! **Cost.** Building the motion precomputes the Earth's orientation for the span (one node,
 //! ≈ 26 µs, per hour); the pass search samples the elevation every 5 s. Both are bounded by
@@ -93,14 +94,16 @@ impl Kind {
     }
 }
 
-/// The fields the motion depends on: the orbit, the target, the duration, and the forces and
-/// step the chief is integrated with.
-type Key = (Orbit, Target, f64, PerturbationSettings, f64);
+/// The fields the motion depends on: the target (its index and its fields), the orbit, the
+/// duration, and the forces and step the chief is integrated with.
+type Key = (usize, Orbit, Target, f64, PerturbationSettings, f64);
 
-/// The target over the run.
+/// One target over the run: the one pointed at at the preview time.
 #[derive(Clone, Debug)]
 pub struct Track {
     key: Key,
+    /// Which of the mission's targets it is (an index into `Mission::targets`).
+    pub target: usize,
     /// The motion, or why the orbit or the target cannot place it.
     pub motion: Result<TargetMotion, String>,
     /// The passes over a ground site in `[0, scanned_s]`, in time order.
@@ -113,11 +116,13 @@ pub struct Track {
 }
 
 impl Track {
-    /// The track of `mission`'s target.
-    pub fn of(mission: &Mission) -> Track {
+    /// The track of `mission`'s target `target` (its first if there is no such target).
+    pub fn of(mission: &Mission, target: usize) -> Track {
+        let target = existing(mission, target);
         let key: Key = (
+            target,
             mission.orbit.clone(),
-            mission.target().clone(),
+            nth_target(mission, target).clone(),
             mission.sim.duration_s,
             mission.perturbations,
             mission.sim.dt_s,
@@ -128,7 +133,14 @@ impl Track {
         } else {
             0.0
         };
-        let motion = mission.target_motion(scanned_s).map_err(|e| e.to_string());
+        let motion = if target == 0 {
+            mission.target_motion(scanned_s)
+        } else {
+            mission
+                .target_motions(scanned_s)
+                .map(|mut all| all.swap_remove(target))
+        }
+        .map_err(|e| e.to_string());
         let (passes, path) = match &motion {
             Ok(m) if m.moves() => {
                 let period = mission
@@ -152,6 +164,7 @@ impl Track {
         };
         Track {
             key,
+            target,
             motion,
             passes,
             scanned_s,
@@ -159,16 +172,18 @@ impl Track {
         }
     }
 
-    /// Rebuilds the track if the orbit, the target or the duration changed; returns whether it
-    /// did.
-    pub fn update(&mut self, mission: &Mission) -> bool {
-        let same = self.key.0 == mission.orbit
-            && self.key.1 == *mission.target()
-            && self.key.2.to_bits() == mission.sim.duration_s.to_bits()
-            && self.key.3 == mission.perturbations
-            && self.key.4.to_bits() == mission.sim.dt_s.to_bits();
+    /// Rebuilds the track if it is of another target, or the orbit, the target or the
+    /// duration changed; returns whether it did.
+    pub fn update(&mut self, mission: &Mission, target: usize) -> bool {
+        let target = existing(mission, target);
+        let same = self.key.0 == target
+            && self.key.1 == mission.orbit
+            && self.key.2 == *nth_target(mission, target)
+            && self.key.3.to_bits() == mission.sim.duration_s.to_bits()
+            && self.key.4 == mission.perturbations
+            && self.key.5.to_bits() == mission.sim.dt_s.to_bits();
         if !same {
-            *self = Track::of(mission);
+            *self = Track::of(mission, target);
         }
         !same
     }
@@ -201,6 +216,16 @@ impl Track {
             altitude_m: 0.0,
         })
     }
+}
+
+/// `i` if the mission has a target `i`, else 0 (its first).
+fn existing(mission: &Mission, i: usize) -> usize {
+    if i < mission.targets().len() { i } else { 0 }
+}
+
+/// The mission's target `i`, or its first if there is no such target.
+fn nth_target(mission: &Mission, i: usize) -> &Target {
+    mission.targets().get(i).unwrap_or(mission.target())
 }
 
 /// `v` rounded to a multiple of `step` (so that a default reads well in the file).

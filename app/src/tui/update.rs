@@ -1,7 +1,8 @@
 //! The one function that changes the state ([`update`]): it applies a [`Msg`] to the [`App`]
 //! and may return an [`Effect`], work with side effects (file I/O, threads) that the runtime
 //! carries out and answers with another message. The components' operations it calls are
-//! methods of [`App`] in their modules ([`super::edit`], [`super::prompt`], [`super::overlay`]).
+//! methods of [`App`] in their modules ([`super::edit`], [`super::prompt`], [`super::overlay`],
+//! [`super::timeline`]).
 //!
 //! **Units** as in [`super::edit`]. **Limits.** After every message the selected satellite's
 //! budget is brought up to date (recomputed only if the mission or the selection changed).
@@ -47,8 +48,8 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
                 app.after_save = None;
             }
         },
-        Msg::FocusNext => app.focus = app.focus.next(),
-        Msg::FocusPrev => app.focus = app.focus.prev(),
+        Msg::FocusNext => app.focus = app.focus.next(app.timeline_shown()),
+        Msg::FocusPrev => app.focus = app.focus.prev(app.timeline_shown()),
         Msg::SelectNext => {
             app.selected = (app.selected + 1) % (app.mission.satellites.len() + 1);
         }
@@ -223,6 +224,13 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
         },
         Msg::SaveAs => app.open_prompt(PromptKind::SaveAs),
         Msg::Open => app.open_prompt(PromptKind::Open),
+        Msg::TimelineRow { down } => app.select_timeline_row(down),
+        Msg::TimelineEntry { next } => app.select_entry(next),
+        Msg::AddEntry => app.add_entry(),
+        Msg::EditEntry => app.open_prompt(PromptKind::Entry),
+        Msg::MoveEntry { sign } => app.move_entry(sign),
+        Msg::DeleteEntry => app.delete_entry(),
+        Msg::AutoTimeline => app.auto_timeline(),
         Msg::EditLine(edit) => {
             if let Overlay::Prompt(p) = &mut app.overlay {
                 p.edit(edit);
@@ -288,6 +296,8 @@ fn handle(app: &mut App, msg: Msg) -> Option<Effect> {
             app.results.table = ResultsTable::default();
             app.preview_t_s = 0.0;
             app.remembered = Remembered::default();
+            app.timeline.row = 0;
+            app.timeline.entry = 0;
             app.refresh();
             app.geometry.fit_target = !app.target_is_far();
             app.info(format!("opened {}", path.display()));

@@ -15,6 +15,12 @@
 //! **Windows** are [`crate::target::TargetMotion::windows`], cut to `[maneuver_s, duration]`
 //! for `Auto` (the formation is built first).
 //!
+//! **Editing.** The windows depend on the orbit, the targets and the run only, and the check
+//! of the entries needs them and the slew times alone: an editor computes the windows once
+//! ([`Mission::timeline_windows`]) and re-checks each edit of the timeline with
+//! [`Mission::timeline_entries`] (the same entries and located errors as `Scenario::new`,
+//! without flying them); [`Mission::timeline_slew_s`] is the slew time it checks with.
+//!
 //! **Limits.** `Auto` uses each window whole, as one entry (the problem the DP solves
 //! exactly); the formation's structure of every `Auto` entry is `guidance.structure`.
 
@@ -58,54 +64,191 @@ pub fn plan(
     targets: &[TargetMotion],
     first_positions: &[Vector3<f64>],
 ) -> Result<Option<Campaign>, ScenarioError> {
-    let spec = match &mission.timeline {
-        None if targets.len() == 1 => return Ok(None),
-        None => TimelineSpec::Auto,
-        Some(t) => t.clone(),
+    if spec(mission, targets.len()).is_none() {
+        return Ok(None);
+    }
+    let windows = mission.timeline_windows(targets);
+    let Some(entries) = entries(mission, targets, &windows, first_positions)? else {
+        return Ok(None);
     };
-    let duration = mission.sim.duration_s;
-    let windows: Vec<Vec<(f64, f64)>> = targets
-        .iter()
-        .map(|t| {
-            t.windows(duration)
-                .iter()
-                .map(|w| (w.start_s, w.end_s))
-                .collect()
-        })
-        .collect();
-    let inertia: Vec<Vector3<f64>> = mission
-        .satellites
-        .iter()
-        .map(|s| Vector3::from(s.inertia_kg_m2))
-        .collect();
-    let max_torque = mission
+    let max_torque = max_torque_nm(mission);
+    let flights = fly(mission, targets, &entries, first_positions, max_torque)?;
+    Ok(Some(Campaign {
+        windows,
+        timeline: flights.0,
+        flights: flights.1,
+    }))
+}
+
+impl Mission {
+    /// Every target's windows over the run, in mission order \[s\]: each of `targets` (this
+    /// mission's, [`Mission::target_motions`]) over `[0, sim.duration_s]`, as
+    /// [`Campaign::windows`] holds them. They depend on the orbit, the targets and the run
+    /// only, so an editor computes them once and keeps them across edits of the timeline.
+    pub fn timeline_windows(&self, targets: &[TargetMotion]) -> Vec<Vec<(f64, f64)>> {
+        let duration = self.sim.duration_s;
+        targets
+            .iter()
+            .map(|t| {
+                t.windows(duration)
+                    .iter()
+                    .map(|w| (w.start_s, w.end_s))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The timeline's entries as [`super::Scenario::new`] plans them, with its located errors:
+    /// `Auto`'s optimum, or the `Manual` entries checked against `windows` (this mission's
+    /// [`Mission::timeline_windows`] for `targets`), each other and the slews between them;
+    /// `None` for one target without a timeline. Only the timeline is checked (not the rest
+    /// of the mission, [`Mission::check`]'s, nor each entry's formation as flown), so an
+    /// editor can re-check an edit of the timeline at once: the cost is the first
+    /// manoeuvre's plan and, per pair of consecutive entries (for `Auto`, of windows), one
+    /// attitude command and one slew time per satellite.
+    pub fn timeline_entries(
+        &self,
+        targets: &[TargetMotion],
+        windows: &[Vec<(f64, f64)>],
+    ) -> Result<Option<Vec<Entry>>, ScenarioError> {
+        // No target at all is `Mission::check`'s error.
+        if targets.is_empty() || spec(self, targets.len()).is_none() {
+            return Ok(None);
+        }
+        entries(self, targets, windows, &self.first_positions(targets)?)
+    }
+
+    /// The slew time the timeline check needs between pointing at target `from.0` at
+    /// `from.1` and at target `to.0` at `to.1` \[s\] (target indices into `targets`, this
+    /// mission's motions; the slowest satellite's rest-to-rest time at its torque limit, as
+    /// [`Mission::timeline_entries`] takes it between consecutive entries).
+    pub fn timeline_slew_s(
+        &self,
+        targets: &[TargetMotion],
+        from: (usize, f64),
+        to: (usize, f64),
+    ) -> Result<f64, ScenarioError> {
+        let first = self.first_positions(targets)?;
+        let slews = Slews::new(self, targets, &first);
+        Ok(slews.between(&slews.pointing(from.0, from.1), &slews.pointing(to.0, to.1)))
+    }
+
+    /// Where each satellite is after the first manoeuvre, as `Scenario::new` flies it: where
+    /// it starts with the `Attitude` structure, else after the structure rotation for the
+    /// first target (at `FixedAt`'s instant if it moves, else at t = 0).
+    fn first_positions(
+        &self,
+        targets: &[TargetMotion],
+    ) -> Result<Vec<Vector3<f64>>, ScenarioError> {
+        let specs = self.satellite_specs();
+        let first = match (targets.first(), self.guidance.structure) {
+            (None, _) | (_, Structure::Attitude) => {
+                return Ok(specs.iter().map(|s| s.r_h_m).collect());
+            }
+            (Some(first), _) => first,
+        };
+        let at = match (first.moves(), self.guidance.structure) {
+            (true, Structure::FixedAt { t_s }) => t_s,
+            _ => 0.0,
+        };
+        Ok(planner::plan_any_towards(&specs, &first.aim(at))
+            .map_err(ScenarioError::Geometry)?
+            .satellites
+            .iter()
+            .map(|s| s.r_after_h_m)
+            .collect())
+    }
+}
+
+/// The timeline as written, or `Auto` for several targets without one; `None` for one target
+/// without a timeline.
+fn spec(mission: &Mission, targets: usize) -> Option<TimelineSpec> {
+    match &mission.timeline {
+        None if targets == 1 => None,
+        None => Some(TimelineSpec::Auto),
+        Some(t) => Some(t.clone()),
+    }
+}
+
+/// The torque limit every slew time is taken at \[N·m\].
+fn max_torque_nm(mission: &Mission) -> f64 {
+    mission
         .control
         .max_torque_nm
-        .min(mission.wheel_max_torque_nm());
-    // Each satellite's attitude-only command for target `j` at `t`.
-    let references: Vec<(Vector3<f64>, Matrix3<f64>)> = mission
-        .satellites
-        .iter()
-        .zip(first_positions)
-        .map(|(s, r)| (*r, dcm_hb(&s.attitude())))
-        .collect();
-    let pointing = |j: usize, t: f64| -> Vec<Matrix3<f64>> {
-        let state = targets[j].state(t);
-        references
+        .min(mission.wheel_max_torque_nm())
+}
+
+/// The slew times the timeline is checked with: each satellite's attitude-only command for a
+/// target at an instant, from where the first manoeuvre leaves it, and the slowest
+/// satellite's rest-to-rest time between two such commands at its torque limit.
+struct Slews<'a> {
+    targets: &'a [TargetMotion],
+    /// Each satellite's position after the first manoeuvre and its initial attitude.
+    references: Vec<(Vector3<f64>, Matrix3<f64>)>,
+    inertia: Vec<Vector3<f64>>,
+    max_torque: f64,
+}
+
+impl<'a> Slews<'a> {
+    fn new(
+        mission: &Mission,
+        targets: &'a [TargetMotion],
+        first_positions: &[Vector3<f64>],
+    ) -> Self {
+        Slews {
+            targets,
+            references: mission
+                .satellites
+                .iter()
+                .zip(first_positions)
+                .map(|(s, r)| (*r, dcm_hb(&s.attitude())))
+                .collect(),
+            inertia: mission
+                .satellites
+                .iter()
+                .map(|s| Vector3::from(s.inertia_kg_m2))
+                .collect(),
+            max_torque: max_torque_nm(mission),
+        }
+    }
+
+    /// Each satellite's attitude-only command for target `j` at `t`.
+    fn pointing(&self, j: usize, t: f64) -> Attitudes {
+        let state = self.targets[j].state(t);
+        self.references
             .iter()
             .map(|(r, d)| flight::command_at(&SatGuidance::attitude_only(r, d), t, &state).1)
             .collect()
-    };
-    let slew_between = |a: &[Matrix3<f64>], b: &[Matrix3<f64>]| {
+    }
+
+    /// The slowest satellite's rest-to-rest time from attitudes `a` to `b` \[s\].
+    fn between(&self, a: &[Matrix3<f64>], b: &[Matrix3<f64>]) -> f64 {
         a.iter()
             .zip(b)
-            .zip(&inertia)
+            .zip(&self.inertia)
             .map(|((da, db), j)| {
                 let (theta, axis) = flight::rotation_between(da, db);
-                flight::rest_to_rest_s(theta, &axis, j, max_torque)
+                flight::rest_to_rest_s(theta, &axis, j, self.max_torque)
             })
             .fold(0.0, f64::max)
+    }
+}
+
+/// The entries of `mission`'s timeline ([`Mission::timeline_entries`]), from where the
+/// satellites are after the first manoeuvre.
+fn entries(
+    mission: &Mission,
+    targets: &[TargetMotion],
+    windows: &[Vec<(f64, f64)>],
+    first_positions: &[Vector3<f64>],
+) -> Result<Option<Vec<Entry>>, ScenarioError> {
+    let Some(spec) = spec(mission, targets.len()) else {
+        return Ok(None);
     };
+    let duration = mission.sim.duration_s;
+    let slews = Slews::new(mission, targets, first_positions);
+    let pointing = |j: usize, t: f64| slews.pointing(j, t);
+    let slew_between = |a: &[Matrix3<f64>], b: &[Matrix3<f64>]| slews.between(a, b);
     let structure = mission.guidance.structure;
     let entries: Vec<Entry> = match &spec {
         TimelineSpec::Auto => {
@@ -250,12 +393,7 @@ pub fn plan(
             "no target can be pointed at during the run: every window is empty (a ground site never above its mask, a star always behind the Earth)".into(),
         ));
     }
-    let flights = fly(mission, targets, &entries, first_positions, max_torque)?;
-    Ok(Some(Campaign {
-        windows,
-        timeline: flights.0,
-        flights: flights.1,
-    }))
+    Ok(Some(entries))
 }
 
 fn targets_priority(mission: &Mission, i: usize) -> f64 {

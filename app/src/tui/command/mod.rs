@@ -308,7 +308,7 @@ fn target_lines<'a>(
     lines: &mut Vec<Line<'a>>,
     label: &dyn Fn(&str) -> Span<'a>,
 ) {
-    let target = app.mission.target();
+    let target = app.target();
     let kind = app.target_kind();
     lines.push(Line::from(vec![
         label("target"),

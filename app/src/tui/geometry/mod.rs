@@ -91,7 +91,7 @@ pub fn draw(app: &App, frame: &mut Frame, area: Rect) {
     let kind = app.target_kind();
     // The target at the preview time: a point, or a star's direction.
     let aim = app.preview.aim.unwrap_or(Aim::Point(Vector3::from(
-        app.mission.target().position_m.unwrap_or_default(),
+        app.target().position_m.unwrap_or_default(),
     )));
     let direction = matches!(aim, Aim::Direction(_));
     let aim_p = project(aim.vector().as_slice());
@@ -247,11 +247,11 @@ pub fn draw(app: &App, frame: &mut Frame, area: Rect) {
                 ctx.print(fit(p.0, &span.content), p.1, span);
             }
             let t_name = match (t_label_at == t, t_distance, direction) {
-                (_, _, true) => format!("⊕ {} (star)", app.mission.target().name),
+                (_, _, true) => format!("⊕ {} (star)", app.target().name),
                 (false, Some(d), _) => {
-                    format!("⊕ {} ({} away)", app.mission.target().name, distance(d))
+                    format!("⊕ {} ({} away)", app.target().name, distance(d))
                 }
-                _ => format!("⊕ {}", app.mission.target().name),
+                _ => format!("⊕ {}", app.target().name),
             };
             let t_span = if selected == n {
                 Span::raw(format!("[{t_name}]"))

@@ -112,6 +112,13 @@ fn prompt_text(app: &App, kind: &PromptKind) -> (String, String) {
             "file name (RON); written whole or not at all".into(),
         ),
         PromptKind::Open => (" Open mission ".into(), "mission file (RON)".into()),
+        PromptKind::Entry => (
+            format!(" Times of {} ", app.entry_name()),
+            format!(
+                "from_s, to_s in seconds (0 … {} s), inside one of its target's windows",
+                short(app.mission.sim.duration_s, 3)
+            ),
+        ),
         PromptKind::ExportDir => (
             " Export the PNG report ".into(),
             "directory for report.md, PNGs, CSVs and summary.json (created if absent)".into(),
@@ -141,7 +148,7 @@ impl App {
             (PromptKind::Coordinates, true, Kind::Star) => PromptKind::Star,
             (kind, ..) => kind,
         };
-        let t = self.mission.target();
+        let t = self.target();
         let input = match &kind {
             PromptKind::Coordinates => {
                 let p = self.selected_position();
@@ -178,6 +185,10 @@ impl App {
                 .as_ref()
                 .map_or("missions/".to_string(), |p| p.display().to_string()),
             PromptKind::ExportDir => self.export_dir.display().to_string(),
+            PromptKind::Entry => match self.entry_text() {
+                Ok(text) => text,
+                Err(e) => return self.error(e),
+            },
             PromptKind::Sensor(field) => match &self.mission.sensors {
                 Some(sensors) => field.text(sensors),
                 None => return self.error("the mission has no sensors (E adds seed 2's)"),
@@ -205,7 +216,7 @@ impl App {
                     3..=4,
                     "latitude, longitude, altitude and optionally the elevation mask",
                 )?;
-                let t = self.mission.target();
+                let t = self.target();
                 let mask = match v.get(3) {
                     // The default is left unwritten unless the file wrote it.
                     Some(&m)
@@ -234,7 +245,7 @@ impl App {
                         ra_deg: v[0],
                         dec_deg: v[1],
                     }),
-                    ..self.mission.target().clone()
+                    ..self.target().clone()
                 };
                 self.set_target(target).map(|()| None)
             }
@@ -258,9 +269,10 @@ impl App {
                     return Err(format!("another satellite is already named \"{text}\""));
                 }
                 let what = format!("renamed {} to {text}", self.selected_name());
+                let target = self.target_index();
                 self.checked_edit(&what, |m| match m.satellites.get_mut(i) {
                     Some(s) => s.name = text.to_string(),
-                    None => m.target_mut().name = text.to_string(),
+                    None => rename_target(m, target, text),
                 })
                 .map(|()| None)
             }
@@ -309,6 +321,26 @@ impl App {
                 }
                 Ok(Some(self.export_into(PathBuf::from(text), false)))
             }
+            PromptKind::Entry => {
+                let v = parse_numbers(text, "timeline entry", 2..=2, "from_s, to_s")?;
+                self.set_entry_times(v[0], v[1]).map(|()| None)
+            }
+        }
+    }
+}
+
+/// Renames `mission`'s target `i` (its first if there is no such target) to `name`, and the
+/// entries of a `Manual` timeline that name it.
+fn rename_target(mission: &mut crate::mission::Mission, i: usize, name: &str) {
+    let old = mission.targets().get(i).map(|t| t.name.clone());
+    match mission.targets_mut().get_mut(i) {
+        Some(t) => t.name = name.to_string(),
+        None => mission.target_mut().name = name.to_string(),
+    }
+    if let (Some(old), Some(crate::mission::Timeline::Manual(list))) = (old, &mut mission.timeline)
+    {
+        for e in list.iter_mut().filter(|e| e.target == old) {
+            e.target = name.to_string();
         }
     }
 }

@@ -30,6 +30,8 @@ pub enum PromptKind {
     Open,
     /// The directory the PNG report is exported to.
     ExportDir,
+    /// The selected timeline entry's `from_s, to_s` \[s\].
+    Entry,
     /// One of the sensors' fields (one number, or three for a misalignment), in the file's
     /// unit.
     Sensor(SensorField),
