@@ -352,6 +352,8 @@ pub fn run_loop<B: Backend, I: Input>(
             runtime.dispatch(app, msg);
         }
         dirty |= runtime.drain(app);
+        // The selected satellite's budget, computed off the key path, when it arrives.
+        dirty |= app.budget.poll();
     }
 }
 

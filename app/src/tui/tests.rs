@@ -1851,6 +1851,9 @@ fn a_timeline_edit_the_check_refuses_is_located_and_changes_nothing() {
     // Deleting the last entry is refused too (a timeline of nothing points at nothing).
     press(&mut app, &mut rt, "DD");
     let e = error_message(&app);
-    assert!(e.contains("timeline: no target can be pointed at"), "{e}");
+    assert!(
+        e.contains("timeline: expected at least one entry in a Manual timeline"),
+        "{e}"
+    );
     assert_eq!(entries(&app).len(), 1);
 }

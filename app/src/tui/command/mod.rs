@@ -150,6 +150,13 @@ fn warning_lines(app: &App, lines: &mut Vec<Line>, width: usize) {
 /// The selected satellite's pointing budget, predicted: knowledge RMS per body axis, the
 /// ECSS indices across the boresight, the miss at the target.
 fn budget_lines<'a>(app: &App, lines: &mut Vec<Line<'a>>, label: &dyn Fn(&str) -> Span<'a>) {
+    if app.budget.computing {
+        // Computed off the key path: the figures of the last state until this one's arrive.
+        lines.push(Line::from(vec![
+            label("budget"),
+            Span::raw("updating…").dim(),
+        ]));
+    }
     let Some(b) = &app.budget.value else {
         return;
     };
