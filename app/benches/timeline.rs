@@ -11,7 +11,8 @@
 //!   a `TestBackend` buffer, with the target selected (no satellite's budget to predict).
 //! * `timeline/keypress_100x20`: the same edit and the whole 120 × 40 editor drawn.
 //! * `timeline/edit_100x20_budget`: the edit with a satellite selected, whose pointing budget
-//!   the command panel predicts again after every edit (as after any other edit).
+//!   the command panel predicts again after every edit, on its worker thread: the key path
+//!   hands it the newest state, and the worker's computation shares the machine meanwhile.
 //! * `timeline/scenario_100x20`: `Scenario::new` of the mission (the whole campaign planned),
 //!   which the edit does not run.
 
