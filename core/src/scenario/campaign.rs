@@ -79,7 +79,7 @@ pub fn plan(
         return Ok(None);
     };
     let max_torque = max_torque_nm(mission);
-    let flights = fly(mission, targets, &entries, first_positions, max_torque)?;
+    let flights = fly(mission, targets, &entries, max_torque)?;
     Ok(Some(Campaign {
         windows,
         timeline: flights.0,
@@ -485,7 +485,6 @@ fn fly(
     mission: &Mission,
     targets: &[TargetMotion],
     entries: &[Entry],
-    _first_positions: &[Vector3<f64>],
     max_torque: f64,
 ) -> Result<(Arc<Timeline>, Vec<SatFlight>), ScenarioError> {
     let n = mission.satellites.len();
@@ -501,7 +500,7 @@ fn fly(
     for (k, e) in entries.iter().enumerate() {
         let target = &targets[e.target];
         let clock = if k == 0 { 0.0 } else { entries[k - 1].to_s };
-        let guidances = leg(mission, target, e, &starts, k == 0)?;
+        let guidances = leg(mission, target, e, &starts)?;
         // The slew into entry k: the slowest satellite's quintic at SLEW_TORQUE_SHARE of its
         // torque limit, onto the command where the slew ends (a moving target keeps moving
         // while the loop settles): found from the command at the entry's start, then once
@@ -564,7 +563,6 @@ fn leg(
     target: &TargetMotion,
     e: &Entry,
     starts: &[(Vector3<f64>, Matrix3<f64>)],
-    first: bool,
 ) -> Result<Vec<SatGuidance>, ScenarioError> {
     if e.structure == Structure::Attitude {
         return Ok(starts
@@ -594,7 +592,6 @@ fn leg(
         (true, _) if specs.len() == 1 => Motion::Held,
         (true, _) => Motion::Tracking,
     };
-    let _ = first;
     Ok(specs
         .iter()
         .enumerate()
