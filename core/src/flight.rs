@@ -42,9 +42,12 @@
 //! aiming from the position ([`crate::aim`]) resumes at the next entry (or, with `NextTarget`,
 //! once the slew ends).
 
+use crate::attitude::Quat;
 use crate::chain::{Stage, Tick};
+use crate::control;
 use crate::guidance::{Desired, Frame, SatGuidance, Structure, desired_of, exp_map, log_map};
-use crate::jet::{self, JMat, Jet};
+use crate::jet::{self, Jet};
+use crate::planner;
 use crate::target::TargetState;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -223,65 +226,31 @@ pub fn slew_window(
     }
 }
 
-/// The rest-to-rest time at the torque limit of a slew by `theta_rad` about the body axis
-/// `axis_b` (unit), bang-bang: `2√(θ J_â / τ_â)`, with `J_â = âᵀJâ` (principal moments
-/// `inertia`) and `τ_â = min_i τ_max / |â_i|`, the largest torque along `â` the per-axis box
-/// allows \[s\].
+/// The bang-bang rest-to-rest time \[s\] at the per-axis torque limit `max_torque_nm` of the
+/// slew from attitude `d_a` to `d_b` (both body → LVLH) of a body of principal moments
+/// `inertia`: the planner's eigen-axis slew between them ([`crate::planner::slew`]) timed by
+/// [`crate::control::slew_time_at_torque_limit`], `2√(θ J_â / τ_â)`.
 pub fn rest_to_rest_s(
-    theta_rad: f64,
-    axis_b: &Vector3<f64>,
-    inertia: &Vector3<f64>,
+    d_a: &Matrix3<f64>,
+    d_b: &Matrix3<f64>,
+    inertia: &[f64; 3],
     max_torque_nm: f64,
 ) -> f64 {
-    2.0 * (theta_rad * along(axis_b, inertia, max_torque_nm)).sqrt()
+    let q_bh = |d: &Matrix3<f64>| Quat::from_attitude_matrix(&d.transpose());
+    let (angle, axis) = planner::slew(&q_bh(d_a), &q_bh(d_b));
+    control::slew_time_at_torque_limit(angle, &axis, inertia, max_torque_nm)
 }
 
-/// The quintic profile's rest-to-rest time at the torque limit: `√((10/√3) θ J_â / τ_â)` \[s\].
+/// The quintic profile's rest-to-rest time \[s\] for the same slew, its peak torque at the
+/// limit: its peak acceleration is `(10/√3) θ/T²` against bang-bang's `4 θ/T²`, so it takes
+/// `√((10/√3)/4)` times [`rest_to_rest_s`], `√((10/√3) θ J_â / τ_â)`.
 pub fn quintic_slew_s(
-    theta_rad: f64,
-    axis_b: &Vector3<f64>,
-    inertia: &Vector3<f64>,
+    d_a: &Matrix3<f64>,
+    d_b: &Matrix3<f64>,
+    inertia: &[f64; 3],
     max_torque_nm: f64,
 ) -> f64 {
-    (10.0 / 3f64.sqrt() * theta_rad * along(axis_b, inertia, max_torque_nm)).sqrt()
-}
-
-/// `J_â / τ_â` [s²].
-fn along(axis_b: &Vector3<f64>, inertia: &Vector3<f64>, max_torque_nm: f64) -> f64 {
-    let j = axis_b.component_mul(axis_b).dot(inertia);
-    let largest = axis_b.amax();
-    if largest == 0.0 {
-        return 0.0;
-    }
-    j * largest / max_torque_nm
-}
-
-/// The rotation from `d_a` to `d_b` (both body → LVLH) as an angle \[rad\] and a unit body axis
-/// (of `d_a`'s body).
-pub fn rotation_between(d_a: &Matrix3<f64>, d_b: &Matrix3<f64>) -> (f64, Vector3<f64>) {
-    // In body axes: R = D_aᵀ D_b, turning a's body onto b's.
-    let r = d_a.transpose() * d_b;
-    let v = Vector3::new(
-        r[(2, 1)] - r[(1, 2)],
-        r[(0, 2)] - r[(2, 0)],
-        r[(1, 0)] - r[(0, 1)],
-    ) * 0.5;
-    let c = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
-    let sine = v.norm();
-    let theta = sine.atan2(c);
-    let axis = if sine > 1e-12 {
-        v / sine
-    } else if c > 0.0 {
-        Vector3::z()
-    } else {
-        // A half turn: the axis is the eigenvector of R + I with the largest column.
-        let p = r + Matrix3::identity();
-        let col = (0..3)
-            .max_by(|&i, &j| p.column(i).norm().total_cmp(&p.column(j).norm()))
-            .unwrap_or(0);
-        p.column(col).normalize()
-    };
-    (theta, axis)
+    rest_to_rest_s(d_a, d_b, inertia, max_torque_nm) * (10.0 / 3f64.sqrt() / 4.0).sqrt()
 }
 
 /// One satellite's command over the run: one guidance, or a timeline's.
@@ -327,7 +296,7 @@ impl SatFlight {
                 let (r_b, d_b) = legs[to].command_jets(t_s, &frame.target);
                 let s = crate::guidance::quintic(t_s - start_s, end_s - start_s);
                 let rest = Jet::ONE - s;
-                let phi = log_map(&jet::mat_mat(&jet::jmat(d_a), &transpose(&d_b)));
+                let phi = log_map(&jet::mat_mat(&jet::jmat(d_a), &jet::transpose(&d_b)));
                 let d = jet::mat_mat(&exp_map(&jet::scale(&phi, rest)), &d_b);
                 let r = jet::add(&r_b, &jet::scale(&jet::sub(&jet::jvec(r_a), &r_b), rest));
                 desired_of(&r, &d, frame)
@@ -357,30 +326,12 @@ impl SatFlight {
             }
         }
     }
-
-    /// The first entry's guidance (the only one of a single target).
-    pub fn first(&self) -> &SatGuidance {
-        match self {
-            SatFlight::Single(g) => g,
-            SatFlight::Timeline { legs, .. } => &legs[0],
-        }
-    }
 }
 
 /// The command's position and attitude of `g` at `t_s` for `target`, without derivatives.
 pub fn command_at(g: &SatGuidance, t_s: f64, target: &TargetState) -> (Vector3<f64>, Matrix3<f64>) {
     let (r, d) = g.command_jets(t_s, target);
     (jet::split_vec(&r).0, jet::split_mat(&d).0)
-}
-
-fn transpose(m: &JMat) -> JMat {
-    let mut t = *m;
-    for (i, row) in m.iter().enumerate() {
-        for (j, v) in row.iter().enumerate() {
-            t[j][i] = *v;
-        }
-    }
-    t
 }
 
 impl Stage for SatFlight {
@@ -452,30 +403,42 @@ mod tests {
         assert!((loop_time_constant_s(12.0, 0.2, 2.0) - 12.0).abs() < 1e-12);
     }
 
+    /// `d` turned by `angle` about its own body axis `axis`.
+    fn turned(d: &Matrix3<f64>, axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+        d * nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(*axis), angle)
+            .into_inner()
+    }
+
     #[test]
     fn rest_to_rest_time_is_the_bang_bang_closed_form() {
         // About a principal axis: θ = ½ α (T/2)² twice, α = τ/J → T = 2√(θJ/τ).
-        let j = Vector3::new(10.0, 12.0, 8.0);
-        let t = rest_to_rest_s(1.0, &Vector3::y(), &j, 0.1);
+        let j = [10.0, 12.0, 8.0];
+        let one = Matrix3::identity();
+        let t = rest_to_rest_s(&one, &turned(&one, &Vector3::y(), 1.0), &j, 0.1);
         assert!((t - 2.0 * (1.0f64 * 12.0 / 0.1).sqrt()).abs() < 1e-12);
         // About a diagonal axis the box allows τ√2 along it and J_â = (10 + 12)/2.
         let a = Vector3::new(1.0, 1.0, 0.0).normalize();
-        let t = rest_to_rest_s(1.0, &a, &j, 0.1);
+        let t = rest_to_rest_s(&one, &turned(&one, &a, 1.0), &j, 0.1);
         let expect = 2.0 * (11.0 / (0.1 * 2f64.sqrt())).sqrt();
         assert!((t - expect).abs() < 1e-12, "{t} vs {expect}");
         // The quintic needs (10/√3)/4 = 1.443× the bang-bang acceleration, so √1.443× the time.
-        let q = quintic_slew_s(1.0, &a, &j, 0.1);
+        let q = quintic_slew_s(&one, &turned(&one, &a, 1.0), &j, 0.1);
         assert!((q / t - (10.0 / 3f64.sqrt() / 4.0).sqrt()).abs() < 1e-12);
     }
 
     #[test]
-    fn rotation_between_recovers_angle_and_axis() {
+    fn the_slew_between_two_attitudes_is_about_the_body_axis_that_turns_one_onto_the_other() {
+        // Any attitude, turned by 2 rad about a body axis that is not principal: the time is
+        // that of 2 rad about that axis, J_â = Σ J_i â_i², τ_â = τ / max |â_i|.
         let axis = Vector3::new(1.0, -2.0, 0.5).normalize();
         let d_a = nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 1.0).into_inner();
-        let turn = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 2.0);
-        let d_b = d_a * turn.into_inner();
-        let (theta, a) = rotation_between(&d_a, &d_b);
-        assert!((theta - 2.0).abs() < 1e-12);
-        assert!((a - axis).norm() < 1e-12);
+        let d_b = turned(&d_a, &axis, 2.0);
+        let j = [10.0, 12.0, 8.0];
+        let j_axis: f64 = (0..3).map(|i| j[i] * axis[i] * axis[i]).sum();
+        let expect = 2.0 * (2.0 * j_axis / (0.1 / axis.amax())).sqrt();
+        let t = rest_to_rest_s(&d_a, &d_b, &j, 0.1);
+        assert!((t - expect).abs() < 1e-12 * expect, "{t} vs {expect}");
+        // From b back to a: the same slew.
+        assert!((rest_to_rest_s(&d_b, &d_a, &j, 0.1) - expect).abs() < 1e-12 * expect);
     }
 }

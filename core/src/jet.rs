@@ -158,6 +158,17 @@ pub(crate) fn mat_mat(a: &JMat, b: &JMat) -> JMat {
     out
 }
 
+/// `Mᵀ`.
+pub(crate) fn transpose(m: &JMat) -> JMat {
+    let mut t = *m;
+    for (i, row) in m.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            t[j][i] = *v;
+        }
+    }
+    t
+}
+
 pub(crate) fn skew(v: &JVec) -> JMat {
     let z = Jet::ZERO;
     [[z, -v[2], v[1]], [v[2], z, -v[0]], [-v[1], v[0], z]]

@@ -7,7 +7,8 @@
 //! **Slew times.** Between the command for target `j` at `t_j` and for target `i` at `t_i`,
 //! each satellite turns by the angle θ about the body axis `â` of `D_jᵀ D_i`; the timeline
 //! needs the slowest satellite's rest-to-rest time at its torque limit
-//! ([`crate::flight::rest_to_rest_s`]). The commands compared are those of the `Attitude`
+//! ([`crate::flight::rest_to_rest_s`], the planner's eigen-axis slew timed as the workbench
+//! times it). The commands compared are those of the `Attitude`
 //! structure from where each satellite is after the first manoeuvre (each boresight turned
 //! onto the target from there by the minimal rotation); a structure that moves the formation
 //! changes the positions by tens of metres, and the angles by parallax only.
@@ -192,7 +193,7 @@ struct Slews<'a> {
     targets: &'a [TargetMotion],
     /// Each satellite's position after the first manoeuvre and its initial attitude.
     references: Vec<(Vector3<f64>, Matrix3<f64>)>,
-    inertia: Vec<Vector3<f64>>,
+    inertia: Vec<[f64; 3]>,
     max_torque: f64,
     /// The settling the flight leaves after a slew \[s\] ([`settle_s`]).
     settle: f64,
@@ -212,11 +213,7 @@ impl<'a> Slews<'a> {
                 .zip(first_positions)
                 .map(|(s, r)| (*r, dcm_hb(&s.attitude())))
                 .collect(),
-            inertia: mission
-                .satellites
-                .iter()
-                .map(|s| Vector3::from(s.inertia_kg_m2))
-                .collect(),
+            inertia: mission.satellites.iter().map(|s| s.inertia_kg_m2).collect(),
             max_torque: max_torque_nm(mission),
             settle: settle_s(mission),
         }
@@ -233,31 +230,34 @@ impl<'a> Slews<'a> {
 
     /// The slowest satellite's rest-to-rest time from attitudes `a` to `b` \[s\].
     fn between(&self, a: &[Matrix3<f64>], b: &[Matrix3<f64>]) -> f64 {
-        a.iter()
-            .zip(b)
-            .zip(&self.inertia)
-            .map(|((da, db), j)| {
-                let (theta, axis) = flight::rotation_between(da, db);
-                flight::rest_to_rest_s(theta, &axis, j, self.max_torque)
-            })
-            .fold(0.0, f64::max)
+        slowest(a, b, &self.inertia, |da, db, j| {
+            flight::rest_to_rest_s(da, db, j, self.max_torque)
+        })
     }
 
     /// The whole transition the flight flies from attitudes `a` to `b` \[s\]: the slowest
     /// satellite's quintic slew at [`flight::SLEW_TORQUE_SHARE`] of its torque limit, then the
     /// settling.
     fn flown(&self, a: &[Matrix3<f64>], b: &[Matrix3<f64>]) -> f64 {
-        let turn = a
-            .iter()
-            .zip(b)
-            .zip(&self.inertia)
-            .map(|((da, db), j)| {
-                let (theta, axis) = flight::rotation_between(da, db);
-                flight::quintic_slew_s(theta, &axis, j, self.max_torque * flight::SLEW_TORQUE_SHARE)
-            })
-            .fold(0.0, f64::max);
-        turn + self.settle
+        slowest(a, b, &self.inertia, |da, db, j| {
+            flight::quintic_slew_s(da, db, j, self.max_torque * flight::SLEW_TORQUE_SHARE)
+        }) + self.settle
     }
+}
+
+/// The largest `time(a_i, b_i, J_i)` over the satellites: the slowest one's slew from
+/// attitudes `a` to `b` \[s\].
+fn slowest(
+    a: &[Matrix3<f64>],
+    b: &[Matrix3<f64>],
+    inertia: &[[f64; 3]],
+    time: impl Fn(&Matrix3<f64>, &Matrix3<f64>, &[f64; 3]) -> f64,
+) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(inertia)
+        .map(|((da, db), j)| time(da, db, j))
+        .fold(0.0, f64::max)
 }
 
 /// The entries of `mission`'s timeline ([`Mission::timeline_entries`]), from where the
@@ -497,6 +497,7 @@ fn fly(
         .map(|s| (Vector3::from(s.position_m), dcm_hb(&s.attitude())))
         .collect();
     let settle = settle_s(mission);
+    let inertia: Vec<[f64; 3]> = mission.satellites.iter().map(|s| s.inertia_kg_m2).collect();
     for (k, e) in entries.iter().enumerate() {
         let target = &targets[e.target];
         let clock = if k == 0 { 0.0 } else { entries[k - 1].to_s };
@@ -506,23 +507,16 @@ fn fly(
         // while the loop settles): found from the command at the entry's start, then once
         // more at the slew's end that gives.
         if k > 0 {
+            let from: Attitudes = starts.iter().map(|(_, d)| *d).collect();
             let turn_onto = |t: f64| {
                 let state = target.state(t);
-                guidances
+                let onto: Attitudes = guidances
                     .iter()
-                    .zip(&starts)
-                    .zip(&mission.satellites)
-                    .map(|((g, (_, d_a)), s)| {
-                        let d_b = flight::command_at(&g.clone().starting_at(clock), t, &state).1;
-                        let (theta, axis) = flight::rotation_between(d_a, &d_b);
-                        flight::quintic_slew_s(
-                            theta,
-                            &axis,
-                            &Vector3::from(s.inertia_kg_m2),
-                            max_torque * flight::SLEW_TORQUE_SHARE,
-                        )
-                    })
-                    .fold(0.0, f64::max)
+                    .map(|g| flight::command_at(&g.clone().starting_at(clock), t, &state).1)
+                    .collect();
+                slowest(&from, &onto, &inertia, |da, db, j| {
+                    flight::quintic_slew_s(da, db, j, max_torque * flight::SLEW_TORQUE_SHARE)
+                })
             };
             let first = turn_onto(e.from_s);
             let end = flight::slew_window(mission.timeline_idle, clock, e.from_s, first, settle).1;
