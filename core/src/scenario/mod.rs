@@ -323,8 +323,7 @@ pub struct Scenario {
     mission: Mission,
     orbit: CircularOrbit,
     chief: ChiefModel,
-    target: TargetMotion,
-    /// Every target, in mission order (the first is `target`).
+    /// Every target, in mission order (at least one; the first is [`Scenario::target`]).
     targets: Vec<TargetMotion>,
     /// The timeline over several targets, when there is one.
     campaign: Option<Campaign>,
@@ -351,7 +350,7 @@ impl Scenario {
         };
         let duration_s = mission.sim.duration_s;
         let targets = mission.target_motions(duration_s.max(fixed_at.unwrap_or(0.0)))?;
-        let target = targets[0].clone();
+        let target = &targets[0];
         let specs = mission.satellite_specs();
         let plan_for = |t_s: f64| {
             planner::plan_any_towards(&specs, &target.aim(t_s)).map_err(ScenarioError::Geometry)
@@ -385,7 +384,6 @@ impl Scenario {
             mission,
             orbit,
             chief,
-            target,
             targets,
             campaign,
             passes,
@@ -402,7 +400,7 @@ impl Scenario {
             .collect();
         clearance::check(
             &scenario.mission,
-            &scenario.target,
+            scenario.target(),
             &scenario.flown,
             &guidances,
             scenario.motion,
@@ -431,7 +429,7 @@ impl Scenario {
 
     /// Whether the target is a ground site never above its mask during the run.
     pub fn target_never_visible(&self) -> bool {
-        self.target.kind() == TargetKind::Ground && self.passes.is_empty()
+        self.target().kind() == TargetKind::Ground && self.passes.is_empty()
     }
 
     /// The same scenario with every random source seeded from `seed` (`sim.seed`).
@@ -472,9 +470,9 @@ impl Scenario {
         self.motion
     }
 
-    /// The target and how it moves.
+    /// The first target (the one of a single-target mission) and how it moves.
     pub fn target(&self) -> &TargetMotion {
-        &self.target
+        &self.targets[0]
     }
 
     /// The passes over a ground target during the run (none for other targets).
@@ -485,7 +483,7 @@ impl Scenario {
     /// The frame guidance reads at `t_s`: LVLH's attitude and its motion in the controllers'
     /// model (`control.model`) on the run's chief, and the active target.
     pub fn frame(&self, t_s: f64) -> Frame {
-        let lvlh = self.target.chief().lvlh(t_s);
+        let lvlh = self.target().chief().lvlh(t_s);
         Frame {
             q_hn: lvlh.q_hn(),
             motion: self.mission.control.model.motion(&lvlh, &self.orbit),
@@ -507,7 +505,7 @@ impl Scenario {
     /// timeline's active entry's, or the one target.
     pub fn active_target(&self, t_s: f64) -> (usize, &TargetMotion) {
         match &self.campaign {
-            None => (0, &self.target),
+            None => (0, self.target()),
             Some(c) => {
                 let i = c.timeline.entries()[c.timeline.active(t_s)].target;
                 (i, &self.targets[i])
@@ -526,7 +524,7 @@ impl Scenario {
     /// The Earth's field model of the magnetic torque (IGRF's dipole at the epoch), when it is
     /// on.
     pub fn geomagnetic_field(&self) -> Option<Dipole> {
-        let year = self.target.earth().epoch().decimal_year();
+        let year = self.target().earth().epoch().decimal_year();
         self.mission
             .perturbations
             .magnetic
@@ -538,7 +536,7 @@ impl Scenario {
         match &self.campaign {
             None => PointingWindow {
                 from_s: self.mission.pointing_window_start_s(),
-                passes: (self.target.kind() == TargetKind::Ground).then(|| self.passes.clone()),
+                passes: (self.target().kind() == TargetKind::Ground).then(|| self.passes.clone()),
                 entries: None,
             },
             // With a timeline: inside its entries.
