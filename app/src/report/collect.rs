@@ -97,13 +97,12 @@ impl InEntries {
         let n = self.entries.len();
         let mut dv = vec![0.0; n];
         for by_entry in &self.dv_at_end {
-            let (mut before, mut last) = (0.0, 0.0);
+            let mut before = 0.0;
             for (k, at) in by_entry.iter().enumerate() {
-                // An entry with no sample at or before its end spent what the last one had.
-                let now = at.unwrap_or(last);
+                // An entry with no sample at or before its end spent nothing past the last.
+                let now = at.unwrap_or(before);
                 dv[k] += now - before;
                 before = now;
-                last = now;
             }
         }
         self.values
