@@ -115,6 +115,11 @@ impl Stopwatch {
         self.started.elapsed().as_secs_f64()
     }
 
+    /// When the work started, seconds since the Unix epoch.
+    pub fn started_unix_s(&self) -> f64 {
+        self.started_unix_s
+    }
+
     /// The wall clock now, of work whose simulation took `simulation_s` and whose report took
     /// the time since this stopwatch started less `already_s`.
     pub fn wall_clock(&self, simulation_s: f64, already_s: f64) -> WallClock {

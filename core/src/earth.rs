@@ -63,6 +63,48 @@ pub struct Epoch {
     tt0: (f64, f64),
     /// `(whole, fraction)` UT1 Julian date at t = 0.
     ut10: (f64, f64),
+    /// The epoch on TAI, from which a simulation time's UTC label is found.
+    tai: hifitime::Epoch,
+}
+
+/// A UTC instant as a calendar writes it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct UtcCalendar {
+    /// Year.
+    pub year: i32,
+    /// Month, 1–12.
+    pub month: u8,
+    /// Day of the month, 1–31.
+    pub day: u8,
+    /// Hour, 0–23.
+    pub hour: u8,
+    /// Minute, 0–59.
+    pub minute: u8,
+    /// Second, 0–59 (60 only inside a leap second).
+    pub second: u8,
+    /// Nanoseconds into the second.
+    pub nanosecond: u32,
+}
+
+impl UtcCalendar {
+    fn of(at: hifitime::Epoch) -> UtcCalendar {
+        let (year, month, day, hour, minute, second, nanosecond) = at.to_gregorian_utc();
+        UtcCalendar {
+            year,
+            month,
+            day,
+            hour,
+            minute,
+            second,
+            nanosecond,
+        }
+    }
+
+    /// The UTC instant `unix_s` seconds after 1970-01-01T00:00:00 UTC (a system clock's
+    /// reading, which does not count leap seconds).
+    pub fn from_unix_s(unix_s: f64) -> UtcCalendar {
+        UtcCalendar::of(hifitime::Epoch::from_unix_seconds(unix_s))
+    }
 }
 
 /// Why an epoch cannot be used.
@@ -113,7 +155,15 @@ impl Epoch {
         Ok(Epoch {
             tt0: (MJD_ZERO + day, fraction + tt_minus_utc_s / DAY_S),
             ut10: (MJD_ZERO + day, fraction + ut1_minus_utc_s / DAY_S),
+            tai: epoch.to_time_scale(hifitime::TimeScale::TAI),
         })
+    }
+
+    /// The UTC calendar instant `t_s` SI seconds after the epoch (rounded to the nanosecond),
+    /// leap seconds counted: a run across one labels its instants as UTC clocks did.
+    pub fn utc_at(&self, t_s: f64) -> UtcCalendar {
+        let nanos = (t_s * 1e9).round() as i128;
+        UtcCalendar::of(self.tai + hifitime::Duration::from_total_nanoseconds(nanos))
     }
 
     /// The TT Julian date at `t_s` after the epoch, in two parts (SOFA's `date1, date2`).

@@ -42,6 +42,8 @@
 //! * [`estimator`]: the multiplicative EKF of seed 2 (DESIGN.md §5).
 //! * [`navigation`]: the navigation stage: sensors + MEKF on the gyro's clock, with statistics.
 //! * [`sim`]: the fixed-step scheduler, each satellite's chain, and the recorded series.
+//! * [`ccsds`]: what the CCSDS ephemeris and attitude messages carry: states and attitudes in
+//!   GCRF from the run's LVLH ones, KVN's text rule, the interpolation degree.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
@@ -49,6 +51,7 @@ pub mod aim;
 pub mod allocation;
 pub mod attitude;
 pub mod budget;
+pub mod ccsds;
 pub mod chain;
 pub mod chief;
 pub mod control;

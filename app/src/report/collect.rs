@@ -15,20 +15,26 @@
 //! (summary.json's exact median of them needs half of them; passes are a small part of a run).
 
 use super::atomic::CsvStream;
+use super::ccsds::{self as messages, Message, Messages};
 use super::columns::{Column, Targets, csv_header, target_columns};
 use super::formation::{self, FormationRow};
-use super::timeseries::{write_row, write_values};
+use super::timeseries::{file_stem, write_row, write_values};
 use crate::budget_report::RunWindow;
 use crate::store::{SampleStore, Store};
+use boresight_core::ccsds;
+use boresight_core::chief::{ChiefPath, Lvlh};
 use boresight_core::scenario::{PointingWindow, Scenario};
 use boresight_core::sim::{Block, Recorded, Recorder, SatelliteBlock};
 use boresight_core::target::Pass;
 use std::path::Path;
+use std::sync::Arc;
 
 /// One satellite's outputs.
 #[derive(Debug)]
 struct Outputs {
     csv: Option<CsvStream>,
+    /// Its OEM and AEM, with its CSV.
+    ccsds: Option<Box<[Message; 2]>>,
     store: Option<SampleStore>,
     /// The target's columns of its CSV rows.
     target_columns: &'static [Column],
@@ -38,8 +44,30 @@ impl Outputs {
     fn none(target_columns: &'static [Column]) -> Outputs {
         Outputs {
             csv: None,
+            ccsds: None,
             store: None,
             target_columns,
+        }
+    }
+}
+
+/// The chief's frame along the run, for the CCSDS files, and the chief's own OEM.
+#[derive(Debug)]
+struct Chief {
+    path: ChiefPath,
+    oem: Message,
+    /// The frame at each instant of the block being recorded.
+    frames: Vec<Lvlh>,
+}
+
+impl Chief {
+    /// The frames of the instants at `times`, and the chief's lines.
+    fn record(&mut self, times: impl Iterator<Item = f64>) {
+        self.frames.clear();
+        for t in times {
+            let lvlh = self.path.lvlh(t);
+            self.oem.state(t, &ccsds::chief_state(&lvlh));
+            self.frames.push(lvlh);
         }
     }
 }
@@ -161,6 +189,7 @@ pub struct Collector {
     in_pass: Option<InPass>,
     in_window: Option<InWindow>,
     in_entries: Option<InEntries>,
+    chief: Option<Chief>,
 }
 
 /// What a [`Collector`] kept, once its files are committed.
@@ -183,12 +212,14 @@ pub struct Collected {
 }
 
 impl Collector {
-    /// A collector writing into `out` the CSV file `csv[j].1` of satellite `csv[j].0`, storing
-    /// the satellites in `stored`, and with `formation` the formation's rows.
+    /// A collector writing into `out` the CSV file `csv[j].1` of satellite `csv[j].0` (and,
+    /// with `messages`, its CCSDS files and the chief's), storing the satellites in `stored`,
+    /// and with `formation` the formation's rows.
     pub fn new(
         out: &Path,
         scenario: &Scenario,
         csv: &[(usize, &str)],
+        messages: Option<&Arc<Messages>>,
         stored: &[usize],
         formation: bool,
     ) -> Result<Collector, String> {
@@ -201,11 +232,31 @@ impl Collector {
         let mut satellites: Vec<Option<Outputs>> = (0..n).map(|_| None).collect();
         let kind = Targets::of(scenario);
         let none = || Outputs::none(target_columns(kind));
+        let cannot = |file: &str, e: std::io::Error| {
+            format!("cannot write {}: {e}", out.join(file).display())
+        };
         for &(i, file) in csv {
             let thrusters = scenario.thrusters(i).len();
             let stream = create(file, &csv_header(thrusters, kind))?;
-            satellites[i].get_or_insert_with(none).csv = Some(stream);
+            let o = satellites[i].get_or_insert_with(none);
+            o.csv = Some(stream);
+            if let Some(m) = messages {
+                let s = &scenario.mission().satellites[i];
+                let stem = file_stem(&s.name);
+                o.ccsds = Some(Box::new(
+                    m.satellite(out, &stem, &s.name, s.object_id())
+                        .map_err(|e| cannot(&messages::files(&stem)[0], e))?,
+                ));
+            }
         }
+        let chief = match messages {
+            Some(m) if !csv.is_empty() => Some(Chief {
+                path: scenario.target().chief().clone(),
+                oem: m.chief(out).map_err(|e| cannot(messages::CHIEF_FILE, e))?,
+                frames: Vec::new(),
+            }),
+            _ => None,
+        };
         for &i in stored {
             satellites[i].get_or_insert_with(none).store =
                 Some(SampleStore::new(scenario.thrusters(i).len(), samples));
@@ -249,6 +300,7 @@ impl Collector {
             in_pass,
             in_window,
             in_entries,
+            chief,
         })
     }
 
@@ -258,24 +310,24 @@ impl Collector {
     pub fn finish(self, keep: impl Fn(usize) -> bool) -> Result<Collected, String> {
         use rayon::prelude::*;
         let mut stores = Vec::new();
-        let mut commits = Vec::new();
+        let mut commits: Vec<Commit> = Vec::new();
         for (i, o) in self.satellites.into_iter().enumerate() {
             let Some(o) = o else { continue };
-            if let Some(csv) = o.csv
-                && keep(i)
-            {
-                commits.push(csv);
+            if keep(i) {
+                commits.extend(o.csv.map(Commit::Csv));
+                commits.extend(o.ccsds.into_iter().flat_map(|m| *m).map(Commit::Message));
             }
             if let Some(store) = o.store {
                 stores.push((i, store));
             }
         }
+        commits.extend(self.chief.map(|c| Commit::Message(c.oem)));
         let formation = self.formation.map(|f| {
-            commits.push(f.csv);
+            commits.push(Commit::Csv(f.csv));
             f.store
         });
         // Each file synced before its rename: in parallel, so the syncs overlap.
-        commits.into_par_iter().try_for_each(CsvStream::commit)?;
+        commits.into_par_iter().try_for_each(Commit::commit)?;
         let stats = |mut v: Vec<f64>| (!v.is_empty()).then(|| formation::p50_p95_max(&mut v));
         let values = self.in_pass.map_or_else(Vec::new, |p| p.values);
         let in_pass = values.iter().map(|v| stats(v.concat())).collect();
@@ -294,12 +346,35 @@ impl Collector {
     }
 }
 
+/// A file streamed during the run, committed at its end.
+#[derive(Debug)]
+enum Commit {
+    Csv(CsvStream),
+    Message(Message),
+}
+
+impl Commit {
+    fn commit(self) -> Result<(), String> {
+        match self {
+            Commit::Csv(c) => c.commit(),
+            Commit::Message(m) => m.commit(),
+        }
+    }
+}
+
 impl Outputs {
-    /// Writes one sample's row and stores it.
-    fn record(&mut self, r: &Recorded<'_>) {
+    /// Writes one sample's row (and its CCSDS lines, in the chief's frame `lvlh` at its
+    /// instant) and stores it.
+    fn record(&mut self, r: &Recorded<'_>, lvlh: Option<&Lvlh>) {
         if let Some(csv) = &mut self.csv {
             write_row(csv.line(), r.sample, self.target_columns, r.thrusts_n);
             csv.end_line();
+        }
+        if let (Some(m), Some(lvlh)) = (&mut self.ccsds, lvlh) {
+            let s = r.sample;
+            let [oem, aem] = &mut **m;
+            oem.state(s.t_s, &ccsds::gcrf_state(lvlh, &s.r_h_m, &s.v_h_m_s));
+            aem.attitude(s.t_s, &ccsds::q_bn(lvlh, &s.q_bh));
         }
         if let Some(store) = &mut self.store {
             store.push(r.sample, r.thrusts_n);
@@ -319,9 +394,13 @@ impl FormationOutputs {
 
 impl Recorder for Collector {
     fn instant(&mut self, samples: &[Recorded<'_>]) {
+        if let Some(c) = &mut self.chief {
+            c.record(samples.first().map(|r| r.sample.t_s).into_iter());
+        }
+        let lvlh = self.chief.as_ref().and_then(|c| c.frames.first());
         for r in samples {
             if let Some(Some(o)) = self.satellites.get_mut(r.satellite) {
-                o.record(r);
+                o.record(r, lvlh);
             }
             if let Some(p) = &mut self.in_pass {
                 p.record(r);
@@ -355,9 +434,13 @@ impl Recorder for Collector {
                 }
             }
         }
+        if let (Some(c), Some(first)) = (&mut self.chief, block.satellites.first()) {
+            c.record(first.samples.iter().map(|s| s.t_s));
+        }
+        let frames = self.chief.as_ref().map(|c| c.frames.as_slice());
         work.into_par_iter().for_each(|(o, b)| {
             for k in 0..b.samples.len() {
-                o.record(&b.recorded(k));
+                o.record(&b.recorded(k), frames.and_then(|f| f.get(k)));
             }
         });
         for b in &block.satellites {

@@ -28,6 +28,7 @@
 pub const DEFAULT_OUT: &str = "boresight-report";
 
 pub mod atomic;
+pub mod ccsds;
 pub mod collect;
 pub mod columns;
 pub mod folder;
@@ -51,8 +52,10 @@ use crate::run::{self, Stopwatch, Unwatched, Watch};
 use crate::shard::{self, Shard, ShardFile};
 use boresight_core::scenario::{PerSatellite, Scenario};
 use boresight_core::sim::{SatelliteSummary, SimRecord, Simulation};
+use ccsds::Messages;
 use collect::{Collected, Collector};
 use std::path::Path;
+use std::sync::Arc;
 
 /// An output directory, created if absent, whose files are written atomically; an error names
 /// the path (exit 1).
@@ -259,6 +262,8 @@ struct Layout<'a> {
     replay: bool,
     /// Every satellite's index.
     all: Vec<usize>,
+    /// The CCSDS messages, unless `report.ccsds` is `None`.
+    messages: Option<Arc<Messages>>,
 }
 
 impl<'a> Layout<'a> {
@@ -274,6 +279,7 @@ impl<'a> Layout<'a> {
             large,
             replay: large && worst.is_some(),
             all: (0..n).collect(),
+            messages: Messages::of(job.scenario, job.clock.started_unix_s()),
         })
     }
 }
@@ -289,6 +295,7 @@ pub fn simulate(job: &Job, watch: &(impl Watch + Sync)) -> Result<Simulated, Fai
         large,
         replay,
         all,
+        messages,
         ..
     } = Layout::of(job)?;
     let (csv_now, stored_now): (Vec<(usize, &str)>, &[usize]) = if replay {
@@ -323,7 +330,8 @@ pub fn simulate(job: &Job, watch: &(impl Watch + Sync)) -> Result<Simulated, Fai
             simulated_s: 0.0,
         })));
     }
-    let mut first = Collector::new(out, sc, &csv_now, stored_now, large).map_err(io)?;
+    let mut first =
+        Collector::new(out, sc, &csv_now, messages.as_ref(), stored_now, large).map_err(io)?;
     let (nominal, runs) = match job.monte_carlo {
         None => {
             let o = run::simulate(Simulation::new(sc), &mut first, watch, job.steps)
@@ -377,13 +385,15 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
         large,
         replay,
         all,
+        messages,
     } = Layout::of(job)?;
     let diverged = |e: String| Failure::input(format!("error: {}: {e}", job.mission_file));
     let interruption = interruption(job, &nominal, runs.as_ref());
     let chosen = chosen(&nominal.summaries, worst);
     let (mut stores, formation, in_pass, by_pass, in_window, entries) = if replay {
         let csv: Vec<(usize, &str)> = chosen.iter().map(|&i| (i, csv_files[i].as_str())).collect();
-        let mut again = Collector::new(out, sc, &csv, &chosen, false).map_err(io)?;
+        let mut again =
+            Collector::new(out, sc, &csv, messages.as_ref(), &chosen, false).map_err(io)?;
         run::simulate(
             Simulation::of_satellites(sc, &chosen),
             &mut again,

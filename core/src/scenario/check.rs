@@ -16,9 +16,10 @@
 
 pub use super::error::{FieldPath, ScenarioError, Segment};
 use super::limits as L;
-use super::schema::{Mission, Sensing, Sensors, Structure, Target, Unload};
+use super::schema::{Ccsds, Mission, Satellite, Sensing, Sensors, Structure, Target, Unload};
 use crate::allocation::{self, AllocatorError, AttitudeActuator, Thruster};
 use crate::attitude::Quat;
+use crate::ccsds::kvn_value_problem;
 use crate::earth::Epoch;
 use std::collections::HashMap;
 
@@ -539,6 +540,36 @@ impl Mission {
         Ok(())
     }
 
+    /// A satellite's `ccsds_id` (whenever given) and, when the report writes CCSDS files, its
+    /// name as `OBJECT_NAME` (and `OBJECT_ID` without a `ccsds_id`): KVN values.
+    fn check_ccsds_names(&self, at: &FieldPath, s: &Satellite) -> Result<(), ScenarioError> {
+        if let Some(id) = &s.ccsds_id
+            && let Some(why) = kvn_value_problem(id)
+        {
+            return Err(bad(
+                &at.key("ccsds_id"),
+                format!("{id:?} cannot be a CCSDS OBJECT_ID: {why}"),
+            ));
+        }
+        if self.report.ccsds != Ccsds::None
+            && let Some(why) = kvn_value_problem(&s.name)
+        {
+            let id = if s.ccsds_id.is_none() {
+                " and, without a ccsds_id, its OBJECT_ID"
+            } else {
+                ""
+            };
+            return Err(bad(
+                &at.key("name"),
+                format!(
+                    "{:?} cannot be the satellite's OBJECT_NAME{id} in the CCSDS files: {why}; rename it, or write no CCSDS files with report: (ccsds: None)",
+                    s.name
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn check_satellites(&self) -> Result<(), ScenarioError> {
         let list = FieldPath::field("satellites");
         if self.satellites.is_empty() {
@@ -560,6 +591,7 @@ impl Mission {
                 ));
             }
             seen.insert(&s.name, i);
+            self.check_ccsds_names(&at, s)?;
             L::POSITION_M.check3(&at.key("position_m"), &s.position_m)?;
             L::VELOCITY_M_S.check3(&at.key("velocity_m_s"), &s.velocity_m_s)?;
             if let Err(norm) = Quat::try_unit(s.attitude_q) {

@@ -32,13 +32,14 @@ pub mod warnings;
 
 pub use check::{FieldPath, MAX_SAMPLES, MAX_TICKS, ScenarioError, Schedule, Segment};
 pub use schema::{
-    AimFrom, AttitudeIntegral, Celestial, ControlSettings, DEFAULT_ATTITUDE_INTEGRAL_LIMIT_RAD,
-    DEFAULT_ATTITUDE_KI, DEFAULT_DRAG_AREA_M2, DEFAULT_DRAG_COEFFICIENT,
-    DEFAULT_ELEVATION_MASK_DEG, DEFAULT_INERTIA_KG_M2, DEFAULT_MANEUVER_S, DEFAULT_MASS_KG,
-    DEFAULT_MAX_WHEEL_MOMENTUM_NMS, DEFAULT_MIN_ON_S, DEFAULT_PROPELLANT_FRACTION, Drag, Estimator,
-    GroundSite, GuidanceSettings, Gyro, Mission, Orbit, PerSatellite, PerturbationSettings,
-    ReportSettings, Satellite, Sensing, Sensors, SimSettings, StarTracker, Structure, Target,
-    Thruster, ThrusterPulse, Timeline, TimelineEntry, TimelineIdle, Unload, Wheels,
+    AimFrom, AttitudeIntegral, Ccsds, Celestial, ControlSettings,
+    DEFAULT_ATTITUDE_INTEGRAL_LIMIT_RAD, DEFAULT_ATTITUDE_KI, DEFAULT_DRAG_AREA_M2,
+    DEFAULT_DRAG_COEFFICIENT, DEFAULT_ELEVATION_MASK_DEG, DEFAULT_INERTIA_KG_M2,
+    DEFAULT_MANEUVER_S, DEFAULT_MASS_KG, DEFAULT_MAX_WHEEL_MOMENTUM_NMS, DEFAULT_MIN_ON_S,
+    DEFAULT_PROPELLANT_FRACTION, Drag, Estimator, GroundSite, GuidanceSettings, Gyro, Mission,
+    Orbit, PerSatellite, PerturbationSettings, ReportSettings, Satellite, Sensing, Sensors,
+    SimSettings, StarTracker, Structure, Target, Thruster, ThrusterPulse, Timeline, TimelineEntry,
+    TimelineIdle, Unload, Wheels,
 };
 
 use crate::allocation::{self, AttitudeActuator, Thruster as ThrusterConfig};

@@ -509,6 +509,17 @@ pub fn assert_same_outputs(a: &Path, b: &Path) {
                 t[..t.find("\"wall_clock\"").unwrap()].to_string()
             };
             assert_eq!(cut(&x), cut(&y), "{n}");
+        } else if n.ends_with(".oem") || n.ends_with(".aem") {
+            // Identical but for the CREATION_DATE line, when the run started.
+            let strip = |bytes: &[u8]| {
+                let t = String::from_utf8(bytes.to_vec()).unwrap();
+                assert_eq!(t.matches("\nCREATION_DATE = ").count(), 1, "{n}");
+                t.lines()
+                    .filter(|l| !l.starts_with("CREATION_DATE = "))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            };
+            assert_eq!(strip(&x), strip(&y), "{n}");
         } else {
             assert!(x == y, "{n} differs between two runs with the same seed");
         }

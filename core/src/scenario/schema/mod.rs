@@ -344,6 +344,22 @@ impl GuidanceSettings {
 pub struct ReportSettings {
     /// Which satellites get their own figures and time-series file. Default `Auto`.
     pub per_satellite: PerSatellite,
+    /// Which CCSDS ephemeris and attitude messages (OEM, AEM) the report writes beside the
+    /// time series. Default `V2`.
+    pub ccsds: Ccsds,
+}
+
+/// Mission field `report.ccsds`: the version of the CCSDS Orbit and Attitude Ephemeris
+/// Messages (KVN) written for the chief and every satellite with its own files.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Ccsds {
+    /// OEM 2.0 (CCSDS 502.0-B-2) and AEM 2.0 (CCSDS 504.0-B-2): what Orekit and STK read.
+    #[default]
+    V2,
+    /// OEM 1.0 and AEM 1.0, with `ATTITUDE_DIR` and `QUATERNION_TYPE = LAST`: what GMAT reads.
+    V1,
+    /// No CCSDS files.
+    None,
 }
 
 impl ReportSettings {
@@ -644,6 +660,10 @@ pub struct Satellite {
     /// `perturbations.aero_torque`), each component finite. Default (0, 0, 0).
     #[serde(default, skip_serializing_if = "is_zero3")]
     pub cp_offset_m: [f64; 3],
+    /// The satellite's `OBJECT_ID` in the CCSDS files (an international designator such as
+    /// `"2027-001A"`, or any printable ASCII). Default: the name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ccsds_id: Option<String>,
 }
 
 fn identity_q() -> [f64; 4] {
@@ -679,7 +699,13 @@ impl Satellite {
             drag_area_m2: DEFAULT_DRAG_AREA_M2,
             drag_coefficient: DEFAULT_DRAG_COEFFICIENT,
             cp_offset_m: [0.0; 3],
+            ccsds_id: None,
         }
+    }
+
+    /// The satellite's `OBJECT_ID` in the CCSDS files: `ccsds_id`, or the name.
+    pub fn object_id(&self) -> &str {
+        self.ccsds_id.as_deref().unwrap_or(&self.name)
     }
 
     /// The propellant on board \[kg\]: `propellant_kg`, or its default.
