@@ -47,10 +47,11 @@ Mission files are RON; missions/README.md documents every field and its unit.
                                             example on estimated attitude; ? lists its keys)
   boresight plan MISSION [--json]           commanded attitudes and slews
   boresight --batch [MISSION] [--out DIR]   closed-loop run and its report: DIR/report.md,
-                                            PNG plots, DIR/summary.json and
-                                            DIR/timeseries_<satellite>.csv (default: the
-                                            patent's worked example on estimated attitude
-                                            into ./boresight-report/)
+                                            PNG plots, DIR/summary.json,
+                                            DIR/timeseries_<satellite>.csv and the CCSDS
+                                            DIR/<satellite>.oem, .aem and DIR/chief.oem
+                                            (default: the patent's worked example on
+                                            estimated attitude into ./boresight-report/)
   boresight --batch MISSION --monte-carlo N
                                             N seeds in parallel, plus DIR/monte_carlo.csv
                                             and percentile-band plots
@@ -72,8 +73,8 @@ pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
     /// Run MISSION's closed-loop simulation headless and write the report into DIR:
-    /// report.md, PNG plots, summary.json and one timeseries_SATELLITE.csv per satellite (see
-    /// --help for the columns). Without MISSION, the patent's worked example on estimated
+    /// report.md, PNG plots, summary.json, one timeseries_SATELLITE.csv per satellite (see
+    /// --help for the columns), and CCSDS OEM and AEM files. Without MISSION, the patent's worked example on estimated
     /// attitude.
     #[arg(long, long_help = batch_help())]
     pub batch: bool,
@@ -158,6 +159,18 @@ built in):
     round-trip precision, written as the run goes; its columns, in order (the target's: x, y, z
     for a point in LVLH or a ground site, which adds its elevation; dir x, y, z for a star):
 {columns}
+  chief.oem, <satellite>.oem and <satellite>.aem (the CCSDS Orbit and Attitude Ephemeris
+    Messages in KVN, for Orekit, STK and GMAT; the mission's report: (ccsds: V2 | V1 | None),
+    default V2): OEM 2.0 (CCSDS 502.0-B-2) or 1.0, CENTER_NAME = EARTH, REF_FRAME = GCRF,
+    TIME_SYSTEM = UTC, INTERPOLATION = LAGRANGE with the degree the output interval supports,
+    and at every output instant the epoch, the position [km] to 1 um and the velocity [km/s]
+    to 1 nm/s, composed from the time series' LVLH state and the chief's GCRF state; AEM 2.0
+    (504.0-B-2) or 1.0 (adding ATTITUDE_DIR = A2B and QUATERNION_TYPE = LAST), REF_FRAME_A =
+    GCRF, REF_FRAME_B = SC_BODY_1, ATTITUDE_TYPE = QUATERNION, each line the epoch and
+    Q1 Q2 Q3 QC (scalar last, QC >= 0) with A(q) mapping GCRF components to body components:
+    A(q_bn) = A(q_bh) dcm_hn. OBJECT_NAME is the satellite's name and OBJECT_ID its ccsds_id
+    (default: the name; `_` for a character KVN forbids); the chief is CHIEF. Written as the run goes, each file atomically;
+    CREATION_DATE is when the run started.
 Which satellites get their own figures and time series is the mission's
 report: (per_satellite: Auto | All | Worst(k)); Auto is every satellite up to 12, else the 3
 with the largest final pointing error (the others' timeseries is null in summary.json). Above

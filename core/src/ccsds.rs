@@ -104,6 +104,25 @@ pub fn kvn_value_problem(text: &str) -> Option<String> {
     None
 }
 
+/// `text` as a KVN value can carry it: each character KVN forbids (not printable ASCII)
+/// replaced by `_`, leading and trailing blanks dropped, cut to the line's room; `_` for
+/// nothing left.
+pub fn kvn_text(text: &str) -> String {
+    let ascii: String = text
+        .chars()
+        .map(|c| if (' '..='~').contains(&c) { c } else { '_' })
+        .collect();
+    let mut t: String = ascii
+        .trim()
+        .chars()
+        .take(KVN_LINE_MAX - LONGEST_KEY)
+        .collect();
+    if t.is_empty() {
+        t.push('_');
+    }
+    t
+}
+
 /// The lowest odd Lagrange degree (1 to [`MAX_LAGRANGE_DEGREE`], and below `samples`) at which
 /// interpolating a circular orbit of radius `radius_m` and mean motion `n_rad_s`, sampled every
 /// `interval_s`, errs by less than [`INTERPOLATION_ERROR_M`]; the highest allowed if none does.
@@ -155,6 +174,19 @@ mod tests {
         assert!(kvn_value_problem(" A").unwrap().contains("blank"));
         assert!(kvn_value_problem(&"x".repeat(241)).unwrap().contains("240"));
         assert_eq!(kvn_value_problem(&"x".repeat(240)), None);
+        for t in [
+            "Sat é",
+            " Ωmega \"3\" ☄ ",
+            "",
+            "\t",
+            &"y".repeat(300),
+            "2027-001A",
+        ] {
+            let k = kvn_text(t);
+            assert_eq!(kvn_value_problem(&k), None, "{t:?} → {k:?}");
+        }
+        assert_eq!(kvn_text("Sat é"), "Sat _");
+        assert_eq!(kvn_text("2027-001A"), "2027-001A");
     }
 
     /// The remainder bound against interpolating the sine itself: the degree chosen meets the

@@ -329,6 +329,36 @@ mod tests {
         assert!(Epoch::parse("2027-03-21T12:00:00", 0.0).is_ok());
     }
 
+    /// UTC labels of simulation times: sub-second epochs, day boundaries, and the leap second
+    /// at the end of 2016 (IERS Bulletin C 52: 2016-12-31T23:59:60 inserted), where two SI
+    /// seconds after 23:59:59.5 is 00:00:00.5 of the new year, not 00:00:01.5.
+    #[test]
+    fn utc_labels_count_seconds_and_leap_seconds() {
+        let cal = |c: UtcCalendar| {
+            (
+                (c.year, c.month, c.day),
+                (c.hour, c.minute, c.second),
+                c.nanosecond,
+            )
+        };
+        let e = Epoch::parse("2027-03-21T23:59:58.25Z", 0.0).unwrap();
+        assert_eq!(
+            cal(e.utc_at(0.0)),
+            ((2027, 3, 21), (23, 59, 58), 250_000_000)
+        );
+        assert_eq!(cal(e.utc_at(2.0)), ((2027, 3, 22), (0, 0, 0), 250_000_000));
+        assert_eq!(
+            cal(e.utc_at(86_400.5)),
+            ((2027, 3, 22), (23, 59, 58), 750_000_000)
+        );
+        let e = Epoch::parse("2016-12-31T23:59:59.5Z", 0.0).unwrap();
+        assert_eq!(cal(e.utc_at(2.0)), ((2017, 1, 1), (0, 0, 0), 500_000_000));
+        assert_eq!(
+            cal(UtcCalendar::from_unix_s(1_798_761_600.0)),
+            ((2027, 1, 1), (0, 0, 0), 0)
+        );
+    }
+
     #[test]
     fn the_sun_matches_the_almanac_low_precision_formula() {
         // Truth: the Astronomical Almanac's low-precision Sun (section C, good to 0.01° from

@@ -11,7 +11,8 @@
 //!   (`tests/ccsds_readers.py`), run with `$BORESIGHT_PYTHON` (which `.ci/run` sets up); without
 //!   it the test says so and passes unless `BORESIGHT_REQUIRE_READERS` is set.
 //! * **Versions and bad input**: `V1` writes `ATTITUDE_DIR` and `QUATERNION_TYPE`, `None`
-//!   writes nothing, and an `OBJECT_ID` KVN forbids is a located error.
+//!   writes nothing, an `OBJECT_ID` KVN forbids is a located error, and a name it forbids is
+//!   written with `_` and a warning.
 
 mod common;
 
@@ -352,20 +353,25 @@ fn ccsds_id_is_the_object_id_and_kvn_forbidden_ids_are_located_errors() {
     );
     assert!(!dir.path().join("out").exists(), "nothing is written");
 
-    // A name KVN forbids, with CCSDS files on: refused at the name, with the way out.
+    // A name KVN cannot carry: written with `_` for what it forbids, and a warning that says
+    // so and how to choose the OBJECT_ID.
     let dir = tempfile::tempdir().unwrap();
     let text = mission("", "").replace("(name: \"B\"", "(name: \"B\\u{3b2}\"");
     let o = run(dir.path(), &text);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
-        e.contains("satellites[1].name") && e.contains("ccsds: None"),
+        e.contains("satellites[1].name") && e.contains("satellites[1].ccsds_id"),
         "{e}"
     );
-    // ... and accepted without them.
+    let b = parse(&dir.path().join("out").join("B_.oem"));
+    assert_eq!(b.keys["OBJECT_NAME"], "B_");
+    assert_eq!(b.keys["OBJECT_ID"], "B_");
+    // ... and no warning without CCSDS files.
     let text = text.replace("sim: (", "report: (ccsds: None),\n    sim: (");
     let o = run(dir.path(), &text);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("ccsds_id"), "{}", stderr(&o));
 }
 
 /// The third-party readers on every CCSDS file in `out` ending in one of `extensions` (see the

@@ -139,7 +139,10 @@ fn a_large_formation_reports_the_formation_and_its_worst_satellites() {
             expected.push(f.replace("{}", w));
         }
         expected.push(format!("timeseries_{w}.csv"));
+        expected.push(format!("{w}.oem"));
+        expected.push(format!("{w}.aem"));
     }
+    expected.push("chief.oem".to_string());
     expected.sort();
     assert_eq!(files(&auto), expected);
     check_report(&auto);
@@ -171,6 +174,20 @@ fn a_large_formation_reports_the_formation_and_its_worst_satellites() {
             std::fs::read(auto.join(&f)).unwrap() == std::fs::read(all.join(&f)).unwrap(),
             "{f}: the replay differs from the run"
         );
+        // The CCSDS files too, but for when each run started.
+        for f in [format!("{w}.oem"), format!("{w}.aem"), "chief.oem".into()] {
+            let text = |d: &Path| {
+                let t = std::fs::read_to_string(d.join(&f)).unwrap();
+                t.lines()
+                    .filter(|l| !l.starts_with("CREATION_DATE"))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            };
+            assert!(
+                text(&auto) == text(&all),
+                "{f}: the replay differs from the run"
+            );
+        }
     }
     let formation = std::fs::read_to_string(auto.join("formation_timeseries.csv")).unwrap();
     assert_eq!(

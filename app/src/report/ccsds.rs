@@ -26,12 +26,15 @@
 //! what it simulated.
 //!
 //! **Limits.** `CREATION_DATE` is when the run started: the one line that differs between two
-//! runs of a mission and seed. Non-ASCII characters of the mission's name become `?` in its
-//! comment; a satellite's name and `ccsds_id` are checked with the mission.
+//! runs of a mission and seed. Characters KVN cannot carry (not printable ASCII) become `_` in
+//! the mission's name in its comment and in a satellite's `OBJECT_NAME` (and its default
+//! `OBJECT_ID`), with a warning from the mission's check; a `ccsds_id` KVN forbids is an
+//! error there.
 
 use super::atomic::AtomicFile;
+use super::timeseries::file_stem;
 use boresight_core::attitude::Quat;
-use boresight_core::ccsds::{GcrfState, lagrange_degree};
+use boresight_core::ccsds::{GcrfState, kvn_text, lagrange_degree};
 use boresight_core::earth::{Epoch, UtcCalendar};
 use boresight_core::scenario::{Ccsds, Mission, Scenario};
 use std::fmt::Write as _;
@@ -46,8 +49,10 @@ pub const CHIEF_FILE: &str = "chief.oem";
 /// The chief's `OBJECT_NAME` and `OBJECT_ID`.
 const CHIEF_NAME: &str = "CHIEF";
 
-/// The OEM and AEM files of the satellite whose files are named `stem`.
-pub fn files(stem: &str) -> [String; 2] {
+/// The OEM and AEM files of the satellite `name` (named as its time series is,
+/// [`file_stem`]).
+pub fn files(name: &str) -> [String; 2] {
+    let stem = file_stem(name);
     [format!("{stem}.oem"), format!("{stem}.aem")]
 }
 
@@ -111,30 +116,26 @@ impl Messages {
         )
     }
 
-    /// A satellite's OEM and AEM, in `dir`, its files named `stem`.
+    /// A satellite's OEM and AEM, in `dir` ([`files`]).
     pub fn satellite(
         self: &Arc<Self>,
         dir: &Path,
-        stem: &str,
         name: &str,
         id: &str,
     ) -> std::io::Result<[Message; 2]> {
-        let [oem, aem] = files(stem);
-        let comment = format!("Satellite {name}: its true state and attitude in the run");
+        let [oem, aem] = files(name);
+        let object = kvn_text(name);
+        let comment = format!("Satellite {object}: its true state and attitude in the run");
         Ok([
-            Message::create(self, Kind::Oem, dir.join(oem), name, id, &comment)?,
-            Message::create(self, Kind::Aem, dir.join(aem), name, id, &comment)?,
+            Message::create(self, Kind::Oem, dir.join(oem), &object, id, &comment)?,
+            Message::create(self, Kind::Aem, dir.join(aem), &object, id, &comment)?,
         ])
     }
 }
 
 /// The header's comments: the mission, the frames, the perturbations flown.
 fn comments(spec: &Mission) -> Vec<String> {
-    let ascii: String = spec
-        .name
-        .chars()
-        .map(|c| if (' '..='~').contains(&c) { c } else { '?' })
-        .collect();
+    let ascii = kvn_text(&spec.name);
     let p = &spec.perturbations;
     let mut on: Vec<&str> = Vec::new();
     if p.j2 {

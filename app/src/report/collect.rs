@@ -1,6 +1,8 @@
 //! What a report keeps of a run as it goes (a [`Recorder`]): each chosen satellite's rows
-//! streamed to its `timeseries_<name>.csv`, its samples in a bounded plot store
-//! ([`crate::store`]), and, for a large formation, the formation's row of each instant
+//! streamed to its `timeseries_<name>.csv` (and its CCSDS `<name>.oem` and `<name>.aem`, with
+//! the chief's `chief.oem`: [`super::ccsds`], each instant's chief frame computed once for
+//! every satellite), its samples in a bounded plot store ([`crate::store`]), and, for a large
+//! formation, the formation's row of each instant
 //! ([`super::formation`]) streamed to `formation_timeseries.csv` and stored for its figures.
 //!
 //! **Files.** Every CSV file is an atomic stream ([`super::atomic::CsvStream`]): rows are
@@ -15,10 +17,10 @@
 //! (summary.json's exact median of them needs half of them; passes are a small part of a run).
 
 use super::atomic::CsvStream;
-use super::ccsds::{self as messages, Message, Messages};
+use super::ccsds::{self as kvn, Message, Messages};
 use super::columns::{Column, Targets, csv_header, target_columns};
 use super::formation::{self, FormationRow};
-use super::timeseries::{file_stem, write_row, write_values};
+use super::timeseries::{write_row, write_values};
 use crate::budget_report::RunWindow;
 use crate::store::{SampleStore, Store};
 use boresight_core::ccsds;
@@ -242,17 +244,16 @@ impl Collector {
             o.csv = Some(stream);
             if let Some(m) = messages {
                 let s = &scenario.mission().satellites[i];
-                let stem = file_stem(&s.name);
                 o.ccsds = Some(Box::new(
-                    m.satellite(out, &stem, &s.name, s.object_id())
-                        .map_err(|e| cannot(&messages::files(&stem)[0], e))?,
+                    m.satellite(out, &s.name, &s.object_id())
+                        .map_err(|e| cannot(&kvn::files(&s.name)[0], e))?,
                 ));
             }
         }
         let chief = match messages {
             Some(m) if !csv.is_empty() => Some(Chief {
                 path: scenario.target().chief().clone(),
-                oem: m.chief(out).map_err(|e| cannot(messages::CHIEF_FILE, e))?,
+                oem: m.chief(out).map_err(|e| cannot(kvn::CHIEF_FILE, e))?,
                 frames: Vec::new(),
             }),
             _ => None,
@@ -304,24 +305,30 @@ impl Collector {
         })
     }
 
-    /// Commits the CSV files of the satellites `keep` accepts and of the formation (dropping
-    /// the others, whose targets stay as they were), and returns the stores. On an error some
+    /// Commits the CSV and CCSDS files of the satellites `keep` accepts (with the chief's
+    /// OEM if any) and of the formation (dropping the others, whose targets stay as they
+    /// were), and returns the stores. On an error some
     /// files may be committed and others not; each is whole or absent.
     pub fn finish(self, keep: impl Fn(usize) -> bool) -> Result<Collected, String> {
         use rayon::prelude::*;
         let mut stores = Vec::new();
         let mut commits: Vec<Commit> = Vec::new();
+        let mut messages_kept = false;
         for (i, o) in self.satellites.into_iter().enumerate() {
             let Some(o) = o else { continue };
             if keep(i) {
                 commits.extend(o.csv.map(Commit::Csv));
+                messages_kept |= o.ccsds.is_some();
                 commits.extend(o.ccsds.into_iter().flat_map(|m| *m).map(Commit::Message));
             }
             if let Some(store) = o.store {
                 stores.push((i, store));
             }
         }
-        commits.extend(self.chief.map(|c| Commit::Message(c.oem)));
+        // The chief's ephemeris goes with the satellites' messages.
+        if messages_kept {
+            commits.extend(self.chief.map(|c| Commit::Message(c.oem)));
+        }
         let formation = self.formation.map(|f| {
             commits.push(Commit::Csv(f.csv));
             f.store

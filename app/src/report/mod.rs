@@ -7,6 +7,8 @@
 //!   table ([`columns`]), streamed as the run goes ([`collect`]);
 //! * `DIR/formation_timeseries.csv` for a formation of more than
 //!   [`PerSatellite::AUTO_ALL_UP_TO`] satellites ([`formation`]);
+//! * `DIR/chief.oem`, and `DIR/<name>.oem` and `DIR/<name>.aem` per chosen satellite: the
+//!   CCSDS messages of `report.ccsds` ([`ccsds`]), streamed with the time series;
 //! * `DIR/monte_carlo.csv` with `--monte-carlo` ([`runs_csv`]);
 //! * `DIR/summary.json` ([`summary`]), written last, with every satellite's entry;
 //! * the PNG plots ([`crate::plots`]) and `DIR/report.md` ([`markdown`]).
@@ -21,7 +23,7 @@
 //! ([`crate::store`]).
 //!
 //! **Limits.** A report is deterministic for a given run: only summary.json's `wall_clock`
-//! differs between two runs of one mission and seed. A run cut short (Ctrl-C, a cancelled
+//! and the CCSDS files' `CREATION_DATE` differ between two runs of one mission and seed. A run cut short (Ctrl-C, a cancelled
 //! workbench run) is written from what was simulated and marked incomplete.
 
 /// The default output directory of a report (`--out`, and the workbench's export).
@@ -465,6 +467,8 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
     if formation.is_some() {
         data_files.push(formation::FILE.to_string());
     }
+    let ccsds_files = ccsds_files(sc, messages.is_some(), &chosen);
+    data_files.extend(ccsds_files.iter().cloned());
     let complete = interruption.is_none();
     let mut summary = Summary::new(
         job.mission_file,
@@ -598,7 +602,8 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
         .to_json()
         .map_err(|e| io(format!("cannot encode JSON: {e}")))?;
     write("summary.json", text.as_bytes())?;
-    written += chosen.len() + usize::from(formation.is_some()) + figures.len() + 2;
+    written +=
+        chosen.len() + usize::from(formation.is_some()) + ccsds_files.len() + figures.len() + 2;
     Ok(Written {
         summary: Some(summary),
         files: written,
@@ -606,6 +611,18 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
         interruption,
         simulated_s: nominal.simulated_s,
     })
+}
+
+/// The CCSDS files of a report whose chosen satellites are `chosen` (with `on`): the chief's,
+/// then each satellite's OEM and AEM.
+fn ccsds_files(scenario: &Scenario, on: bool, chosen: &[usize]) -> Vec<String> {
+    if !on || chosen.is_empty() {
+        return Vec::new();
+    }
+    let names = &scenario.mission().satellites;
+    std::iter::once(ccsds::CHIEF_FILE.to_string())
+        .chain(chosen.iter().flat_map(|&i| ccsds::files(&names[i].name)))
+        .collect()
 }
 
 /// Why a report's files are incomplete, in one sentence; `None` for a whole run.

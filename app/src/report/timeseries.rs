@@ -57,7 +57,7 @@ pub fn scenario_csv_names(scenario: &Scenario) -> Result<Vec<String>, String> {
     if spec.report.ccsds != Ccsds::None
         && let Some(n) = names
             .iter()
-            .find(|n| ccsds::files(&file_stem(n))[0] == ccsds::CHIEF_FILE)
+            .find(|n| ccsds::files(n)[0] == ccsds::CHIEF_FILE)
     {
         return Err(format!(
             "satellite \"{n}\" would be written to {}, the chief's ephemeris; rename it, or write no CCSDS files with report: (ccsds: None)",

@@ -7,7 +7,8 @@
 //! rounded; a rigid-body inertia; unit attitude quaternions (never normalised); non-zero tracker
 //! directions; small sensor faults (misalignments ≤ 1°, scale factors ≤ 10 %) and exclusion
 //! angles in [0°, 180°); thruster layouts and allocation weights ([`crate::allocation`]); unique,
-//! non-empty names; and text that is plain data: a control character (C0, C1 or DEL) in any name
+//! non-empty names; a `ccsds_id` that KVN can carry ([`crate::ccsds::kvn_value_problem`]); and
+//! text that is plain data: a control character (C0, C1 or DEL) in any name
 //! or text field is refused, so a mission file can never drive a terminal.
 //!
 //! **Limits.** Geometry (collinear satellites and so on) is the planner's business
@@ -16,7 +17,7 @@
 
 pub use super::error::{FieldPath, ScenarioError, Segment};
 use super::limits as L;
-use super::schema::{Ccsds, Mission, Satellite, Sensing, Sensors, Structure, Target, Unload};
+use super::schema::{Mission, Satellite, Sensing, Sensors, Structure, Target, Unload};
 use crate::allocation::{self, AllocatorError, AttitudeActuator, Thruster};
 use crate::attitude::Quat;
 use crate::ccsds::kvn_value_problem;
@@ -540,31 +541,14 @@ impl Mission {
         Ok(())
     }
 
-    /// A satellite's `ccsds_id` (whenever given) and, when the report writes CCSDS files, its
-    /// name as `OBJECT_NAME` (and `OBJECT_ID` without a `ccsds_id`): KVN values.
-    fn check_ccsds_names(&self, at: &FieldPath, s: &Satellite) -> Result<(), ScenarioError> {
+    /// A satellite's `ccsds_id`, whenever given: a KVN value.
+    fn check_ccsds_id(at: &FieldPath, s: &Satellite) -> Result<(), ScenarioError> {
         if let Some(id) = &s.ccsds_id
             && let Some(why) = kvn_value_problem(id)
         {
             return Err(bad(
                 &at.key("ccsds_id"),
                 format!("{id:?} cannot be a CCSDS OBJECT_ID: {why}"),
-            ));
-        }
-        if self.report.ccsds != Ccsds::None
-            && let Some(why) = kvn_value_problem(&s.name)
-        {
-            let id = if s.ccsds_id.is_none() {
-                " and, without a ccsds_id, its OBJECT_ID"
-            } else {
-                ""
-            };
-            return Err(bad(
-                &at.key("name"),
-                format!(
-                    "{:?} cannot be the satellite's OBJECT_NAME{id} in the CCSDS files: {why}; rename it, or write no CCSDS files with report: (ccsds: None)",
-                    s.name
-                ),
             ));
         }
         Ok(())
@@ -591,7 +575,7 @@ impl Mission {
                 ));
             }
             seen.insert(&s.name, i);
-            self.check_ccsds_names(&at, s)?;
+            Self::check_ccsds_id(&at, s)?;
             L::POSITION_M.check3(&at.key("position_m"), &s.position_m)?;
             L::VELOCITY_M_S.check3(&at.key("velocity_m_s"), &s.velocity_m_s)?;
             if let Err(norm) = Quat::try_unit(s.attitude_q) {

@@ -5,10 +5,12 @@
 //! manoeuvre, sensors that cannot bound the estimate, allocation weights that make the QP
 //! ill-conditioned, failed thrusters that leave a direction unreachable, an orbit inside the
 //! Earth, drag on the satellites but not on the chief that places a moving target (and, found
-//! with the passes in [`super::Scenario::new`], a ground target never above its mask). Each is one sentence in plain words; none stops the run.
+//! with the passes in [`super::Scenario::new`], a ground target never above its mask), and a
+//! satellite name the CCSDS files can only carry altered. Each is one sentence in plain words; none stops the run.
 
-use super::schema::Mission;
+use super::schema::{Ccsds, Mission};
 use crate::allocation::{self, Thruster};
+use crate::ccsds::{kvn_text, kvn_value_problem};
 use crate::control::{self, sampled_loop_radius};
 use crate::orbit::EARTH_RADIUS_M;
 
@@ -23,6 +25,22 @@ pub fn warnings(m: &Mission, thrusters: &[Vec<Thruster>]) -> Vec<String> {
             "orbit.drag_area_m2 is not given, so the chief flies without the drag every satellite feels: the target's passes are those of a chief that does not decay, and station keeping spends propellant holding the formation on it; give the chief's orbit.drag_area_m2 and orbit.mass_kg to fly the real one"
                 .to_string(),
         );
+    }
+    if m.report.ccsds != Ccsds::None {
+        for (i, s) in m.satellites.iter().enumerate() {
+            if kvn_value_problem(&s.name).is_some() {
+                let id = if s.ccsds_id.is_none() {
+                    " and OBJECT_ID"
+                } else {
+                    ""
+                };
+                w.push(format!(
+                    "satellites[{i}].name {:?} is not text a CCSDS file can carry (printable ASCII only): its OEM and AEM give OBJECT_NAME{id} = {}; set satellites[{i}].ccsds_id for the OBJECT_ID other tools should see",
+                    s.name,
+                    kvn_text(&s.name)
+                ));
+            }
+        }
     }
     let c = &m.control;
     let t = m.sim.control_dt_s;

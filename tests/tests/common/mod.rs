@@ -471,7 +471,10 @@ pub fn check_report(dir: &Path) -> Vec<String> {
     }
     for e in std::fs::read_dir(dir).unwrap() {
         let data = e.unwrap().file_name().into_string().unwrap();
-        if data.ends_with(".csv") || data.ends_with(".json") {
+        if [".csv", ".json", ".oem", ".aem"]
+            .iter()
+            .any(|e| data.ends_with(e))
+        {
             assert!(links.contains(&data), "report.md does not link {data}");
         }
     }

@@ -703,9 +703,12 @@ impl Satellite {
         }
     }
 
-    /// The satellite's `OBJECT_ID` in the CCSDS files: `ccsds_id`, or the name.
-    pub fn object_id(&self) -> &str {
-        self.ccsds_id.as_deref().unwrap_or(&self.name)
+    /// The satellite's `OBJECT_ID` in the CCSDS files: `ccsds_id`, or the name as KVN can
+    /// carry it ([`crate::ccsds::kvn_text`]).
+    pub fn object_id(&self) -> String {
+        self.ccsds_id
+            .clone()
+            .unwrap_or_else(|| crate::ccsds::kvn_text(&self.name))
     }
 
     /// The propellant on board \[kg\]: `propellant_kg`, or its default.
