@@ -56,6 +56,26 @@ pub fn files(name: &str) -> [String; 2] {
     [format!("{stem}.oem"), format!("{stem}.aem")]
 }
 
+/// An error for a satellite of `scenario` whose `<stem>.oem` would be the chief's
+/// [`CHIEF_FILE`], when the mission writes CCSDS files.
+pub fn check_names(scenario: &Scenario) -> Result<(), String> {
+    let spec = scenario.mission();
+    if spec.report.ccsds == Ccsds::None {
+        return Ok(());
+    }
+    match spec
+        .satellites
+        .iter()
+        .find(|s| files(&s.name)[0] == CHIEF_FILE)
+    {
+        Some(s) => Err(format!(
+            "satellite \"{}\" would be written to {CHIEF_FILE}, the chief's ephemeris; rename it, or write no CCSDS files with report: (ccsds: None)",
+            s.name
+        )),
+        None => Ok(()),
+    }
+}
+
 /// What every message of one run shares.
 #[derive(Debug)]
 pub struct Messages {

@@ -275,7 +275,8 @@ impl<'a> Layout<'a> {
         let large = PerSatellite::formation_level(n);
         Ok(Layout {
             out_dir: OutDir::create(job.out)?,
-            csv_files: scenario_csv_names(job.scenario)
+            csv_files: ccsds::check_names(job.scenario)
+                .and_then(|()| scenario_csv_names(job.scenario))
                 .map_err(|e| Failure::input(format!("error: {e}")))?,
             worst,
             large,

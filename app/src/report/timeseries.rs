@@ -13,9 +13,8 @@
 //! reader gets back every bit; a non-finite value is written as `NaN`, `inf` or `-inf`. Every
 //! field is a number, so nothing is quoted.
 
-use super::ccsds;
 use super::columns::{COLUMNS, Column};
-use boresight_core::scenario::{Ccsds, Scenario};
+use boresight_core::scenario::Scenario;
 use boresight_core::sim::Sample;
 
 /// The file-name stem for a satellite name (see the module docs).
@@ -49,21 +48,14 @@ pub fn csv_names(names: &[String]) -> Result<Vec<String>, String> {
     Ok(files)
 }
 
-/// [`csv_names`] for a scenario's satellites; with CCSDS files, also an error for a satellite
-/// whose `<stem>.oem` would be the chief's [`ccsds::CHIEF_FILE`].
+/// [`csv_names`] for a scenario's satellites.
 pub fn scenario_csv_names(scenario: &Scenario) -> Result<Vec<String>, String> {
-    let spec = scenario.mission();
-    let names: Vec<String> = spec.satellites.iter().map(|s| s.name.clone()).collect();
-    if spec.report.ccsds != Ccsds::None
-        && let Some(n) = names
-            .iter()
-            .find(|n| ccsds::files(n)[0] == ccsds::CHIEF_FILE)
-    {
-        return Err(format!(
-            "satellite \"{n}\" would be written to {}, the chief's ephemeris; rename it, or write no CCSDS files with report: (ccsds: None)",
-            ccsds::CHIEF_FILE
-        ));
-    }
+    let names: Vec<String> = scenario
+        .mission()
+        .satellites
+        .iter()
+        .map(|s| s.name.clone())
+        .collect();
     csv_names(&names)
 }
 
