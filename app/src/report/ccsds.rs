@@ -391,30 +391,53 @@ fn kv_comment(h: &mut String, text: &str) {
     let _ = writeln!(h, "COMMENT {text}");
 }
 
-/// `YYYY-MM-DDThh:mm:ss` and `decimals` digits of the second (none for 0).
+/// `YYYY-MM-DDThh:mm:ss` and `decimals` digits of the second (none for 0; at most 9).
 fn write_epoch(line: &mut String, c: &UtcCalendar, decimals: usize) {
-    let _ = write!(
-        line,
-        "{:04}-{:02}-{:02}T{:02}:{:02}:{:02}",
-        c.year, c.month, c.day, c.hour, c.minute, c.second
-    );
+    write_digits(line, c.year.unsigned_abs() as u64, 4);
+    for (sep, v) in [
+        ('-', c.month),
+        ('-', c.day),
+        ('T', c.hour),
+        (':', c.minute),
+        (':', c.second),
+    ] {
+        line.push(sep);
+        write_digits(line, u64::from(v), 2);
+    }
     if decimals > 0 {
-        let digits = c.nanosecond / 10u32.pow(9 - decimals.min(9) as u32);
-        let _ = write!(line, ".{digits:0decimals$}");
+        let decimals = decimals.min(9);
+        line.push('.');
+        let digits = c.nanosecond / 10u32.pow(9 - decimals as u32);
+        write_digits(line, u64::from(digits), decimals);
     }
 }
 
-/// `v` with `decimals` digits after the point (at most 15, `|v| · 10^decimals` below 9e18),
+/// `v` in decimal, zero-padded to at least `width` digits.
+fn write_digits(line: &mut String, mut v: u64, width: usize) {
+    let mut buf = [b'0'; 20];
+    let mut i = buf.len();
+    while v > 0 || buf.len() - i < width {
+        i -= 1;
+        buf[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+    }
+    for &b in &buf[i..] {
+        line.push(b as char);
+    }
+}
+
+/// `v` with `decimals` digits after the point (1 to 15, `|v| · 10^decimals` below 9e18),
 /// rounded half away from zero; no sign for a value that rounds to zero.
 fn write_fixed(line: &mut String, v: f64, decimals: usize) {
-    let scale = 10f64.powi(decimals as i32);
-    let m = (v * scale).round() as i64;
-    let unit = 10i64.pow(decimals as u32);
+    let m = (v * 10f64.powi(decimals as i32)).round() as i64;
     if m < 0 {
         line.push('-');
     }
     let m = m.unsigned_abs();
-    let _ = write!(line, "{}.{:0decimals$}", m / unit as u64, m % unit as u64);
+    let unit = 10u64.pow(decimals as u32);
+    write_digits(line, m / unit, 1);
+    line.push('.');
+    write_digits(line, m % unit, decimals);
 }
 
 #[cfg(test)]
@@ -450,5 +473,6 @@ mod tests {
         assert_eq!(e(6), "2027-03-21T01:30:05.123456");
         assert_eq!(e(9), "2027-03-21T01:30:05.123456789");
         assert_eq!(e(0), "2027-03-21T01:30:05");
+        assert_eq!(f(0.0, 3), "0.000");
     }
 }
