@@ -121,7 +121,8 @@ fn prompt_text(app: &App, kind: &PromptKind) -> (String, String) {
         ),
         PromptKind::ExportDir => (
             " Export the PNG report ".into(),
-            "directory for report.md, PNGs, CSVs and summary.json (created if absent)".into(),
+            "directory for report.md, PNGs, CSVs, CCSDS files and summary.json (created if absent)"
+                .into(),
         ),
         PromptKind::Sensor(field) => (
             format!(" {} ", sensor_owner(*field)),
