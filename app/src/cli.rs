@@ -169,8 +169,8 @@ built in):
     GCRF, REF_FRAME_B = SC_BODY_1, ATTITUDE_TYPE = QUATERNION, each line the epoch and
     Q1 Q2 Q3 QC (scalar last, QC >= 0) with A(q) mapping GCRF components to body components:
     A(q_bn) = A(q_bh) dcm_hn. OBJECT_NAME is the satellite's name and OBJECT_ID its ccsds_id
-    (default: the name; `_` for a character KVN forbids); the chief is CHIEF. Written as the run goes, each file atomically;
-    CREATION_DATE is when the run started.
+    (default: the name; _ for a character KVN forbids); the chief is CHIEF. Written as the
+    run goes, each file atomically; CREATION_DATE is when the run started.
 Which satellites get their own figures and time series is the mission's
 report: (per_satellite: Auto | All | Worst(k)); Auto is every satellite up to 12, else the 3
 with the largest final pointing error (the others' timeseries is null in summary.json). Above
