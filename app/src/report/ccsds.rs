@@ -244,6 +244,14 @@ impl Message {
         })
     }
 
+    /// The file's name in its directory.
+    pub fn file_name(&self) -> &str {
+        self.path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default()
+    }
+
     /// Starts a data line at `t_s`.
     fn begin(&mut self, t_s: f64) {
         self.first_s.get_or_insert(t_s);

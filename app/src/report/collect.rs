@@ -211,6 +211,9 @@ pub struct Collected {
     pub in_window: Vec<RunWindow>,
     /// Each timeline entry's figures, in time order; empty without a timeline.
     pub entries: Vec<EntryStats>,
+    /// The CCSDS files committed (the chief's first, then each satellite's OEM and AEM, in
+    /// mission order); empty without them.
+    pub message_files: Vec<String>,
 }
 
 impl Collector {
@@ -313,22 +316,25 @@ impl Collector {
         use rayon::prelude::*;
         let mut stores = Vec::new();
         let mut commits: Vec<Commit> = Vec::new();
-        let mut messages_kept = false;
+        let mut messages: Vec<Message> = Vec::new();
         for (i, o) in self.satellites.into_iter().enumerate() {
             let Some(o) = o else { continue };
             if keep(i) {
                 commits.extend(o.csv.map(Commit::Csv));
-                messages_kept |= o.ccsds.is_some();
-                commits.extend(o.ccsds.into_iter().flat_map(|m| *m).map(Commit::Message));
+                messages.extend(o.ccsds.into_iter().flat_map(|m| *m));
             }
             if let Some(store) = o.store {
                 stores.push((i, store));
             }
         }
-        // The chief's ephemeris goes with the satellites' messages.
-        if messages_kept {
-            commits.extend(self.chief.map(|c| Commit::Message(c.oem)));
+        // The chief's ephemeris goes (first) with the satellites' messages.
+        if !messages.is_empty()
+            && let Some(c) = self.chief
+        {
+            messages.insert(0, c.oem);
         }
+        let message_files = messages.iter().map(|m| m.file_name().to_string()).collect();
+        commits.extend(messages.into_iter().map(Commit::Message));
         let formation = self.formation.map(|f| {
             commits.push(Commit::Csv(f.csv));
             f.store
@@ -349,6 +355,7 @@ impl Collector {
             by_pass,
             in_window: self.in_window.map_or_else(Vec::new, |w| w.values),
             entries: self.in_entries.map_or_else(Vec::new, InEntries::finish),
+            message_files,
         })
     }
 }

@@ -393,7 +393,7 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
     let diverged = |e: String| Failure::input(format!("error: {}: {e}", job.mission_file));
     let interruption = interruption(job, &nominal, runs.as_ref());
     let chosen = chosen(&nominal.summaries, worst);
-    let (mut stores, formation, in_pass, by_pass, in_window, entries) = if replay {
+    let (mut stores, formation, in_pass, by_pass, in_window, entries, message_files) = if replay {
         let csv: Vec<(usize, &str)> = chosen.iter().map(|&i| (i, csv_files[i].as_str())).collect();
         let mut again =
             Collector::new(out, sc, &csv, messages.as_ref(), &chosen, false).map_err(io)?;
@@ -419,6 +419,7 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
             by_pass,
             again.in_window,
             entries,
+            again.message_files,
         )
     } else {
         let Collected {
@@ -428,10 +429,19 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
             by_pass,
             in_window,
             entries,
+            message_files,
         } = first
             .finish(|i| chosen.binary_search(&i).is_ok())
             .map_err(io)?;
-        (stores, formation, in_pass, by_pass, in_window, entries)
+        (
+            stores,
+            formation,
+            in_pass,
+            by_pass,
+            in_window,
+            entries,
+            message_files,
+        )
     };
     // The satellites the multi-satellite figures draw: all of a small formation, the chosen of
     // a large one.
@@ -468,8 +478,7 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
     if formation.is_some() {
         data_files.push(formation::FILE.to_string());
     }
-    let ccsds_files = ccsds_files(sc, messages.is_some(), &chosen);
-    data_files.extend(ccsds_files.iter().cloned());
+    data_files.extend(message_files.iter().cloned());
     let complete = interruption.is_none();
     let mut summary = Summary::new(
         job.mission_file,
@@ -604,7 +613,7 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
         .map_err(|e| io(format!("cannot encode JSON: {e}")))?;
     write("summary.json", text.as_bytes())?;
     written +=
-        chosen.len() + usize::from(formation.is_some()) + ccsds_files.len() + figures.len() + 2;
+        chosen.len() + usize::from(formation.is_some()) + message_files.len() + figures.len() + 2;
     Ok(Written {
         summary: Some(summary),
         files: written,
@@ -612,18 +621,6 @@ pub fn write_simulated(job: &Job, simulated: Simulated) -> Result<Written, Failu
         interruption,
         simulated_s: nominal.simulated_s,
     })
-}
-
-/// The CCSDS files of a report whose chosen satellites are `chosen` (with `on`): the chief's,
-/// then each satellite's OEM and AEM.
-fn ccsds_files(scenario: &Scenario, on: bool, chosen: &[usize]) -> Vec<String> {
-    if !on || chosen.is_empty() {
-        return Vec::new();
-    }
-    let names = &scenario.mission().satellites;
-    std::iter::once(ccsds::CHIEF_FILE.to_string())
-        .chain(chosen.iter().flat_map(|&i| ccsds::files(&names[i].name)))
-        .collect()
 }
 
 /// Why a report's files are incomplete, in one sentence; `None` for a whole run.
