@@ -229,6 +229,9 @@ mod tests {
         assert_eq!(m.control.attitude_integral.ki, 0.01);
         assert_eq!(m.wheels.initial_momentum_nms, [0.0, 0.0, 0.2]);
         assert!(!m.control.compensate_gyro_lag);
+        assert_eq!(m.report.ccsds, boresight_core::scenario::Ccsds::V1);
+        assert_eq!(m.satellites[0].ccsds_id.as_deref(), Some("2027-001A"));
+        assert_eq!(m.satellites[1].ccsds_id, None);
         let text = to_ron(&m);
         assert_eq!(parse(&text, "saved").unwrap(), m, "{text}");
         // Left out, the layout is the library's default and the weights its defaults.
